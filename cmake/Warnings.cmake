@@ -1,0 +1,19 @@
+# Project-wide warnings; -Werror when GRANCORR_WERROR (CI). Applied per target via grancorr_warnings().
+function(grancorr_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+                         -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2)
+  if(GRANCORR_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+if(GRANCORR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+option(GRANCORR_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+if(GRANCORR_NATIVE)
+  add_compile_options(-march=native)
+endif()

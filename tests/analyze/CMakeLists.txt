@@ -1,0 +1,1 @@
+# Tests of analyze (added as they land).

@@ -1,0 +1,1 @@
+# Tests of bench (added as they land).

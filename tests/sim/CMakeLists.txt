@@ -1,0 +1,1 @@
+# Tests of sim (added as they land).
