@@ -70,5 +70,7 @@ TEST_CASE("the offset stays wrapped and exact after very many steps", "[lees_edw
   CHECK(box.offset >= 0.0);
   CHECK(box.offset < 37.0);
   // Each step adds one rounding of a number below 2·Lx (≤ 1e-14 relative): 1e6 steps stay below 1e-8.
-  CHECK(std::abs(box.offset - ref) < 1e-8);
+  // Compared on the circle: the reference may sit just below Lx while the offset wrapped to ~0.
+  const double diff = std::abs(box.offset - ref);
+  CHECK(std::min(diff, 37.0 - diff) < 1e-8);
 }
