@@ -1,2 +1,24 @@
 # grancorr_analyze: the analysis library, and grancorr-analyze. Uses formats only.
-# (Sources are added as they land.)
+# Library: one concept per file (see README, architecture). Add sources to the list of their issue.
+add_library(grancorr_analyze
+  src/frame_source.cpp
+)
+add_library(grancorr::analyze ALIAS grancorr_analyze)
+target_include_directories(grancorr_analyze PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(grancorr_analyze PUBLIC grancorr_formats Eigen3::Eigen PkgConfig::FFTW3 GSL::gsl
+                      Threads::Threads PRIVATE fmt::fmt)
+grancorr_warnings(grancorr_analyze)
+set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_INDEPENDENT_CODE ON)
+
+# The executable: main.cpp dispatches to one NAME_command.cpp per subcommand.
+add_executable(grancorr-analyze
+  src/main.cpp
+  src/info_command.cpp
+)
+target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+grancorr_warnings(grancorr-analyze)
+
+install(TARGETS grancorr_analyze grancorr-analyze EXPORT grancorrTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

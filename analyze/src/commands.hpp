@@ -1,0 +1,17 @@
+#pragma once
+// The subcommands of grancorr-analyze. Each lives in its own file (NAME_command.cpp) and registers
+// itself on the app; its callback does the work, throwing on bad input (main turns the exception
+// into one line on stderr and exit code 2).
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace grancorr::analyze {
+
+struct CommandContext {
+  std::string command_line;  // recorded in the provenance of every result
+  int exit_code = 0;         // a command may set a non-zero code without throwing (e.g. batch: some failed)
+};
+
+void add_info_command(CLI::App& app, CommandContext& ctx);
+
+}  // namespace grancorr::analyze
