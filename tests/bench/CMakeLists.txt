@@ -1,1 +1,1 @@
-# Tests of bench (added as they land).
+# Benchmark programs: built with the project, run by hand or by scripts/bench.sh; they print tables.

@@ -1,1 +1,1 @@
-# Tests of sim (added as they land).
+# Tests of sim/.
