@@ -19,7 +19,7 @@ if(NOT TARGET grancorr_hdf5)
   add_library(grancorr_hdf5 INTERFACE)
   target_include_directories(grancorr_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(grancorr_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
-  target_compile_definitions(grancorr_hdf5 INTERFACE ${HDF5_C_DEFINITIONS} H5_USE_110_API)
+  target_compile_definitions(grancorr_hdf5 INTERFACE ${HDF5_C_DEFINITIONS})
   install(TARGETS grancorr_hdf5 EXPORT grancorrTargets)
 endif()
 

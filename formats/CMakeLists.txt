@@ -3,6 +3,10 @@
 add_library(grancorr_formats
   src/lees_edwards.cpp
   src/trajectory.cpp
+  src/h5.cpp
+  src/trajectory_writer.cpp
+  src/trajectory_reader.cpp
+  src/results_file.cpp
   ${GRANCORR_REVISION_CPP}
 )
 add_dependencies(grancorr_formats grancorr_revision)

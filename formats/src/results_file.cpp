@@ -1,0 +1,266 @@
+#include "grancorr/formats/results_file.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <set>
+
+#include "grancorr/formats/version.hpp"
+#include "h5.hpp"
+
+namespace grancorr::formats {
+
+namespace fs = std::filesystem;
+using h5::Handle;
+
+InputIdentity InputIdentity::of(const std::string& path) {
+  std::error_code ec;
+  InputIdentity id;
+  id.path = fs::absolute(path, ec).string();
+  if (ec) id.path = path;
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw FormatError(path, "", "no such file");
+  id.size = size;
+  const auto mtime = fs::last_write_time(path, ec);
+  if (ec) throw FormatError(path, "", "cannot read modification time");
+  id.mtime_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch()).count();
+  return id;
+}
+
+namespace {
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string parent_of(const std::string& p) {
+  const auto slash = p.find_last_of('/');
+  return (slash == std::string::npos || slash == 0) ? "/" : p.substr(0, slash);
+}
+}  // namespace
+
+struct ResultsWriter::Impl {
+  h5::Ctx ctx;
+  std::string target;
+  std::string temp;
+  Mode mode;
+  Handle file;
+  bool committed = false;
+
+  void ensure_parent(const std::string& dataset) {
+    const std::string parent = parent_of(dataset);
+    if (parent != "/" && !h5::exists(file, parent)) h5::create_group(ctx, file, parent);
+    if (h5::exists(file, dataset)) ctx.check(H5Ldelete(file, dataset.c_str(), H5P_DEFAULT), dataset, "cannot replace");
+  }
+};
+
+ResultsWriter::ResultsWriter(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
+  h5::silence_errors();
+  auto& m = *impl_;
+  m.ctx.file = path;
+  m.target = path;
+  m.mode = mode;
+  const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) m.ctx.fail("", "output directory " + dir.string() + " does not exist");
+  // The temporary file sits beside the target so that the final rename is atomic.
+  m.temp = path + ".tmp." + std::to_string(::getpid());
+  if (mode == Mode::update && fs::exists(path, ec)) {
+    const htri_t is = H5Fis_hdf5(path.c_str());
+    if (is <= 0) m.ctx.fail("", "exists but is not an HDF5 results file (refusing to overwrite it)");
+  }
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
+  m.file = Handle(H5Fcreate(m.temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
+  if (!m.file.valid()) m.ctx.fail("", "cannot create the temporary file " + m.temp + ": " + h5::last_error());
+}
+
+ResultsWriter::~ResultsWriter() {
+  auto& m = *impl_;
+  if (!m.committed) {
+    m.file.reset();
+    std::error_code ec;
+    fs::remove(m.temp, ec);
+  }
+}
+
+const std::string& ResultsWriter::path() const noexcept { return impl_->target; }
+
+void ResultsWriter::begin_group(const std::string& name, const Provenance& p) {
+  auto& m = *impl_;
+  const std::string g = name.front() == '/' ? name : "/" + name;
+  if (h5::exists(m.file, g)) m.ctx.check(H5Ldelete(m.file, g.c_str(), H5P_DEFAULT), g, "cannot replace group");
+  h5::create_group(m.ctx, m.file, g);
+  const std::string pg = g + "/provenance";
+  Handle prov = h5::create_group(m.ctx, m.file, pg);
+  h5::write_attr(m.ctx, prov, "analysis", p.analysis);
+  h5::write_attr(m.ctx, prov, "command_line", p.command_line);
+  h5::write_attr(m.ctx, prov, "options", p.options_json);
+  h5::write_attr(m.ctx, prov, "grancorr_version", std::string(version()));
+  h5::write_attr(m.ctx, prov, "grancorr_revision", std::string(source_revision()));
+  h5::write_attr(m.ctx, prov, "created_utc", utc_now());
+  std::vector<std::string> paths;
+  std::vector<std::int64_t> sizes, mtimes;
+  for (const auto& in : p.inputs) {
+    paths.push_back(in.path);
+    sizes.push_back(static_cast<std::int64_t>(in.size));
+    mtimes.push_back(in.mtime_ns);
+  }
+  h5::write_strings(m.ctx, m.file, pg + "/input_path", paths);
+  h5::write_dataset(m.ctx, m.file, pg + "/input_size", H5T_STD_I64LE, H5T_NATIVE_INT64, sizes.data(), {sizes.size()});
+  h5::write_dataset(m.ctx, m.file, pg + "/input_mtime_ns", H5T_STD_I64LE, H5T_NATIVE_INT64, mtimes.data(),
+                    {mtimes.size()});
+}
+
+namespace {
+void check_size(const h5::Ctx& c, const std::string& p, std::size_t n, const std::vector<std::uint64_t>& shape) {
+  std::uint64_t want = 1;
+  for (auto s : shape) want *= s;
+  if (want != n) c.fail(p, "data size " + std::to_string(n) + " does not match its shape");
+}
+}  // namespace
+
+void ResultsWriter::write(const std::string& dataset, const std::vector<double>& data,
+                          const std::vector<std::uint64_t>& shape) {
+  auto& m = *impl_;
+  check_size(m.ctx, dataset, data.size(), shape);
+  m.ensure_parent(dataset);
+  h5::write_dataset(m.ctx, m.file, dataset, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data.data(), shape);
+}
+
+void ResultsWriter::write(const std::string& dataset, const std::vector<std::int64_t>& data,
+                          const std::vector<std::uint64_t>& shape) {
+  auto& m = *impl_;
+  check_size(m.ctx, dataset, data.size(), shape);
+  m.ensure_parent(dataset);
+  h5::write_dataset(m.ctx, m.file, dataset, H5T_STD_I64LE, H5T_NATIVE_INT64, data.data(), shape);
+}
+
+void ResultsWriter::write_strings(const std::string& dataset, const std::vector<std::string>& data) {
+  auto& m = *impl_;
+  m.ensure_parent(dataset);
+  h5::write_strings(m.ctx, m.file, dataset, data);
+}
+
+void ResultsWriter::attribute(const std::string& object, const std::string& name, const ParameterValue& value) {
+  auto& m = *impl_;
+  if (!h5::exists(m.file, object) && object != "/") h5::create_group(m.ctx, m.file, object);
+  Handle o(m.ctx.check(H5Oopen(m.file, object.c_str(), H5P_DEFAULT), object, "cannot open"));
+  h5::write_attr(m.ctx, o, name, value);
+}
+
+void ResultsWriter::commit() {
+  auto& m = *impl_;
+  if (m.committed) return;
+  std::error_code ec;
+  // Update: bring over every top-level group of the existing file that this writer did not replace.
+  if (m.mode == Mode::update && fs::exists(m.target, ec)) {
+    Handle old(H5Fopen(m.target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+    if (!old.valid()) m.ctx.fail("", "cannot reopen the existing results to keep them: " + h5::last_error());
+    std::vector<std::string> names;
+    H5Literate(
+        old, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+        [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+          static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+          return 0;
+        },
+        &names);
+    for (const auto& n : names) {
+      if (h5::exists(m.file, "/" + n)) continue;
+      m.ctx.check(H5Ocopy(old, n.c_str(), m.file, n.c_str(), H5P_DEFAULT, H5P_DEFAULT), "/" + n,
+                  "cannot copy the existing result");
+    }
+  }
+  m.ctx.check(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "", "cannot flush");
+  m.file.reset();
+  fs::rename(m.temp, m.target, ec);
+  if (ec) {
+    fs::remove(m.temp, ec);
+    m.ctx.fail("", "cannot rename the temporary file into place");
+  }
+  m.committed = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct ResultsReader::Impl {
+  h5::Ctx ctx;
+  Handle file;
+};
+
+ResultsReader::ResultsReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  h5::silence_errors();
+  auto& m = *impl_;
+  m.ctx.file = path;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) m.ctx.fail("", "no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) m.ctx.fail("", "not an HDF5 file");
+  m.file = Handle(m.ctx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "", "cannot open"));
+}
+
+ResultsReader::~ResultsReader() = default;
+
+bool ResultsReader::exists(const std::string& object) const { return h5::exists(impl_->file, object); }
+
+DatasetValues ResultsReader::read(const std::string& dataset) const {
+  auto& m = *impl_;
+  Handle d = h5::open_dataset(m.ctx, m.file, dataset);
+  DatasetValues v;
+  v.shape = h5::shape(m.ctx, d, dataset);
+  std::uint64_t n = 1;
+  for (auto s : v.shape) n *= s;
+  v.data.resize(n);
+  if (n > 0) m.ctx.check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data.data()), dataset, "cannot read");
+  return v;
+}
+
+std::vector<std::string> ResultsReader::read_strings(const std::string& dataset) const {
+  return h5::read_strings(impl_->ctx, impl_->file, dataset);
+}
+
+ParameterValue ResultsReader::attribute(const std::string& object, const std::string& name) const {
+  auto& m = *impl_;
+  if (!h5::exists(m.file, object) && object != "/") m.ctx.fail(object, "missing");
+  Handle o(m.ctx.check(H5Oopen(m.file, object.c_str(), H5P_DEFAULT), object, "cannot open"));
+  return h5::read_attr(m.ctx, o, object, name);
+}
+
+Provenance ResultsReader::provenance(const std::string& group) const {
+  const std::string g = group.front() == '/' ? group : "/" + group;
+  const std::string pg = g + "/provenance";
+  Provenance p;
+  auto str = [&](const char* name) {
+    const auto v = attribute(pg, name);
+    const auto* s = std::get_if<std::string>(&v);
+    return s ? *s : std::string();
+  };
+  p.analysis = str("analysis");
+  p.command_line = str("command_line");
+  p.options_json = str("options");
+  const auto paths = read_strings(pg + "/input_path");
+  const auto sizes = read(pg + "/input_size").data;
+  const auto mtimes = read(pg + "/input_mtime_ns").data;
+  for (std::size_t i = 0; i < paths.size() && i < sizes.size() && i < mtimes.size(); ++i) {
+    // int64 through double loses nothing for sizes < 2^53; mtimes in ns need the exact integer.
+    p.inputs.push_back({paths[i], static_cast<std::uint64_t>(sizes[i]), 0});
+  }
+  // Re-read the mtimes exactly as integers.
+  {
+    auto& m = *impl_;
+    Handle d = h5::open_dataset(m.ctx, m.file, pg + "/input_mtime_ns");
+    std::vector<std::int64_t> mt(mtimes.size());
+    if (!mt.empty()) {
+      m.ctx.check(H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, mt.data()), pg, "cannot read");
+    }
+    for (std::size_t i = 0; i < p.inputs.size(); ++i) p.inputs[i].mtime_ns = mt[i];
+  }
+  return p;
+}
+
+}  // namespace grancorr::formats

@@ -1,0 +1,105 @@
+// Results files: provenance recorded, atomic commit, other analyses' groups kept on update.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "../support/temp_dir.hpp"
+#include "grancorr/formats/error.hpp"
+#include "grancorr/formats/results_file.hpp"
+#include "grancorr/formats/version.hpp"
+
+using namespace grancorr;
+namespace fs = std::filesystem;
+
+namespace {
+formats::Provenance prov(const std::string& analysis, const std::string& input) {
+  formats::Provenance p;
+  p.analysis = analysis;
+  p.command_line = "grancorr-analyze " + analysis + " in.h5";
+  p.options_json = R"({"dl":0.05})";
+  p.inputs.push_back(formats::InputIdentity::of(input));
+  return p;
+}
+}  // namespace
+
+TEST_CASE("results: datasets, attributes and provenance round trip", "[formats][results]") {
+  test::TempDir dir;
+  const auto input = dir.file("in.h5");
+  std::ofstream(input) << "stand-in input";
+  const auto out = dir.file("res.h5");
+  {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::create);
+    w.begin_group("corr", prov("corr", input));
+    w.write("/corr/C", std::vector<double>{1, 2, 3, 4, 5, 6}, {2, 3});
+    w.write("/corr/counts", std::vector<std::int64_t>{7, 8}, {2});
+    w.write_strings("/corr/names", {"a", "bb"});
+    w.attribute("/corr", "dl", 0.05);
+    w.attribute("/corr", "method", std::string("direct"));
+    CHECK_FALSE(fs::exists(out));  // nothing at the target before commit
+    w.commit();
+  }
+  formats::ResultsReader r(out);
+  const auto c = r.read("/corr/C");
+  CHECK(c.shape == std::vector<std::uint64_t>{2, 3});
+  CHECK(c.data == std::vector<double>{1, 2, 3, 4, 5, 6});
+  CHECK(r.read("/corr/counts").data == std::vector<double>{7, 8});
+  CHECK(r.read_strings("/corr/names") == std::vector<std::string>{"a", "bb"});
+  CHECK(std::get<double>(r.attribute("/corr", "dl")) == 0.05);
+  CHECK(std::get<std::string>(r.attribute("/corr", "method")) == "direct");
+  const auto p = r.provenance("corr");
+  CHECK(p.analysis == "corr");
+  CHECK(p.options_json == R"({"dl":0.05})");
+  REQUIRE(p.inputs.size() == 1);
+  CHECK(p.inputs[0] == formats::InputIdentity::of(input));
+  CHECK(std::get<std::string>(r.attribute("/corr/provenance", "grancorr_version")) == formats::version());
+}
+
+TEST_CASE("results: without commit the target is untouched and no temporary file remains", "[formats][results]") {
+  test::TempDir dir;
+  const auto input = dir.file("in.h5");
+  std::ofstream(input) << "x";
+  const auto out = dir.file("res.h5");
+  {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::create);
+    w.begin_group("corr", prov("corr", input));
+    w.write("/corr/C", std::vector<double>{1}, {1});
+    w.commit();
+  }
+  const auto before = fs::file_size(out);
+  {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+    w.begin_group("corr", prov("corr", input));
+    w.write("/corr/C", std::vector<double>{9, 9, 9}, {3});
+    // destroyed without commit: an error in the analysis
+  }
+  CHECK(fs::file_size(out) == before);
+  CHECK(formats::ResultsReader(out).read("/corr/C").data == std::vector<double>{1});
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir.path())) files += e.is_regular_file();
+  CHECK(files == 2);  // in.h5 and res.h5 only
+  CHECK_THROWS_AS(formats::ResultsWriter(dir.file("no/such/dir/r.h5"), formats::ResultsWriter::Mode::create),
+                  formats::FormatError);
+}
+
+TEST_CASE("results: update replaces its own group and keeps the others", "[formats][results]") {
+  test::TempDir dir;
+  const auto input = dir.file("in.h5");
+  std::ofstream(input) << "x";
+  const auto out = dir.file("res.h5");
+  for (const char* g : {"corr", "forces"}) {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+    w.begin_group(g, prov(g, input));
+    w.write(std::string("/") + g + "/v", std::vector<double>{1}, {1});
+    w.commit();
+  }
+  {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+    w.begin_group("corr", prov("corr", input));
+    w.write("/corr/v", std::vector<double>{2}, {1});
+    w.commit();
+  }
+  formats::ResultsReader r(out);
+  CHECK(r.read("/corr/v").data == std::vector<double>{2});
+  CHECK(r.read("/forces/v").data == std::vector<double>{1});
+  CHECK(r.provenance("forces").analysis == "forces");
+}
