@@ -1,0 +1,85 @@
+#pragma once
+// The direct method: all unordered pairs of contacting grains with |ℓ| < ℓ_max, by Lees–Edwards
+// aware cell lists, into the (ℓ,θ) histogram of correlation_result.hpp.
+//
+// Cell lists. The configuration is periodic on the lattice h = [[Lx, Δ'],[0, Ly]] with Δ' the
+// offset taken in [−Lx/2, Lx/2) (the same lattice as Δ ∈ [0, Lx), less skewed). Grains are
+// binned in the fractional coordinates s = h⁻¹r ∈ [0,1)², M1 × M2 parallelogram cells. A cell
+// pair is visited as (cell, cell + o) for unwrapped offsets o ∈ [−n1, n1] × [−n2, n2], n_k =
+// ceil(M_k ℓ_max / d_k) with d_k the lattice-plane spacings, each wrapped offset carrying its
+// image shift h·m. Each (i, j, image) is visited at most once, and only half the stencil is
+// walked (o2 > 0, or o2 = 0 and o1 ≥ 0 with j > i in the own cell), so each unordered pair is
+// counted once; since ℓ_max ≤ box.max_unique_separation(), at most one image of a pair lies
+// within ℓ_max, so the stencil needs no de-duplication even when it wraps around a small box.
+//
+// Kernel. For one grain i against a contiguous run of grains j (structure of arrays, sorted by
+// cell) a branch-free, vectorisable loop computes the bin index (distance, and the folded angle
+// by a rational arctangent accurate to ~1e-15 rad) and F^i·F^j; a scalar loop then scatters into
+// a thread-local histogram (out-of-range pairs go to 8 dummy bins, so no dependency chain).
+// Threads get contiguous ranges of cells balanced by grain count; their histograms are summed in
+// thread order (deterministic for a given thread count).
+#include <cstdint>
+#include <vector>
+
+#include "grancorr/analyze/correlation_result.hpp"
+
+namespace grancorr::analyze {
+
+// Constants of the per-pair binning, shared by the kernel and the brute-force reference.
+struct PairBinning {
+  double R2 = 0.0;       // ℓ_max²
+  double inv_dl = 0.0;
+  double nl1 = 0.0;      // n_l − 1
+  double theta_scale = 0.0;  // nθ/π
+  double nt1 = 0.0;      // nθ − 1
+  int nt = 1;
+  int nb = 0;            // bins; indices ≥ nb are the out-of-range sinks
+  explicit PairBinning(const CorrelationBinning& b);
+};
+
+// Angle of ±(dx, dy) folded into [0, π) (the upper half plane), by a branch-free rational
+// arctangent; 0 for (0, 0).
+double folded_angle(double dx, double dy) noexcept;
+// The (ℓ,θ) bin of separation (dx, dy), or −1 when |ℓ| ≥ ℓ_max.
+int pair_bin(double dx, double dy, const PairBinning& k) noexcept;
+
+// The shortest image of the separation (dx, dy) on the Lees–Edwards lattice. box.minimum_image()
+// takes the y image first, which is the shortest image only while |ℓ| < Ly/2 and |ℓ| < Lx/2;
+// near Δ = Lx/2, or in a flat box, box.max_unique_separation() exceeds Ly/2 and the two differ.
+// The direct and FFT methods bin at this shortest image. (A candidate for formats/.)
+formats::Vec2 shortest_image(const formats::LeesEdwardsBox& box, double dx, double dy) noexcept;
+
+// Throws std::invalid_argument (one line) when ℓ_max exceeds box.max_unique_separation().
+void check_l_max(const CorrelationBinning& b, const formats::LeesEdwardsBox& box);
+
+struct DirectStats {
+  std::uint64_t candidates = 0;  // pair distances evaluated
+  std::uint64_t in_range = 0;    // unordered pairs with |ℓ| < ℓ_max
+  int cells_x = 0, cells_y = 0, stencil_x = 0, stencil_y = 0;
+};
+
+class DirectCorrelator {
+ public:
+  // threads ≤ 0: std::thread::hardware_concurrency().
+  explicit DirectCorrelator(const CorrelationBinning& binning, int threads = 0);
+  // One frame's histogram (h is resized and overwritten).
+  void compute(const ForceFrame& frame, FrameHistogram& h);
+  [[nodiscard]] const DirectStats& last_stats() const noexcept { return stats_; }
+  [[nodiscard]] int threads() const noexcept { return threads_; }
+  [[nodiscard]] const CorrelationBinning& binning() const noexcept { return binning_; }
+
+ private:
+  CorrelationBinning binning_;
+  PairBinning pb_;
+  int threads_ = 1;
+  DirectStats stats_;
+  // Sorted structure of arrays and cell starts, reused between frames.
+  std::vector<double> X_, Y_, FX_, FY_;
+  std::vector<std::int32_t> cell_start_, cell_of_, order_;
+  std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
+};
+
+// The O(N²) reference: every unordered pair at its shortest_image() separation.
+void brute_force_histogram(const ForceFrame& frame, const CorrelationBinning& binning, FrameHistogram& h);
+
+}  // namespace grancorr::analyze

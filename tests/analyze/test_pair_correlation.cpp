@@ -1,0 +1,311 @@
+// Direct method: cell lists against the O(N²) reference, invariances, known answers.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <random>
+
+#include "grancorr/analyze/pair_correlation.hpp"
+#include "test_corr_support.hpp"
+
+using namespace grancorr::analyze;
+using grancorr::test::isolated_pairs;
+using grancorr::test::random_frame;
+
+namespace {
+
+// Histograms equal "to rounding": counts exactly (each pair is found once, no more), sums to
+// 1e-12 of the sum of |F^i·F^j| in the bin (summation order differs between the two methods;
+// relative rounding of a double sum of n terms is ≲ n·1e-16, n ≤ 10⁵ here).
+void require_same(const FrameHistogram& a, const FrameHistogram& b, const FrameHistogram& scale) {
+  REQUIRE(a.pair_sum.size() == b.pair_sum.size());
+  std::size_t count_diff = 0, sum_diff = 0;
+  for (std::size_t k = 0; k < a.pair_sum.size(); ++k) {
+    if (a.pair_count[k] != b.pair_count[k]) ++count_diff;
+    const double tol = 1e-12 * std::max(1.0, scale.pair_count[k]) * 10.0;
+    if (std::fabs(a.pair_sum[k] - b.pair_sum[k]) > tol) ++sum_diff;
+  }
+  CHECK(count_diff == 0);
+  CHECK(sum_diff == 0);
+  CHECK(a.norm == Approx(b.norm).epsilon(1e-14));
+  CHECK(a.grains == b.grains);
+}
+
+double total(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
+
+}  // namespace
+
+TEST_CASE("folded_angle matches std::atan2 folded into [0, pi)", "[corr][direct]") {
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double worst = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    const double dx = g(rng), dy = g(rng);
+    double ref = std::atan2(dy, dx);
+    if (ref < 0) ref += std::numbers::pi;
+    if (ref >= std::numbers::pi) ref -= std::numbers::pi;
+    worst = std::max(worst, std::fabs(folded_angle(dx, dy) - ref));
+  }
+  // Cephes' rational arctangent is accurate to a few ulp; 1e-14 rad leaves room for the reduction.
+  CHECK(worst < 1e-14);
+  // Axes and the fold: θ(−ℓ) = θ(ℓ), θ ∈ [0, π).
+  CHECK(folded_angle(1, 0) == 0.0);
+  CHECK(folded_angle(-1, 0) == 0.0);
+  CHECK(folded_angle(0, 1) == Approx(std::numbers::pi / 2).epsilon(1e-15));
+  CHECK(folded_angle(0, -1) == Approx(std::numbers::pi / 2).epsilon(1e-15));
+  CHECK(folded_angle(-1, 1) == Approx(3 * std::numbers::pi / 4).epsilon(1e-15));
+  CHECK(folded_angle(1, -1) == Approx(3 * std::numbers::pi / 4).epsilon(1e-15));
+}
+
+TEST_CASE("cell-list direct equals the O(N^2) reference at offsets near 0, Lx/2 and Lx", "[corr][direct]") {
+  const double Lx = 31.0, Ly = 24.0;
+  const double offsets[] = {0.0, 1e-9, 0.5 * Lx - 1e-9, 0.5 * Lx, 0.5 * Lx + 1e-7, 0.37 * Lx, Lx - 1e-9, Lx * (1 - 1e-16)};
+  for (double off : offsets) {
+    const auto f = random_frame(700, Lx, Ly, off, 17 + static_cast<std::uint64_t>(off * 1000));
+    const double lim = f.box.max_unique_separation();
+    for (double lmax : {2.5, 0.5 * lim, lim}) {
+      for (int nt : {1, 7}) {
+        const auto b = CorrelationBinning::make(lmax, 0.1, nt);
+        FrameHistogram ref, got1, got2;
+        brute_force_histogram(f, b, ref);
+        DirectCorrelator d1(b, 1), d2(b, 2);
+        d1.compute(f, got1);
+        d2.compute(f, got2);
+        INFO("offset " << off << " lmax " << b.l_max() << " ntheta " << nt << " cells " << d1.last_stats().cells_x << "x"
+                       << d1.last_stats().cells_y << " stencil " << d1.last_stats().stencil_x << ","
+                       << d1.last_stats().stencil_y);
+        REQUIRE(total(ref.pair_count) > 1000);  // the comparison has content
+        require_same(got1, ref, ref);
+        require_same(got2, ref, ref);
+        CHECK(d1.last_stats().in_range == static_cast<std::uint64_t>(total(ref.pair_count)));
+      }
+    }
+  }
+}
+
+TEST_CASE("direct: tiny boxes whose stencil wraps around, and a wide box", "[corr][direct]") {
+  for (auto [Lx, Ly, n] : {std::tuple{4.0, 4.0, 60}, std::tuple{3.0, 9.0, 80}, std::tuple{12.0, 2.5, 90}}) {
+    for (double off : {0.0, 0.3 * Lx, 0.5 * Lx, 0.9 * Lx}) {
+      const auto f = random_frame(static_cast<std::size_t>(n), Lx, Ly, off, 99);
+      const auto b = CorrelationBinning::make(f.box.max_unique_separation(), 0.05, 5);
+      FrameHistogram ref, got;
+      brute_force_histogram(f, b, ref);
+      DirectCorrelator d(b, 2);
+      d.compute(f, got);
+      INFO("box " << Lx << "x" << Ly << " offset " << off);
+      require_same(got, ref, ref);
+    }
+  }
+}
+
+TEST_CASE("direct rejects l_max beyond the box limit with one clear message", "[corr][direct]") {
+  const auto f = random_frame(50, 10.0, 10.0, 5.0, 3);
+  const double lim = f.box.max_unique_separation();
+  const auto b = CorrelationBinning::make(lim * 1.01, lim / 100, 1);
+  DirectCorrelator d(b, 1);
+  FrameHistogram h;
+  REQUIRE_THROWS_WITH(d.compute(f, h), Catch::Contains("exceeds the largest separation"));
+}
+
+TEST_CASE("direct is invariant under re-wrapping, offset representation, translation and relabelling", "[corr][direct]") {
+  const double Lx = 20.0, Ly = 17.0, off = 13.0;
+  const auto f = random_frame(500, Lx, Ly, off, 5);
+  const auto b = CorrelationBinning::make(f.box.max_unique_separation(), 0.1, 6);
+  DirectCorrelator d(b, 2);
+  FrameHistogram ref;
+  d.compute(f, ref);
+  std::mt19937_64 rng(8);
+  std::uniform_int_distribution<int> k(-3, 3);
+
+  SECTION("grains moved by random lattice vectors of h (not wrapped)") {
+    auto g = f;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const int a = k(rng), c = k(rng);
+      g.x[i] += a * Lx + c * off;
+      g.y[i] += c * Ly;
+    }
+    FrameHistogram got;
+    d.compute(g, got);
+    require_same(got, ref, ref);
+  }
+  SECTION("offset written as offset - Lx, positions re-wrapped by box.wrap") {
+    auto g = f;
+    g.box.offset = off - Lx;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      g.y[i] += 0.5 * Ly;  // push half the grains across the top, then wrap them back
+      g.x[i] += 0.5 * off;
+      g.box.wrap(g.x[i], g.y[i]);
+    }
+    // The same physical configuration shifted by (off/2, Ly/2): identical separations.
+    FrameHistogram got;
+    d.compute(g, got);
+    require_same(got, ref, ref);
+  }
+  SECTION("a translation of every grain") {
+    auto g = f;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      g.x[i] += 3.7;
+      g.y[i] -= 11.2;
+      g.box.wrap(g.x[i], g.y[i]);
+    }
+    FrameHistogram got;
+    d.compute(g, got);
+    require_same(got, ref, ref);
+  }
+  SECTION("relabelling the grains") {
+    std::vector<std::size_t> perm(f.size());
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    auto g = f;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      g.x[i] = f.x[perm[i]];
+      g.y[i] = f.y[perm[i]];
+      g.fx[i] = f.fx[perm[i]];
+      g.fy[i] = f.fy[perm[i]];
+    }
+    FrameHistogram got;
+    d.compute(g, got);
+    require_same(got, ref, ref);
+  }
+}
+
+TEST_CASE("equal and opposite pairs at distance d: C concentrated at d with weight -1/2, xi = d", "[corr][direct]") {
+  // 12 × 12 pairs on a lattice of spacing 8 (jitter ±0.5): distinct pairs are ≥ 8 − 1 − d apart,
+  // so with ℓ_max = 3 only the partners are within range and the answer is exact.
+  const double d = 1.25;  // the centre of bin 12 for dℓ = 0.1
+  for (double phi : {-1.0, 0.3, 2.5}) {
+    const auto f = isolated_pairs(12, 8.0, d, 3.1, phi, 0.5, 21);
+    const auto b = CorrelationBinning::make(3.0, 0.1, 8);
+    DirectCorrelator dc(b, 2);
+    CorrelationAccumulator acc(b);
+    FrameHistogram h;
+    dc.compute(f, h);
+    acc.add(h);
+    const auto r = acc.finish();
+    const int il = static_cast<int>(d / b.dl);
+    double integral = 0.0;  // ∫ C d²ℓ over the plane = Σ_bins C·A_bin
+    for (int k = 0; k < b.n_l; ++k) {
+      integral += r.C.value[static_cast<std::size_t>(k)] * b.annulus_area(k);
+      if (k != il) CHECK(r.C.value[static_cast<std::size_t>(k)] == 0.0);
+    }
+    CHECK(integral == Approx(-0.5).epsilon(1e-12));
+    CHECK(r.pair_count.value[static_cast<std::size_t>(il)] == 144.0);
+    // Per pair: F^i·F^j = −|F|² and ⟨F·F⟩ = |F|² averaged: −⟨|F|²⟩/⟨|F|²⟩ = −1 exactly.
+    CHECK(r.C_pair.value[static_cast<std::size_t>(il)] == Approx(-1.0).epsilon(1e-12));
+    CHECK(integral_ratio(b, r.C.value, b.n_l) == Approx(d).epsilon(1e-12));
+    if (phi >= 0) {  // all pairs along φ: only the θ bin of φ is populated
+      const int it = static_cast<int>(phi / (std::numbers::pi / 8));
+      for (int t = 0; t < 8; ++t) {
+        const double c = r.C_theta.value[b.index(il, t)];
+        if (t == it) {
+          CHECK(c * b.bin_area(il) == Approx(-0.5).epsilon(1e-12));
+        } else {
+          CHECK(c == 0.0);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("grains without a contact never contribute", "[corr][direct]") {
+  const auto f = random_frame(400, 18.0, 18.0, 2.0, 31);
+  std::vector<double> pos, force;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    pos.push_back(f.x[i]);
+    pos.push_back(f.y[i]);
+    // Grains with odd index get no contact and an enormous force: any leak would show.
+    const double scale = i % 2 ? 1e6 : 1.0;
+    force.push_back(scale * f.fx[i]);
+    force.push_back(scale * f.fy[i]);
+  }
+  std::vector<std::int32_t> pairs;
+  for (std::int32_t i = 0; i + 2 < static_cast<std::int32_t>(f.size()); i += 4) {
+    pairs.push_back(i);
+    pairs.push_back(i + 2);
+  }
+  const auto ff = make_force_frame(f.box, pos, force, pairs);
+  REQUIRE(ff.size() == 200);
+  auto even = f;
+  even.x.clear(), even.y.clear(), even.fx.clear(), even.fy.clear();
+  for (std::size_t i = 0; i < f.size(); i += 2) {
+    even.x.push_back(f.x[i]);
+    even.y.push_back(f.y[i]);
+    even.fx.push_back(f.fx[i]);
+    even.fy.push_back(f.fy[i]);
+  }
+  const auto b = CorrelationBinning::make(8.0, 0.2, 3);
+  DirectCorrelator d(b, 2);
+  FrameHistogram h1, h2;
+  d.compute(ff, h1);
+  d.compute(even, h2);
+  require_same(h1, h2, h2);
+  CHECK(h1.grains == 200.0);
+  REQUIRE_THROWS_WITH(make_force_frame(f.box, pos, force, {0, 400}), Catch::Contains("outside"));
+}
+
+TEST_CASE("independent random forces give C = 0 within the reported errors; correlated ones do not", "[corr][direct]") {
+  const auto b = CorrelationBinning::make(6.0, 0.25, 4);
+  DirectCorrelator d(b, 2);
+  auto run = [&](double common) {
+    CorrelationAccumulator acc(b);
+    FrameHistogram h;
+    std::mt19937_64 rng(77);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int t = 0; t < 60; ++t) {
+      auto f = random_frame(600, 25.0, 25.0, std::fmod(0.7 * t, 25.0), 1000 + static_cast<std::uint64_t>(t));
+      // An optional component shared by all grains of the frame correlates every pair.
+      const double cx = common * g(rng), cy = common * g(rng);
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        f.fx[i] += cx;
+        f.fy[i] += cy;
+      }
+      d.compute(f, h);
+      acc.add(h);
+    }
+    return acc.finish();
+  };
+  auto chi2 = [](const Estimate& e) {
+    double s = 0.0;
+    for (std::size_t k = 0; k < e.value.size(); ++k) s += (e.value[k] / e.error[k]) * (e.value[k] / e.error[k]);
+    return s / static_cast<double>(e.value.size());
+  };
+  const auto r = run(0.0);
+  REQUIRE(r.blocks.n_blocks >= 20);
+  // 24 isotropic and 96 anisotropic bins; with ~30-60 jackknife blocks the per-bin z = C/σ is
+  // nearly standard normal: χ²/dof of 24 (96) values has sd ≈ 0.29 (0.14), so [0.4, 1.9]
+  // ([0.55, 1.6]) is a > 3σ band. The same bound fails for correlated forces (next check).
+  CHECK(chi2(r.C) > 0.4);
+  CHECK(chi2(r.C) < 1.9);
+  CHECK(chi2(r.C_theta) > 0.55);
+  CHECK(chi2(r.C_theta) < 1.6);
+  CHECK(chi2(r.C_pair) < 1.9);
+  const auto rc = run(0.3);  // a shared component of 0.3: C_pair ≈ 0.09/1.09 ≈ 0.08 in every bin
+  CHECK(chi2(rc.C) > 5.0);
+  CHECK(rc.C_pair.value[10] == Approx(0.09 / 1.09).margin(0.05));
+}
+
+TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_image is not", "[corr][direct]") {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-40.0, 40.0);
+  for (auto box : {grancorr::formats::LeesEdwardsBox{31, 24, 15.5}, grancorr::formats::LeesEdwardsBox{12, 2.5, 6},
+                   grancorr::formats::LeesEdwardsBox{10, 10, 0}, grancorr::formats::LeesEdwardsBox{10, 13, 9.9}}) {
+    for (int k = 0; k < 2000; ++k) {
+      const double dx = u(rng), dy = u(rng);
+      double best = 1e300;
+      for (int a = -30; a <= 30; ++a)
+        for (int b = -30; b <= 30; ++b) {
+          const double x = dx + a * box.Lx + b * box.offset, y = dy + b * box.Ly;
+          best = std::min(best, x * x + y * y);
+        }
+      const auto s = shortest_image(box, dx, dy);
+      REQUIRE(s.x * s.x + s.y * s.y == Approx(best).epsilon(1e-12));
+    }
+  }
+  // (0, 13) in the 31 × 24 box at Δ = Lx/2 is its own shortest image (|ℓ| = 13 < the box limit
+  // 13.02), but box.minimum_image, taking the y image first, returns (−15.5, −11).
+  const grancorr::formats::LeesEdwardsBox box{31, 24, 15.5};
+  REQUIRE(box.max_unique_separation() > 13.0);
+  CHECK(shortest_image(box, 0.0, 13.0).y == 13.0);
+  CHECK(box.minimum_image(0.0, 13.0).y == -11.0);
+}
