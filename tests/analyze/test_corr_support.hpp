@@ -61,3 +61,27 @@ inline analyze::ForceFrame isolated_pairs(int per_side, double spacing, double d
 }
 
 }  // namespace grancorr::test
+
+namespace grancorr::test {
+
+// Uniform grains with forces that are a Gaussian-smoothed white noise (kernel width a, cut at
+// 4a): a smooth, positive C(ℓ) of range ~2a, for comparing the FFT with the direct method.
+inline analyze::ForceFrame smooth_field_frame(std::size_t n, double L, double offset, double a, std::uint64_t seed) {
+  auto f = random_frame(n, L, L, offset, seed);
+  std::vector<double> fx(n, 0.0), fy(n, 0.0);
+  const double cut2 = 16 * a * a;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto d = f.box.minimum_image(f.x[j] - f.x[i], f.y[j] - f.y[i]);
+      const double r2 = d.x * d.x + d.y * d.y;
+      if (r2 > cut2) continue;
+      const double k = std::exp(-0.5 * r2 / (a * a));
+      fx[i] += k * f.fx[j];
+      fy[i] += k * f.fy[j];
+    }
+  f.fx = fx;
+  f.fy = fy;
+  return f;
+}
+
+}  // namespace grancorr::test
