@@ -29,6 +29,9 @@ grancorr_require(Eigen3_FOUND libeigen3-dev "Eigen 3.4")
 pkg_check_modules(FFTW3 QUIET IMPORTED_TARGET fftw3)
 grancorr_require(FFTW3_FOUND libfftw3-dev "FFTW3")
 
+pkg_check_modules(CAIRO QUIET IMPORTED_TARGET cairo)
+grancorr_require(CAIRO_FOUND libcairo2-dev "cairo")
+
 find_package(GSL QUIET)
 grancorr_require(GSL_FOUND libgsl-dev "GSL")
 
