@@ -246,7 +246,7 @@ ForceStatisticsResult ForceStatistics::finish() const {
       const double x = static_cast<double>(mobilisation_[k]);
       // Within the slip tolerance above 1 the contact is at the Coulomb limit: last bin.
       bfric.add(x >= 1.0 && x <= violation ? std::nextafter(1.0, 0.0) : x);
-      if (x >= slip) sliding += 1.0;
+      if (x >= slip && x <= violation) sliding += 1.0;  // beyond 1 + tol: a violation, not sliding
     }
     v.assign(s_count, 0.0);
     v[s_n] = static_cast<double>(b1 - b0);

@@ -145,7 +145,7 @@ void print_summary(const ForceStatisticsResult& f, const NetworkResult& n, const
   std::printf("            R_g = %s; percolating (winding) clusters in %.2f %% of frames\n",
               pm(n.mean_rg, n.mean_rg_error).c_str(), 100.0 * n.wrapping_frame_fraction);
   if (f.has_friction) {
-    std::printf("  friction: sliding %s %% of %zu contacts (|F_t| >= (1 - %.0e) mu F_n); Coulomb violations %.3f %%\n",
+    std::printf("  friction: sliding %s %% of %zu contacts (|F_t|/(mu F_n) = 1 within %.0e); Coulomb violations %.3f %%\n",
                 pm(100.0 * f.sliding_fraction, 100.0 * f.sliding_fraction_error).c_str(), f.frictional_contacts,
                 o.slip_tolerance, 100.0 * f.mobilisation.above);
   }
@@ -409,7 +409,7 @@ void add_forces_command(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("--friction", opt->friction, "Require the friction statistics (error for a frictionless run)");
   sub->add_flag("--no-friction", opt->no_friction, "Skip the friction statistics even for frictional runs");
   sub->add_option("--friction-bins", opt->friction_bins, "Bins of |F_t|/(mu F_n) on [0, 1]")->check(CLI::PositiveNumber);
-  sub->add_option("--slip-tolerance", opt->slip_tolerance, "|F_t| >= (1 - tol) mu F_n counts as sliding")
+  sub->add_option("--slip-tolerance", opt->slip_tolerance, "| |F_t|/(mu F_n) - 1 | <= tol counts as sliding (above 1 + tol: Coulomb violation)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("-o,--output", opt->output, "Results file (HDF5): group /forces, replaced; other groups kept");
   sub->add_option("--csv", opt->csv, "Also write CSV tables into this directory");

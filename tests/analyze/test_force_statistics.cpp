@@ -226,6 +226,22 @@ TEST_CASE("friction: mobilisation distribution and sliding fraction", "[force][s
   }
 }
 
+TEST_CASE("friction: the Coulomb limit within tolerance slides, beyond it is a violation", "[force][statistics][friction]") {
+  // Mobilisations 0.2, 1, 1 + 5e-5 (inside the 1e-4 tolerance), 1.5: two slide, one violates.
+  ForceOptions o;
+  o.friction = true;
+  o.kde.bootstrap = 0;
+  ForceStatistics s(o);
+  const RunForceParameters fr{{0.5, 0.01}, 0.5};
+  auto c = make_frame({1.0, 2.0, 4.0, 1.0}, {-1.0, -2.0, -3.0, -0.5});
+  c.force_tangential = {0.2 * 0.5 * 1.0, -1.0 * 0.5 * 2.0, (1.0 + 5e-5) * 0.5 * 4.0, 1.5 * 0.5 * 1.0};
+  s.add(c, std::vector<double>(8, 1.0), fr);
+  const auto r = s.finish();
+  CHECK(r.sliding_fraction == Approx(0.5));
+  CHECK(r.mobilisation.above == Approx(0.25));
+  CHECK(r.mobilisation.count.back() == 2.0);
+}
+
 TEST_CASE("bad input: no contacts, no pre-solve velocities, friction asked of a frictionless run", "[force][statistics]") {
   ForceStatistics empty;
   empty.add(FrameContacts{}, {}, run);  // a frame without contacts is fine…

@@ -11,7 +11,8 @@
 //    binned densities (linear bins + overflow bin);
 //  - the fraction of contacts whose F_n equals F_bc within a relative tolerance;
 //  - friction (μ > 0): the distribution of the mobilisation |F_t|/(μ F_n) on [0, 1] and the
-//    fraction of sliding contacts (mobilisation ≥ 1 − tolerance).
+//    fraction of sliding contacts (|mobilisation − 1| ≤ tolerance; above 1 + tolerance the contact
+//    violates Coulomb's law and is counted apart, as Histogram::above).
 // Accumulator: add(frame) / merge(later) / finish(). The per-contact forces are kept (float32:
 // 4 bytes per contact, 8 for approaching ones, +4 with friction) because the normalisation ⟨F⟩,
 // the exact KS statistic and the KDE need the pooled sample.
@@ -35,7 +36,7 @@ struct ForceOptions {
   double bc_tolerance = 1e-4;       // |F_n − F_bc| ≤ tol F_bc counts as "equals its binary force"
   bool friction = false;            // compute the mobilisation statistics (needs μ > 0 and F_t)
   std::size_t friction_bins = 20;   // bins of |F_t|/(μF_n) on [0, 1]
-  double slip_tolerance = 1e-4;     // mobilisation ≥ 1 − tol: sliding; > 1 + tol: Coulomb violation
+  double slip_tolerance = 1e-4;     // |mobilisation − 1| ≤ tol: sliding; > 1 + tol: Coulomb violation
   std::size_t curve_points = 201;   // KDE curves stored on [0, range]
   std::size_t max_blocks = 512;     // stored frame blocks (memory bound of the block errors)
   KdeOptions kde;
