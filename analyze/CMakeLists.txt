@@ -2,6 +2,10 @@
 # Library: one concept per file (see README, architecture). Add sources to the list of their issue.
 add_library(grancorr_analyze
   src/frame_source.cpp
+  src/correlation_result.cpp
+  src/block_errors.cpp
+  src/pair_correlation.cpp
+  src/fft_correlation.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
@@ -16,9 +20,12 @@ set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_I
 add_executable(grancorr-analyze
   src/main.cpp
   src/info_command.cpp
+  src/corr_command.cpp
 )
 target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr-analyze)
 
 install(TARGETS grancorr_analyze grancorr-analyze EXPORT grancorrTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The direct pair kernel needs sqrt without errno to vectorise (corr, issue 4).
+set_source_files_properties(src/pair_correlation.cpp src/fft_correlation.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -13,5 +13,6 @@ struct CommandContext {
 };
 
 void add_info_command(CLI::App& app, CommandContext& ctx);
+void add_corr_command(CLI::App&, CommandContext&);
 
 }  // namespace grancorr::analyze

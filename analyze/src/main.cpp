@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
                                         grancorr::formats::source_revision() + ")");
   app.require_subcommand(1);
   add_info_command(app, ctx);
+  add_corr_command(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
