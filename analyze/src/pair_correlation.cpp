@@ -160,8 +160,10 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   const double d1 = Lx * Ly / std::hypot(D, Ly);  // spacing of the planes s1 = const
   const double d2 = Ly;                          // spacing of the planes s2 = const
   const double area = Lx * Ly;
-  // Cell width ~ R/2, but at least ~3 grains per cell on average.
-  const double w = std::max(0.5 * R, std::sqrt(3.0 * area / static_cast<double>(N)));
+  // Cell width ~ R/4 (the stencil rows are clipped to the chord of the circle per grain), but at
+  // least ~2 grains per cell on average.
+  const double w = std::max(0.25 * R, std::sqrt(2.0 * area / static_cast<double>(N)));
+  const double R2 = R * R;
   const int M1 = static_cast<int>(std::clamp(std::floor(d1 / w), 1.0, 4096.0));
   const int M2 = static_cast<int>(std::clamp(std::floor(d2 / w), 1.0, 4096.0));
   const int n1 = static_cast<int>(std::ceil(M1 * R / d1 * (1.0 + 1e-12)));
@@ -239,20 +241,37 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
         const std::int64_t row = c2 + o2;
         const std::int64_t m2 = floor_div(row, M2);
         const std::int64_t rr = row - m2 * M2;
-        const int lo = o2 == 0 ? 0 : -n1;
-        std::int64_t col = c1 + lo;
-        const std::int64_t col_end = c1 + n1;  // inclusive
-        while (col <= col_end) {
-          const std::int64_t m1 = floor_div(col, M1);
-          const std::int64_t rc0 = col - m1 * M1;
-          const std::int64_t last = std::min<std::int64_t>(col_end, (m1 + 1) * M1 - 1);
-          const std::int64_t rc1 = last - m1 * M1;
-          const bool own = (o2 == 0 && col == c1);  // the segment that starts with the own cell
-          const auto ja0 = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(rr * M1 + rc0)]);
-          const auto jb = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(rr * M1 + rc1 + 1)]);
-          const double sx = static_cast<double>(m1) * Lx + static_cast<double>(m2) * D;
-          const double sy = static_cast<double>(m2) * Ly;
-          for (std::size_t i = a; i < b; ++i) {
+        // The target row, unwrapped: s2 ∈ [row/M2, (row+1)/M2); its cells' x extent depends on s2.
+        const double s2lo = static_cast<double>(row) / M2, s2hi = static_cast<double>(row + 1) / M2;
+        const double dlo = std::min(D * s2lo, D * s2hi), dhi = std::max(D * s2lo, D * s2hi);
+        const double sx2 = static_cast<double>(m2) * D;
+        const double sy = static_cast<double>(m2) * Ly;
+        const std::int64_t lo_st = c1 + (o2 == 0 ? 0 : -n1);
+        const std::int64_t hi_st = c1 + n1;
+        for (std::size_t i = a; i < b; ++i) {
+          // Clip the stencil row to the chord of the ℓ_max circle: a grain of the row is at least
+          // dy_min above grain i, so |dx| ≤ sqrt(R² − dy_min²). Only shrinks the visited set, and
+          // keeps every pair within R (the test suite compares with the O(N²) reference).
+          const double dy_min = o2 == 0 ? 0.0 : std::max(0.0, Ly * s2lo - Y_[i]);
+          const double c2sq = R2 - dy_min * dy_min;
+          if (c2sq < 0.0) continue;
+          const double chord = std::sqrt(c2sq) * (1.0 + 1e-12) + 1e-12 * Lx;
+          const auto col_lo = std::max<std::int64_t>(
+              lo_st, static_cast<std::int64_t>(std::ceil((X_[i] - chord - dhi) * M1 / Lx)) - 1);
+          const auto col_hi =
+              std::min<std::int64_t>(hi_st, static_cast<std::int64_t>(std::floor((X_[i] + chord - dlo) * M1 / Lx)));
+          // Row 0 always starts at the own cell (pairs j > i in it), whatever rounding says.
+          std::int64_t col = o2 == 0 ? c1 : col_lo;
+          while (col <= col_hi) {
+            const std::int64_t m1 = floor_div(col, M1);
+            const std::int64_t rc0 = col - m1 * M1;
+            const std::int64_t last = std::min<std::int64_t>(col_hi, (m1 + 1) * M1 - 1);
+            const std::int64_t rc1 = last - m1 * M1;
+            const bool own = (o2 == 0 && col == c1);  // the segment that starts with the own cell
+            const auto ja0 = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(rr * M1 + rc0)]);
+            const auto jb = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(rr * M1 + rc1 + 1)]);
+            const double sx = static_cast<double>(m1) * Lx + sx2;
+            col = last + 1;
             const std::size_t ja = own ? i + 1 : ja0;
             if (ja >= jb) continue;
             const std::size_t n = jb - ja;
@@ -266,7 +285,6 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
             scatter(idx.data(), wt.data(), n, hist.data());
             evaluated += n;
           }
-          col = last + 1;
         }
       }
     }
