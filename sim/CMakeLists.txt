@@ -1,2 +1,21 @@
 # grancorr_sim: the Contact Dynamics simulator library, and grancorr-sim. Uses formats only.
-# (Sources are added as they land.)
+add_library(grancorr_sim
+  src/scene.cpp
+  src/packing.cpp
+  src/cell_list.cpp
+  src/contacts.cpp
+  src/nlgs.cpp
+  src/clusters.cpp
+  src/stepper.cpp
+  src/observables.cpp
+)
+add_library(grancorr::sim ALIAS grancorr_sim)
+target_include_directories(grancorr_sim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(grancorr_sim PUBLIC grancorr_formats Threads::Threads
+                      PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus)
+grancorr_warnings(grancorr_sim)
+set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+install(TARGETS grancorr_sim EXPORT grancorrTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

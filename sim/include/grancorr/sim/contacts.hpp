@@ -1,0 +1,85 @@
+#pragma once
+// Candidate contacts of one step and the discrete impact law they obey.
+//
+// THE DISCRETE LAW (also in sim/README-physics.md). For a listed pair with start-of-step gap
+// g = |d| − r_i − r_j (d = r_j − r_i, minimum image), normal n = d/|d|, tangent t = (−n_y, n_x),
+// and relative lab velocity at the contact point u = (c_j − c_i) + γ̇ d_y x̂ − (ω_i ℓ_i + ω_j ℓ_j) t
+// computed from the FREE velocities (after the SLLOD free flight, before any impulse) = u⁻:
+//   • the pair enters the step's problem when g < alert (alert ≥ the largest approach dt·|u|);
+//   • it is IMPACTING when the free motion would close it within the step, g + dt u⁻_n ≤ 0;
+//   • normal law, Signorini–Newton: 0 ≤ P_n ⊥ (u⁺_n − τ_n) ≥ 0 with the target
+//         τ_n = max(−e u⁻_n, −g/dt)   if impacting,        τ_n = −g/dt   otherwise.
+//     An impacting pair leaves with exactly −e u⁻_n (Eq. 1), unless it already overlaps (g < 0,
+//     only after an incomplete solve) and −g/dt is larger: then the end-of-step gap is 0, which
+//     removes the overlap in one step (the gap correction). A non-impacting pair is only kept
+//     from penetrating: u⁺_n ≥ −g/dt means the linearised end-of-step gap g + dt u⁺_n ≥ 0, and
+//     the true gap is ≥ its linearisation (|d + δ| ≥ (d + δ)·n), so no new overlap can form.
+//   • tangential law (μ > 0): target τ_t = e_t u⁻_t (Eq. 1); stick when |P_t| ≤ μ P_n can reach
+//     it, otherwise slip with P_t = ∓μ P_n opposing u⁺_t − τ_t (Coulomb). A pair with P_n = 0
+//     carries no tangential impulse.
+// Why: the restitution is applied to the pre-collision velocity of the step the pair would
+// close, so an isolated binary collision obeys Eq. 1 to rounding (the collision happens up to
+// dt|u⁻_n| before touching: an error of order dt, the price of a fixed-step rigid method, and the
+// reason dt is a convergence parameter). Closed contacts (g ≈ 0, u⁻_n ≈ 0) get τ_n ≈ 0, the
+// perfectly plastic limit of persistent contacts in a cluster. The impulse P = P_n n + P_t t
+// acts on j and −P on i; the force reported is P/dt. The contact point divides d in the ratio
+// r_i : r_j (lever arms ℓ_i = r_i|d|/(r_i + r_j), ℓ_j = r_j|d|/(r_i + r_j)): the arms then sum to
+// |d| even when the pair is resolved at a small gap, so angular momentum is conserved exactly.
+#include <cstdint>
+#include <vector>
+
+#include "grancorr/formats/lees_edwards.hpp"
+#include "grancorr/sim/cell_list.hpp"
+#include "grancorr/sim/grains.hpp"
+
+namespace grancorr::sim {
+
+struct ContactLaw {
+  double restitution_normal = 0.0;
+  double restitution_tangential = 0.0;
+  double friction = 0.0;
+  double shear_rate = 0.0;
+  double dt = 0.0;
+  [[nodiscard]] bool frictional() const noexcept { return friction > 0.0; }
+};
+
+// Structure of arrays, one row per candidate contact of the step.
+struct Contacts {
+  std::vector<std::int32_t> i, j;
+  std::vector<std::int32_t> slot;    // index in the neighbour list (warm-start storage)
+  std::vector<double> nx, ny;        // unit normal from i to j (minimum image)
+  std::vector<double> dist, gap;     // |d| and g at the start of the step
+  std::vector<double> dy;            // d_y of the minimum image (affine relative velocity γ̇ d_y x̂)
+  std::vector<double> un_pre, ut_pre;  // u⁻_n, u⁻_t (lab frame, free velocities)
+  std::vector<double> target_n, target_t;
+  std::vector<double> arm_i, arm_j;  // lever arms of the contact point, summing to |d| (below)
+  std::vector<double> wnn, wtt;      // Delassus diagonal (W_nt = 0 exactly for two discs)
+  std::vector<double> pn, pt;        // impulses: warm start on input, solution on output
+  std::vector<std::int32_t> round;   // solve round in which the contact joined the problem (−1: dormant)
+
+  [[nodiscard]] std::size_t size() const noexcept { return i.size(); }
+  void clear();
+  void reserve(std::size_t k);
+  // Reorders the first order.size() rows of every column by `order` (row r of the result is row
+  // order[r] of the input, order a permutation of 0..order.size()−1); later rows are untouched.
+  void permute(const std::vector<std::int32_t>& order);
+};
+
+// Builds the step's contacts from the neighbour list: pairs with gap < alert, their frames,
+// effective masses, pre-solve velocities, targets and warm-start impulses. Also returns the
+// largest overlap max(0, −g) among all listed pairs.
+double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
+                      const NeighbourList& nl, Contacts& out);
+
+// Relative normal and tangential velocity of contact k for the current grain velocities.
+inline double normal_velocity(const Grains& g, const Contacts& c, std::size_t k, double shear_rate) {
+  const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
+  return (g.cx[b] - g.cx[a] + shear_rate * c.dy[k]) * c.nx[k] + (g.cy[b] - g.cy[a]) * c.ny[k];
+}
+inline double tangential_velocity(const Grains& g, const Contacts& c, std::size_t k, double shear_rate) {
+  const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
+  return -(g.cx[b] - g.cx[a] + shear_rate * c.dy[k]) * c.ny[k] + (g.cy[b] - g.cy[a]) * c.nx[k] -
+         g.omega[a] * c.arm_i[k] - g.omega[b] * c.arm_j[k];
+}
+
+}  // namespace grancorr::sim

@@ -1,0 +1,49 @@
+#pragma once
+// Nonlinear Gauss–Seidel over the contacts of one cluster, with an exact local solve per contact:
+// frictionless, the 1D projection P_n = max(0, P_n + (τ_n − u_n)/W_nn); frictional, the 2D
+// problem with the 2×2 Delassus block W solved by cases (no contact / stick / slip forward / slip
+// backward) — not a cone relaxation (REFERENCES §4).
+//
+// Stopping rule (per cluster): after a sweep, with ΔP the change of each contact's impulse vector
+// in that sweep and P̄ the mean normal impulse of the contacts with P_n > 0,
+//     sqrt(mean |ΔP|²) ≤ tol·P̄   and   max |ΔP| ≤ 16·tol·P̄            (LMGC90 'QM/16'),
+// then a full residual — the largest change a Jacobi pass of local solves would make, relative
+// to P̄ — must also be ≤ 16·tol; otherwise sweeping continues. All criteria are relative, so the
+// solve is invariant under a scaling of all velocities (Bagnold invariance holds bit for bit).
+// A cluster that reaches max_iterations sweeps is reported as capped.
+#include <cstdint>
+
+#include "grancorr/sim/contacts.hpp"
+#include "grancorr/sim/grains.hpp"
+#include "grancorr/sim/scene.hpp"
+
+namespace grancorr::sim {
+
+struct SolveStats {
+  std::int64_t iterations = 0;      // largest sweep count over the clusters of the step
+  std::int64_t contact_updates = 0; // local solves performed (all clusters)
+  std::int64_t capped_clusters = 0; // clusters that hit max_iterations
+  double residual = 0.0;            // largest final residual over clusters (relative to P̄)
+  std::int64_t rounds = 0;          // active-set rounds of the step (clusters.hpp, solve_step)
+  std::int64_t largest_cluster = 0; // contacts in the largest cluster
+  void merge(const SolveStats& o) noexcept;
+};
+
+// The exact local problem of one contact. u0 = (u0_n, u0_t): the contact's relative velocity
+// without its own impulse; returns the impulse solving the law for this contact alone.
+struct LocalImpulse {
+  double pn, pt;
+};
+LocalImpulse local_solve_normal(double u0n, double target_n, double wnn) noexcept;
+LocalImpulse local_solve_coulomb(double u0n, double u0t, double target_n, double target_t, double wnn,
+                                 double wnt, double wtt, double mu) noexcept;
+
+// Applies the warm-start impulses of contacts [first, last) to the grain velocities.
+void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t last, bool frictional);
+
+// Solves contacts [first, last) (one connected cluster, warm start already applied) to the
+// stopping rule; updates impulses and grain velocities.
+SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
+                         const SolverSettings& settings);
+
+}  // namespace grancorr::sim

@@ -1,0 +1,53 @@
+#pragma once
+// Scene parameters of a simulation: everything that defines the physics and the numerics of a run,
+// with its validation and the embedded default scene. Units: lengths in the unit of σ's number
+// (σ = 1.4 by default), time in 1/γ̇ (γ̇ = 1 by default), mass from an area density of 1
+// (m = π d²/4), so stresses are force per length.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace grancorr::sim {
+
+struct SolverSettings {
+  // Relative tolerance of the Gauss–Seidel stopping rule: the quadratic mean of the per-sweep
+  // impulse change must be ≤ tolerance × mean impulse and its maximum ≤ 16 × tolerance × mean
+  // impulse (LMGC90's 'QM/16'), confirmed by a final full residual of the same size.
+  double tolerance = 1e-6;
+  std::int64_t max_iterations = 2000;  // sweeps per cluster per step; a capped solve is counted
+};
+
+struct Scene {
+  std::int64_t grains = 2500;            // N
+  double packing_fraction = 0.8;         // ν = Σ π d²/4 / (Lx Ly)
+  double diameter_mean = 1.4;            // σ
+  double diameter_halfwidth = 0.26 * 1.4;  // Δ: diameters uniform in [σ − Δ, σ + Δ]
+  double restitution_normal = 0.5;       // e ∈ [0, 1]
+  double restitution_tangential = 0.0;   // e_t ∈ [−1, 1]
+  double friction = 0.0;                 // μ ≥ 0
+  double shear_rate = 1.0;               // γ̇ ≥ 0 (flow along x, gradient along y)
+  std::optional<double> time_step;       // dt > 0; unset: default_time_step()
+  std::uint64_t seed = 1;
+  std::optional<double> initial_temperature;  // T0 ≥ 0 of the initial Maxwellian; unset: (γ̇σ)²/10
+  std::optional<double> skin;            // Verlet-list skin > 0; unset: 0.3 σ
+  int threads = 1;                       // worker threads (results depend only on the count)
+  SolverSettings solver;
+};
+
+// Throws std::invalid_argument with one line naming the parameter, its value and the allowed range.
+void validate(const Scene& s);
+
+// dt used when time_step is unset: a strain of 2·10⁻³ per step at ν ≥ 0.6, growing as the gas gets
+// dilute (mean free time grows), capped at 10⁻² strain. A documented choice, not a stability limit.
+double default_time_step(const Scene& s);
+
+// Fills the unset derived values (time_step, initial_temperature, skin) of a validated scene.
+Scene resolved(Scene s);
+
+// Reads a scene from TOML (keys as in Scene, solver settings in a [solver] table); unknown keys
+// are an error (a typo must not silently run the default). Throws std::invalid_argument.
+Scene scene_from_toml(const std::string& text, Scene base = {});
+Scene scene_from_toml_file(const std::string& path, Scene base = {});
+std::string scene_to_toml(const Scene& s);
+
+}  // namespace grancorr::sim

@@ -1,0 +1,147 @@
+#include "grancorr/sim/cell_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <thread>
+
+namespace grancorr::sim {
+
+namespace {
+
+using formats::LeesEdwardsBox;
+
+struct Candidate {
+  std::int32_t i, j;
+};
+
+void sort_pairs(std::vector<Candidate>& c) {
+  std::sort(c.begin(), c.end(), [](Candidate a, Candidate b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+}
+
+void add_if_close(const Grains& g, const LeesEdwardsBox& box, double extra, double scale, std::int32_t a,
+                  std::int32_t b, std::vector<Candidate>& out) {
+  const auto d = box.minimum_image(g.x[b] - g.x[a], g.y[b] - g.y[a]);
+  const double cut = scale * (g.radius[a] + g.radius[b]) + extra;
+  if (d.x * d.x + d.y * d.y < cut * cut) out.push_back(a < b ? Candidate{a, b} : Candidate{b, a});
+}
+
+}  // namespace
+
+void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairList& out, int threads,
+                double scale) {
+  const auto n = static_cast<std::int32_t>(g.size());
+  const double r_max = n > 0 ? *std::max_element(g.radius.begin(), g.radius.end()) : 0.0;
+  const double w_min = 2.0 * scale * r_max + extra;
+  const int ncx = static_cast<int>(std::floor(box.Lx / w_min));
+  const int ncy = static_cast<int>(std::floor(box.Ly / w_min));
+  std::vector<Candidate> found;
+
+  if (ncx < 4 || ncy < 3) {
+    // Too few cells for a duplicate-free stencil: all pairs (small systems only).
+    for (std::int32_t a = 0; a < n; ++a)
+      for (std::int32_t b = a + 1; b < n; ++b) add_if_close(g, box, extra, scale, a, b, found);
+  } else {
+    const double wx = box.Lx / ncx, wy = box.Ly / ncy;
+    // Counting sort of grains into cells; within a cell grains stay in index order.
+    const int ncell = ncx * ncy;
+    std::vector<std::int32_t> start(static_cast<std::size_t>(ncell) + 1, 0), item(static_cast<std::size_t>(n));
+    std::vector<std::int32_t> cell_of(static_cast<std::size_t>(n));
+    for (std::int32_t a = 0; a < n; ++a) {
+      int ix = static_cast<int>(std::floor((g.x[a] + 0.5 * box.Lx) / wx));
+      int iy = static_cast<int>(std::floor((g.y[a] + 0.5 * box.Ly) / wy));
+      ix = std::clamp(ix, 0, ncx - 1);
+      iy = std::clamp(iy, 0, ncy - 1);
+      cell_of[a] = iy * ncx + ix;
+      ++start[cell_of[a] + 1];
+    }
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    {
+      std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+      for (std::int32_t a = 0; a < n; ++a) item[fill[cell_of[a]]++] = a;
+    }
+    const double shift = box.offset / wx;  // Δ in cell widths, in [0, ncx)
+
+    auto cell_pairs = [&](int c0, int c1, std::vector<Candidate>& acc) {
+      for (std::int32_t p = start[c0]; p < start[c0 + 1]; ++p) {
+        const std::int32_t a = item[p];
+        for (std::int32_t q = (c0 == c1 ? p + 1 : start[c1]); q < start[c1 + 1]; ++q)
+          add_if_close(g, box, extra, scale, a, item[q], acc);
+      }
+    };
+    auto do_rows = [&](int row0, int row1, std::vector<Candidate>& acc) {
+      for (int iy = row0; iy < row1; ++iy) {
+        for (int ix = 0; ix < ncx; ++ix) {
+          const int c = iy * ncx + ix;
+          cell_pairs(c, c, acc);
+          cell_pairs(c, iy * ncx + (ix + 1) % ncx, acc);
+          if (iy + 1 < ncy) {
+            for (int dx = -1; dx <= 1; ++dx) cell_pairs(c, (iy + 1) * ncx + (ix + dx + ncx) % ncx, acc);
+          } else {
+            // Row 0's image is shifted by +Δ: column c' overlaps when c' ∈ (ix − 2 − s, ix + 2 − s).
+            const int lo = static_cast<int>(std::floor(ix - 2 - shift)) + 1;
+            const int hi = static_cast<int>(std::ceil(ix + 2 - shift)) - 1;
+            for (int cc = lo; cc <= hi; ++cc) cell_pairs(c, ((cc % ncx) + ncx) % ncx, acc);
+          }
+        }
+      }
+    };
+    const int nt = std::max(1, std::min(threads, ncy / 2));
+    if (nt == 1) {
+      do_rows(0, ncy, found);
+    } else {
+      std::vector<std::vector<Candidate>> part(static_cast<std::size_t>(nt));
+      std::vector<std::thread> pool;
+      for (int t = 1; t < nt; ++t)
+        pool.emplace_back([&, t] { do_rows(ncy * t / nt, ncy * (t + 1) / nt, part[t]); });
+      do_rows(0, ncy / nt, part[0]);
+      for (auto& th : pool) th.join();
+      std::size_t total = 0;
+      for (const auto& p : part) total += p.size();
+      found.reserve(total);
+      for (const auto& p : part) found.insert(found.end(), p.begin(), p.end());
+    }
+  }
+  sort_pairs(found);
+  out.i.resize(found.size());
+  out.j.resize(found.size());
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    out.i[k] = found[k].i;
+    out.j[k] = found[k].j;
+  }
+}
+
+bool NeighbourList::needs_rebuild(const Grains& g, double d_max, double alert) const {
+  if (builds == 0) return true;
+  double p2 = 0.0;
+  for (std::size_t a = 0; a < g.size(); ++a) p2 = std::max(p2, g.px[a] * g.px[a] + g.py[a] * g.py[a]);
+  const double p = std::sqrt(p2);
+  const double moved = 2.0 * p + strain_since_build * (d_max + alert + 2.0 * p);
+  return moved >= built_skin - alert;
+}
+
+void NeighbourList::rebuild(Grains& g, const formats::LeesEdwardsBox& box, int threads) {
+  PairList fresh;
+  find_pairs(g, box, skin, fresh, threads);
+  std::vector<double> wn(fresh.size(), 0.0), wt(fresh.size(), 0.0);
+  // Both lists are sorted by (i, j): a merge carries the warm start of persisting pairs.
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < fresh.size(); ++k) {
+    while (o < pairs.size() && (pairs.i[o] < fresh.i[k] || (pairs.i[o] == fresh.i[k] && pairs.j[o] < fresh.j[k])))
+      ++o;
+    if (o < pairs.size() && pairs.i[o] == fresh.i[k] && pairs.j[o] == fresh.j[k]) {
+      wn[k] = warm_n[o];
+      wt[k] = warm_t[o];
+    }
+  }
+  pairs = std::move(fresh);
+  warm_n = std::move(wn);
+  warm_t = std::move(wt);
+  built_skin = skin;
+  strain_since_build = 0.0;
+  std::fill(g.px.begin(), g.px.end(), 0.0);
+  std::fill(g.py.begin(), g.py.end(), 0.0);
+  ++builds;
+}
+
+}  // namespace grancorr::sim

@@ -1,0 +1,83 @@
+#include "grancorr/sim/contacts.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace grancorr::sim {
+
+void Contacts::clear() {
+  for (auto* v : {&i, &j, &slot, &round}) v->clear();
+  for (auto* v : {&nx, &ny, &dist, &gap, &dy, &un_pre, &ut_pre, &target_n, &target_t, &arm_i, &arm_j, &wnn, &wtt, &pn, &pt})
+    v->clear();
+}
+
+void Contacts::reserve(std::size_t k) {
+  for (auto* v : {&i, &j, &slot, &round}) v->reserve(k);
+  for (auto* v : {&nx, &ny, &dist, &gap, &dy, &un_pre, &ut_pre, &target_n, &target_t, &arm_i, &arm_j, &wnn, &wtt, &pn, &pt})
+    v->reserve(k);
+}
+
+namespace {
+template <class T>
+void apply_order(std::vector<T>& v, const std::vector<std::int32_t>& order, std::vector<T>& tmp) {
+  tmp = v;
+  for (std::size_t r = 0; r < order.size(); ++r) tmp[r] = v[static_cast<std::size_t>(order[r])];
+  v.swap(tmp);
+}
+}  // namespace
+
+void Contacts::permute(const std::vector<std::int32_t>& order) {
+  std::vector<std::int32_t> ti;
+  for (auto* v : {&i, &j, &slot, &round}) apply_order(*v, order, ti);
+  std::vector<double> td;
+  for (auto* v : {&nx, &ny, &dist, &gap, &dy, &un_pre, &ut_pre, &target_n, &target_t, &arm_i, &arm_j, &wnn, &wtt, &pn, &pt})
+    apply_order(*v, order, td);
+}
+
+double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
+                      const NeighbourList& nl, Contacts& out) {
+  out.clear();
+  double max_overlap = 0.0;
+  const double dt = law.dt, e = law.restitution_normal, et = law.restitution_tangential;
+  const bool fric = law.frictional();
+  for (std::size_t s = 0; s < nl.pairs.size(); ++s) {
+    const auto a = static_cast<std::size_t>(nl.pairs.i[s]), b = static_cast<std::size_t>(nl.pairs.j[s]);
+    const auto d = box.minimum_image(g.x[b] - g.x[a], g.y[b] - g.y[a]);
+    const double dist = std::sqrt(d.x * d.x + d.y * d.y);
+    const double gap = dist - g.radius[a] - g.radius[b];
+    max_overlap = std::max(max_overlap, -gap);
+    if (!(gap < alert)) continue;
+    const double nx = d.x / dist, ny = d.y / dist;
+    // Relative lab velocity of j's image w.r.t. i: Δc + γ̇ d_y x̂ (REFERENCES §2: the image across
+    // the boundary gains −kγ̇Ly x̂, and y_j − kLy − y_i = d_y).
+    const double ux = g.cx[b] - g.cx[a] + law.shear_rate * d.y, uy = g.cy[b] - g.cy[a];
+    const double un = ux * nx + uy * ny;
+    const double arm_a = g.radius[a] * dist / (g.radius[a] + g.radius[b]), arm_b = dist - arm_a;
+    const double ut = -ux * ny + uy * nx - g.omega[a] * arm_a - g.omega[b] * arm_b;
+    const bool impacting = gap + dt * un <= 0.0;
+    const double tn = impacting ? std::max(-e * un, -gap / dt) : -gap / dt;
+    const double wn = g.inv_mass[a] + g.inv_mass[b];
+    out.i.push_back(static_cast<std::int32_t>(a));
+    out.j.push_back(static_cast<std::int32_t>(b));
+    out.slot.push_back(static_cast<std::int32_t>(s));
+    out.nx.push_back(nx);
+    out.ny.push_back(ny);
+    out.dist.push_back(dist);
+    out.gap.push_back(gap);
+    out.dy.push_back(d.y);
+    out.un_pre.push_back(un);
+    out.ut_pre.push_back(ut);
+    out.target_n.push_back(tn);
+    out.target_t.push_back(et * ut);
+    out.wnn.push_back(wn);
+    out.arm_i.push_back(arm_a);
+    out.arm_j.push_back(arm_b);
+    out.wtt.push_back(wn + arm_a * arm_a * g.inv_inertia[a] + arm_b * arm_b * g.inv_inertia[b]);
+    out.pn.push_back(nl.warm_n[s]);
+    out.pt.push_back(fric ? nl.warm_t[s] : 0.0);
+    out.round.push_back(-1);
+  }
+  return std::max(max_overlap, 0.0);
+}
+
+}  // namespace grancorr::sim

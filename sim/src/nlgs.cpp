@@ -1,0 +1,190 @@
+#include "grancorr/sim/nlgs.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace grancorr::sim {
+
+void SolveStats::merge(const SolveStats& o) noexcept {
+  iterations = std::max(iterations, o.iterations);
+  contact_updates += o.contact_updates;
+  capped_clusters += o.capped_clusters;
+  residual = std::max(residual, o.residual);
+  rounds = std::max(rounds, o.rounds);
+  largest_cluster = std::max(largest_cluster, o.largest_cluster);
+}
+
+LocalImpulse local_solve_normal(double u0n, double target_n, double wnn) noexcept {
+  return {std::max(0.0, (target_n - u0n) / wnn), 0.0};
+}
+
+LocalImpulse local_solve_coulomb(double u0n, double u0t, double target_n, double target_t, double wnn, double wnt,
+                                 double wtt, double mu) noexcept {
+  // No contact: the pair reaches its normal target without any impulse.
+  if (u0n >= target_n) return {0.0, 0.0};
+  const double rn = target_n - u0n, rt = target_t - u0t;
+  // Stick: both targets reached, inside the Coulomb cone.
+  const double det = wnn * wtt - wnt * wnt;
+  const double spn = (wtt * rn - wnt * rt) / det, spt = (wnn * rt - wnt * rn) / det;
+  if (spn >= 0.0 && std::abs(spt) <= mu * spn) return {spn, spt};
+  // Slip: P_t = s μ P_n, normal target reached, sliding (relative to the target) opposite to P_t.
+  for (const double s : {1.0, -1.0}) {
+    const double pn = rn / (wnn + s * mu * wnt);
+    if (!(pn >= 0.0)) continue;
+    const double pt = s * mu * pn;
+    const double ut = u0t + wnt * pn + wtt * pt;
+    if (s * (ut - target_t) <= 0.0) return {pn, pt};
+  }
+  // Unreachable for a positive definite W with W_nt = 0 (two discs); kept as a safe projection.
+  const double pn = std::max(0.0, rn / wnn);
+  return {pn, std::clamp(rt / wtt, -mu * pn, mu * pn)};
+}
+
+void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t last, bool frictional) {
+  for (std::size_t k = first; k < last; ++k) {
+    const double pn = c.pn[k], pt = frictional ? c.pt[k] : 0.0;
+    if (pn == 0.0 && pt == 0.0) continue;
+    const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
+    const double px = pn * c.nx[k] - pt * c.ny[k], py = pn * c.ny[k] + pt * c.nx[k];
+    g.cx[b] += px * g.inv_mass[b];
+    g.cy[b] += py * g.inv_mass[b];
+    g.cx[a] -= px * g.inv_mass[a];
+    g.cy[a] -= py * g.inv_mass[a];
+    if (frictional) {
+      g.omega[a] -= c.arm_i[k] * pt * g.inv_inertia[a];
+      g.omega[b] -= c.arm_j[k] * pt * g.inv_inertia[b];
+    }
+  }
+}
+
+namespace {
+
+struct SweepNorms {
+  double sum_dp2 = 0.0, max_dp = 0.0, sum_p = 0.0;
+  std::int64_t active = 0;
+};
+
+// One Gauss–Seidel sweep, frictionless: only normal impulses and translations.
+SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t last, double shear_rate,
+                        bool backward) {
+  SweepNorms s;
+  double* __restrict cx = g.cx.data();
+  double* __restrict cy = g.cy.data();
+  const double* __restrict im = g.inv_mass.data();
+  const std::size_t count = last - first;
+  for (std::size_t q = 0; q < count; ++q) {
+    const std::size_t k = backward ? last - 1 - q : first + q;
+    const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
+    const double nx = c.nx[k], ny = c.ny[k];
+    const double un = (cx[b] - cx[a] + shear_rate * c.dy[k]) * nx + (cy[b] - cy[a]) * ny;
+    const double old = c.pn[k];
+    const double pn = std::max(0.0, old + (c.target_n[k] - un) / c.wnn[k]);
+    const double dp = pn - old;
+    if (dp != 0.0) {
+      c.pn[k] = pn;
+      cx[b] += dp * nx * im[b];
+      cy[b] += dp * ny * im[b];
+      cx[a] -= dp * nx * im[a];
+      cy[a] -= dp * ny * im[a];
+    }
+    s.sum_dp2 += dp * dp;
+    s.max_dp = std::max(s.max_dp, std::abs(dp));
+    s.sum_p += pn;
+    s.active += pn > 0.0;
+  }
+  return s;
+}
+
+// One Gauss–Seidel sweep with Coulomb friction (2D local solves, rotations).
+SweepNorms sweep_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
+                         bool backward) {
+  SweepNorms s;
+  const std::size_t count = last - first;
+  for (std::size_t q = 0; q < count; ++q) {
+    const std::size_t k = backward ? last - 1 - q : first + q;
+    const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
+    const double un = normal_velocity(g, c, k, law.shear_rate), ut = tangential_velocity(g, c, k, law.shear_rate);
+    const double oldn = c.pn[k], oldt = c.pt[k];
+    const LocalImpulse p = local_solve_coulomb(un - c.wnn[k] * oldn, ut - c.wtt[k] * oldt, c.target_n[k],
+                                               c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
+    const double dpn = p.pn - oldn, dpt = p.pt - oldt;
+    if (dpn != 0.0 || dpt != 0.0) {
+      c.pn[k] = p.pn;
+      c.pt[k] = p.pt;
+      const double nx = c.nx[k], ny = c.ny[k];
+      const double px = dpn * nx - dpt * ny, py = dpn * ny + dpt * nx;
+      g.cx[b] += px * g.inv_mass[b];
+      g.cy[b] += py * g.inv_mass[b];
+      g.cx[a] -= px * g.inv_mass[a];
+      g.cy[a] -= py * g.inv_mass[a];
+      g.omega[a] -= c.arm_i[k] * dpt * g.inv_inertia[a];
+      g.omega[b] -= c.arm_j[k] * dpt * g.inv_inertia[b];
+    }
+    const double d2 = dpn * dpn + dpt * dpt;
+    s.sum_dp2 += d2;
+    s.max_dp = std::max(s.max_dp, std::sqrt(d2));
+    s.sum_p += p.pn;
+    s.active += p.pn > 0.0;
+  }
+  return s;
+}
+
+// Largest change a Jacobi pass of exact local solves would make (nothing is applied).
+double jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, std::size_t last,
+                       const ContactLaw& law) {
+  double r = 0.0;
+  const bool fric = law.frictional();
+  for (std::size_t k = first; k < last; ++k) {
+    const double un = normal_velocity(g, c, k, law.shear_rate);
+    if (!fric) {
+      const double pn = local_solve_normal(un - c.wnn[k] * c.pn[k], c.target_n[k], c.wnn[k]).pn;
+      r = std::max(r, std::abs(pn - c.pn[k]));
+    } else {
+      const double ut = tangential_velocity(g, c, k, law.shear_rate);
+      const LocalImpulse p = local_solve_coulomb(un - c.wnn[k] * c.pn[k], ut - c.wtt[k] * c.pt[k], c.target_n[k],
+                                                 c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
+      r = std::max(r, std::hypot(p.pn - c.pn[k], p.pt - c.pt[k]));
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
+                         const SolverSettings& settings) {
+  SolveStats st;
+  st.largest_cluster = static_cast<std::int64_t>(last - first);
+  const bool fric = law.frictional();
+  const double tol = settings.tolerance;
+  const double n = static_cast<double>(last - first);
+  for (std::int64_t it = 1; it <= settings.max_iterations; ++it) {
+    // Forward sweeps only: alternating directions (symmetric Gauss–Seidel) was measured to need
+    // ~50 % more sweeps on sheared dense states (ν = 0.8, tol 1e-4).
+    const bool backward = false;
+    const SweepNorms s = fric ? sweep_coulomb(g, c, first, last, law, backward)
+                              : sweep_normal(g, c, first, last, law.shear_rate, backward);
+    st.iterations = it;
+    st.contact_updates += static_cast<std::int64_t>(last - first);
+    const double mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
+    const bool sweep_ok = s.active > 0 ? (std::sqrt(s.sum_dp2 / n) <= tol * mean_p && s.max_dp <= 16.0 * tol * mean_p)
+                                       : s.max_dp == 0.0;
+    if (!sweep_ok) continue;
+    const double res = jacobi_residual(g, c, first, last, law);
+    st.residual = s.active > 0 ? res / mean_p : (res == 0.0 ? 0.0 : 1.0);
+    if (s.active > 0 ? res <= 16.0 * tol * mean_p : res == 0.0) return st;
+  }
+  // Capped: report the residual of the state we stop at.
+  double sum_p = 0.0;
+  std::int64_t active = 0;
+  for (std::size_t k = first; k < last; ++k) {
+    sum_p += c.pn[k];
+    active += c.pn[k] > 0.0;
+  }
+  const double res = jacobi_residual(g, c, first, last, law);
+  st.residual = active > 0 ? res / (sum_p / static_cast<double>(active)) : (res == 0.0 ? 0.0 : 1.0);
+  st.capped_clusters = 1;
+  return st;
+}
+
+}  // namespace grancorr::sim

@@ -1,0 +1,89 @@
+#include "grancorr/sim/stepper.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace grancorr::sim {
+
+Simulation::Simulation(const Scene& scene) : scene_(scene) {
+  validate(scene_);
+  scene_ = resolved(scene_);
+  packing_ = make_initial_state(scene_, g_, box_);
+  init();
+}
+
+Simulation::Simulation(const Scene& scene, Grains grains, formats::LeesEdwardsBox box)
+    : scene_(scene), box_(box), g_(std::move(grains)) {
+  validate(scene_);
+  scene_ = resolved(scene_);
+  init();
+}
+
+void Simulation::init() {
+  law_.restitution_normal = scene_.restitution_normal;
+  law_.restitution_tangential = scene_.restitution_tangential;
+  law_.friction = scene_.friction;
+  law_.shear_rate = scene_.shear_rate;
+  law_.dt = *scene_.time_step;
+  nl_.skin = *scene_.skin;
+  d_max_ = 2.0 * (g_.size() ? *std::max_element(g_.radius.begin(), g_.radius.end()) : 0.0);
+}
+
+void Simulation::step() {
+  free_flight();
+  detect();
+  solve();
+  update();
+  wrap();
+  observe();
+}
+
+void Simulation::free_flight() {
+  // SLLOD: ċ = F/m − γ̇ c_y x̂; the contact part enters through the impulses of the solve.
+  const double k = scene_.shear_rate * law_.dt;
+  for (std::size_t a = 0; a < g_.size(); ++a) g_.cx[a] -= k * g_.cy[a];
+}
+
+void Simulation::detect() {
+  // Alert distance: 1.5 × the largest possible approach in one step with the free velocities,
+  // dt (2 max|c| + γ̇ (d_max + skin)); the margin covers velocity gains within a solve.
+  double c2 = 0.0;
+  for (std::size_t a = 0; a < g_.size(); ++a) c2 = std::max(c2, g_.cx[a] * g_.cx[a] + g_.cy[a] * g_.cy[a]);
+  alert_ = 1.5 * law_.dt * (2.0 * std::sqrt(c2) + scene_.shear_rate * (d_max_ + nl_.skin));
+  if (alert_ > 0.5 * nl_.skin) nl_.skin = 2.0 * alert_;  // keep the Verlet list meaningful
+  if (nl_.needs_rebuild(g_, d_max_, alert_)) nl_.rebuild(g_, box_, scene_.threads);
+  overlap_start_ = build_contacts(g_, box_, law_, alert_, nl_, c_);
+}
+
+void Simulation::solve() {
+  stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, scene_.threads);
+  capped_total_ += stats_.capped_clusters;
+  // Warm start of the next step: this step's impulses, per listed pair (0 for pairs not in contact).
+  std::fill(nl_.warm_n.begin(), nl_.warm_n.end(), 0.0);
+  std::fill(nl_.warm_t.begin(), nl_.warm_t.end(), 0.0);
+  for (std::size_t k = 0; k < c_.size(); ++k) {
+    nl_.warm_n[static_cast<std::size_t>(c_.slot[k])] = c_.pn[k];
+    nl_.warm_t[static_cast<std::size_t>(c_.slot[k])] = c_.pt[k];
+  }
+}
+
+void Simulation::update() {
+  const double dt = law_.dt, gd = scene_.shear_rate;
+  for (std::size_t a = 0; a < g_.size(); ++a) {
+    g_.x[a] += dt * (g_.cx[a] + gd * g_.y[a]);
+    g_.y[a] += dt * g_.cy[a];
+    g_.px[a] += dt * g_.cx[a];
+    g_.py[a] += dt * g_.cy[a];
+  }
+  nl_.strain_since_build += gd * dt;
+}
+
+void Simulation::wrap() {
+  box_.advance(scene_.shear_rate, law_.dt);
+  for (std::size_t a = 0; a < g_.size(); ++a) box_.wrap(g_.x[a], g_.y[a]);
+  ++step_;
+}
+
+void Simulation::observe() { obs_ = sim::observe(g_, box_, c_, law_.dt, stats_, overlap_start_); }
+
+}  // namespace grancorr::sim

@@ -1,0 +1,139 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "grancorr/sim/nlgs.hpp"
+#include "sim_test_util.hpp"
+
+using namespace grancorr::sim;
+
+TEST_CASE("the 2x2 local Coulomb solve picks the right case and satisfies the law", "[sim][nlgs]") {
+  const double wnn = 1.3, wtt = 3.1, mu = 0.4;
+  SECTION("no contact: separating faster than the target") {
+    const auto p = local_solve_coulomb(0.5, 2.0, 0.1, 0.0, wnn, 0.0, wtt, mu);
+    CHECK(p.pn == 0.0);
+    CHECK(p.pt == 0.0);
+  }
+  SECTION("stick: the tangential target is reachable inside the cone") {
+    const auto p = local_solve_coulomb(-1.0, 0.2, 0.0, 0.05, wnn, 0.0, wtt, mu);
+    CHECK(-1.0 + wnn * p.pn == Approx(0.0).margin(1e-15));
+    CHECK(0.2 + wtt * p.pt == Approx(0.05));
+    CHECK(std::abs(p.pt) <= mu * p.pn);
+  }
+  for (const double s : {1.0, -1.0}) {
+    SECTION("slip, direction " + std::to_string(s)) {
+      const auto p = local_solve_coulomb(-1.0, -s * 5.0, 0.0, 0.0, wnn, 0.0, wtt, mu);
+      CHECK(p.pn == Approx(1.0 / wnn));
+      CHECK(p.pt == Approx(s * mu * p.pn));
+      const double ut = -s * 5.0 + wtt * p.pt;
+      CHECK(ut * s < 0.0);  // still sliding the same way, friction opposes it
+    }
+  }
+  SECTION("a coupled block (W_nt != 0) is solved exactly as well") {
+    const double wnt = 0.4;
+    for (const double u0t : {-3.0, -0.1, 0.0, 0.2, 4.0}) {
+      const auto p = local_solve_coulomb(-1.0, u0t, 0.0, 0.0, wnn, wnt, wtt, mu);
+      const double un = -1.0 + wnn * p.pn + wnt * p.pt, ut = u0t + wnt * p.pn + wtt * p.pt;
+      INFO("u0t = " << u0t);
+      CHECK(un == Approx(0.0).margin(1e-14));
+      CHECK(std::abs(p.pt) <= mu * p.pn * (1 + 1e-14));
+      if (std::abs(p.pt) < mu * p.pn * (1 - 1e-12)) CHECK(ut == Approx(0.0).margin(1e-13));  // stick
+      else CHECK(ut * p.pt <= 1e-14);                                                       // slip opposes
+    }
+  }
+}
+
+namespace {
+struct Collision {
+  double un_pre, ut_pre, un_post, ut_post, pn, pt;
+  double p_before[2], p_after[2], L_before, L_after, E_before, E_after;
+};
+
+double angular_momentum(const Grains& g) {
+  double L = 0.0;
+  for (std::size_t a = 0; a < g.size(); ++a)
+    L += g.mass[a] * (g.x[a] * g.cy[a] - g.y[a] * g.cx[a]) + g.omega[a] / g.inv_inertia[a];
+  return L;
+}
+
+// One step of an isolated oblique collision between two discs, unsheared, far from the boundary.
+Collision collide(double e, double et, double mu, double impact_parameter, double spin) {
+  Scene s;
+  s.grains = 2;
+  s.packing_fraction = 0.01;
+  s.restitution_normal = e;
+  s.restitution_tangential = et;
+  s.friction = mu;
+  s.shear_rate = 0.0;
+  s.time_step = 1e-2;
+  Grains g = test::two_grains(1.4, 1.1);
+  const double sep = 1.25 + 1e-3;  // 10⁻³ apart, closing at speed 1: closes within the step
+  g.x = {-0.3, -0.3 + std::sqrt(sep * sep - impact_parameter * impact_parameter)};
+  g.y = {0.2, 0.2 + impact_parameter};
+  g.cx = {0.7, -0.3};
+  g.cy = {0.05, -0.1};
+  g.omega = {spin, -0.5 * spin};
+  Simulation sim(s, g, grancorr::formats::LeesEdwardsBox{30.0, 30.0, 0.0});
+  Collision r{};
+  auto momentum = [](const Grains& h, double* p) {
+    p[0] = p[1] = 0;
+    for (std::size_t a = 0; a < h.size(); ++a) {
+      p[0] += h.mass[a] * h.cx[a];
+      p[1] += h.mass[a] * h.cy[a];
+    }
+  };
+  sim.free_flight();
+  sim.detect();
+  REQUIRE(sim.contacts().size() == 1);
+  momentum(sim.grains(), r.p_before);
+  r.L_before = angular_momentum(sim.grains());
+  r.E_before = test::total_kinetic_energy(sim.grains());
+  r.un_pre = sim.contacts().un_pre[0];
+  r.ut_pre = sim.contacts().ut_pre[0];
+  sim.solve();
+  momentum(sim.grains(), r.p_after);
+  r.L_after = angular_momentum(sim.grains());  // positions unchanged yet: impulses are instantaneous
+  r.E_after = test::total_kinetic_energy(sim.grains());
+  r.un_post = normal_velocity(sim.grains(), sim.contacts(), 0, 0.0);
+  r.ut_post = tangential_velocity(sim.grains(), sim.contacts(), 0, 0.0);
+  r.pn = sim.contacts().pn[0];
+  r.pt = sim.contacts().pt[0];
+  return r;
+}
+}  // namespace
+
+TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to rounding", "[sim][nlgs]") {
+  constexpr double eps = 1e-14;  // a few ulp of O(1) quantities
+  for (const double e : {0.0, 0.3, 0.75, 1.0}) {
+    SECTION("frictionless, e = " + std::to_string(e)) {
+      const Collision c = collide(e, 0.0, 0.0, 0.4, 0.0);
+      REQUIRE(c.un_pre < 0.0);
+      CHECK(c.un_post == Approx(-e * c.un_pre).margin(eps));
+      CHECK(c.pt == 0.0);
+      CHECK(c.p_after[0] == Approx(c.p_before[0]).margin(eps));
+      CHECK(c.p_after[1] == Approx(c.p_before[1]).margin(eps));
+      CHECK(c.L_after == Approx(c.L_before).margin(eps));
+      if (e == 1.0) CHECK(c.E_after == Approx(c.E_before).epsilon(eps));
+      if (e < 1.0) CHECK(c.E_after < c.E_before);
+    }
+  }
+  SECTION("rough, sticking: the tangential velocity becomes e_t times its pre-collision value") {
+    for (const double et : {0.0, 0.4, -0.6}) {
+      const Collision c = collide(0.6, et, 5.0, 0.3, 0.2);
+      CHECK(c.un_post == Approx(-0.6 * c.un_pre).margin(eps));
+      CHECK(c.ut_post == Approx(et * c.ut_pre).margin(eps));
+      CHECK(std::abs(c.pt) <= 5.0 * c.pn);
+      CHECK(c.p_after[0] == Approx(c.p_before[0]).margin(eps));
+      CHECK(c.p_after[1] == Approx(c.p_before[1]).margin(eps));
+      CHECK(c.L_after == Approx(c.L_before).margin(eps));
+    }
+  }
+  SECTION("rough, sliding: |P_t| = mu P_n, opposing the slip, which keeps its sign") {
+    const Collision c = collide(0.6, 0.0, 0.1, 0.9, 3.0);
+    CHECK(c.un_post == Approx(-0.6 * c.un_pre).margin(eps));
+    CHECK(std::abs(c.pt) == Approx(0.1 * c.pn).epsilon(eps));
+    CHECK(c.pt * c.ut_pre < 0.0);
+    CHECK(c.ut_post * c.ut_pre > 0.0);
+    CHECK(c.L_after == Approx(c.L_before).margin(eps));
+    CHECK(c.E_after < c.E_before);
+  }
+}

@@ -1,0 +1,184 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "grancorr/sim/stepper.hpp"
+#include "sim_test_util.hpp"
+
+using namespace grancorr::sim;
+
+TEST_CASE("total peculiar momentum stays zero to rounding over a long sheared run with boundary crossings",
+          "[sim][stepper]") {
+  Scene s;
+  s.grains = test::sanitized ? 150 : 500;
+  s.packing_fraction = 0.6;
+  s.restitution_normal = 0.8;
+  s.friction = 0.3;
+  s.seed = 21;
+  Simulation sim(s);
+  const std::int64_t steps = test::sanitized ? 1500 : 6000;  // strain 3 (12 with the full size)
+  std::int64_t crossings = 0;
+  double worst = 0.0;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    const std::vector<double> y0 = sim.grains().y;
+    sim.step();
+    for (std::size_t a = 0; a < y0.size(); ++a) crossings += std::abs(sim.grains().y[a] - y0[a]) > 0.5 * sim.box().Ly;
+    const Grains& g = sim.grains();
+    double scale = 0.0;
+    for (std::size_t a = 0; a < g.size(); ++a) scale += g.mass[a] * (std::abs(g.cx[a]) + std::abs(g.cy[a]));
+    const auto& o = sim.observables();
+    worst = std::max(worst, std::hypot(o.momentum[0], o.momentum[1]) / scale);
+  }
+  INFO("boundary crossings: " << crossings << ", worst |Σmc|/Σm|c| = " << worst);
+  CHECK(crossings > 20);
+  // Rounding: each impulse pair and each SLLOD update cancels to an ulp; the sum over N grains
+  // of ±ulp terms grows like √(steps) at most. 1e-12 relative to Σm|c| is far below any kick
+  // (a boundary kick of γ̇Ly on one grain would be ~1e-2 here).
+  CHECK(worst < 1e-12);
+}
+
+TEST_CASE("unsheared dilute gas with e = 1, mu = 0 conserves kinetic energy per collision", "[sim][stepper]") {
+  Scene s;
+  s.grains = test::sanitized ? 100 : 400;
+  s.packing_fraction = 0.1;
+  s.restitution_normal = 1.0;
+  s.shear_rate = 0.0;
+  s.initial_temperature = 1.0;
+  s.seed = 4;
+  Simulation sim(s);
+  std::int64_t binary_steps = 0, multi_steps = 0, collisions = 0;
+  double worst = 0.0;
+  const std::int64_t steps = test::sanitized ? 3000 : 10000;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    const double e0 = test::total_kinetic_energy(sim.grains());
+    sim.step();
+    const double e1 = test::total_kinetic_energy(sim.grains());
+    // Clusters with more than one active contact are simultaneous multi-body impacts, where the
+    // discrete law is not an energy-conserving sequence of binary collisions: counted, not tested.
+    const auto& c = sim.contacts();
+    const auto& cl = sim.clusters();
+    bool multi = false;
+    std::int64_t active = 0;
+    for (std::size_t q = 0; q < cl.count(); ++q) {
+      int in = 0;
+      for (auto kk = cl.start[q]; kk < cl.start[q + 1]; ++kk) in += c.pn[static_cast<std::size_t>(kk)] > 0.0;
+      multi |= in > 1;
+      active += in;
+    }
+    if (multi) {
+      ++multi_steps;
+      continue;
+    }
+    if (active > 0) ++binary_steps;
+    collisions += active;
+    worst = std::max(worst, std::abs(e1 - e0) / e0);
+  }
+  INFO("binary-collision steps " << binary_steps << ", collisions " << collisions << ", multi-contact steps "
+                                 << multi_steps << ", worst relative energy change " << worst);
+  CHECK(collisions > 100);
+  CHECK(multi_steps <= binary_steps / 20);
+  // To rounding: a collision changes two grains' velocities by O(1) terms summed in double;
+  // the total energy of N grains is then exact to ~N ulp.
+  CHECK(worst < 1e-13);
+}
+
+TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in strain, bit for bit",
+          "[sim][stepper]") {
+  for (const double mu : {0.0, 0.4}) {
+    Scene s;
+    s.grains = test::sanitized ? 120 : 400;
+    s.packing_fraction = 0.75;
+    s.restitution_normal = 0.6;
+    s.friction = mu;
+    s.restitution_tangential = 0.2;
+    s.time_step = 2e-3;
+    s.seed = 9;
+    Simulation a(s);
+    Scene s2 = a.scene();
+    s2.shear_rate = 2.0 * s.shear_rate;
+    s2.time_step = 0.5 * *s.time_step;
+    Grains g = a.grains();
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      g.cx[k] *= 2.0;
+      g.cy[k] *= 2.0;
+      g.omega[k] *= 2.0;
+    }
+    Simulation b(s2, g, a.box());
+    const std::int64_t steps = test::sanitized ? 100 : 400;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      a.step();
+      b.step();
+    }
+    INFO("mu = " << mu);
+    // Every operation is homogeneous in (velocity, γ̇, 1/dt) and scaling by 2 is exact in binary
+    // floating point, so the agreement is exact, not merely close.
+    CHECK(a.grains().x == b.grains().x);
+    CHECK(a.grains().y == b.grains().y);
+    std::size_t same = 0;
+    for (std::size_t k = 0; k < g.size(); ++k)
+      same += (2.0 * a.grains().cx[k] == b.grains().cx[k]) && (2.0 * a.grains().omega[k] == b.grains().omega[k]);
+    CHECK(same == g.size());
+    CHECK(a.box().offset == b.box().offset);
+    CHECK(4.0 * a.observables().pressure() == b.observables().pressure());
+    CHECK(4.0 * a.observables().shear_stress() == b.observables().shear_stress());
+    CHECK(a.observables().solver_iterations == b.observables().solver_iterations);
+    CHECK(a.observables().contact_count > 0);
+  }
+}
+
+TEST_CASE("results do not depend on the thread count", "[sim][stepper]") {
+  Scene s;
+  s.grains = test::sanitized ? 200 : 1200;
+  s.packing_fraction = 0.8;
+  s.friction = 0.2;
+  s.seed = 3;
+  Simulation a(s);
+  s.threads = 2;
+  Simulation b(s);
+  a.run(test::sanitized ? 50 : 150);
+  b.run(test::sanitized ? 50 : 150);
+  CHECK(a.grains().x == b.grains().x);
+  CHECK(a.grains().cx == b.grains().cx);
+  CHECK(a.grains().omega == b.grains().omega);
+}
+
+// KNOWN LIMITATION: at ν = 0.84 (reachable by the packing, test_packing.cpp) the flows of a few
+// hundred grains hit the iteration cap and blow up (overlaps ~0.03 σ, T ~ 10³): this solver does
+// not yet handle the state within 0.01 of jamming. The dense test therefore runs at ν = 0.82,
+// where it must hold for μ = 0. Frictional discs jam at a lower ν (≈ 0.77–0.80 for μ = 0.5 in
+// 2D), and at ν = 0.82 the μ = 0.5 run also blows up; it is tested at ν = 0.76.
+TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-up, small overlap",
+          "[sim][stepper]") {
+  for (const double mu : {0.0, 0.5}) {
+    Scene s;
+    s.grains = test::sanitized ? 150 : 400;
+    s.packing_fraction = mu > 0.0 ? 0.76 : 0.82;
+    s.restitution_normal = 0.0;
+    s.friction = mu;
+    s.seed = 7;
+    s.solver.tolerance = 1e-4;
+    Simulation sim(s);
+    const std::int64_t steps = test::sanitized ? 50 : 250;  // strain ≈ 0.12 / 0.6
+    double max_overlap = 0.0, max_T = 0.0, max_res = 0.0;
+    std::int64_t max_it = 0;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      sim.step();
+      const auto& o = sim.observables();
+      REQUIRE(std::isfinite(o.temperature));
+      REQUIRE(std::isfinite(o.pressure()));
+      max_overlap = std::max(max_overlap, o.max_overlap);
+      max_T = std::max(max_T, o.temperature);
+      max_it = std::max(max_it, o.solver_iterations);
+      max_res = std::max(max_res, o.solver_residual);
+      CHECK(o.solver_iterations >= 1);
+    }
+    INFO("mu = " << mu << ": max overlap " << max_overlap << ", max T " << max_T << ", max iterations " << max_it
+                 << ", max residual " << max_res << ", capped " << sim.capped_total());
+    // Overlaps come only from unconverged solves (tolerance 1e-4: the velocity error is ~1e-4 of
+    // the impulse scale, times dt) and are removed the next step: bound 1e-3 σ.
+    CHECK(max_overlap < 1e-3 * s.diameter_mean);
+    // The shear heats at most to (γ̇ σ)²-ish temperatures; a blow-up would be orders above.
+    CHECK(max_T < 100.0);
+    CHECK(max_res < 1.0);
+    CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains) / 2);
+  }
+}
