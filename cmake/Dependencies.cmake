@@ -32,6 +32,10 @@ grancorr_require(FFTW3_FOUND libfftw3-dev "FFTW3")
 pkg_check_modules(CAIRO QUIET IMPORTED_TARGET cairo)
 grancorr_require(CAIRO_FOUND libcairo2-dev "cairo")
 
+# PLplot draws the figures; its cairo driver (plplot-driver-cairo) writes PNG, SVG and PDF.
+pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
+grancorr_require(PLPLOT_FOUND libplplot-dev "PLplot")
+
 find_package(GSL QUIET)
 grancorr_require(GSL_FOUND libgsl-dev "GSL")
 

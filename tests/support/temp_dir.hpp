@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -18,6 +19,8 @@ class TempDir {
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {
+    // GRANCORR_KEEP_TEST_FILES=1 keeps the files for a look after the test.
+    if (const char* keep = std::getenv("GRANCORR_KEEP_TEST_FILES"); keep && *keep == '1') return;
     std::error_code ec;
     std::filesystem::remove_all(path_, ec);
   }

@@ -1,0 +1,142 @@
+// grancorr-analyze plot and snapshot end to end on sample files; bad input gives exit code 2.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "../formats/random_run.hpp"
+#include "../support/run_command.hpp"
+#include "../support/temp_dir.hpp"
+#include "grancorr/formats/results_file.hpp"
+
+using namespace grancorr;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string exe = GRANCORR_ANALYZE_EXE;
+
+// A results file with the groups the plot command draws, in the layouts of corr, xi, aniso, forces.
+std::string sample_results(const test::TempDir& dir) {
+  const auto input = dir.file("run.h5");
+  {
+    formats::WriterOptions opt;
+    formats::TrajectoryWriter w(input, test::random_run(10), opt);
+    w.append(test::random_frame(10, 0, 20.0, false));
+  }
+  const auto path = dir.file("res.h5");
+  formats::ResultsWriter w(path, formats::ResultsWriter::Mode::create);
+  formats::Provenance p;
+  p.analysis = "corr";
+  p.inputs.push_back(formats::InputIdentity::of(input));
+  w.begin_group("corr", p);
+  std::vector<double> l, C, Ce;
+  for (int i = 0; i < 60; ++i) {
+    l.push_back(0.05 + 0.1 * i);
+    C.push_back(std::exp(-l.back() / 1.2) * std::cos(l.back() * 4));
+    Ce.push_back(0.01);
+  }
+  w.write("/corr/l_centers", l, {60});
+  w.write("/corr/C", C, {60});
+  w.write("/corr/C_err", Ce, {60});
+  p.analysis = "xi";
+  w.begin_group("xi", p);
+  w.write_strings("/xi/estimators", {"integral_ratio", "envelope"});
+  w.write("/xi/values", std::vector<double>{1.1, 1.25}, {2});
+  p.analysis = "aniso";
+  w.begin_group("aniso", p);
+  std::vector<double> th, ratio, se;
+  for (int i = 0; i < 12; ++i) {
+    th.push_back(M_PI * (i + 0.5) / 12);
+    ratio.push_back(1 - 0.21 * std::sin(2 * (th.back() - 0.013)));
+    se.push_back(0.02);
+  }
+  w.write("/aniso/theta", th, {12});
+  w.write("/aniso/ratio", ratio, {12});
+  w.write("/aniso/ratio_se", se, {12});
+  w.attribute("/aniso", "a0", 0.21);
+  w.attribute("/aniso", "theta0", 0.013);
+  p.analysis = "forces";
+  w.begin_group("forces", p);
+  std::vector<double> f, P, Pe, Pbc;
+  for (int i = 0; i < 30; ++i) {
+    f.push_back(0.05 + 0.15 * i);
+    P.push_back(std::exp(-f.back()));
+    Pe.push_back(0.01);
+    Pbc.push_back(f.back() * std::exp(-f.back()));
+  }
+  w.write("/forces/pdf/log/centers", f, {30});
+  w.write("/forces/pdf/log/density", P, {30});
+  w.write("/forces/pdf/log/error", Pe, {30});
+  w.write("/forces/pdf_bc/log/centers", f, {30});
+  w.write("/forces/pdf_bc/log/density", Pbc, {30});
+  w.write("/forces/fmax/f_max", std::vector<double>{0.0}, {1});
+  w.attribute("/forces/fmax", "f_max", 0.0);
+  w.commit();
+  return path;
+}
+}  // namespace
+
+TEST_CASE("plot draws every result of a results file", "[cli][plot]") {
+  test::TempDir dir;
+  const auto res = sample_results(dir);
+  for (const char* format : {"png", "svg"}) {
+    const auto out = dir.file(std::string("figs_") + format);
+    const auto r = test::run_command(exe + " plot " + res + " --out " + out + " --format " + format);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    for (const char* name : {"corr_C", "corr_logC", "aniso_xi_theta", "aniso_polar", "forces_Pf"}) {
+      const auto p = fs::path(out) / (std::string(name) + "." + format);
+      INFO(p);
+      REQUIRE(fs::exists(p));
+      CHECK(fs::file_size(p) > 1000);
+    }
+  }
+}
+
+TEST_CASE("plot and snapshot: bad input gives one line and exit code 2, no output", "[cli][plot][bad]") {
+  test::TempDir dir;
+  const auto text = dir.file("t.h5");
+  std::ofstream(text) << "not hdf5";
+  const auto out = dir.file("none");
+  for (const std::string& args : {"plot " + dir.file("missing.h5") + " --out " + out, "plot " + text + " --out " + out,
+                                  "plot " + text + " --format gif --out " + out,
+                                  "snapshot " + dir.file("missing.h5") + " -o " + dir.file("s.png")}) {
+    const auto r = test::run_command(exe + " " + args);
+    INFO(args << " -> " << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(dir.file("s.png")));
+  }
+  // A results file with nothing to plot.
+  {
+    formats::ResultsWriter w(dir.file("empty.h5"), formats::ResultsWriter::Mode::create);
+    w.attribute("/", "note", std::string("empty"));
+    w.commit();
+  }
+  const auto r = test::run_command(exe + " plot " + dir.file("empty.h5") + " --out " + out);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("no results to plot") != std::string::npos);
+}
+
+TEST_CASE("snapshot writes a picture of a frame, or a numbered series", "[cli][snapshot]") {
+  test::TempDir dir;
+  const auto run = dir.file("run.h5");
+  {
+    formats::WriterOptions opt;
+    opt.frictional = true;
+    formats::TrajectoryWriter w(run, test::random_run(40), opt);
+    for (int t = 0; t < 4; ++t) w.append(test::random_frame(40, t));
+  }
+  auto r = test::run_command(exe + " snapshot " + run + " --frame 2 -o " + dir.file("one.png") + " --width 400");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(fs::file_size(dir.file("one.png")) > 1000);
+  r = test::run_command(exe + " snapshot " + run + " --frames 1:4:2 -o " + dir.file("series.png"));
+  REQUIRE(r.exit_code == 0);
+  CHECK(fs::exists(dir.file("series_00001.png")));
+  CHECK(fs::exists(dir.file("series_00003.png")));
+  CHECK_FALSE(fs::exists(dir.file("series_00002.png")));
+  r = test::run_command(exe + " snapshot " + run + " --frame 9 -o " + dir.file("bad.png"));
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("outside the file's 4 frames") != std::string::npos);
+}
