@@ -2,10 +2,17 @@
 # Library: one concept per file (see README, architecture). Add sources to the list of their issue.
 add_library(grancorr_analyze
   src/frame_source.cpp
+  src/binary_collision.cpp
+  src/kde.cpp
+  src/force_statistics.cpp
+  src/force_clusters.cpp
   src/correlation_result.cpp
   src/block_errors.cpp
   src/pair_correlation.cpp
   src/fft_correlation.cpp
+  src/bootstrap.cpp
+  src/xi_estimators.cpp
+  src/anisotropy.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
@@ -21,6 +28,9 @@ add_executable(grancorr-analyze
   src/main.cpp
   src/info_command.cpp
   src/corr_command.cpp
+  src/forces_command.cpp
+  src/xi_command.cpp
+  src/aniso_command.cpp
 )
 target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr-analyze)

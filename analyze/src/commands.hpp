@@ -14,5 +14,8 @@ struct CommandContext {
 
 void add_info_command(CLI::App& app, CommandContext& ctx);
 void add_corr_command(CLI::App&, CommandContext&);
+void add_forces_command(CLI::App&, CommandContext&);
+void add_xi_command(CLI::App& app, CommandContext& ctx);
+void add_aniso_command(CLI::App& app, CommandContext& ctx);
 
 }  // namespace grancorr::analyze

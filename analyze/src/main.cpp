@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   add_info_command(app, ctx);
   add_corr_command(app, ctx);
+  add_forces_command(app, ctx);
+  add_xi_command(app, ctx);
+  add_aniso_command(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -8,3 +8,21 @@ grancorr_add_test(test_corr_command
   LIBS grancorr_analyze nlohmann_json::nlohmann_json)
 target_compile_definitions(test_corr_command PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_corr_command grancorr-analyze)
+# Correlation-length estimators and the anisotropy ξ(θ) (issue 5).
+grancorr_add_test(test_xi
+  SOURCES test_xi_estimators.cpp test_xi_bootstrap.cpp test_xi_coverage.cpp test_anisotropy.cpp
+  LIBS grancorr_analyze)
+grancorr_add_test(test_xi_command
+  SOURCES test_xi_command.cpp
+  LIBS grancorr_formats nlohmann_json::nlohmann_json)
+target_compile_definitions(test_xi_command PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_xi_command grancorr-analyze)
+# Contact-force statistics (issue 6): binary-collision forces, KDE f_max, P(f), clusters.
+grancorr_add_test(test_forces
+  SOURCES test_force_binary_collision.cpp test_kde.cpp test_force_statistics.cpp test_force_clusters.cpp
+  LIBS grancorr_analyze)
+grancorr_add_test(test_forces_command
+  SOURCES test_forces_command.cpp
+  LIBS grancorr_formats nlohmann_json::nlohmann_json)
+target_compile_definitions(test_forces_command PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_forces_command grancorr-analyze)
