@@ -559,19 +559,20 @@ MethodChoice choose_method(double grains, const CorrelationBinning& b, const for
   MethodChoice c;
   c.grid = requested_grid > 0 ? requested_grid : default_grid(b, box);
   const double T = std::max(1, threads);
-  // Direct: candidate pairs ≈ 2.2 × pairs within ℓ_max (half-stencil overhead of R/2 cells),
-  // ~3.5 ns each per core with angle binning (bench_corr); plus sorting ~ 50 ns per grain.
+  // CPU-second models calibrated with tests/bench (bench_corr, bench_corr_fft, AVX-512 EPYC):
+  // direct ≈ 1.4 distance evaluations per pair within ℓ_max at ~3 ns each, plus ~0.5 µs per grain
+  // (sorting, stencil rows); both parallel over the threads.
   const double R = b.l_max();
   const double pairs = 0.5 * grains * grains * std::numbers::pi * R * R / box.area();
-  c.direct_seconds = (2.2 * pairs * 3.5e-9 + 50e-9 * grains) / T;
-  // FFT: per M² transform ~ 2.5 ns × M² log2 M² (FFTW, one core); 3 (6 interlaced) forward + 2
-  // inverse; the k-space pass ~ 10 ns (× stencil length) per mode; deposits ~ 15 ns × p² per
-  // grain and field set.
+  c.direct_seconds = (1.4 * pairs * 3.0e-9 + 0.5e-6 * grains) / T;
+  // FFT: 3 (6 interlaced) forward + 2 inverse transforms at ~0.5 ns × M² log2 M² each, the k-space
+  // pass with the self-pair stencils ~ (2p+1) × 4 ns per mode (× 2 interlaced), the lag map ~ 10 ns
+  // per lag, deposits ~ 15 ns × p² per grain and grid; transforms and k-space pass on ≤ 2 threads.
   const double M2 = static_cast<double>(c.grid) * c.grid;
   const int p = static_cast<int>(fft.assignment);
   const double nfft = (fft.interlace ? 6.0 : 3.0) + 2.0;
-  c.fft_seconds = (nfft * 2.5e-9 * M2 * std::log2(M2) + (2 * p + 1) * 4e-9 * M2 * (fft.interlace ? 2 : 1)) / std::min(T, 2.0) +
-                  grains * p * p * 15e-9 * (fft.interlace ? 2 : 1);
+  c.fft_seconds = (nfft * 0.5e-9 * M2 * std::log2(M2) + (2 * p + 1) * 4e-9 * M2 * (fft.interlace ? 2 : 1)) / std::min(T, 2.0) +
+                  10e-9 * M2 + grains * p * p * 15e-9 * (fft.interlace ? 2 : 1);
   c.fft = c.fft_seconds < c.direct_seconds;
   c.reason = fmt::format(
       "estimated {:.3g} s/frame direct ({:.3g} pairs within l_max) vs {:.3g} s/frame fft (grid {}, {}{}, grid spacing "

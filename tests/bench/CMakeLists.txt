@@ -1,1 +1,8 @@
 # Benchmark programs: built with the project, run by hand or by scripts/bench.sh; they print tables.
+# Force–force correlation (issue 4): direct pair rates; FFT vs direct error/time per scheme and grid.
+add_executable(bench_corr bench_corr.cpp)
+target_link_libraries(bench_corr PRIVATE grancorr_analyze)
+grancorr_warnings(bench_corr)
+add_executable(bench_corr_fft bench_corr_fft.cpp)
+target_link_libraries(bench_corr_fft PRIVATE grancorr_analyze)
+grancorr_warnings(bench_corr_fft)
