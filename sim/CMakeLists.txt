@@ -8,6 +8,8 @@ add_library(grancorr_sim
   src/clusters.cpp
   src/stepper.cpp
   src/observables.cpp
+  src/recorder.cpp
+  src/checkpoint.cpp
 )
 add_library(grancorr::sim ALIAS grancorr_sim)
 target_include_directories(grancorr_sim PUBLIC
@@ -17,5 +19,9 @@ target_link_libraries(grancorr_sim PUBLIC grancorr_formats Threads::Threads
                       PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus)
 grancorr_warnings(grancorr_sim)
 set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
-install(TARGETS grancorr_sim EXPORT grancorrTargets)
+add_executable(grancorr-sim src/main.cpp)
+target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
+grancorr_warnings(grancorr-sim)
+
+install(TARGETS grancorr_sim grancorr-sim EXPORT grancorrTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,96 @@
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "grancorr/formats/trajectory_reader.hpp"
+#include "grancorr/sim/checkpoint.hpp"
+#include "sim_test_util.hpp"
+
+using namespace grancorr::sim;
+
+TEST_CASE("a restarted run is bit-identical to the uninterrupted one", "[sim][checkpoint]") {
+  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_checkpoint.ckpt";
+  for (const double mu : {0.0, 0.4}) {
+    Scene s;
+    s.grains = 300;
+    s.packing_fraction = 0.78;
+    s.friction = mu;
+    s.seed = 8;
+    Simulation a(s);
+    a.run(137);  // mid-way between Verlet rebuilds, warm starts in flight
+    RunProgress p;
+    p.frames_recorded = 3;
+    p.temperature = {1.0, 2.0};
+    write_checkpoint(path, a, p);
+    RunProgress q;
+    Simulation b = read_checkpoint(path, q);
+    CHECK(q.frames_recorded == 3);
+    CHECK(q.temperature == p.temperature);
+    a.run(200);
+    b.run(200);
+    INFO("mu = " << mu);
+    CHECK(a.step_count() == b.step_count());
+    CHECK(a.grains().x == b.grains().x);
+    CHECK(a.grains().y == b.grains().y);
+    CHECK(a.grains().cx == b.grains().cx);
+    CHECK(a.grains().omega == b.grains().omega);
+    CHECK(a.box().offset == b.box().offset);
+    CHECK(a.observables().pressure() == b.observables().pressure());
+  }
+  std::filesystem::remove(path);
+  CHECK_THROWS_AS([&] {
+    RunProgress q;
+    return read_checkpoint(path, q);
+  }(), std::runtime_error);
+}
+
+namespace {
+const std::string exe = std::string(GRANCORR_BINARY_DIR) + "/sim/grancorr-sim";
+int run(const std::string& args) {
+  const int rc = std::system((exe + " run -q " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+}  // namespace
+
+TEST_CASE("grancorr-sim: bad parameters give exit code 2 and no file", "[sim][cli]") {
+  const std::string dir = std::string(GRANCORR_BINARY_DIR) + "/test_sim_cli";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string out = " -o " + dir + "/bad.h5";
+  for (const std::string bad : {"--packing-fraction 0", "--packing-fraction 0.85", "-e 1.2", "-e -0.1",
+                                "--restitution-tangential 1.5", "--friction -1", "--dt 0", "--dt -1", "-N 1",
+                                "--elements velocity,bogus", "--compression 12", "--frames -3",
+                                "--config /nonexistent.toml"}) {
+    INFO(bad);
+    CHECK(run(bad + out) == 2);
+    CHECK(std::filesystem::is_empty(dir));
+  }
+  CHECK(run("-o /nonexistent/dir/x.h5") == 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("grancorr-sim: an interrupted run resumed with --resume gives the same file", "[sim][cli][checkpoint]") {
+  const std::string dir = std::string(GRANCORR_BINARY_DIR) + "/test_sim_resume";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string common = " -N 200 --packing-fraction 0.72 --friction 0.2 --warmup-strain 0.2 --frames 30"
+                             " --record-every 4 --seed 5 --checkpoint-every 50";
+  REQUIRE(run(common + " -o " + dir + "/full.h5") == 0);
+  // Interrupted after step 157 (inside the recorded window, between periodic checkpoints).
+  CHECK(run(common + " -o " + dir + "/cut.h5 --stop-after 157") == 128 + 2);
+  CHECK(!std::filesystem::exists(dir + "/cut.h5"));
+  REQUIRE(run(common + " -o " + dir + "/cut.h5 --resume") == 0);
+  grancorr::formats::TrajectoryReader a(dir + "/full.h5"), b(dir + "/cut.h5");
+  REQUIRE(a.frames() == 30);
+  REQUIRE(b.frames() == 30);
+  CHECK(a.steps() == b.steps());
+  for (std::int64_t f = 0; f < 30; ++f) {
+    CHECK(a.position(f) == b.position(f));
+    CHECK(a.velocity(f) == b.velocity(f));
+    CHECK(a.angular_velocity(f) == b.angular_velocity(f));
+    CHECK(a.contacts(f).force_normal == b.contacts(f).force_normal);
+  }
+  CHECK(a.observable("temperature", 0, 30) == b.observable("temperature", 0, 30));
+  std::filesystem::remove_all(dir);
+}

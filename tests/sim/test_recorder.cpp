@@ -1,0 +1,64 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "grancorr/formats/trajectory_reader.hpp"
+#include "grancorr/sim/recorder.hpp"
+#include "sim_test_util.hpp"
+
+using namespace grancorr::sim;
+namespace fmt_ = grancorr::formats;
+
+TEST_CASE("recorded frames read back with the formats reader: positions, contacts, forces, parameters",
+          "[sim][recorder]") {
+  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_recorder.h5";
+  std::filesystem::remove(path);
+  Scene s;
+  s.grains = 200;
+  s.packing_fraction = 0.75;
+  s.friction = 0.3;
+  s.seed = 2;
+  Simulation sim(s);
+  sim.run(50);
+  std::vector<fmt_::FrameData> kept;
+  {
+    fmt_::WriterOptions wo;
+    Recorder rec(path, sim, {{"grain_count", std::int64_t{200}}, {"friction", 0.3}}, wo);
+    for (int f = 0; f < 5; ++f) {
+      sim.run(3);
+      rec.record(sim);
+      kept.push_back(frame_of(sim, fmt_::all_elements));
+    }
+    rec.close();
+  }
+  fmt_::TrajectoryReader r(path);
+  REQUIRE(r.frames() == 5);
+  CHECK(r.grains() == 200);
+  CHECK(r.frictional());
+  CHECK(r.require_parameter("friction") == 0.3);
+  CHECK(r.Lx() == sim.box().Lx);
+  for (int f = 0; f < 5; ++f) {
+    CHECK(r.position(f) == kept[static_cast<std::size_t>(f)].position);
+    CHECK(r.velocity(f) == kept[static_cast<std::size_t>(f)].velocity);
+    CHECK(r.force(f) == kept[static_cast<std::size_t>(f)].force);
+    CHECK(r.offset(f) == kept[static_cast<std::size_t>(f)].offset);
+    const auto c = r.contacts(f, true);
+    CHECK(c.force_normal == kept[static_cast<std::size_t>(f)].force_normal);
+    CHECK(c.velocity_normal_pre == kept[static_cast<std::size_t>(f)].velocity_normal_pre);
+    CHECK(c.size() > 0);
+  }
+  // Per-grain force = sum of the contact forces acting on it (Newton's third law per contact).
+  const auto& fr = kept.back();
+  std::vector<double> sum(fr.force.size(), 0.0);
+  for (std::size_t k = 0; k < fr.force_normal.size(); ++k) {
+    const auto a = static_cast<std::size_t>(fr.pair[2 * k]), b = static_cast<std::size_t>(fr.pair[2 * k + 1]);
+    const double nx = fr.normal[2 * k], ny = fr.normal[2 * k + 1];
+    const double fx = fr.force_normal[k] * nx - fr.force_tangential[k] * ny;
+    const double fy = fr.force_normal[k] * ny + fr.force_tangential[k] * nx;
+    sum[2 * b] += fx;
+    sum[2 * b + 1] += fy;
+    sum[2 * a] -= fx;
+    sum[2 * a + 1] -= fy;
+  }
+  for (std::size_t q = 0; q < sum.size(); ++q) CHECK(sum[q] == Approx(fr.force[q]).margin(1e-9 * (1 + std::abs(sum[q]))));
+  std::filesystem::remove(path);
+}
