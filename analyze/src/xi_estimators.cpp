@@ -842,16 +842,41 @@ XiEstimate xi_damped_oscillation(const Curve& c, const XiOptions& o) {
     }
     std::vector<double> ys(xs.size());
     for (std::size_t i = 0; i < xs.size(); ++i) ys[i] = yall[idx[i]];
-    // Sign changes between consecutive significant bins, located by linear interpolation.
-    std::vector<double> crossings;
-    std::optional<std::size_t> prev;
+    // Sign changes of the signal: lobes of significant bins (|C| > k se) of one sign, within the
+    // signal (it ends at noise_run quiet bins in a row); a lobe of a single significant bin is a
+    // noise excursion and is dropped. Crossings are interpolated between neighbouring lobes.
+    struct Run {
+      bool pos;
+      std::size_t first, last, count;
+    };
+    std::vector<Run> runs;
+    std::size_t quiet = 0;
     for (std::size_t i = 0; i < xs.size(); ++i) {
-      if (!(std::abs(ys[i]) > k * c.se[idx[i]])) continue;
-      if (prev && (ys[i] > 0) != (ys[*prev] > 0)) {
-        const double a = ys[*prev], bb = ys[i];
-        crossings.push_back(xs[*prev] + (xs[i] - xs[*prev]) * a / (a - bb));
+      if (!(std::abs(ys[i]) > k * c.se[idx[i]])) {
+        if (!runs.empty() && ++quiet >= o.noise_run) break;
+        continue;
       }
-      prev = i;
+      quiet = 0;
+      const bool pos = ys[i] > 0;
+      if (runs.empty() || runs.back().pos != pos) runs.push_back(Run{pos, i, i, 0});
+      runs.back().last = i;
+      ++runs.back().count;
+    }
+    std::vector<Run> lobes;
+    for (const auto& r : runs) {
+      if (r.count < 2 && runs.size() > 1) continue;
+      if (!lobes.empty() && lobes.back().pos == r.pos) {
+        lobes.back().last = r.last;
+        lobes.back().count += r.count;
+      } else {
+        lobes.push_back(r);
+      }
+    }
+    std::vector<double> crossings;
+    for (std::size_t l = 1; l < lobes.size(); ++l) {
+      const std::size_t i0 = lobes[l - 1].last, i1 = lobes[l].first;
+      const double a = ys[i0], bb = ys[i1];
+      crossings.push_back(xs[i0] + (xs[i1] - xs[i0]) * a / (a - bb));
     }
     if (original && crossings.empty()) {
       out.why = fmt::format("C has no sign change above the noise floor ({:g} se) in the range: no oscillation to fit",

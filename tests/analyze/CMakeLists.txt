@@ -10,7 +10,7 @@ target_compile_definitions(test_corr_command PRIVATE GRANCORR_ANALYZE_EXE="$<TAR
 add_dependencies(test_corr_command grancorr-analyze)
 # Correlation-length estimators and the anisotropy ξ(θ) (issue 5).
 grancorr_add_test(test_xi
-  SOURCES test_xi_estimators.cpp test_xi_bootstrap.cpp test_xi_coverage.cpp test_anisotropy.cpp
+  SOURCES test_xi_estimators.cpp test_xi_bootstrap.cpp test_xi_coverage.cpp test_anisotropy.cpp test_xi_chain.cpp
   LIBS grancorr_analyze)
 grancorr_add_test(test_xi_command
   SOURCES test_xi_command.cpp
@@ -26,3 +26,7 @@ grancorr_add_test(test_forces_command
   LIBS grancorr_formats nlohmann_json::nlohmann_json)
 target_compile_definitions(test_forces_command PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_forces_command grancorr-analyze)
+# Force statistics on simulator output (test-only dependency on grancorr_sim).
+grancorr_add_test(test_force_simulated
+  SOURCES test_force_simulated.cpp
+  LIBS grancorr_analyze grancorr_sim)
