@@ -30,7 +30,3 @@ add_dependencies(test_forces_command grancorr-analyze)
 grancorr_add_test(test_force_simulated
   SOURCES test_force_simulated.cpp
   LIBS grancorr_analyze grancorr_sim)
-# Force statistics on simulator output (test-only dependency on grancorr_sim).
-grancorr_add_test(test_force_simulated
-  SOURCES test_force_simulated.cpp
-  LIBS grancorr_analyze grancorr_sim)
