@@ -1,4 +1,8 @@
 # Benchmark programs: built with the project, run by hand or by scripts/bench.sh; they print tables.
+# ξ estimators: bias and spread against noise and run length (issue 5; table in analyze/README-xi.md).
+add_executable(bench_xi bench_xi.cpp)
+target_link_libraries(bench_xi PRIVATE grancorr_analyze)
+grancorr_warnings(bench_xi)
 # Force–force correlation (issue 4): direct pair rates; FFT vs direct error/time per scheme and grid.
 add_executable(bench_corr bench_corr.cpp)
 target_link_libraries(bench_corr PRIVATE grancorr_analyze)
