@@ -13,3 +13,7 @@ grancorr_warnings(bench_corr_fft)
 add_executable(bench_corr_e2e bench_corr_e2e.cpp)
 target_link_libraries(bench_corr_e2e PRIVATE grancorr_formats)
 grancorr_warnings(bench_corr_e2e)
+# Simulator (issue 3): time per step against N, sweep rate, threads, tolerance/dt table.
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
+grancorr_warnings(bench_sim)
