@@ -48,6 +48,8 @@ struct CorrOptions {
   std::string csv;
   bool json = false;
   bool quiet = false;
+  std::string forces = "grain";  // grain: /particles/grains/force; contacts: recomputed from /contacts
+  bool check_forces = false;
 };
 
 std::vector<std::uint64_t> shape1(std::size_t n) { return {static_cast<std::uint64_t>(n)}; }
@@ -165,8 +167,11 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     throw std::invalid_argument("--method '" + o.method + "': expected direct, fft or auto");
   }
   const auto selection = FrameSelection::parse(o.frames);
+  if (o.forces != "grain" && o.forces != "contacts") {
+    throw std::invalid_argument("--forces '" + o.forces + "': expected grain or contacts");
+  }
   FrameNeeds needs;
-  needs.force = true;
+  needs.force = o.forces == "grain" || o.check_forces;
   needs.contacts = true;
   FrameSource src(o.runs, selection, needs);
   if (src.size() == 0) throw std::out_of_range("--frames '" + o.frames + "' selects no frame");
@@ -210,9 +215,28 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   }
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
+  // The forces of a frame: stored, or recomputed from its contacts (and optionally checked).
+  double worst_deviation = 0.0;
+  auto forces_of = [&](const Frame& fr) -> std::vector<double> {
+    if (o.forces == "grain" && !o.check_forces) return fr.force;
+    const auto& c = fr.contacts;
+    auto F = forces_from_contacts(fr.position.size() / 2, c.pair, c.normal, c.force_normal, c.force_tangential);
+    if (o.check_forces) {  // over the grains that take part (≥ 1 contact)
+      std::vector<double> a, b;
+      std::vector<unsigned char> in(fr.position.size() / 2, 0);
+      for (auto i : c.pair) in[static_cast<std::size_t>(i)] = 1;
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        if (!in[i]) continue;
+        a.insert(a.end(), {fr.force[2 * i], fr.force[2 * i + 1]});
+        b.insert(b.end(), {F[2 * i], F[2 * i + 1]});
+      }
+      worst_deviation = std::max(worst_deviation, max_relative_force_deviation(a, b));
+    }
+    return o.forces == "grain" ? fr.force : F;
+  };
   // First frame: contacting grains for the cost model; also catches a file without contacts early.
   Frame first = src.load(0);
-  const ForceFrame ff0 = make_force_frame(first.box, first.position, first.force, first.contacts.pair);
+  const ForceFrame ff0 = make_force_frame(first.box, first.position, forces_of(first), first.contacts.pair);
   const formats::LeesEdwardsBox box0 = first.box;
   MethodChoice choice = choose_method(static_cast<double>(std::max<std::size_t>(ff0.size(), 2)), binning, box0, fo, o.grid, threads);
   bool use_fft = o.method == "fft" || (o.method == "auto" && choice.fft);
@@ -248,7 +272,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     Frame fr = k == 0 ? std::move(first) : next.get();
     if (k + 1 < src.size()) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
     contacts_total += static_cast<double>(fr.contacts.size());
-    const ForceFrame f = make_force_frame(fr.box, fr.position, fr.force, fr.contacts.pair);
+    const ForceFrame f = make_force_frame(fr.box, fr.position, forces_of(fr), fr.contacts.pair);
     const auto t0 = std::chrono::steady_clock::now();
     if (use_fft) {
       fftc->compute(f, h, &sk);
@@ -279,7 +303,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   nlohmann::json options = {{"runs", o.runs},        {"method", o.method},       {"lmax", binning.l_max()},
                             {"dl", binning.dl},      {"ntheta", binning.n_theta}, {"frames", o.frames},
                             {"grid", fo.grid},       {"assignment", o.assignment}, {"interlace", o.interlace},
-                            {"compensate", fo.compensate}, {"threads", threads}};
+                            {"compensate", fo.compensate}, {"threads", threads},
+                            {"forces", o.forces},    {"check_forces", o.check_forces}};
   nlohmann::json attrs = {{"method", use_fft ? "fft" : "direct"},
                           {"method_reason", reason},
                           {"l_max", binning.l_max()},
@@ -297,8 +322,10 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
                           {"block_length", r.blocks.block_length},
                           {"block_target_length", r.blocks.target_length},
                           {"n_blocks", static_cast<std::int64_t>(r.blocks.n_blocks)},
+                          {"forces", o.forces},
                           {"normalisation_C", "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames"},
                           {"normalisation_C_pair", "<F^i.F^j>_bin / <F.F>, pooled over frames"}};
+  if (o.check_forces) attrs["force_check_max_relative_deviation"] = worst_deviation;
   if (use_fft) {
     attrs["grid"] = fo.grid;
     attrs["assignment"] = o.assignment;
@@ -371,6 +398,13 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--threads", o->threads, "threads (default: all cores)");
   sub->add_option("-o,--output", o->output, "results file (HDF5; group /corr is created or replaced)");
   sub->add_option("--csv", o->csv, "directory for corr_l.csv, corr_l_theta.csv (and corr_sk.csv)");
+  sub->add_option("--forces", o->forces,
+                  "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, "
+                  "force_tangential)")
+      ->capture_default_str();
+  sub->add_flag("--check-forces", o->check_forces,
+                "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation "
+                "(relative to the rms force) is reported as force_check_max_relative_deviation");
   sub->add_flag("--json", o->json, "print a JSON summary on stdout");
   sub->add_flag("-q,--quiet", o->quiet, "no summary table");
   sub->callback([o, &ctx] { run_corr(*o, ctx); });

@@ -67,6 +67,41 @@ ForceFrame make_force_frame(const formats::LeesEdwardsBox& box, const std::vecto
   return f;
 }
 
+std::vector<double> forces_from_contacts(std::size_t grains, const std::vector<std::int32_t>& pairs,
+                                         const std::vector<double>& normal, const std::vector<double>& force_normal,
+                                         const std::vector<double>& force_tangential) {
+  const std::size_t K = force_normal.size();
+  if (pairs.size() != 2 * K || normal.size() != 2 * K || (!force_tangential.empty() && force_tangential.size() != K)) {
+    throw std::invalid_argument("forces_from_contacts: contact columns of different lengths");
+  }
+  std::vector<double> F(2 * grains, 0.0);
+  for (std::size_t k = 0; k < K; ++k) {
+    const auto i = static_cast<std::size_t>(pairs[2 * k]);
+    const auto j = static_cast<std::size_t>(pairs[2 * k + 1]);
+    if (i >= grains || j >= grains) throw std::invalid_argument("forces_from_contacts: contact index out of range");
+    const double nx = normal[2 * k], ny = normal[2 * k + 1];
+    const double ft = force_tangential.empty() ? 0.0 : force_tangential[k];
+    const double fx = force_normal[k] * nx - ft * ny;
+    const double fy = force_normal[k] * ny + ft * nx;
+    F[2 * j] += fx;
+    F[2 * j + 1] += fy;
+    F[2 * i] -= fx;
+    F[2 * i + 1] -= fy;
+  }
+  return F;
+}
+
+double max_relative_force_deviation(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) throw std::invalid_argument("max_relative_force_deviation: sizes differ");
+  double worst = 0.0, s2 = 0.0;
+  for (std::size_t i = 0; i + 1 < a.size(); i += 2) {
+    worst = std::max(worst, std::hypot(a[i] - b[i], a[i + 1] - b[i + 1]));
+    s2 += a[i] * a[i] + a[i + 1] * a[i + 1];
+  }
+  const double rms = std::sqrt(s2 / static_cast<double>(std::max<std::size_t>(a.size() / 2, 1)));
+  return rms > 0.0 ? worst / rms : (worst > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
+
 double integral_ratio(const CorrelationBinning& b, const std::vector<double>& C, int n) {
   n = std::min({n, b.n_l, static_cast<int>(C.size())});
   double num = 0.0;

@@ -171,6 +171,40 @@ TEST_CASE("corr command: results file, JSON and CSV agree with the library", "[c
   CHECK(header == "l,C,C_err,C_pair,C_pair_err,pair_count");
 }
 
+TEST_CASE("corr command: forces recomputed from the contacts, and the consistency check", "[corr][command]") {
+  test::TempDir dir;
+  const auto p = write_run(dir, "a.h5", 5, force_and_contacts);
+  auto r = test::run_command(exe + " corr " + p + " --method direct --lmax 3 --dl 0.1 --check-forces --json");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto j = nlohmann::json::parse(r.output);
+  // Stored forces are exactly ∓f_n n of each contact: the check finds rounding only.
+  CHECK(j["force_check_max_relative_deviation"].get<double>() < 1e-12);
+  const double xi_grain = j["xi_eq3_C_full_range"].get<double>();
+  r = test::run_command(exe + " corr " + p + " --method direct --lmax 3 --dl 0.1 --forces contacts --json");
+  REQUIRE(r.exit_code == 0);
+  j = nlohmann::json::parse(r.output);
+  CHECK(j["xi_eq3_C_full_range"].get<double>() == Approx(xi_grain).epsilon(1e-12));
+  // A file whose contacts disagree with its forces: the check says how much.
+  formats::RunDescription run;
+  run.Lx = run.Ly = L;
+  run.diameter.assign(N, 1.0);
+  run.mass.assign(N, 1.0);
+  formats::WriterOptions opt;
+  opt.elements = force_and_contacts;
+  const auto bad = dir.file("bad.h5");
+  {
+    formats::TrajectoryWriter w(bad, run, opt);
+    auto f = make_frame(0);
+    for (auto& v : f.force_normal) v *= 2.0;  // contacts say twice the stored force
+    w.append(f);
+  }
+  r = test::run_command(exe + " corr " + bad + " --lmax 3 --dl 0.1 --check-forces --json");
+  REQUIRE(r.exit_code == 0);
+  j = nlohmann::json::parse(r.output);
+  CHECK(j["force_check_max_relative_deviation"].get<double>() > 0.5);
+}
+
 TEST_CASE("corr command: fft and auto, pooled runs", "[corr][command]") {
   test::TempDir dir;
   const auto a = write_run(dir, "a.h5", 6, force_and_contacts);

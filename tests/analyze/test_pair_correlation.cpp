@@ -309,3 +309,16 @@ TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_
   CHECK(shortest_image(box, 0.0, 13.0).y == 13.0);
   CHECK(box.minimum_image(0.0, 13.0).y == -11.0);
 }
+
+TEST_CASE("forces_from_contacts: equal and opposite, normal and tangential parts", "[corr]") {
+  // One contact 0→2 along n = (0.6, 0.8), f_n = 2, f_t = 1 along t = (−0.8, 0.6); one 1→2 along x.
+  const auto F = forces_from_contacts(3, {0, 2, 1, 2}, {0.6, 0.8, 1.0, 0.0}, {2.0, 0.5}, {1.0, 0.0});
+  CHECK(F[4] == Approx(2 * 0.6 - 0.8 + 0.5));
+  CHECK(F[5] == Approx(2 * 0.8 + 0.6));
+  CHECK(F[0] == Approx(-(2 * 0.6 - 0.8)));
+  CHECK(F[1] == Approx(-(2 * 0.8 + 0.6)));
+  CHECK(F[2] == Approx(-0.5));
+  CHECK(F[3] == Approx(0.0).margin(1e-15));
+  CHECK(max_relative_force_deviation(F, F) == 0.0);
+  CHECK(max_relative_force_deviation({1, 0}, {0, 0}) == Approx(1.0));
+}

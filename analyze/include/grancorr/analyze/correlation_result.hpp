@@ -71,6 +71,16 @@ struct ForceFrame {
 ForceFrame make_force_frame(const formats::LeesEdwardsBox& box, const std::vector<double>& position,
                             const std::vector<double>& force, const std::vector<std::int32_t>& pairs);
 
+// Total contact forces recomputed from a frame's contacts (2N values): contact k between i and j
+// with unit normal n from i to j, normal force f_n ≥ 0 (repulsive) and tangential force f_t along
+// t = (−n_y, n_x) (frictional runs) acts on j with f_n n + f_t t and on i with the opposite.
+std::vector<double> forces_from_contacts(std::size_t grains, const std::vector<std::int32_t>& pairs,
+                                         const std::vector<double>& normal, const std::vector<double>& force_normal,
+                                         const std::vector<double>& force_tangential);
+// max_i |F_a^i − F_b^i| over the rms |F_a| of the grains (0 when both are zero); for the check
+// of stored forces against the contacts.
+double max_relative_force_deviation(const std::vector<double>& a, const std::vector<double>& b);
+
 // What one method produces for one frame: per (ℓ,θ) bin the pair sum of F^i·F^j and the pair
 // count (unordered pairs, self pairs excluded), plus Σ F^i·F^i and the number of grains.
 struct FrameHistogram {
