@@ -31,7 +31,7 @@ extern "C" void on_signal(int s) { g_signal = s; }
 struct RunOptions {
   std::string config, output = "grancorr-run.h5", checkpoint, elements = "all", author = "grancorr user";
   double warmup_strain = 5.0;
-  std::int64_t record_every = 5, frames = 1000, checkpoint_every = 0, stop_after = 0;
+  std::int64_t record_every = 25, frames = 200, checkpoint_every = 0, stop_after = 0;
   bool float32 = false, resume = false, quiet = false;
   int compression = 0;
   // Scene overrides (unset: the config file's value or the default).
@@ -275,7 +275,7 @@ int main(int argc, char** argv) {
   r->add_option("--seed", o.seed, "random seed of the initial state [default 1]");
   r->add_option("--initial-temperature", o.T0, "initial granular temperature, (length/time)^2 [default 0.1 (shear-rate sigma)^2]");
   r->add_option("--skin", o.skin, "Verlet-list skin, length [default 0.3 sigma]");
-  r->add_option("-j,--threads", o.threads, "worker threads; output depends only on this count [default 1]");
+  r->add_option("-j,--threads", o.threads, "worker threads (detection, cluster solves); the output is identical for any count [default 1]");
   r->add_option("--tolerance", o.tol, "solver relative tolerance (QM/16 rule) [default 1e-4]");
   r->add_option("--max-iterations", o.max_iterations, "Gauss-Seidel sweeps per cluster per step [default 2000]");
   r->add_option("--warmup-strain", o.warmup_strain, "strain run before recording (time if shear rate is 0)")
