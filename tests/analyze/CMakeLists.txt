@@ -29,4 +29,7 @@ add_dependencies(test_forces_command grancorr-analyze)
 # Force statistics on simulator output (test-only dependency on grancorr_sim).
 grancorr_add_test(test_force_simulated
   SOURCES test_force_simulated.cpp
-  LIBS grancorr_analyze grancorr_sim)
+  LIBS grancorr_analyze grancorr_sim nlohmann_json::nlohmann_json)
+target_compile_definitions(test_force_simulated PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
+                           GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
+add_dependencies(test_force_simulated grancorr-analyze grancorr-sim)

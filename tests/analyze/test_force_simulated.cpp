@@ -15,7 +15,12 @@
 #include "grancorr/analyze/binary_collision.hpp"
 #include "grancorr/analyze/force_clusters.hpp"
 #include "grancorr/analyze/force_statistics.hpp"
+#include "grancorr/formats/trajectory_reader.hpp"
+#include "grancorr/sim/recorder.hpp"
 #include "grancorr/sim/stepper.hpp"
+#include "../support/run_command.hpp"
+#include "../support/temp_dir.hpp"
+#include <nlohmann/json.hpp>
 
 using namespace grancorr;
 
@@ -153,4 +158,78 @@ TEST_CASE("dilute simulated flow: P(f) = P(f_bc); dense flow: they differ", "[fo
                     << " contacts " << dilute.forces.contacts << " f_max " << dilute.forces.fmax.mode << "; dense KS "
                     << dense.forces.ks << " match " << dense.forces.match_fraction << " z " << dense.network.z
                     << " f_max " << dense.forces.fmax.mode << " approaching " << dense.forces.approaching_fraction);
+}
+
+TEST_CASE("a recorded binary collision: the stored F_n equals F_bc from the stored run", "[force][sim][file]") {
+  // The same isolated collision, through sim::Recorder → TrajectoryWriter → TrajectoryReader:
+  // masses, e and dt come from the file (require_parameter), F_n and u_n from /contacts. Stored
+  // as float64, so the agreement is to rounding (1e-12 relative).
+  test::TempDir dir;
+  const auto path = dir.file("pair.h5");
+  sim::Scene sc;
+  sc.grains = 2;
+  sc.packing_fraction = 0.01;
+  sc.restitution_normal = 0.75;
+  sc.shear_rate = 1.0;
+  sc.time_step = 1e-3;
+  sim::Grains g;
+  g.resize_from_diameters({1.4, 1.1});
+  g.x = {-1.5, 0.0};
+  g.y = {0.0, 0.3};
+  g.cx = {2.0, -1.0};
+  g.cy = {0.0, -0.2};
+  sim::Simulation s(sc, g, formats::LeesEdwardsBox{40.0, 40.0, 0.0});
+  {
+    formats::Parameters params{{"restitution_normal", 0.75}, {"time_step", 1e-3}, {"friction", 0.0}};
+    sim::Recorder rec(path, s, params, formats::WriterOptions{});
+    for (int k = 0; k < 3000; ++k) {
+      s.step();
+      rec.record(s);
+    }
+    rec.close();
+  }
+  const formats::TrajectoryReader r(path);
+  int collisions = 0;
+  for (std::int64_t t = 0; t < r.frames(); ++t) {
+    const auto c = r.contacts(t, true);
+    if (c.size() == 0) continue;
+    const auto fbc = analyze::binary_collision_forces(
+        c, r.mass(), {r.require_parameter("restitution_normal"), r.require_parameter("time_step")});
+    CHECK(c.force_normal[0] == Approx(fbc[0]).epsilon(1e-12));
+    ++collisions;
+  }
+  CHECK(collisions == 1);
+}
+
+TEST_CASE("grancorr-sim runs analysed by grancorr-analyze forces: dilute vs dense", "[force][sim][cli]") {
+  // End to end through both executables and the trajectory files. Same regimes and thresholds
+  // as the library test above (measured with these runs: dilute 2212 contacts, KS 0.002, 99.6 %
+  // matching, z 1.001, f_max 0.79; dense KS 0.14, 2.9 % matching, z 2.1, f_max at 0).
+  test::TempDir dir;
+  const std::string sim_exe = GRANCORR_SIM_EXE, an = GRANCORR_ANALYZE_EXE;
+  const auto dilute = dir.file("dilute.h5"), dense = dir.file("dense.h5");
+  const std::string common = " -q -e 0.75 --elements contacts,contact_velocities";
+  auto r = test::run_command(sim_exe + " run" + common + " -N " + (sanitized ? "300" : "600") +
+                             " --packing-fraction 0.1 --dt 1e-3 --initial-temperature 50 --warmup-strain 0.5"
+                             " --record-every 1 --frames " + (sanitized ? "1000" : "3000") + " -o " + dilute);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_command(sim_exe + " run" + common + " -N " + (sanitized ? "100" : "200") +
+                        " --packing-fraction 0.82 --warmup-strain 1 --record-every 5 --frames " +
+                        (sanitized ? "20" : "60") + " -o " + dense);
+  REQUIRE(r.exit_code == 0);
+  const auto jd = test::run_command(an + " forces --json --bootstrap 20 " + dilute);
+  REQUIRE(jd.exit_code == 0);
+  const auto jn = test::run_command(an + " forces --json --bootstrap 20 " + dense);
+  REQUIRE(jn.exit_code == 0);
+  const auto d = nlohmann::json::parse(jd.output), n = nlohmann::json::parse(jn.output);
+  INFO("dilute " << d.dump() << "\ndense " << n.dump());
+  CHECK(d["contacts"].get<double>() > (sanitized ? 100 : 500));
+  CHECK(d["ks"].get<double>() < 0.05);
+  CHECK(d["match_fraction"][0].get<double>() > 0.9);
+  CHECK(d["fmax"]["at_zero"] == false);
+  CHECK(n["ks"].get<double>() > 0.1);
+  CHECK(n["match_fraction"][0].get<double>() < 0.1);
+  CHECK(n["coordination"]["z"].get<double>() > 1.5);
+  CHECK(n["fmax"]["at_zero"] == true);
 }
