@@ -188,3 +188,42 @@ TEST_CASE("fft structure factor: 1 - J0(kd) for isolated opposite pairs, S(0) = 
   CHECK(checked > 50);
   CHECK(std::fabs(mean_dev / checked) < 0.05);  // no bias: mean deviation over ~70 bins
 }
+
+TEST_CASE("fft is invariant under re-wrapping, the offset representation and relabelling", "[corr][fft]") {
+  const auto f = grancorr::test::random_frame(800, 30.0, 25.0, 19.0, 6);
+  const auto b = CorrelationBinning::make(f.box.max_unique_separation(), 0.4, 3);
+  FftOptions o;
+  o.grid = 128;
+  o.assignment = Assignment::tsc;
+  o.interlace = true;
+  FftCorrelator fc(b, o);
+  FrameHistogram ref, got;
+  fc.compute(f, ref);
+  auto g = f;
+  g.box.offset = f.box.offset - f.box.Lx;  // the same lattice
+  std::mt19937_64 rng(2);
+  std::uniform_int_distribution<int> k(-2, 2);
+  for (std::size_t i = 0; i < g.size(); ++i) {  // random lattice vectors, then a relabelling
+    const int a = k(rng), c = k(rng);
+    g.x[i] += a * g.box.Lx + c * g.box.offset;
+    g.y[i] += c * g.box.Ly;
+  }
+  std::vector<std::size_t> perm(g.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = (i * 7919) % perm.size();  // 7919 prime, 800 coprime
+  auto h = g;
+  for (std::size_t i = 0; i < perm.size(); ++i) {
+    h.x[i] = g.x[perm[i]];
+    h.y[i] = g.y[perm[i]];
+    h.fx[i] = g.fx[perm[i]];
+    h.fy[i] = g.fy[perm[i]];
+  }
+  fc.compute(h, got);
+  // Fractional coordinates agree to ~1e-15 after the lattice shifts, so deposits agree to rounding:
+  // bins agree to 1e-9 of the total |F·F| scale (sum over ~3·10⁵ pairs of O(1) terms).
+  double scale = 0.0;
+  for (double c : ref.pair_count) scale += c;
+  for (std::size_t q = 0; q < b.bins(); ++q) {
+    REQUIRE(got.pair_sum[q] == Approx(ref.pair_sum[q]).margin(1e-9 * scale));
+    REQUIRE(got.pair_count[q] == Approx(ref.pair_count[q]).margin(1e-9 * scale));
+  }
+}
