@@ -272,7 +272,13 @@ void print_table(const std::vector<Row>& rows, const XiCommandOptions& o, const 
   if (!el.source.empty()) std::printf("xi_el from %s; regime threshold xi/xi_el = 1.25 (seed paper, Eq. 3 ratio)\n", el.source.c_str());
   if (!el.warning.empty()) std::printf("%s\n", el.warning.c_str());
   (void)scan;
-  std::printf("errors: %s\n", rows.empty() ? "-" : rows.front().est.error_method.c_str());
+  std::string method = "-";
+  for (const auto& r : rows)
+    if (r.est.applicable()) {
+      method = r.est.error_method;
+      break;
+    }
+  std::printf("errors: %s\n", method.c_str());
 }
 
 nlohmann::json row_json(const Row& r) {
