@@ -129,7 +129,7 @@ std::string type_name(hid_t dset) {
 }
 
 namespace {
-Handle string_type(std::size_t) {
+Handle string_type() {
   Handle t(H5Tcopy(H5T_C_S1));
   H5Tset_size(t, H5T_VARIABLE);
   H5Tset_cset(t, H5T_CSET_UTF8);
@@ -155,11 +155,15 @@ void write_attr(const Ctx& c, hid_t obj, const std::string& name, const Paramete
                      "cannot create attribute"));
     c.check(H5Awrite(a, H5T_NATIVE_DOUBLE, d), name, "cannot write attribute");
   } else {
+    // Fixed-length strings: HDF5 1.10.8 crashes when H5Ocopy copies a group whose dense attribute
+    // storage (more than 8 attributes) holds variable-length strings, as a results update does.
     const auto& s = std::get<std::string>(v);
-    Handle t = string_type(s.size());
+    Handle t(H5Tcopy(H5T_C_S1));
+    H5Tset_size(t, s.size() + 1);
+    H5Tset_strpad(t, H5T_STR_NULLTERM);
+    H5Tset_cset(t, H5T_CSET_UTF8);
     Handle a(c.check(H5Acreate2(obj, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT), name, "cannot create attribute"));
-    const char* p = s.c_str();
-    c.check(H5Awrite(a, t, &p), name, "cannot write attribute");
+    c.check(H5Awrite(a, t, s.c_str()), name, "cannot write attribute");
   }
 }
 
@@ -288,7 +292,7 @@ void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_
 }
 
 void write_strings(const Ctx& c, hid_t loc, const std::string& path, const std::vector<std::string>& v) {
-  Handle t = string_type(0);
+  Handle t = string_type();
   std::vector<const char*> ptrs;
   ptrs.reserve(v.size());
   for (const auto& s : v) ptrs.push_back(s.c_str());

@@ -103,3 +103,33 @@ TEST_CASE("results: update replaces its own group and keeps the others", "[forma
   CHECK(r.read("/forces/v").data == std::vector<double>{1});
   CHECK(r.provenance("forces").analysis == "forces");
 }
+
+TEST_CASE("results: update keeps a group with many string attributes (dense attribute storage)",
+          "[formats][results]") {
+  // More than 8 attributes switch HDF5 to dense attribute storage; copying such a group with
+  // variable-length string attributes crashed HDF5 1.10.8 in the update's H5Ocopy.
+  test::TempDir dir;
+  const auto input = dir.file("in.h5");
+  std::ofstream(input) << "x";
+  const auto out = dir.file("res.h5");
+  {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::create);
+    w.begin_group("corr", prov("corr", input));
+    for (int k = 0; k < 25; ++k) w.attribute("/corr", "text_" + std::to_string(k), std::string(k + 1, 'a'));
+    w.attribute("/corr", "empty", std::string());
+    w.commit();
+  }
+  {
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+    w.begin_group("xi", prov("xi", input));
+    w.write("/xi/values", std::vector<double>{1.0}, {1});
+    w.commit();
+  }
+  formats::ResultsReader r(out);
+  for (int k = 0; k < 25; ++k) {
+    CHECK(std::get<std::string>(r.attribute("/corr", "text_" + std::to_string(k))) == std::string(k + 1, 'a'));
+  }
+  CHECK(std::get<std::string>(r.attribute("/corr", "empty")).empty());
+  CHECK(r.provenance("corr").command_line == "grancorr-analyze corr in.h5");
+  CHECK(r.read("/xi/values").data == std::vector<double>{1.0});
+}
