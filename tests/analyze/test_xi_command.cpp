@@ -27,7 +27,7 @@ constexpr double pi = std::numbers::pi;
 // ℓ ∈ [0, 12) with dℓ = 0.05, nθ = 12, K = 20 blocks of Gaussian noise (sd of the mean `noise`).
 // Block samples of C_theta are written too (the layout may add them; the command uses them if present).
 void write_corr(const std::string& path, double xi, double a0, double theta0, double noise, std::uint64_t seed,
-                bool theta_blocks = true) {
+                bool theta_blocks = true, double oz_xi = 0.0) {
   const int nl = 240, nt = 12, K = 20;
   const double dl = 0.05;
   std::mt19937_64 rng(seed);
@@ -88,6 +88,23 @@ void write_corr(const std::string& path, double xi, double a0, double theta0, do
   w.write("/corr/blocks/C", flat_i, {u(K), u(nl)});
   if (theta_blocks) w.write("/corr/blocks/C_theta", flat_t, {u(K), u(nl), u(nt)});
   w.write("/corr/blocks/frames", frames, {u(K)});
+  if (oz_xi > 0) {
+    // S(k) = 4/(1 + k²ξ²) + 1 on k = 2πn/60, n = 1..40, noise 2 % of S (no block samples).
+    std::vector<double> kc, ke, S, Se;
+    const double dk = 2 * pi / 60;
+    for (int n = 0; n <= 40; ++n) ke.push_back(dk * (n + 0.5));
+    for (int n = 1; n <= 40; ++n) {
+      const double k = dk * n, v = 4 / (1 + k * k * oz_xi * oz_xi) + 1;
+      std::normal_distribution<double> e(0.0, 0.02 * v);
+      kc.push_back(k);
+      S.push_back(v + e(rng));
+      Se.push_back(0.02 * v);
+    }
+    w.write("/corr/sk/k_edges", ke, {ke.size()});
+    w.write("/corr/sk/k_centers", kc, {kc.size()});
+    w.write("/corr/sk/S", S, {S.size()});
+    w.write("/corr/sk/S_err", Se, {Se.size()});
+  }
   w.commit();
 }
 
@@ -149,6 +166,24 @@ TEST_CASE("xi on a results file: table, JSON, /xi group, xi_el and regime", "[cl
   CHECK(r2.exists("/xi/integral_ratio/value"));
   CHECK(r2.exists("/aniso/theta"));
   CHECK(r2.exists("/corr/C"));
+}
+
+TEST_CASE("xi reads S(k) of the FFT path for the Ornstein-Zernike fit", "[cli][xi]") {
+  test::TempDir dir;
+  const auto res = dir.file("res.h5");
+  write_corr(res, 1.0, 0.0, 0.0, 0.005, 7, true, 3.0);
+  const auto r = test::run_command(exe + " xi " + res + " --estimators oz --bootstrap 200 --json");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto j = parse_json(r.output);
+  const auto* e = row(j, "ornstein_zernike");
+  REQUIRE(e != nullptr);
+  REQUIRE((*e)["applicable"] == true);
+  // Without block samples of S the bootstrap is parametric (independent bins, as simulated here).
+  CHECK((*e)["error_method"].get<std::string>().find("parametric") != std::string::npos);
+  CHECK(std::abs((*e)["xi"].get<double>() - 3.0) < 5 * (*e)["standard_error"].get<double>());
+  CHECK((*e)["standard_error"].get<double>() < 0.3);
+  CHECK(std::abs((*e)["details"]["background"].get<double>() - 1.0) < 0.2);
 }
 
 TEST_CASE("xi_el from a reference results file, same estimators and options", "[cli][xi]") {
