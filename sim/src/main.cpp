@@ -118,6 +118,9 @@ int run(const RunOptions& o, const std::string& command_line) {
   wo.frictional = scene.friction > 0.0;
   if (!wo.frictional) wo.elements &= ~static_cast<unsigned>(formats::Element::angular_velocity);
 
+  // Handlers before the (possibly long) packing: a signal during it checkpoints after the first step.
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   const auto t_start = std::chrono::steady_clock::now();
   RunProgress prog;
   std::optional<Simulation> sim_holder;
@@ -165,8 +168,6 @@ int run(const RunOptions& o, const std::string& command_line) {
       {"grancorr_revision", std::string(formats::source_revision())},
   };
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   const bool tty = !o.quiet && isatty(fileno(stderr));
   auto last_print = std::chrono::steady_clock::now();
   const std::int64_t first_step = sim.step_count();
