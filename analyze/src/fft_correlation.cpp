@@ -550,7 +550,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
 int default_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box) {
   const double L = std::max(box.Lx, box.Ly);
   int M = 64;
-  while (M < 4096 && L / M > 0.5 * b.dl) M *= 2;
+  while (M < 2048 && L / M > 0.5 * b.dl) M *= 2;  // 2048²: ~0.4 GB of grids and spectra
   return M;
 }
 
@@ -573,12 +573,21 @@ MethodChoice choose_method(double grains, const CorrelationBinning& b, const for
   const double nfft = (fft.interlace ? 6.0 : 3.0) + 2.0;
   c.fft_seconds = (nfft * 0.5e-9 * M2 * std::log2(M2) + (2 * p + 1) * 4e-9 * M2 * (fft.interlace ? 2 : 1)) / std::min(T, 2.0) +
                   10e-9 * M2 + grains * p * p * 15e-9 * (fft.interlace ? 2 : 1);
+  const double spacing = std::max(box.Lx, box.Ly) / c.grid;
+  if (spacing > b.dl) {  // bins narrower than a grid cell would hold no lag (NaN): not eligible
+    c.fft = false;
+    c.reason = fmt::format(
+        "estimated {:.3g} s/frame direct vs {:.3g} s/frame fft, but the fft grid spacing {:.3g} (grid {}) exceeds dl = "
+        "{:.3g}: direct",
+        c.direct_seconds, c.fft_seconds, spacing, c.grid, b.dl);
+    return c;
+  }
   c.fft = c.fft_seconds < c.direct_seconds;
   c.reason = fmt::format(
       "estimated {:.3g} s/frame direct ({:.3g} pairs within l_max) vs {:.3g} s/frame fft (grid {}, {}{}, grid spacing "
-      "{:.3g} <= dl/2): {} is faster",
+      "{:.3g}, dl {:.3g}): {} is faster",
       c.direct_seconds, pairs, c.fft_seconds, c.grid, assignment_name(fft.assignment), fft.interlace ? "+interlace" : "",
-      std::max(box.Lx, box.Ly) / c.grid, c.fft ? "fft" : "direct");
+      spacing, b.dl, c.fft ? "fft" : "direct");
   return c;
 }
 

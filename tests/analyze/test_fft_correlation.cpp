@@ -227,3 +227,21 @@ TEST_CASE("fft is invariant under re-wrapping, the offset representation and rel
     REQUIRE(got.pair_count[q] == Approx(ref.pair_count[q]).margin(1e-9 * scale));
   }
 }
+
+TEST_CASE("auto: the cost model picks direct for paper-sized states, fft for huge coarse ones, and says why", "[corr][fft]") {
+  FftOptions o;
+  const grancorr::formats::LeesEdwardsBox small{139.0, 139.0, 40.0}, huge{1400.0, 1400.0, 400.0};
+  // 10⁴ grains, full range, dℓ = σ/20: the default grid (2048) costs more than ~0.05 s of pairs.
+  auto c = choose_method(1e4, CorrelationBinning::make(small.max_unique_separation(), 0.07, 16), small, o, 0, 2);
+  CHECK_FALSE(c.fft);
+  CHECK(c.reason.find("direct is faster") != std::string::npos);
+  // 10⁶ grains over the full range of a 1400² box with dℓ = 2: ~10¹² pairs against a 2048² grid.
+  c = choose_method(1e6, CorrelationBinning::make(huge.max_unique_separation(), 2.0, 1), huge, o, 0, 2);
+  CHECK(c.fft);
+  CHECK(c.grid == 2048);
+  CHECK(c.reason.find("fft is faster") != std::string::npos);
+  // A requested grid coarser than dℓ is never chosen (its bins would hold no lag).
+  c = choose_method(1e6, CorrelationBinning::make(huge.max_unique_separation(), 0.5, 1), huge, o, 256, 2);
+  CHECK_FALSE(c.fft);
+  CHECK(c.reason.find("exceeds dl") != std::string::npos);
+}

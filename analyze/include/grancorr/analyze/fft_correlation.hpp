@@ -112,7 +112,8 @@ struct MethodChoice {
   std::string reason;
 };
 // grains: contacting grains per frame; requested_grid ≤ 0: the default grid for dℓ (grid spacing
-// ≤ dℓ/2 along the longer side, rounded up to a power of two, within [64, 4096]).
+// ≤ dℓ/2 along the longer side, rounded up to a power of two, within [64, 2048]). The FFT is not
+// eligible when its grid spacing exceeds dℓ (bins without any lag).
 MethodChoice choose_method(double grains, const CorrelationBinning& b, const formats::LeesEdwardsBox& box,
                            const FftOptions& fft, int requested_grid, int threads);
 int default_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box);
