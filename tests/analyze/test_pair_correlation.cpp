@@ -36,7 +36,7 @@ double total(const std::vector<double>& v) { return std::accumulate(v.begin(), v
 
 }  // namespace
 
-TEST_CASE("folded_angle matches std::atan2 folded into [0, pi)", "[corr][direct]") {
+TEST_CASE("folded_angle matches std::atan2 folded into 0..pi", "[corr][direct]") {
   std::mt19937_64 rng(1);
   std::normal_distribution<double> g(0.0, 1.0);
   double worst = 0.0;
@@ -244,7 +244,7 @@ TEST_CASE("grains without a contact never contribute", "[corr][direct]") {
   REQUIRE_THROWS_WITH(make_force_frame(f.box, pos, force, {0, 400}), Catch::Contains("outside"));
 }
 
-TEST_CASE("independent random forces give C = 0 within the reported errors; correlated ones do not", "[corr][direct]") {
+TEST_CASE("independent random forces give C = 0 within the reported errors, correlated ones do not", "[corr][direct]") {
   const auto b = CorrelationBinning::make(6.0, 0.25, 4);
   DirectCorrelator d(b, 2);
   auto run = [&](double common) {
