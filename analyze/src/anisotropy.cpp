@@ -156,10 +156,11 @@ AnisotropyResult anisotropy(const AngularCorrelation& ac, const AnisotropyOption
   XiOptions xo = opt.xi;
   xo.bootstrap = false;
   auto xi_of = [&](std::size_t j, const std::vector<double>& y) {
-    Curve c = ac.curves[j];
+    Curve c;  // the bins and errors of bin j with the replicate's values (no block samples needed)
+    c.x = ac.curves[j].x;
+    c.edges = ac.curves[j].edges;
+    c.se = ac.curves[j].se;
     c.y = y;
-    c.blocks.clear();
-    c.block_weights.clear();
     return estimate_xi(opt.estimator, c, xo);
   };
 

@@ -123,9 +123,16 @@ BootstrapResult bootstrap(std::span<const ResampleInput> inputs, const Statistic
         throw std::invalid_argument("bootstrap: a block sample has " + std::to_string(row.size()) +
                                     " bins, the curve " + std::to_string(in.mean->size()));
   }
+  // The parametric fallback needs every error known: a NaN (e.g. corr with fewer than 2 blocks)
+  // would otherwise enter as "no noise" and shrink the error to nothing.
   bool have_se = true;
-  for (const auto& in : inputs)
-    if (!in.se || in.se->size() != in.mean->size()) have_se = false;
+  for (const auto& in : inputs) {
+    if (!in.se || in.se->size() != in.mean->size()) {
+      have_se = false;
+      continue;
+    }
+    for (double v : *in.se) have_se = have_se && std::isfinite(v) && v >= 0;
+  }
 
   if (have_blocks && K >= options.min_blocks) {
     result.method = BootstrapMethod::block;
@@ -150,7 +157,7 @@ BootstrapResult bootstrap(std::span<const ResampleInput> inputs, const Statistic
         const auto& se = *inputs[c].se;
         curves[c].resize(m.size());
         for (std::size_t b = 0; b < m.size(); ++b)
-          curves[c][b] = m[b] + (std::isfinite(se[b]) && se[b] > 0 ? rng.gaussian(se[b]) : 0.0);
+          curves[c][b] = m[b] + (se[b] > 0 ? rng.gaussian(se[b]) : 0.0);
       }
     }
     auto values = statistic(curves);

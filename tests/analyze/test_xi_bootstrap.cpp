@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "grancorr/analyze/bootstrap.hpp"
 
@@ -58,6 +59,10 @@ TEST_CASE("parametric fallback without blocks, none without errors", "[bootstrap
   const BlockSamples two = gaussian_blocks(2, 2, 1.0, 3);
   ResampleInput in2{&mean, &se, &two};
   CHECK(bootstrap(std::span<const ResampleInput>(&in2, 1), stat, o).method == BootstrapMethod::parametric);
+  // An unknown (NaN) error: no parametric bootstrap rather than one that treats the bin as exact.
+  std::vector<double> se_nan{0.1, std::numeric_limits<double>::quiet_NaN()};
+  ResampleInput in3{&mean, &se_nan, nullptr};
+  CHECK(bootstrap(std::span<const ResampleInput>(&in3, 1), stat, o).method == BootstrapMethod::none);
   ResampleInput none{&mean, nullptr, nullptr};
   BootstrapResult n = bootstrap(std::span<const ResampleInput>(&none, 1), stat, o);
   CHECK(n.method == BootstrapMethod::none);
