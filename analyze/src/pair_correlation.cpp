@@ -160,9 +160,10 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   const double d1 = Lx * Ly / std::hypot(D, Ly);  // spacing of the planes s1 = const
   const double d2 = Ly;                          // spacing of the planes s2 = const
   const double area = Lx * Ly;
-  // Cell width ~ R/4 (the stencil rows are clipped to the chord of the circle per grain), but at
-  // least ~2 grains per cell on average.
-  const double w = std::max(0.25 * R, std::sqrt(2.0 * area / static_cast<double>(N)));
+  // Cell width: ~25 grains per cell on average (long inner loops; the stencil rows are clipped to
+  // the chord of the circle per grain, so wide cells cost little), within [R/4, R/2] (bench_corr:
+  // 1.3–1.5× faster at ℓ_max = 5σ–10σ than R/4 alone, the same at 20σ).
+  const double w = std::clamp(std::sqrt(25.0 * area / static_cast<double>(N)), 0.25 * R, 0.5 * R);
   const double R2 = R * R;
   const int M1 = static_cast<int>(std::clamp(std::floor(d1 / w), 1.0, 4096.0));
   const int M2 = static_cast<int>(std::clamp(std::floor(d2 / w), 1.0, 4096.0));
