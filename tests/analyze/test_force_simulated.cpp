@@ -130,16 +130,20 @@ TEST_CASE("dilute simulated flow: P(f) = P(f_bc); dense flow: they differ", "[fo
   // but the rare simultaneous ones. Dense ν = 0.82: most contacts are persistent (u⁻_n ≈ 0,
   // no binary force at all) or in clusters, so P(f) and P(f_bc) differ widely.
   // Thresholds, from the measured values with these seeds and sizes (the WARN line prints them):
-  // dilute KS < 0.05 and ≥ 90 % of contacts equal to their F_bc (measured: KS 0.002, 99 % match,
-  // z 1.003, f_max 0.69: a peak), and
-  // z within 5 % of 1; dense KS > 0.1 (measured 0.15), < 10 % matching (measured 0.8 %), z > 1.5
-  // (measured 2.5), and its P(f) has its maximum at f = 0 (the paper's dense regime).
+  // dilute KS < 0.03 and ≥ 90 % of contacts equal to their F_bc (measured: KS 0.002–0.008, 99 %
+  // match, z 1.003, f_max 0.66–0.69: a peak), and z within 5 % of 1; dense KS > 0.08 (measured
+  // 0.12–0.15: the trajectory is chaotic, so optimised and sanitizer builds give different
+  // realisations), < 10 % matching (measured 0.8–3 %), z > 1.5 (measured 2.1–2.5), and P(f) with
+  // its maximum at f = 0 (the paper's dense regime).
   // The dilute gas starts near its sheared steady temperature, T/(γ̇σ)² ≈ 26 at ν = 0.1, e = 0.75
   // (REFERENCES §5, leading order), so that collisions are frequent from the first step; dt =
   // 1e-3 is ≪ the mean free time (≈ 0.4).
   const auto dilute = sheared_run(0.1, 0.75, sanitized ? 400 : 1000, sanitized ? 200 : 500, sanitized ? 1000 : 3000,
                                   50.0, 1e-3);
-  const auto dense = sheared_run(0.82, 0.75, sanitized ? 100 : 200, sanitized ? 100 : 500, sanitized ? 50 : 200);
+  // The dense run keeps its size and length under the sanitizers: the force network is still
+  // developing over the first strain units (measured KS 0.055 after a warm-up of strain 0.2 and
+  // 50 frames, 0.10 with 100 frames, 0.15 with 200).
+  const auto dense = sheared_run(0.82, 0.75, 200, 500, 200);
   INFO("dilute: contacts " << dilute.forces.contacts << " KS " << dilute.forces.ks << " match "
                            << dilute.forces.match_fraction << " z " << dilute.network.z << " f_max "
                            << dilute.forces.fmax.mode);
@@ -147,10 +151,10 @@ TEST_CASE("dilute simulated flow: P(f) = P(f_bc); dense flow: they differ", "[fo
                           << dense.forces.match_fraction << " z " << dense.network.z << " f_max "
                           << dense.forces.fmax.mode << " approaching " << dense.forces.approaching_fraction);
   CHECK(dilute.forces.contacts > (sanitized ? 300 : 2000));  // measured 3610
-  CHECK(dilute.forces.ks < 0.05);
+  CHECK(dilute.forces.ks < 0.03);
   CHECK(dilute.forces.match_fraction > 0.9);
   CHECK(std::abs(dilute.network.z - 1.0) < 0.05);
-  CHECK(dense.forces.ks > 0.1);
+  CHECK(dense.forces.ks > 0.08);
   CHECK(dense.forces.match_fraction < 0.1);
   CHECK(dense.network.z > 1.5);
   CHECK(dense.forces.fmax.at_zero);
@@ -225,10 +229,10 @@ TEST_CASE("grancorr-sim runs analysed by grancorr-analyze forces: dilute vs dens
   const auto d = nlohmann::json::parse(jd.output), n = nlohmann::json::parse(jn.output);
   INFO("dilute " << d.dump() << "\ndense " << n.dump());
   CHECK(d["contacts"].get<double>() > (sanitized ? 100 : 500));
-  CHECK(d["ks"].get<double>() < 0.05);
+  CHECK(d["ks"].get<double>() < 0.03);
   CHECK(d["match_fraction"][0].get<double>() > 0.9);
   CHECK(d["fmax"]["at_zero"] == false);
-  CHECK(n["ks"].get<double>() > 0.1);
+  CHECK(n["ks"].get<double>() > 0.08);
   CHECK(n["match_fraction"][0].get<double>() < 0.1);
   CHECK(n["coordination"]["z"].get<double>() > 1.5);
   CHECK(n["fmax"]["at_zero"] == true);
