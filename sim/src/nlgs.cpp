@@ -151,8 +151,138 @@ double jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, st
 
 }  // namespace
 
+namespace {
+
+// Frictionless clusters of some size are solved on a packed copy: one contiguous record per
+// contact (grain slots, normal, affine bias γ̇ d_y n_x, 1/W_nn, target, impulse) and the cluster's
+// grain velocities gathered into one interleaved array, so a sweep streams one array and touches
+// one cache line per grain instead of two. The arithmetic is the same local solve.
+struct PackedContact {
+  std::int32_t a, b;
+  double nx, ny, bias, inv_w, target, pn;
+};
+struct PackedScratch {
+  std::vector<std::int32_t> local_of, global;
+  std::vector<double> v, im;
+  std::vector<PackedContact> pc;
+};
+thread_local PackedScratch scratch;
+
+SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
+                        const double* __restrict im) {
+  SweepNorms s;
+  for (std::size_t k = 0; k < m; ++k) {
+    PackedContact& q = pc[k];
+    const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
+    const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
+    const double old = q.pn;
+    const double pn = std::max(0.0, old + (q.target - un) * q.inv_w);
+    const double dp = pn - old;
+    if (dp != 0.0) {
+      q.pn = pn;
+      v[2 * b] += dp * q.nx * im[b];
+      v[2 * b + 1] += dp * q.ny * im[b];
+      v[2 * a] -= dp * q.nx * im[a];
+      v[2 * a + 1] -= dp * q.ny * im[a];
+    }
+    s.sum_dp2 += dp * dp;
+    s.max_dp = std::max(s.max_dp, std::abs(dp));
+    s.sum_p += pn;
+    s.active += pn > 0.0;
+  }
+  return s;
+}
+
+double residual_packed(const PackedContact* pc, std::size_t m, const double* v) {
+  double r = 0.0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const PackedContact& q = pc[k];
+    const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
+    const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
+    r = std::max(r, std::abs(std::max(0.0, q.pn + (q.target - un) * q.inv_w) - q.pn));
+  }
+  return r;
+}
+
+SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
+                        const SolverSettings& settings) {
+  PackedScratch& w = scratch;
+  if (w.local_of.size() < g.size()) w.local_of.assign(g.size(), -1);
+  w.global.clear();
+  w.pc.clear();
+  auto slot = [&](std::int32_t gi) {
+    std::int32_t& l = w.local_of[static_cast<std::size_t>(gi)];
+    if (l < 0) {
+      l = static_cast<std::int32_t>(w.global.size());
+      w.global.push_back(gi);
+    }
+    return l;
+  };
+  for (std::size_t k = first; k < last; ++k) {
+    PackedContact q{};
+    q.a = slot(c.i[k]);
+    q.b = slot(c.j[k]);
+    q.nx = c.nx[k];
+    q.ny = c.ny[k];
+    q.bias = law.shear_rate * c.dy[k] * c.nx[k];
+    q.inv_w = 1.0 / c.wnn[k];
+    q.target = c.target_n[k];
+    q.pn = c.pn[k];
+    w.pc.push_back(q);
+  }
+  const std::size_t ng = w.global.size(), m = w.pc.size();
+  w.v.resize(2 * ng);
+  w.im.resize(ng);
+  for (std::size_t l = 0; l < ng; ++l) {
+    const auto gi = static_cast<std::size_t>(w.global[l]);
+    w.v[2 * l] = g.cx[gi];
+    w.v[2 * l + 1] = g.cy[gi];
+    w.im[l] = g.inv_mass[gi];
+  }
+  SolveStats st;
+  st.largest_cluster = static_cast<std::int64_t>(m);
+  const double tol = settings.tolerance, n = static_cast<double>(m);
+  bool done = false;
+  double mean_p = 0.0;
+  for (std::int64_t it = 1; it <= settings.max_iterations && !done; ++it) {
+    const SweepNorms s = sweep_packed(w.pc.data(), m, w.v.data(), w.im.data());
+    st.iterations = it;
+    st.contact_updates += static_cast<std::int64_t>(m);
+    mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
+    const bool sweep_ok = s.active > 0 ? (std::sqrt(s.sum_dp2 / n) <= tol * mean_p && s.max_dp <= 16.0 * tol * mean_p)
+                                       : s.max_dp == 0.0;
+    if (!sweep_ok) continue;
+    const double res = residual_packed(w.pc.data(), m, w.v.data());
+    st.residual = s.active > 0 ? res / mean_p : (res == 0.0 ? 0.0 : 1.0);
+    done = s.active > 0 ? res <= 16.0 * tol * mean_p : res == 0.0;
+  }
+  if (!done) {
+    double sum_p = 0.0;
+    std::int64_t active = 0;
+    for (const auto& q : w.pc) {
+      sum_p += q.pn;
+      active += q.pn > 0.0;
+    }
+    const double res = residual_packed(w.pc.data(), m, w.v.data());
+    st.residual = active > 0 ? res / (sum_p / static_cast<double>(active)) : (res == 0.0 ? 0.0 : 1.0);
+    st.capped_clusters = 1;
+  }
+  // Scatter back and clear the map entries used (the scratch stays all −1 between calls).
+  for (std::size_t k = 0; k < m; ++k) c.pn[first + k] = w.pc[k].pn;
+  for (std::size_t l = 0; l < ng; ++l) {
+    const auto gi = static_cast<std::size_t>(w.global[l]);
+    g.cx[gi] = w.v[2 * l];
+    g.cy[gi] = w.v[2 * l + 1];
+    w.local_of[gi] = -1;
+  }
+  return st;
+}
+
+}  // namespace
+
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
                          const SolverSettings& settings) {
+  if (!law.frictional() && last - first >= 16) return solve_packed(g, c, first, last, law, settings);
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(last - first);
   const bool fric = law.frictional();

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 struct Timing {
-  double pack_s = 0, ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0, mean_iterations = 0;
+  double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0, mean_iterations = 0;
   double T = 0, p = 0, tau = 0, mean_force = 0;
   std::int64_t capped = 0;
 };
@@ -34,6 +35,7 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps) {
   double solve_s = 0, force_sum = 0;
   std::int64_t force_n = 0;
   t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   for (std::int64_t k = 0; k < steps; ++k) {
     sim.step();
     const auto& o = sim.observables();
@@ -49,11 +51,14 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps) {
       }
   }
   const double wall = seconds_since(t0);
+  t.cpu_ms_per_step = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / static_cast<double>(steps);
   (void)solve_s;
   const auto n = static_cast<double>(steps);
   t.ms_per_step = 1e3 * wall / n;
   t.us_per_grain_step = 1e6 * wall / (n * static_cast<double>(s.grains));
-  t.updates_per_s = static_cast<double>(updates) / wall;  // whole step time: a lower bound on the sweep rate
+  // Per CPU second of the whole step (detection, clustering, observers included): a lower bound on
+  // the sweep rate itself.
+  t.updates_per_s = static_cast<double>(updates) / (t.cpu_ms_per_step * 1e-3 * static_cast<double>(steps));
   t.mean_iterations = static_cast<double>(its) / n;
   t.T /= n;
   t.p /= n;
@@ -83,8 +88,9 @@ int main(int argc, char** argv) {
 
   fmt::print("# {}\n", cmd);
   fmt::print("# nu = {}, e = 0.5, mu = 0, shear rate 1, default dt (2e-3), tolerance {}\n", nu, tol);
-  fmt::print("{:>8} {:>3} {:>9} {:>10} {:>12} {:>12} {:>8} {:>10} {:>8} {:>8}\n", "N", "thr", "pack_s", "ms/step",
-             "us/grain-st", "updates/s", "mean_it", "s/strain", "p", "capped");
+  fmt::print("# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
+  fmt::print("{:>8} {:>3} {:>9} {:>10} {:>10} {:>12} {:>12} {:>8} {:>10} {:>8} {:>8}\n", "N", "thr", "pack_s",
+             "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "mean_it", "s/strain", "p", "capped");
   for (const auto n : sizes) {
     for (int th = 1; th <= (threads ? 2 : 1); ++th) {
       Scene s;
@@ -93,8 +99,8 @@ int main(int argc, char** argv) {
       s.solver.tolerance = tol;
       s.threads = th;
       const Timing t = measure(s, warm, steps);
-      fmt::print("{:>8} {:>3} {:>9.2f} {:>10.3f} {:>12.3f} {:>12.3g} {:>8.1f} {:>10.2f} {:>8.1f} {:>8}\n", n, th,
-                 t.pack_s, t.ms_per_step, t.us_per_grain_step, t.updates_per_s, t.mean_iterations,
+      fmt::print("{:>8} {:>3} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>12.3g} {:>8.1f} {:>10.2f} {:>8.1f} {:>8}\n", n,
+                 th, t.pack_s, t.ms_per_step, t.cpu_ms_per_step, t.us_per_grain_step, t.updates_per_s, t.mean_iterations,
                  t.ms_per_step * 1e-3 / *resolved(s).time_step, t.p, t.capped);
     }
   }
