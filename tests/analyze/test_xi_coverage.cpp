@@ -114,7 +114,7 @@ TEST_CASE("coverage: Ornstein-Zernike S(k) with noise", "[xi][coverage]") {
   check(run(Estimator::ornstein_zernike, s, xi_test::lorentzian(2.0, 5.0, 1.0), 2.0, o), 2.0, 0.0);
 }
 
-TEST_CASE("the spread of ξ scales with the noise; correlated noise is covered too", "[xi][coverage]") {
+TEST_CASE("the spread of ξ scales with the noise, and correlated noise is covered too", "[xi][coverage]") {
   const auto C = xi_test::exponential(1.0);
   XiOptions o;
   Spec lo, hi;
