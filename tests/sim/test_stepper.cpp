@@ -29,7 +29,7 @@ TEST_CASE("total peculiar momentum stays zero to rounding over a long sheared ru
     worst = std::max(worst, std::hypot(o.momentum[0], o.momentum[1]) / scale);
   }
   INFO("boundary crossings: " << crossings << ", worst |Σmc|/Σm|c| = " << worst);
-  CHECK(crossings > 20);
+  CHECK(crossings > (test::sanitized ? 2 : 20));  // the shortened sanitizer run has fewer
   // Rounding: each impulse pair and each SLLOD update cancels to an ulp; the sum over N grains
   // of ±ulp terms grows like √(steps) at most. 1e-12 relative to Σm|c| is far below any kick
   // (a boundary kick of γ̇Ly on one grain would be ~1e-2 here).
@@ -74,7 +74,7 @@ TEST_CASE("unsheared dilute gas with e = 1, mu = 0 conserves kinetic energy per 
   }
   INFO("binary-collision steps " << binary_steps << ", collisions " << collisions << ", multi-contact steps "
                                  << multi_steps << ", worst relative energy change " << worst);
-  CHECK(collisions > 100);
+  CHECK(collisions > (test::sanitized ? 20 : 100));
   CHECK(multi_steps <= binary_steps / 20);
   // To rounding: a collision changes two grains' velocities by O(1) terms summed in double;
   // the total energy of N grains is then exact to ~N ulp.
@@ -179,6 +179,7 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
     // The shear heats at most to (γ̇ σ)²-ish temperatures; a blow-up would be orders above.
     CHECK(max_T < 100.0);
     CHECK(max_res < 1.0);
-    CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains) / 2);
+    // A dense flow carries contacts (fewer in the short, small sanitizer run).
+    CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains) / (test::sanitized ? 10 : 2));
   }
 }
