@@ -232,11 +232,9 @@ TEST_CASE("aniso on a results file recovers a0 and theta0", "[cli][aniso]") {
   CHECK(r2.output.find("parametric bootstrap") != std::string::npos);
 }
 
-// Hidden until formats/ stops storing >8 attributes with variable-length strings in one group: the
-// /corr group written by `corr` has 25, and HDF5 1.10.8 segfaults copying such a group (ResultsWriter
-// update mode, also `h5copy -s /corr`), so writing /xi into the corr step's file crashes. Run with
-// `test_xi_command "[formats-bug]"` once that is fixed, then drop the tag.
-TEST_CASE("xi on a trajectory computes C first (equal and opposite pairs at d: xi = d)", "[cli][xi][.formats-bug]") {
+// The /corr group written by `corr` has 25 string attributes; this chain (corr, then /xi written into
+// the same file by an update) is what crashed HDF5 1.10.8 before formats/ stored them fixed-length.
+TEST_CASE("xi on a trajectory computes C first (equal and opposite pairs at d: xi = d)", "[cli][xi]") {
   // Isolated pairs of grains at distance d = 1.02 with F^i = −F^j: C(ℓ) is a single negative bin
   // at [1.0, 1.05) (dℓ = 0.05), so the integral ratio over ℓ ≤ 2 is that bin's centre, 1.025, up
   // to the noise of cross-pair products (checked against the reported error).
