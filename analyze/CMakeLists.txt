@@ -2,6 +2,8 @@
 # Library: one concept per file (see README, architecture). Add sources to the list of their issue.
 add_library(grancorr_analyze
   src/frame_source.cpp
+  src/snapshot.cpp
+  src/figure.cpp
   src/binary_collision.cpp
   src/kde.cpp
   src/force_statistics.cpp
@@ -19,7 +21,7 @@ target_include_directories(grancorr_analyze PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_analyze PUBLIC grancorr_formats Eigen3::Eigen PkgConfig::FFTW3 GSL::gsl
-                      Threads::Threads PRIVATE fmt::fmt)
+                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt)
 grancorr_warnings(grancorr_analyze)
 set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_INDEPENDENT_CODE ON)
 
@@ -27,6 +29,8 @@ set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_I
 add_executable(grancorr-analyze
   src/main.cpp
   src/info_command.cpp
+  src/snapshot_command.cpp
+  src/plot_command.cpp
   src/corr_command.cpp
   src/forces_command.cpp
   src/xi_command.cpp

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
                                         grancorr::formats::source_revision() + ")");
   app.require_subcommand(1);
   add_info_command(app, ctx);
+  add_snapshot_command(app, ctx);
+  add_plot_command(app, ctx);
   add_corr_command(app, ctx);
   add_forces_command(app, ctx);
   add_xi_command(app, ctx);

@@ -33,3 +33,5 @@ grancorr_add_test(test_force_simulated
 target_compile_definitions(test_force_simulated PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
                            GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
 add_dependencies(test_force_simulated grancorr-analyze grancorr-sim)
+grancorr_add_test(test_snapshot SOURCES test_snapshot.cpp LIBS grancorr_analyze PkgConfig::CAIRO)
+grancorr_add_test(test_figure SOURCES test_figure.cpp LIBS grancorr_analyze PkgConfig::CAIRO)

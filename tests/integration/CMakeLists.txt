@@ -8,3 +8,9 @@ grancorr_add_test(test_cli_info
   LIBS grancorr_formats nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_info PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_cli_info grancorr-analyze)
+
+grancorr_add_test(test_cli_plot
+  SOURCES test_cli_plot.cpp
+  LIBS grancorr_formats)
+target_compile_definitions(test_cli_plot PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_cli_plot grancorr-analyze)
