@@ -18,6 +18,10 @@ struct LeesEdwardsBox {
   double offset = 0.0;  // Δ, kept in [0, Lx)
 
   // Minimum image of d = r_j − r_i (REFERENCES §2): the y image first, then x with its shift.
+  // It is the shortest lattice image whenever that image has |d_y| < Ly/2 and |d_x| < Lx/2 — always
+  // the case for contacts and cell-list neighbours; for separations approaching
+  // max_unique_separation() in a flat or strongly sheared box it may not be (the correlation
+  // analysis uses its own shortest-image search, analyze/pair_correlation.hpp, for that reason).
   [[nodiscard]] Vec2 minimum_image(double dx, double dy) const noexcept {
     const double k = std::nearbyint(dy / Ly);
     dx -= k * offset;
