@@ -141,6 +141,8 @@ void write_results(const std::string& path, const formats::Provenance& prov, con
   const std::size_t G = r.block_frames.size();
   w.write("/corr/blocks/C", r.block_C, shape2(G, nl));
   w.write("/corr/blocks/C_pair", r.block_C_pair, shape2(G, nl));
+  w.write("/corr/blocks/C_theta", r.block_C_theta, {G, nl, nt});
+  w.write("/corr/blocks/C_pair_theta", r.block_C_pair_theta, {G, nl, nt});
   w.write("/corr/blocks/frames", r.block_frames, shape1(G));
   w.write("/corr/frames/norm", r.frame_norm, shape1(r.frame_norm.size()));
   w.write("/corr/frames/grains", r.frame_grains, shape1(r.frame_grains.size()));

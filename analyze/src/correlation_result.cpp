@@ -270,6 +270,10 @@ CorrelationResult CorrelationAccumulator::finish() const {
       r.block_C.push_back(c / static_cast<double>(nt) / s[3 * nb + 2]);
       r.block_C_pair.push_back(ratio(sum, n) / FFg);
     }
+    for (std::size_t k = 0; k < nb; ++k) {
+      r.block_C_theta.push_back(s[k] / s[3 * nb + 2]);
+      r.block_C_pair_theta.push_back(ratio(s[nb + k], s[2 * nb + k]) / FFg);
+    }
     r.block_frames.push_back(s[3 * nb + 2]);
   }
   r.mean_grains = Tn / TF;

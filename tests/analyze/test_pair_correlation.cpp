@@ -283,6 +283,24 @@ TEST_CASE("independent random forces give C = 0 within the reported errors, corr
   const auto rc = run(0.3);  // a shared component of 0.3: C_pair ≈ 0.09/1.09 ≈ 0.08 in every bin
   CHECK(chi2(rc.C) > 5.0);
   CHECK(rc.C_pair.value[10] == Approx(0.09 / 1.09).margin(0.05));
+  // Block samples: frame-weighted means of the block means are the estimates (C is a mean over
+  // frames), isotropic and per (ℓ,θ) bin; shapes n_blocks × n_l (× nθ).
+  const std::size_t G = r.block_frames.size(), nl = 24, nt = 4;
+  REQUIRE(r.block_C.size() == G * nl);
+  REQUIRE(r.block_C_theta.size() == G * nl * nt);
+  REQUIRE(r.block_C_pair_theta.size() == G * nl * nt);
+  double F = 0.0;
+  for (double w : r.block_frames) F += w;
+  for (std::size_t k = 0; k < nl * nt; k += 7) {
+    double m = 0.0;
+    for (std::size_t g = 0; g < G; ++g) m += r.block_frames[g] * r.block_C_theta[g * nl * nt + k];
+    CHECK(m / F == Approx(r.C_theta.value[k]).epsilon(1e-12).margin(1e-15));
+  }
+  for (std::size_t il = 0; il < nl; il += 5) {
+    double m = 0.0;
+    for (std::size_t g = 0; g < G; ++g) m += r.block_frames[g] * r.block_C[g * nl + il];
+    CHECK(m / F == Approx(r.C.value[il]).epsilon(1e-12).margin(1e-15));
+  }
 }
 
 TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_image is not", "[corr][direct]") {

@@ -119,6 +119,9 @@ struct CorrelationResult {
   // Block means of the isotropic estimates, one row per block (n_blocks × n_l), for jackknife
   // errors of derived quantities (ξ) by later analyses.
   std::vector<double> block_C, block_C_pair;
+  // The same for the (ℓ,θ) estimates, n_blocks × n_l × nθ (ℓ-major within a block): the angular
+  // analysis bootstraps ξ(θ) over these blocks, keeping the correlations between bins.
+  std::vector<double> block_C_theta, block_C_pair_theta;
   std::vector<double> block_frames;  // frames in each block
   // Per-frame scalars (in accumulation order): Σ F·F, contacting grains, and the Eq. 3 integrals
   // I0 = Σ C_t(ℓ) dℓ, I1 = Σ ℓ C_t(ℓ) dℓ over [0, ℓ_max).
