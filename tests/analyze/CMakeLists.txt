@@ -13,8 +13,8 @@ grancorr_add_test(test_xi
   SOURCES test_xi_estimators.cpp test_xi_bootstrap.cpp test_xi_coverage.cpp test_anisotropy.cpp test_xi_chain.cpp
   LIBS grancorr_analyze)
 grancorr_add_test(test_xi_command
-  SOURCES test_xi_command.cpp
-  LIBS grancorr_formats nlohmann_json::nlohmann_json)
+  SOURCES test_xi_command.cpp test_xi_trajectory_chain.cpp
+  LIBS grancorr_analyze nlohmann_json::nlohmann_json)
 target_compile_definitions(test_xi_command PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_xi_command grancorr-analyze)
 # Contact-force statistics (issue 6): binary-collision forces, KDE f_max, P(f), clusters.
