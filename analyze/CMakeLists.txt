@@ -13,6 +13,7 @@ add_library(grancorr_analyze
   src/pair_correlation.cpp
   src/fft_correlation.cpp
   src/bootstrap.cpp
+  src/linear_fit.cpp
   src/xi_estimators.cpp
   src/anisotropy.cpp
 )

@@ -1,5 +1,7 @@
 #include "grancorr/analyze/anisotropy.hpp"
 
+#include "grancorr/analyze/linear_fit.hpp"
+
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit.h>
@@ -15,51 +17,6 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
-struct Lin {
-  bool ok = false;
-  std::vector<double> c, cov;
-  double chi2 = 0;
-};
-
-// Weighted linear least squares (gsl_multifit_wlinear); X row-major n×m.
-Lin wlinear(const std::vector<double>& X, std::size_t m, const std::vector<double>& y, const std::vector<double>& w) {
-  gsl_error_handler_t* old = gsl_set_error_handler_off();
-  Lin out;
-  const std::size_t n = y.size();
-  if (n >= m && m > 0) {
-    gsl_matrix* Xm = gsl_matrix_alloc(n, m);
-    gsl_vector* yv = gsl_vector_alloc(n);
-    gsl_vector* wv = gsl_vector_alloc(n);
-    gsl_vector* cv = gsl_vector_alloc(m);
-    gsl_matrix* cov = gsl_matrix_alloc(m, m);
-    gsl_multifit_linear_workspace* ws = gsl_multifit_linear_alloc(n, m);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < m; ++j) gsl_matrix_set(Xm, i, j, X[i * m + j]);
-      gsl_vector_set(yv, i, y[i]);
-      gsl_vector_set(wv, i, w[i]);
-    }
-    double chi2 = 0;
-    if (gsl_multifit_wlinear(Xm, wv, yv, cv, cov, &chi2, ws) == GSL_SUCCESS) {
-      out.ok = std::isfinite(chi2);
-      out.chi2 = chi2;
-      out.c.resize(m);
-      out.cov.resize(m * m);
-      for (std::size_t j = 0; j < m; ++j) {
-        out.c[j] = gsl_vector_get(cv, j);
-        for (std::size_t k = 0; k < m; ++k) out.cov[j * m + k] = gsl_matrix_get(cov, j, k);
-      }
-    }
-    gsl_multifit_linear_free(ws);
-    gsl_matrix_free(cov);
-    gsl_vector_free(cv);
-    gsl_vector_free(wv);
-    gsl_vector_free(yv);
-    gsl_matrix_free(Xm);
-  }
-  gsl_set_error_handler(old);
-  return out;
-}
-
 std::vector<double> weights_of(const std::vector<double>& sigma, std::size_t n) {
   std::vector<double> w(n, 1.0);
   bool all = sigma.size() == n;
@@ -70,7 +27,7 @@ std::vector<double> weights_of(const std::vector<double>& sigma, std::size_t n) 
 }
 
 // Extended fit y = c0 + Σ_{n=1}^{N} (c_n cos 2nθ + s_n sin 2nθ): coefficients [c0, c1, s1, c2, s2, …].
-Lin fit_fourier(const std::vector<double>& theta, const std::vector<double>& y, const std::vector<double>& w, int N) {
+LinFit fit_fourier(const std::vector<double>& theta, const std::vector<double>& y, const std::vector<double>& w, int N) {
   const std::size_t m = 1 + 2 * static_cast<std::size_t>(N);
   std::vector<double> X(theta.size() * m);
   for (std::size_t i = 0; i < theta.size(); ++i) {
@@ -80,7 +37,7 @@ Lin fit_fourier(const std::vector<double>& theta, const std::vector<double>& y, 
       X[i * m + 2 * static_cast<std::size_t>(n)] = std::sin(2 * n * theta[i]);
     }
   }
-  return wlinear(X, m, y, w);
+  return linear_fit(X, m, y, w);
 }
 
 double sd_of(const std::vector<double>& v) {
@@ -113,7 +70,7 @@ Eq5Fit fit_eq5(const std::vector<double>& theta, const std::vector<double>& y, c
     r[i] = y[i] - 1;
   }
   const std::vector<double> w = weights_of(sigma, n);
-  Lin l = wlinear(X, 2, r, w);
+  LinFit l = linear_fit(X, 2, r, w);
   if (!l.ok) return f;
   bool weighted = false;
   for (double wi : w) weighted = weighted || wi != 1.0;
@@ -246,7 +203,7 @@ AnisotropyResult anisotropy(const AngularCorrelation& ac, const AnisotropyOption
   // Extended Fourier fit.
   const int N = std::max(1, std::min(opt.harmonics, static_cast<int>((nt - 1) / 2)));
   const std::vector<double> w = weights_of(res.ratio_se, nt);
-  Lin ext = fit_fourier(ac.theta, res.ratio, w, N);
+  LinFit ext = fit_fourier(ac.theta, res.ratio, w, N);
   if (ext.ok) {
     for (int n = 1; n <= N; ++n) {
       Harmonic h;
@@ -272,7 +229,7 @@ AnisotropyResult anisotropy(const AngularCorrelation& ac, const AnisotropyOption
         a0s.push_back(fr.a0);
         dth.push_back(wrap_half_pi(fr.theta0 - f.theta0));
       }
-      Lin er = fit_fourier(ac.theta, rep_ratio[r], w, N);
+      LinFit er = fit_fourier(ac.theta, rep_ratio[r], w, N);
       if (er.ok)
         for (std::size_t h = 0; h < res.harmonics.size(); ++h)
           amps[h].push_back(std::hypot(er.c[2 * h + 1], er.c[2 * h + 2]));
