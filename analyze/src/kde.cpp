@@ -1,4 +1,5 @@
 #include "grancorr/analyze/kde.hpp"
+#include "grancorr/analyze/gsl_errors_off.hpp"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
@@ -22,15 +23,6 @@ namespace {
 constexpr double kernel_reach = 7.0;  // φ(7) ≈ 9e-12: truncation error far below binning error
 
 double phi(double z) noexcept { return std::exp(-0.5 * z * z) * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2); }
-
-// GSL's default handler aborts; inside this scope errors come back as return codes instead.
-struct GslErrorsAsCodes {
-  gsl_error_handler_t* previous;
-  GslErrorsAsCodes() : previous(gsl_set_error_handler_off()) {}
-  ~GslErrorsAsCodes() { gsl_set_error_handler(previous); }
-  GslErrorsAsCodes(const GslErrorsAsCodes&) = delete;
-  GslErrorsAsCodes& operator=(const GslErrorsAsCodes&) = delete;
-};
 
 void check_values(const std::vector<double>& values) {
   if (values.empty()) throw std::invalid_argument("kernel density estimate: no data");
@@ -150,7 +142,7 @@ double ReflectedKde::mode() const {
   fn.params = &ctx;
   const double fa = fn.function(a, &ctx), fm = fn.function(m, &ctx), fb = fn.function(b, &ctx);
   if (!(fm < fa && fm < fb)) return m;  // flat top at grid resolution: the grid point is the answer
-  GslErrorsAsCodes guard;
+  GslErrorsOff guard;
   std::unique_ptr<gsl_min_fminimizer, decltype(&gsl_min_fminimizer_free)> s(
       gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent), &gsl_min_fminimizer_free);
   if (!s || gsl_min_fminimizer_set_with_values(s.get(), &fn, m, fm, a, fa, b, fb) != GSL_SUCCESS) return m;

@@ -1,4 +1,5 @@
 #include "grancorr/analyze/linear_fit.hpp"
+#include "grancorr/analyze/gsl_errors_off.hpp"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit.h>
@@ -6,20 +7,6 @@
 #include <cmath>
 
 namespace grancorr::analyze {
-
-namespace {
-// GSL aborts on errors by default; here an error is a failed fit.
-class GslErrorsOff {
- public:
-  GslErrorsOff() : old_(gsl_set_error_handler_off()) {}
-  ~GslErrorsOff() { gsl_set_error_handler(old_); }
-  GslErrorsOff(const GslErrorsOff&) = delete;
-  GslErrorsOff& operator=(const GslErrorsOff&) = delete;
-
- private:
-  gsl_error_handler_t* old_;
-};
-}  // namespace
 
 LinFit linear_fit(const std::vector<double>& X, std::size_t m, const std::vector<double>& y,
                   const std::vector<double>& w) {

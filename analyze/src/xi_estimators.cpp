@@ -1,6 +1,7 @@
 #include "grancorr/analyze/xi_estimators.hpp"
 
 #include "grancorr/analyze/linear_fit.hpp"
+#include "grancorr/analyze/gsl_errors_off.hpp"
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_cdf.h>
@@ -20,18 +21,6 @@ namespace grancorr::analyze {
 namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-// GSL aborts on errors by default; inside the estimators an error is a "not applicable" outcome.
-class GslErrorsOff {
- public:
-  GslErrorsOff() : old_(gsl_set_error_handler_off()) {}
-  ~GslErrorsOff() { gsl_set_error_handler(old_); }
-  GslErrorsOff(const GslErrorsOff&) = delete;
-  GslErrorsOff& operator=(const GslErrorsOff&) = delete;
-
- private:
-  gsl_error_handler_t* old_;
-};
 
 bool usable_se(double se) { return std::isfinite(se) && se > 0; }
 
