@@ -8,6 +8,7 @@ packages=(
   libhdf5-dev libeigen3-dev libfftw3-dev libgsl-dev catch2 libcli11-dev libfmt-dev
   nlohmann-json3-dev libtomlplusplus-dev libcairo2-dev
   libplplot-dev plplot-driver-cairo
+  libopenmpi-dev openmpi-bin
 )
 # Tools the tests use to check that other readers open our files.
 test_packages=(hdf5-tools python3-h5py)
