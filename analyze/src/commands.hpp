@@ -7,9 +7,12 @@
 
 namespace grancorr::analyze {
 
+class MpiWorld;
+
 struct CommandContext {
   std::string command_line;  // recorded in the provenance of every result
   int exit_code = 0;         // a command may set a non-zero code without throwing (e.g. batch: some failed)
+  const MpiWorld* mpi = nullptr;  // set by main; MPI-aware commands only (see mpi_world.hpp)
 };
 
 void add_info_command(CLI::App& app, CommandContext& ctx);

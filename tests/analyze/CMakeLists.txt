@@ -35,3 +35,13 @@ target_compile_definitions(test_force_simulated PRIVATE GRANCORR_ANALYZE_EXE="$<
 add_dependencies(test_force_simulated grancorr-analyze grancorr-sim)
 grancorr_add_test(test_snapshot SOURCES test_snapshot.cpp LIBS grancorr_analyze PkgConfig::CAIRO)
 grancorr_add_test(test_figure SOURCES test_figure.cpp LIBS grancorr_analyze PkgConfig::CAIRO)
+# The MPI world (issue 7): collectives under mpirun when built with MPI.
+grancorr_add_test(test_mpi_world SOURCES test_mpi_world.cpp LIBS grancorr_analyze)
+if(GRANCORR_WITH_MPI)
+  add_executable(grancorr-mpi-world-probe mpi_world_probe.cpp)
+  target_link_libraries(grancorr-mpi-world-probe PRIVATE grancorr_analyze)
+  grancorr_warnings(grancorr-mpi-world-probe)
+  target_compile_definitions(test_mpi_world PRIVATE GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}"
+                             GRANCORR_MPI_PROBE_EXE="$<TARGET_FILE:grancorr-mpi-world-probe>")
+  add_dependencies(test_mpi_world grancorr-mpi-world-probe)
+endif()
