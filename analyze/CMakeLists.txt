@@ -17,6 +17,7 @@ add_library(grancorr_analyze
   src/xi_estimators.cpp
   src/anisotropy.cpp
   src/mpi_world.cpp
+  src/state_diagram.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
@@ -37,6 +38,7 @@ add_executable(grancorr-analyze
   src/forces_command.cpp
   src/xi_command.cpp
   src/aniso_command.cpp
+  src/run_subcommand.cpp
 )
 target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr-analyze)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "run_subcommand.hpp"
 #include "grancorr/analyze/xi_estimators.hpp"
 #include "grancorr/formats/results_file.hpp"
 
@@ -377,24 +378,12 @@ void write_results(const std::string& out, const XiCommandOptions& o, const Comm
 // A trajectory as input: C is computed first by the corr subcommand itself (same library, same
 // defaults, same /corr layout), into the output results file.
 void compute_corr(const std::string& run, const std::string& out, const std::string& extra, CommandContext& ctx) {
-  CLI::App app{"corr step of xi", "grancorr-analyze"};
-  CommandContext inner;
-  inner.command_line = ctx.command_line + "  [corr step: corr " + run + " -o " + out + (extra.empty() ? "" : " " + extra) + "]";
-  add_corr_command(app, inner);
   std::vector<std::string> args{"corr", run, "-o", out, "-q"};
-  std::size_t pos = 0;
-  while (pos < extra.size()) {
-    const std::size_t sp = std::min(extra.find(' ', pos), extra.size());
-    if (sp > pos) args.push_back(extra.substr(pos, sp - pos));
-    pos = sp + 1;
-  }
-  std::reverse(args.begin(), args.end());  // CLI11 takes a vector in reverse order
-  try {
-    app.parse(args);
-  } catch (const CLI::ParseError& e) {
-    throw std::runtime_error("--corr-args '" + extra + "': " + e.what());
-  }
-  if (inner.exit_code != 0) throw std::runtime_error(run + ": the corr step failed");
+  for (auto& a : split_arguments(extra)) args.push_back(std::move(a));
+  const std::string line =
+      ctx.command_line + "  [corr step: corr " + run + " -o " + out + (extra.empty() ? "" : " " + extra) + "]";
+  if (run_subcommand(add_corr_command, args, line, "--corr-args '" + extra + "'") != 0)
+    throw std::runtime_error(run + ": the corr step failed");
 }
 
 void run_xi(XiCommandOptions o, CommandContext& ctx) {

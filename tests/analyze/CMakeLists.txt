@@ -45,3 +45,5 @@ if(GRANCORR_WITH_MPI)
                              GRANCORR_MPI_PROBE_EXE="$<TARGET_FILE:grancorr-mpi-world-probe>")
   add_dependencies(test_mpi_world grancorr-mpi-world-probe)
 endif()
+# Batch analysis (issue 7): quantities derived across runs.
+grancorr_add_test(test_batch_state_diagram SOURCES test_batch_state_diagram.cpp LIBS grancorr_analyze GSL::gsl)

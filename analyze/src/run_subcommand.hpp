@@ -1,0 +1,25 @@
+#pragma once
+// Runs a grancorr-analyze subcommand in-process exactly as a user would call it: a fresh CLI::App
+// with only that subcommand registered, parsing an argv. Commands that build on others (xi on a
+// trajectory runs corr, batch runs corr/xi/aniso/forces) go through here, so their results are
+// by construction the ones the standalone command gives.
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace grancorr::analyze {
+
+using AddCommand = void (*)(CLI::App&, CommandContext&);
+
+// Splits extra options given as one string ("--method fft --dl 0.05") at blanks.
+std::vector<std::string> split_arguments(const std::string& extra);
+
+// Runs `args` (args[0] is the subcommand's name) with `add` registered. The inner provenance records
+// `command_line`. Throws std::runtime_error naming `what` (e.g. "--corr-args '...'") on a parse
+// error; the command's own exceptions pass through. Returns the command's exit code.
+// `quiet`: the command's stdout goes to /dev/null while it runs (its tables are not wanted).
+int run_subcommand(AddCommand add, const std::vector<std::string>& args, const std::string& command_line,
+                   const std::string& what, bool quiet = false);
+
+}  // namespace grancorr::analyze
