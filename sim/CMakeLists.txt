@@ -10,17 +10,18 @@ add_library(grancorr_sim
   src/observables.cpp
   src/recorder.cpp
   src/checkpoint.cpp
+  src/sweep.cpp
 )
 add_library(grancorr::sim ALIAS grancorr_sim)
 target_include_directories(grancorr_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_sim PUBLIC grancorr_formats Threads::Threads
-                      PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus)
+                      PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_sim)
 set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
-add_executable(grancorr-sim src/main.cpp)
-target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
+add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp src/sweep_mpi.cpp)
+target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt grancorr_mpi)
 grancorr_warnings(grancorr-sim)
 
 install(TARGETS grancorr_sim grancorr-sim EXPORT grancorrTargets)

@@ -1,0 +1,353 @@
+// `grancorr-sim run`: one simulation, from options to the trajectory file and the summary.
+// Bad input gets std::invalid_argument before any work; SIGINT/SIGTERM write a checkpoint and
+// return 128 + signal; `--resume` continues bit-identically.
+#include "run_command.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <type_traits>
+
+#include "grancorr/formats/version.hpp"
+#include "grancorr/sim/checkpoint.hpp"
+#include "grancorr/sim/recorder.hpp"
+#include "grancorr/sim/stepper.hpp"
+
+namespace grancorr::sim {
+
+namespace {
+
+// Set by the handler, polled once per step: the only state a signal handler may touch.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int s) { g_signal = s; }
+
+[[noreturn]] void bad_input(const std::string& what) { throw std::invalid_argument(what); }
+
+void check_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) bad_input(fmt::format("{}: directory does not exist", dir.string()));
+  if (access(dir.c_str(), W_OK) != 0) bad_input(fmt::format("{}: directory is not writable", dir.string()));
+  if (fs::is_directory(p)) bad_input(fmt::format("{}: is a directory", path));
+}
+
+double mean(const std::vector<double>& v, std::size_t a, std::size_t b) {
+  double s = 0.0;
+  for (std::size_t k = a; k < b; ++k) s += v[k];
+  return b > a ? s / static_cast<double>(b - a) : 0.0;
+}
+
+// Relative drift between the two halves of the recorded window.
+double drift(const std::vector<double>& v) {
+  const std::size_t h = v.size() / 2;
+  const double all = mean(v, 0, v.size());
+  return h > 0 && all != 0.0 ? (mean(v, h, v.size()) - mean(v, 0, h)) / std::abs(all) : 0.0;
+}
+
+formats::ElementMask parsed_elements(const RunOptions& o) {
+  try {
+    return formats::parse_elements(o.elements);
+  } catch (const std::invalid_argument& e) {
+    bad_input(std::string("--elements: ") + e.what());
+  }
+}
+
+}  // namespace
+
+Scene build_scene(const RunOptions& o) {
+  Scene s;
+  s.solver.tolerance = 1e-4;  // the CLI default (the library's is tighter); see --tolerance
+  if (!o.config.empty()) s = scene_from_toml_file(o.config, s);
+  auto set = [](auto& dst, const auto& src) {
+    if (src) dst = *src;
+  };
+  set(s.grains, o.grains);
+  set(s.packing_fraction, o.nu);
+  set(s.diameter_mean, o.sigma);
+  set(s.diameter_halfwidth, o.delta);
+  set(s.restitution_normal, o.e);
+  set(s.restitution_tangential, o.et);
+  set(s.friction, o.mu);
+  set(s.shear_rate, o.gamma);
+  if (o.dt) s.time_step = *o.dt;
+  set(s.seed, o.seed);
+  if (o.T0) s.initial_temperature = *o.T0;
+  if (o.skin) s.skin = *o.skin;
+  set(s.threads, o.threads);
+  set(s.solver.tolerance, o.tol);
+  set(s.solver.max_iterations, o.max_iterations);
+  validate(s);
+  return resolved(s);
+}
+
+void validate_recording(const RunOptions& o) {
+  if (o.record_every < 1) bad_input(fmt::format("--record-every = {}: must be >= 1", o.record_every));
+  if (o.frames < 0) bad_input(fmt::format("--frames = {}: must be >= 0", o.frames));
+  if (!(o.warmup_strain >= 0.0)) bad_input(fmt::format("--warmup-strain = {}: must be >= 0", o.warmup_strain));
+  if (o.compression < 0 || o.compression > 9) bad_input(fmt::format("--compression = {}: must be in 0..9", o.compression));
+  if (o.checkpoint_every < 0) bad_input("--checkpoint-every: must be >= 0");
+  parsed_elements(o);
+}
+
+void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
+  const bool run = set == RunOptionSet::run;
+  CLI::App* r = &cmd;
+  r->add_option("--config", o.config, "scene TOML file (keys as in sim/README-physics.md); options override it");
+  if (run)
+    r->add_option("-o,--output", o.output, "trajectory file (H5MD), written as FILE.part and renamed at the end")
+        ->capture_default_str();
+  r->add_option("-N,--grains", o.grains, "number of grains [default 2500]");
+  if (run) r->add_option("--packing-fraction", o.nu, "packing fraction nu in (0, 0.84] [default 0.8]");
+  r->add_option("--diameter-mean", o.sigma, "mean diameter sigma, length unit [default 1.4]");
+  r->add_option("--diameter-halfwidth", o.delta, "diameters uniform in [sigma-D, sigma+D], length [default 0.364]");
+  if (run) r->add_option("-e,--restitution", o.e, "normal restitution e in [0, 1] [default 0.5]");
+  r->add_option("--restitution-tangential", o.et, "tangential restitution e_t in [-1, 1] [default 0]");
+  if (run) r->add_option("--friction", o.mu, "Coulomb friction coefficient mu >= 0 [default 0]");
+  r->add_option("--shear-rate", o.gamma, "shear rate, 1/time [default 1]");
+  r->add_option("--dt", o.dt, "time step, time units [default: 2e-3/shear-rate, smaller for dilute/elastic]");
+  r->add_option("--seed", o.seed, "random seed of the initial state [default 1]");
+  r->add_option("--initial-temperature", o.T0, "initial granular temperature, (length/time)^2 [default 0.1 (shear-rate sigma)^2]");
+  r->add_option("--skin", o.skin, "Verlet-list skin, length [default 0.3 sigma]");
+  r->add_option(run ? "-j,--threads" : "--threads", o.threads,
+                run ? "worker threads (detection, cluster solves); the output is identical for any count [default 1]"
+                    : "worker threads of each run; the output is identical for any count [default 1]");
+  r->add_option("--tolerance", o.tol, "solver relative tolerance (QM/16 rule) [default 1e-4]");
+  r->add_option("--max-iterations", o.max_iterations, "Gauss-Seidel sweeps per cluster per step [default 2000]");
+  r->add_option("--warmup-strain", o.warmup_strain, "strain run before recording (time if shear rate is 0)")
+      ->capture_default_str();
+  r->add_option("--record-every", o.record_every, "record every k-th step")->capture_default_str();
+  r->add_option("--frames", o.frames, "number of recorded frames")->capture_default_str();
+  r->add_flag("--float32", o.float32, "store per-frame data as float32 [default float64]");
+  r->add_option("--compression", o.compression, "gzip level 0-9 (0: none)")->capture_default_str();
+  r->add_option("--elements", o.elements,
+                "what to write: all, or a list of velocity,force,angular_velocity,contacts,contact_velocities,"
+                "observables (positions always)")
+      ->capture_default_str();
+  r->add_option("--author", o.author, "author name stored in the file")->capture_default_str();
+  if (run) r->add_option("--checkpoint", o.checkpoint, "checkpoint file [default OUTPUT.ckpt]");
+  r->add_option("--checkpoint-every", o.checkpoint_every,
+                run ? "write a checkpoint every this many steps (0: only on SIGINT/SIGTERM)"
+                    : "each run writes a checkpoint every this many steps (0: only on SIGINT/SIGTERM)")
+      ->capture_default_str();
+  if (run) {
+    r->add_flag("--resume", o.resume, "continue from the checkpoint (same options as the interrupted run)");
+    r->add_flag("-q,--quiet", o.quiet, "no progress line");
+    r->add_option("--stop-after", o.stop_after, "act as if interrupted after this step (for testing resume)")
+        ->group("");
+  }
+}
+
+namespace {
+
+// CLI11 reads numbers through long double: the shortest text that comes back as the same double
+// that way (at most 17 significant digits, which always do).
+std::string number_text(double v) {
+  for (int digits = 1;; ++digits) {
+    std::string s = fmt::format("{:.{}g}", v, digits);
+    if (static_cast<double>(std::strtold(s.c_str(), nullptr)) == v || digits >= 17) return s;
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> run_arguments(const RunOptions& o) {
+  std::vector<std::string> a;
+  auto opt = [&a](const char* flag, const auto& v) {
+    if (!v) return;
+    a.emplace_back(flag);
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(*v)>>) a.push_back(number_text(*v));
+    else a.push_back(fmt::format("{}", *v));
+  };
+  auto str = [&a](const char* flag, const std::string& v) {
+    a.emplace_back(flag);
+    a.push_back(v);
+  };
+  if (!o.config.empty()) str("--config", o.config);
+  str("--output", o.output);
+  opt("--grains", o.grains);
+  opt("--packing-fraction", o.nu);
+  opt("--diameter-mean", o.sigma);
+  opt("--diameter-halfwidth", o.delta);
+  opt("--restitution", o.e);
+  opt("--restitution-tangential", o.et);
+  opt("--friction", o.mu);
+  opt("--shear-rate", o.gamma);
+  opt("--dt", o.dt);
+  opt("--seed", o.seed);
+  opt("--initial-temperature", o.T0);
+  opt("--skin", o.skin);
+  opt("--threads", o.threads);
+  opt("--tolerance", o.tol);
+  opt("--max-iterations", o.max_iterations);
+  str("--warmup-strain", number_text(o.warmup_strain));
+  str("--record-every", std::to_string(o.record_every));
+  str("--frames", std::to_string(o.frames));
+  if (o.float32) a.emplace_back("--float32");
+  str("--compression", std::to_string(o.compression));
+  str("--elements", o.elements);
+  str("--author", o.author);
+  if (!o.checkpoint.empty()) str("--checkpoint", o.checkpoint);
+  str("--checkpoint-every", std::to_string(o.checkpoint_every));
+  if (o.resume) a.emplace_back("--resume");
+  if (o.quiet) a.emplace_back("--quiet");
+  if (o.stop_after > 0) str("--stop-after", std::to_string(o.stop_after));
+  return a;
+}
+
+int run_simulation(const RunOptions& o, const std::string& command_line) {
+  const Scene scene = build_scene(o);
+  validate_recording(o);
+  const formats::ElementMask elements = parsed_elements(o);
+  check_writable(o.output);
+  const std::string part = o.output + ".part";
+  const std::string ckpt = o.checkpoint.empty() ? o.output + ".ckpt" : o.checkpoint;
+  check_writable(ckpt);
+  if (o.resume && !std::filesystem::exists(ckpt)) bad_input(fmt::format("{}: no checkpoint to resume from", ckpt));
+
+  formats::WriterOptions wo;
+  wo.single_precision = o.float32;
+  wo.compression = o.compression;
+  wo.elements = elements;
+  wo.author = o.author;
+  wo.frictional = scene.friction > 0.0;
+  if (!wo.frictional) wo.elements &= ~static_cast<unsigned>(formats::Element::angular_velocity);
+
+  // Handlers before the (possibly long) packing: a signal during it checkpoints after the first step.
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto t_start = std::chrono::steady_clock::now();
+  RunProgress prog;
+  std::optional<Simulation> sim_holder;
+  std::unique_ptr<Recorder> rec;
+  if (o.resume) {
+    sim_holder.emplace(read_checkpoint(ckpt, prog));
+    if (scene_to_toml(sim_holder->scene()) != scene_to_toml(scene))
+      bad_input(fmt::format("{}: the checkpoint's scene differs from this command's", ckpt));
+    if (prog.frames_recorded > 0 || std::filesystem::exists(part))
+      rec = std::make_unique<Recorder>(part, wo, prog.frames_recorded);
+  } else {
+    sim_holder.emplace(scene);
+  }
+  Simulation& sim = *sim_holder;
+  const double dt = *scene.time_step;
+  const auto warm_steps = static_cast<std::int64_t>(
+      std::llround(scene.shear_rate > 0.0 ? o.warmup_strain / (scene.shear_rate * dt) : o.warmup_strain / dt));
+  const std::int64_t total_steps = warm_steps + o.frames * o.record_every;
+
+  formats::Parameters params{
+      {"grain_count", scene.grains},
+      {"packing_fraction", scene.packing_fraction},
+      {"restitution_normal", scene.restitution_normal},
+      {"restitution_tangential", scene.restitution_tangential},
+      {"friction", scene.friction},
+      {"shear_rate", scene.shear_rate},
+      {"time_step", dt},
+      {"diameter_mean", scene.diameter_mean},
+      {"diameter_halfwidth", scene.diameter_halfwidth},
+      {"seed", static_cast<std::int64_t>(scene.seed)},
+      {"solver_tolerance", scene.solver.tolerance},
+      {"solver_max_iterations", scene.solver.max_iterations},
+      {"solver_stopping_rule", std::string("QM/16: quadratic <= tol, max <= 16 tol, of impulse change per sweep "
+                                           "relative to mean impulse; final Jacobi residual <= 16 tol")},
+      {"initial_temperature", *scene.initial_temperature},
+      {"verlet_skin", *scene.skin},
+      {"threads", static_cast<std::int64_t>(scene.threads)},
+      {"warmup_strain", o.warmup_strain},
+      {"record_every", o.record_every},
+      {"frames_requested", o.frames},
+      {"density", 1.0},
+      {"stress_convention", std::string("pressure tensor, compression positive; shear stress = -stress[0][1]")},
+      {"command_line", command_line},
+      {"grancorr_version", std::string(formats::version())},
+      {"grancorr_revision", std::string(formats::source_revision())},
+  };
+
+  const bool tty = !o.quiet && isatty(fileno(stderr));
+  auto last_print = std::chrono::steady_clock::now();
+  const std::int64_t first_step = sim.step_count();
+  prog.output_part = part;
+  while (sim.step_count() < total_steps) {
+    sim.step();
+    const std::int64_t s = sim.step_count();
+    if (s > warm_steps && (s - warm_steps) % o.record_every == 0) {
+      if (!rec) rec = std::make_unique<Recorder>(part, sim, params, wo);
+      rec->record(sim);
+      const auto& ob = sim.observables();
+      prog.temperature.push_back(ob.temperature);
+      prog.pressure.push_back(ob.pressure());
+      prog.shear_stress.push_back(ob.shear_stress());
+      prog.coordination.push_back(ob.coordination);
+      prog.iterations_sum += ob.solver_iterations;
+      prog.iterations_max = std::max(prog.iterations_max, ob.solver_iterations);
+      prog.max_overlap = std::max(prog.max_overlap, ob.max_overlap);
+      prog.frames_recorded = rec->frames();
+    }
+    const bool periodic = o.checkpoint_every > 0 && s % o.checkpoint_every == 0;
+    if (o.stop_after > 0 && s == o.stop_after) g_signal = SIGINT;  // test hook: an interruption at a known step
+    if (periodic || g_signal != 0) {
+      if (rec) rec->flush();
+      write_checkpoint(ckpt, sim, prog);
+      if (g_signal != 0) {
+        if (rec) rec->close();
+        std::fprintf(stderr, "%sgrancorr-sim: interrupted at step %lld; checkpoint %s (continue with --resume)\n",
+                     tty ? "\n" : "", static_cast<long long>(s), ckpt.c_str());
+        return 128 + g_signal;
+      }
+    }
+    if (tty) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_print > std::chrono::milliseconds(500) || s == total_steps) {
+        last_print = now;
+        const double el = std::chrono::duration<double>(now - t_start).count();
+        const double rate = static_cast<double>(s - first_step) / std::max(el, 1e-9);
+        const double eta = static_cast<double>(total_steps - s) / std::max(rate, 1e-9);
+        std::fprintf(stderr, "\rstrain %.3f/%.3f  %.0f steps/s  ETA %.0f s  T %.4g  z %.3f   ", sim.strain(),
+                     scene.shear_rate * dt * static_cast<double>(total_steps), rate, eta,
+                     sim.observables().temperature, sim.observables().coordination);
+      }
+    }
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  if (!rec) rec = std::make_unique<Recorder>(part, sim, params, wo);  // no frames requested: an empty trajectory
+  rec->close();
+  std::filesystem::rename(part, o.output);
+  std::error_code ec;
+  std::filesystem::remove(ckpt, ec);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  const std::size_t nf = prog.temperature.size();
+  std::printf("grancorr-sim %s (%s): %s\n", formats::version(), formats::source_revision(), o.output.c_str());
+  std::printf("  N = %lld, nu = %.4f, e = %.3f, e_t = %.3f, mu = %.3f, shear rate = %g, dt = %g\n",
+              static_cast<long long>(scene.grains), scene.packing_fraction, scene.restitution_normal,
+              scene.restitution_tangential, scene.friction, scene.shear_rate, dt);
+  std::printf("  steps %lld (warm-up %lld), strain %.3f, wall %.1f s (%.0f steps/s this session)\n",
+              static_cast<long long>(sim.step_count()), static_cast<long long>(warm_steps), sim.strain(), wall,
+              static_cast<double>(sim.step_count() - first_step) / std::max(wall, 1e-9));
+  std::printf("  frames %zu every %lld steps; solver iterations mean %.1f max %lld; capped solves %lld (whole run)\n", nf,
+              static_cast<long long>(o.record_every),
+              nf ? static_cast<double>(prog.iterations_sum) / static_cast<double>(nf) : 0.0,
+              static_cast<long long>(prog.iterations_max), static_cast<long long>(sim.capped_total()));
+  if (nf > 0) {
+    std::printf("  recorded window: T = %.5g, p = %.5g, tau = %.5g, tau/p = %.4f, z = %.3f, max overlap %.2e\n",
+                mean(prog.temperature, 0, nf), mean(prog.pressure, 0, nf), mean(prog.shear_stress, 0, nf),
+                mean(prog.shear_stress, 0, nf) / mean(prog.pressure, 0, nf), mean(prog.coordination, 0, nf),
+                prog.max_overlap);
+    std::printf("  stationarity (second half - first half, relative): T %+.3f, p %+.3f, tau %+.3f\n",
+                drift(prog.temperature), drift(prog.pressure), drift(prog.shear_stress));
+  }
+  if (sim.capped_total() > 0)
+    std::printf("  WARNING: %lld cluster solves hit the iteration cap (%lld)\n",
+                static_cast<long long>(sim.capped_total()), static_cast<long long>(scene.solver.max_iterations));
+  return 0;
+}
+
+
+}  // namespace grancorr::sim
