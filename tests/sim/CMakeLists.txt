@@ -9,3 +9,4 @@ grancorr_add_test(test_sim_kinetic_theory SOURCES test_kinetic_theory.cpp LIBS g
 grancorr_add_test(test_sim_recorder SOURCES test_recorder.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_checkpoint SOURCES test_checkpoint.cpp LIBS grancorr_sim)
 add_dependencies(test_sim_checkpoint grancorr-sim)
+grancorr_add_test(test_sim_sweep SOURCES test_sweep.cpp LIBS grancorr_sim)
