@@ -258,10 +258,6 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
     } catch (const std::invalid_argument& e) {
       bad_input(fmt::format("run {}: {}", r.name, e.what()));
     }
-    if (const auto why = check_run_file(r.options.output, r.expected, r.options.frames)) {
-      if (!why->empty()) bad_input(*why + "; remove it or use another --out");
-      r.status = done;
-    }
     runs.push_back(std::move(r));
   }
   fs::create_directories(dir, ec);
@@ -271,9 +267,16 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
   const LaunchInfo launch = launch_info();
   const bool leader = launch.rank == 0;
   const std::string manifest_path = (dir / "sweep.json").string();
+  // The lock first: the runs of a killed sweep may still be finishing their files.
   const int lock = leader ? take_lock(dir) : -1;
-  for (const Run& r : runs)  // killed between run's rename and its checkpoint's removal
-    if (leader && r.status == done) fs::remove(r.checkpoint, ec);
+  for (Run& r : runs) {
+    if (const auto why = check_run_file(r.options.output, r.expected, r.options.frames)) {
+      if (!why->empty()) bad_input(*why + "; remove it or use another --out");
+      r.status = done;
+      // Killed between run's rename and its checkpoint's removal: the checkpoint is stale.
+      if (leader) fs::remove(r.checkpoint, ec);
+    }
+  }
   if (leader) write_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
 
   const MpiWorld world;

@@ -14,3 +14,13 @@ grancorr_add_test(test_cli_plot
   LIBS grancorr_formats)
 target_compile_definitions(test_cli_plot PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_cli_plot grancorr-analyze)
+
+grancorr_add_test(test_cli_sweep SOURCES test_cli_sweep.cpp LIBS grancorr_sim)
+target_compile_definitions(test_cli_sweep PRIVATE GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
+add_dependencies(test_cli_sweep grancorr-sim)
+if(GRANCORR_WITH_MPI AND GRANCORR_MPIEXEC)
+  grancorr_add_test(test_cli_sweep_mpi SOURCES test_cli_sweep_mpi.cpp LIBS grancorr_sim)
+  target_compile_definitions(test_cli_sweep_mpi PRIVATE GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>"
+                             GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
+  add_dependencies(test_cli_sweep_mpi grancorr-sim)
+endif()

@@ -80,7 +80,7 @@ TEST_CASE("runs_of_rank: every run on exactly one rank, i % size == rank", "[sim
   CHECK_THROWS_AS(runs_of_rank(4, 0, 0), std::invalid_argument);
 }
 
-TEST_CASE("manifest: JSON round trip with exact values; atomic write; bad input named", "[sim][sweep]") {
+TEST_CASE("manifest: JSON round trip with exact values, atomic write, bad input named", "[sim][sweep]") {
   test::TempDir dir;
   Manifest m;
   m.runs.push_back({"nu0.800_e0.50_mu0.00.h5", {0.8, 0.5, 0.0}, RunStatus::done, ""});
