@@ -24,7 +24,9 @@
 #include "commands.hpp"
 #include "grancorr/analyze/correlation_result.hpp"
 #include "grancorr/analyze/fft_correlation.hpp"
+#include "grancorr/analyze/frame_block_reduction.hpp"
 #include "grancorr/analyze/frame_source.hpp"
+#include "grancorr/analyze/mpi_world.hpp"
 #include "grancorr/analyze/pair_correlation.hpp"
 #include "grancorr/formats/results_file.hpp"
 
@@ -165,6 +167,8 @@ void write_results(const std::string& path, const formats::Provenance& prov, con
 
 void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
+  if (!ctx.mpi) throw std::logic_error("corr: no MpiWorld in the command context");
+  const MpiWorld& world = *ctx.mpi;
   if (o.method != "direct" && o.method != "fft" && o.method != "auto") {
     throw std::invalid_argument("--method '" + o.method + "': expected direct, fft or auto");
   }
@@ -215,7 +219,9 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   if (o.grid != 0 && (o.grid < 8 || o.grid % 2 != 0)) {
     throw std::invalid_argument("--grid " + std::to_string(o.grid) + ": expected an even size >= 8");
   }
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Default: the cores of this node shared among its MPI ranks (all cores without MPI).
+  const int threads = o.threads > 0 ? o.threads
+                                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / world.node_size());
 
   // The forces of a frame: stored, or recomputed from its contacts (and optionally checked).
   double worst_deviation = 0.0;
@@ -256,44 +262,71 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   } else {
     direct = std::make_unique<DirectCorrelator>(binning, threads);
   }
-  if (!o.quiet && !o.json) {
+  if (!o.quiet && !o.json && world.rank() == 0) {
     std::fprintf(stderr, "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
                  src.size(), src.runs(), use_fft ? "fft" : "direct", reason.c_str(), binning.l_max(), binning.n_l,
                  binning.dl, binning.n_theta);
+    if (world.parallel()) std::fprintf(stderr, "corr: frame blocks on %d MPI ranks\n", world.size());
   }
 
   CorrelationAccumulator acc(binning);
+  // Under MPI each rank takes a contiguous block of the frames; rank 0 adds all in frame order.
+  FrameBlockReduction reduction(world, acc, skacc ? &*skacc : nullptr);
+  const RankBlock block = rank_block(src.size(), world.rank(), world.size());
   FrameHistogram h;
   FrameStructureFactor sk;
-  const bool tty = ::isatty(2) && !o.quiet && !o.json;
+  const bool tty = ::isatty(2) && !o.quiet && !o.json && world.rank() == 0;
   double contacts_total = 0.0;
   double seconds_compute = 0.0;
   auto last_print = std::chrono::steady_clock::now();
   std::future<Frame> next;
-  for (std::size_t k = 0; k < src.size(); ++k) {
-    Frame fr = k == 0 ? std::move(first) : next.get();
-    if (k + 1 < src.size()) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
-    contacts_total += static_cast<double>(fr.contacts.size());
-    const ForceFrame f = make_force_frame(fr.box, fr.position, forces_of(fr), fr.contacts.pair);
-    const auto t0 = std::chrono::steady_clock::now();
-    if (use_fft) {
-      fftc->compute(f, h, &sk);
-      if (h.norm > 0.0) skacc->add(sk);
-    } else {
-      direct->compute(f, h);
-    }
-    seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    acc.add(h);
-    if (tty) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_print > std::chrono::milliseconds(500) || k + 1 == src.size()) {
-        const double el = std::chrono::duration<double>(now - t_start).count();
-        std::fprintf(stderr, "\rcorr: frame %zu/%zu  %.1f frames/s  ", k + 1, src.size(), static_cast<double>(k + 1) / el);
-        last_print = now;
+  std::string block_error;
+  try {
+    for (std::size_t k = block.begin; k < block.end; ++k) {
+      Frame fr = k == 0 ? std::move(first) : (k == block.begin ? src.load(k) : next.get());
+      if (k + 1 < block.end) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
+      contacts_total += static_cast<double>(fr.contacts.size());
+      const ForceFrame f = make_force_frame(fr.box, fr.position, forces_of(fr), fr.contacts.pair);
+      const auto t0 = std::chrono::steady_clock::now();
+      if (use_fft) {
+        fftc->compute(f, h, &sk);
+      } else {
+        direct->compute(f, h);
+      }
+      seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      reduction.add(h, use_fft ? &sk : nullptr);
+      if (tty) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_print > std::chrono::milliseconds(500) || k + 1 == block.end) {
+          const double el = std::chrono::duration<double>(now - t_start).count();
+          const double done = static_cast<double>(k + 1 - block.begin);
+          std::fprintf(stderr, "\rcorr: frame %zu/%zu  %.1f frames/s  ", k + 1, block.end, done / el);
+          last_print = now;
+        }
       }
     }
+  } catch (const std::exception& e) {
+    if (!world.parallel()) throw;
+    block_error = e.what();
   }
   if (tty) std::fprintf(stderr, "\n");
+  // Every rank agrees on success before the frames travel; the first failure is reported by rank 0.
+  if (const auto err = world.first_error(block_error); !err.empty()) {
+    if (world.rank() == 0) throw std::runtime_error(err);
+    ctx.exit_code = 2;
+    return;
+  }
+  reduction.reduce();
+  {  // Scalars of every block: contacts and compute time add up, the force check takes the worst.
+    const auto s = world.gather(std::vector<double>{contacts_total, seconds_compute, worst_deviation});
+    if (world.rank() != 0) return;  // rank 0 alone finishes, writes and prints
+    contacts_total = seconds_compute = worst_deviation = 0.0;
+    for (std::size_t i = 0; i + 2 < s.size(); i += 3) {
+      contacts_total += s[i];
+      seconds_compute += s[i + 1];
+      worst_deviation = std::max(worst_deviation, s[i + 2]);
+    }
+  }
   if (contacts_total == 0.0) {
     throw std::runtime_error(src.paths().front() + ": /contacts: no contact in any selected frame: C(l) is undefined");
   }
@@ -328,6 +361,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
                           {"normalisation_C", "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames"},
                           {"normalisation_C_pair", "<F^i.F^j>_bin / <F.F>, pooled over frames"}};
   if (o.check_forces) attrs["force_check_max_relative_deviation"] = worst_deviation;
+  if (world.parallel()) attrs["mpi_ranks"] = world.size();
   if (use_fft) {
     attrs["grid"] = fo.grid;
     attrs["assignment"] = o.assignment;

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     if (mpi->rank() == 0) app.exit(e);  // prints the message (once, not once per rank)
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());
+    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see mpi_world.hpp, Errors
     return 2;
   }
   return ctx.exit_code;

@@ -152,6 +152,15 @@ int MpiWorld::all_max(int v) const {
 #endif
 }
 
+std::string MpiWorld::first_error(const std::string& mine) const {
+  if (!parallel() || all_max(mine.empty() ? 0 : 1) == 0) return mine;
+  const auto all = gather(std::vector<std::string>{mine});
+  if (rank_ != 0) return mine.empty() ? std::string("failed on another rank") : mine;
+  for (const auto& m : all)
+    if (!m.empty()) return m;
+  return "failed on another rank";  // not reached: some rank had a message
+}
+
 void MpiWorld::send([[maybe_unused]] const std::vector<double>& v, [[maybe_unused]] int to) const {
   if (!parallel()) throw std::logic_error("MpiWorld::send without parallel ranks");
 #if GRANCORR_HAVE_MPI

@@ -47,3 +47,9 @@ if(GRANCORR_WITH_MPI)
 endif()
 # Batch analysis (issue 7): quantities derived across runs.
 grancorr_add_test(test_batch_state_diagram SOURCES test_batch_state_diagram.cpp LIBS grancorr_analyze GSL::gsl)
+if(GRANCORR_WITH_MPI)  # corr frame blocks under mpirun equal serial
+  grancorr_add_test(test_corr_mpi SOURCES test_corr_mpi.cpp LIBS grancorr_formats grancorr_hdf5)
+  target_compile_definitions(test_corr_mpi PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
+                             GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
+  add_dependencies(test_corr_mpi grancorr-analyze)
+endif()

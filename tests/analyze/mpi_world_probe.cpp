@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
     if (r == 1) w.send({1.25, 2.5, 5.0}, 0);
     if (r == 0) streamed = w.receive(1);
   }
+  const auto none = w.first_error("");
+  const auto err = w.first_error(r == 1 ? "bad frame on rank 1" : "");
   w.barrier();
   if (r == 0) {
     std::printf("size %d node_size %d built %d\ngather", w.size(), w.node_size(), w.built_with_mpi() ? 1 : 0);
@@ -31,10 +33,11 @@ int main(int argc, char** argv) {
     for (const auto& s : all_words) std::printf(" [%s]", s.c_str());
     std::printf("\nbroadcast");
     for (double v : b) std::printf(" %g", v);
-    std::printf("\nall_max %d\nstreamed", mx);
+    std::printf("\nall_max %d\nfirst_error [%s] [%s]\nstreamed", mx, none.c_str(), err.c_str());
     for (double v : streamed) std::printf(" %g", v);
     std::printf("\n");
-  } else if (!all.empty() || !all_words.empty() || b.size() != 2 || b[0] != 3.5 || mx != 7 + w.size() - 1) {
+  } else if (!all.empty() || !all_words.empty() || b.size() != 2 || b[0] != 3.5 || mx != 7 + w.size() - 1 ||
+             !none.empty() || err.empty()) {
     std::printf("rank %d: wrong collective result\n", r);
     return 1;
   }

@@ -43,6 +43,8 @@ TEST_CASE("MpiWorld outside mpirun is rank 0 of 1 and its collectives are the id
   CHECK(w.gather(std::vector<std::string>{"a", ""}) == std::vector<std::string>{"a", ""});
   CHECK(w.broadcast({4.0}) == std::vector<double>{4.0});
   CHECK(w.all_max(3) == 3);
+  CHECK(w.first_error("x") == "x");
+  CHECK(w.first_error("").empty());
   w.barrier();
   CHECK_THROWS_AS(w.send({1.0}, 0), std::logic_error);
 }
@@ -57,6 +59,7 @@ TEST_CASE("MpiWorld under mpirun -n 2: gather in rank order and broadcast and al
   CHECK(r.output.find("words [r0] [] [r1] [r1] []\n") != std::string::npos);
   CHECK(r.output.find("broadcast 3.5 -1\n") != std::string::npos);
   CHECK(r.output.find("all_max 8\n") != std::string::npos);
+  CHECK(r.output.find("first_error [] [bad frame on rank 1]\n") != std::string::npos);
   CHECK(r.output.find("streamed 1.25 2.5 5\n") != std::string::npos);
 }
 #endif

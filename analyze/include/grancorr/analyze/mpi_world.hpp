@@ -11,8 +11,10 @@
 // badly): MPI-aware commands work in-process.
 //
 // Errors: collectives must be reached by every rank. A rank whose part of the work failed must
-// still take part (e.g. agree on the outcome first with all_max(failed)) before throwing, or the
-// others wait forever.
+// still take part (agree on the outcome first with first_error) before throwing, or the others
+// wait forever. main prints an exception's message on rank 0 only (an error on the same input
+// would otherwise appear once per rank), so a failure that may happen on one rank alone is
+// brought to rank 0 with first_error; the other ranks end with exit code 2 and no message.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -46,6 +48,10 @@ class MpiWorld {
   [[nodiscard]] std::vector<double> broadcast(std::vector<double> v) const;
   // The largest v over all ranks, on every rank (e.g. to agree on an exit code or a failure).
   [[nodiscard]] int all_max(int v) const;
+  // Collective: "" on every rank when no rank has a message; otherwise the first non-empty
+  // message in rank order at rank 0, and this rank's own message (or "failed on another rank")
+  // on the others.
+  [[nodiscard]] std::string first_error(const std::string& mine) const;
   // Point to point, blocking, in order between a pair of ranks (for streaming results to rank 0
   // without holding every rank's data there at once). Not for use when !parallel().
   void send(const std::vector<double>& v, int to) const;
