@@ -167,8 +167,8 @@ void write_results(const std::string& path, const formats::Provenance& prov, con
 
 void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
-  if (!ctx.mpi) throw std::logic_error("corr: no MpiWorld in the command context");
-  const MpiWorld& world = *ctx.mpi;
+  const MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
+  const MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
   if (o.method != "direct" && o.method != "fft" && o.method != "auto") {
     throw std::invalid_argument("--method '" + o.method + "': expected direct, fft or auto");
   }

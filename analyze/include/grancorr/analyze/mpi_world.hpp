@@ -27,6 +27,9 @@ class MpiWorld {
   // only when built with MPI and the environment shows mpirun (OMPI_COMM_WORLD_SIZE or PMIX_RANK).
   // Throws std::runtime_error when MPI_Init fails.
   MpiWorld(int* argc, char*** argv);
+  // A serial world (rank 0 of 1) that never starts MPI: for a command run in-process by another
+  // (run_subcommand), whose context has no MpiWorld.
+  MpiWorld() = default;
   ~MpiWorld();  // MPI_Finalize if it initialised
   MpiWorld(const MpiWorld&) = delete;
   MpiWorld& operator=(const MpiWorld&) = delete;
