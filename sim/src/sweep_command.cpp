@@ -235,6 +235,10 @@ void add_sweep_options(CLI::App& cmd, SweepOptions& o) {
 int run_sweep(const SweepOptions& o, const std::string& command_line) {
   // Everything that can reject the input runs before any rank joins MPI or any run starts.
   const std::vector<SweepPoint> grid = expand_grid(o.nu, o.e, o.mu);
+  // Without MPI every rank would do every run, all at once, into the same files.
+  if (const LaunchInfo l = launch_info(); l.under_mpirun && l.size > 1 && !mpi_built())
+    bad_input("started by mpirun, but this grancorr-sim was built without MPI (GRANCORR_WITH_MPI=OFF or no "
+              "OpenMPI found): run the sweep without mpirun, with -j");
   validate_recording(o.shared);
   if (o.jobs && *o.jobs < 1) bad_input(fmt::format("--jobs = {}: must be >= 1", *o.jobs));
   if (o.out.empty()) bad_input("--out: empty directory name");

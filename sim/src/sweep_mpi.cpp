@@ -33,6 +33,14 @@ LaunchInfo launch_info() {
   return l;
 }
 
+bool mpi_built() noexcept {
+#if GRANCORR_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
 MpiWorld::MpiWorld() {
 #if GRANCORR_HAVE_MPI
   // Only under mpirun: a singleton MPI_Init would start a runtime for nothing (or fail offline).

@@ -13,6 +13,8 @@ struct LaunchInfo {
   bool under_mpirun = false;
 };
 LaunchInfo launch_info();
+// Whether this build can join an MPI world (GRANCORR_HAVE_MPI).
+bool mpi_built() noexcept;
 
 class MpiWorld {
  public:
