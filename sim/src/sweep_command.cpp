@@ -171,10 +171,13 @@ class Progress {
     std::string names;
     for (const auto& [pid, i] : running) names += (names.empty() ? "" : " ") + fs::path(runs[i].name).stem().string();
     if (names.size() > 60) names = names.substr(0, 57) + "...";
-    const std::string eta = mean_seconds > 0.0
-                                ? fmt::format("{:.0f} s", mean_seconds * static_cast<double>(queued + running.size()) /
-                                                              static_cast<double>(jobs))
-                                : std::string("?");
+    // From the mean duration of the runs finished so far: "?" until one has.
+    std::string eta = "?";
+    if (mean_seconds > 0.0) {
+      const auto s = static_cast<long long>(mean_seconds * static_cast<double>(queued + running.size()) /
+                                            static_cast<double>(jobs));
+      eta = s < 60 ? fmt::format("{} s", s) : fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
+    }
     std::fprintf(stderr, "\rsweep: %zu/%zu done, %zu failed, running %zu [%s], ETA %s   ", done, total_, failed,
                  running.size(), names.c_str(), eta.c_str());
   }
