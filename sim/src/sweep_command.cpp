@@ -6,6 +6,7 @@
 #include "sweep_command.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <fmt/format.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
@@ -94,6 +95,14 @@ std::string now_text() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
+}
+
+// The cores this process may run on (a batch scheduler's allocation, taskset), not all of the node's.
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 // The sweep's lock, DIR/.sweep.lock, held by flock on a descriptor that the runs inherit: a new
@@ -230,7 +239,7 @@ void add_sweep_options(CLI::App& cmd, SweepOptions& o) {
                  "directory of the runs (created if missing): DIR/nu<nu>_e<e>_mu<mu>.h5, their .log, and the "
                  "manifest DIR/sweep.json")
       ->required();
-  cmd.add_option("-j,--jobs", o.jobs, "runs at once on this machine [default: the number of cores; 1 per rank under mpirun]");
+  cmd.add_option("-j,--jobs", o.jobs, "runs at once on this machine [default: the cores this process may use; 1 per rank under mpirun]");
   cmd.add_flag("-q,--quiet", o.quiet, "no progress line");
   add_run_options(cmd, o.shared, RunOptionSet::sweep_shared);
 }
@@ -288,7 +297,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
 
   const MpiWorld world;
   try {
-    const int jobs = o.jobs.value_or(launch.under_mpirun ? 1 : std::max(1u, std::thread::hardware_concurrency()));
+    const int jobs = o.jobs.value_or(launch.under_mpirun ? 1 : usable_cores());
     std::deque<std::size_t> queue;
     for (const std::size_t i : runs_of_rank(runs.size(), world.rank(), world.size()))
       if (runs[i].status != done) queue.push_back(i);
