@@ -200,3 +200,37 @@ TEST_CASE("sweep: a failing run is marked failed, the others complete, the exit 
     CHECK(count(read_text(log), " starting: ") + count(read_text(log), " resuming: ") == (i == 3 ? 2u : 1u));
   }
 }
+
+TEST_CASE("sweep: every shared run option reaches the runs (file parameters and data equal those of run)",
+          "[integration][sweep]") {
+  TempDir tmp;
+  const std::string dir = tmp.file("opts"), ref = tmp.file("ref.h5");
+  // Every option a sweep passes on, each away from its default.
+  const std::string shared = " -q -N 120 --diameter-mean 1.2 --diameter-halfwidth 0.2 --restitution-tangential 0.2"
+                             " --shear-rate 0.5 --dt 0.003 --seed 9 --initial-temperature 0.2 --skin 0.4 --threads 2"
+                             " --tolerance 1e-5 --max-iterations 500 --warmup-strain 0.1 --record-every 3 --frames 7"
+                             " --float32 --compression 3 --elements contacts,observables --author 'A. Person'"
+                             " --checkpoint-every 11";
+  const auto r = run_command(sim_exe + " sweep --nu 0.72 --e 0.3 --mu 0.4 --out " + dir + shared);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(run_command(sim_exe + " run --packing-fraction 0.72 -e 0.3 --friction 0.4 -o " + ref + shared).exit_code == 0);
+  const formats::TrajectoryReader a(dir + "/nu0.720_e0.30_mu0.40.h5"), b(ref);
+  auto pa = a.parameters(), pb = b.parameters();
+  CHECK(pa.erase("command_line") == 1);
+  pb.erase("command_line");
+  CHECK(pa == pb);
+  CHECK(a.author() == "A. Person");
+  CHECK(a.frames() == 7);
+  CHECK_FALSE(a.has(formats::Element::velocity));
+  CHECK(a.has(formats::Element::contacts));
+  CHECK(a.has(formats::Element::observables));
+  for (std::int64_t f = 0; f < 7; ++f) {
+    CHECK(a.position(f) == b.position(f));
+    CHECK(a.contacts(f).force_tangential == b.contacts(f).force_tangential);
+  }
+  for (const auto& e : a.elements()) {
+    INFO(e.path);
+    if (e.path.find("position/value") != std::string::npos) CHECK(e.type == "float32");
+  }
+}
