@@ -19,6 +19,7 @@ add_library(grancorr_analyze
   src/mpi_world.cpp
   src/state_diagram.cpp
   src/frame_block_reduction.cpp
+  src/batch_plots.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC

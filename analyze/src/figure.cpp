@@ -58,7 +58,23 @@ Prepared prepare(const Series& s, const Figure& f) {
 }
 }  // namespace
 
-void render_figure(const Figure& f, const std::string& path, int width, int height) {
+std::array<double, 2> PlotFrame::pixel(double x, double y, bool log_y) const {
+  if (log_y) y = std::log10(y);
+  return {left + (x - xmin) / (xmax - xmin) * (right - left), bottom - (y - ymin) / (ymax - ymin) * (bottom - top)};
+}
+
+std::array<int, 3> series_colour(std::size_t s) {
+  const auto& c = series_colours[s % n_colours];
+  return {c[0], c[1], c[2]};
+}
+
+bool has_data(const Figure& f) {
+  for (const auto& s : f.series)
+    if (!prepare(s, f).x.empty()) return true;
+  return false;
+}
+
+PlotFrame render_figure(const Figure& f, const std::string& path, int width, int height) {
   const std::string device = device_for(path);
   std::vector<Prepared> data;
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
@@ -80,6 +96,12 @@ void render_figure(const Figure& f, const std::string& path, int width, int heig
   }
   if (xmax <= xmin) xmax = xmin + 1.0;
   if (ymax <= ymin) ymax = ymin + 1.0;
+  if (!f.polar) {
+    const double px = f.pad_x * (xmax - xmin);
+    xmin -= px;
+    xmax += px;
+    ymax += f.headroom * (ymax - ymin);
+  }
   const double pad = 0.05 * (ymax - ymin);
   if (!f.polar) {
     ymin -= pad;
@@ -99,6 +121,17 @@ void render_figure(const Figure& f, const std::string& path, int width, int heig
   plcol0(1);
   plenv(xmin, xmax, ymin, ymax, f.polar ? 1 : 0, f.polar ? -1 : (f.log_y ? 20 : 0));
   pllab(f.xlabel.c_str(), f.ylabel.c_str(), f.title.c_str());
+  PlotFrame frame;
+  {  // The viewport in normalised device coordinates (y up) → pixels (y down).
+    PLFLT vx0 = 0, vx1 = 0, vy0 = 0, vy1 = 0;
+    plgvpd(&vx0, &vx1, &vy0, &vy1);
+    frame.left = vx0 * width;
+    frame.right = vx1 * width;
+    frame.top = (1.0 - vy1) * height;
+    frame.bottom = (1.0 - vy0) * height;
+    plgvpw(&vx0, &vx1, &vy0, &vy1);
+    frame.xmin = vx0, frame.xmax = vx1, frame.ymin = vy0, frame.ymax = vy1;
+  }
   if (f.polar) {
     // Reference circle r = 1 and the axes.
     std::vector<PLFLT> cx(181), cy(181);
@@ -147,6 +180,7 @@ void render_figure(const Figure& f, const std::string& path, int width, int heig
     if (n == 0) continue;
     if (f.series[s].points) {
       plpoin(n, p.x.data(), p.y.data(), 17);
+      if (f.series[s].joined) plline(n, p.x.data(), p.y.data());
     } else {
       pllsty(f.series[s].dashed ? 2 : 1);
       plline(n, p.x.data(), p.y.data());
@@ -188,6 +222,7 @@ void render_figure(const Figure& f, const std::string& path, int width, int heig
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path + ": cannot move the figure into place");
   }
+  return frame;
 }
 
 }  // namespace grancorr::analyze

@@ -1,5 +1,6 @@
-// grancorr-analyze plot RESULTS.h5: a figure of every result the file holds (/corr, /xi, /aniso,
-// /forces), drawn by PLplot. All data are read and checked before the first figure is written.
+// grancorr-analyze plot RESULTS.h5|TABLE.h5: a figure of every result the file holds (/corr, /xi,
+// /aniso, /forces) and of a batch table (/batch, batch_plots.hpp), drawn by PLplot. All data are
+// read and checked before the first figure is written.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "grancorr/analyze/batch_plots.hpp"
 #include "grancorr/analyze/figure.hpp"
 #include "grancorr/formats/error.hpp"
 #include "grancorr/formats/results_file.hpp"
@@ -175,8 +177,13 @@ void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
       "Figures of every result in a results file: C(l) and log|C(l)| with exp(-l/xi) for each xi estimator\n"
       "(/corr, /xi), xi(theta)/<xi> with the Eq. 5 fit and the compressional axis, also polar (/aniso),\n"
       "log P(f) beside P(f_bc) with f_max marked (/forces). Axes in units of the mean diameter when the\n"
-      "run is still at the path recorded in the provenance.");
-  sub->add_option("results", o->results, "Results file (from corr, xi, aniso, forces)")->required();
+      "run is still at the path recorded in the provenance.\n"
+      "From a batch table (the HDF5 form written by batch, /batch): xi/sigma against nu for each e (log\n"
+      "axis), nu_bc against e, f_max against nu for each e, all with error bars (batch_xi_nu, batch_nu_bc,\n"
+      "batch_fmax_nu), and the state diagram e against nu with runs coloured by regime and the nu_bc(e)\n"
+      "and nu_c(e) lines (batch_state_diagram, one per mu when the table has several). Only runs with\n"
+      "status ok are drawn; a figure with nothing to draw is left out with a note on stderr.");
+  sub->add_option("results", o->results, "Results file (from corr, xi, aniso, forces) or batch table (.h5)")->required();
   sub->add_option("--out", o->out, "Directory for the figures (created)")->capture_default_str();
   sub->add_option("--format", o->format, "png, svg or pdf")->check(CLI::IsMember({"png", "svg", "pdf"}))->capture_default_str();
   sub->add_option("--width", o->width, "Width in pixels")->check(CLI::Range(200, 10000))->capture_default_str();
@@ -187,8 +194,13 @@ void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
     if (r.exists("/corr")) corr_figures(r, figures);
     if (r.exists("/aniso")) aniso_figures(r, figures);
     if (r.exists("/forces")) forces_figures(r, figures);
+    std::vector<std::string> skipped;
+    if (r.exists("/batch")) {
+      for (auto& b : batch_figures(r, o->results, skipped)) figures.push_back({std::move(b.name), std::move(b.figure)});
+    }
+    for (const auto& s : skipped) std::fprintf(stderr, "plot: %s: not drawn\n", s.c_str());
     if (figures.empty()) {
-      throw formats::FormatError(o->results, "/", "no results to plot (expected /corr, /aniso or /forces)");
+      throw formats::FormatError(o->results, "/", "no results to plot (expected /corr, /aniso, /forces or /batch)");
     }
     std::filesystem::create_directories(o->out);
     for (const auto& n : figures) {

@@ -53,3 +53,5 @@ if(GRANCORR_WITH_MPI)  # corr frame blocks under mpirun equal serial
                              GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
   add_dependencies(test_corr_mpi grancorr-analyze)
 endif()
+# Batch-table figures (issue 8): known points at their pixels.
+grancorr_add_test(test_batch_plots SOURCES test_batch_plots.cpp LIBS grancorr_analyze PkgConfig::CAIRO)

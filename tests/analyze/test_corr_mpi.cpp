@@ -112,7 +112,7 @@ TEST_CASE("corr under mpirun: the FFT method's results equal serial to rounding"
   CHECK(d < 1e-11);
 }
 
-TEST_CASE("corr under mpirun: a bad frame in rank 1's block is reported once, exit 2, no results file", "[corr][mpi]") {
+TEST_CASE("corr under mpirun: a bad frame in the block of rank 1 is reported once with exit code 2 and no results file", "[corr][mpi]") {
   test::TempDir dir;
   const auto run = dir.file("run.h5");
   std::filesystem::copy_file(sample, run);

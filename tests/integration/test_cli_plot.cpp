@@ -1,10 +1,12 @@
 // grancorr-analyze plot and snapshot end to end on sample files; bad input gives exit code 2.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "../formats/random_run.hpp"
+#include "../support/batch_table.hpp"
 #include "../support/run_command.hpp"
 #include "../support/temp_dir.hpp"
 #include "grancorr/formats/results_file.hpp"
@@ -116,6 +118,46 @@ TEST_CASE("plot and snapshot: bad input gives one line and exit code 2, no outpu
   const auto r = test::run_command(exe + " plot " + dir.file("empty.h5") + " --out " + out);
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("no results to plot") != std::string::npos);
+}
+
+TEST_CASE("plot draws the figures of a batch table in each format", "[cli][plot][batch]") {
+  test::TempDir dir;
+  const auto table = dir.file("batch.h5");
+  test::write_batch_table(table);
+  // The first bytes of each format: PNG signature, an XML/SVG document, %PDF.
+  const std::vector<std::pair<std::string, std::string>> formats{{"png", "\x89PNG"}, {"svg", "<?xml"}, {"pdf", "%PDF"}};
+  for (const auto& [format, magic] : formats) {
+    const auto out = dir.file("figs_" + format);
+    const auto r = test::run_command(exe + " plot " + table + " --out " + out + " --format " + format +
+                                     " --width 640 --height 480");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    for (const char* name : {"batch_xi_nu", "batch_nu_bc", "batch_fmax_nu", "batch_state_diagram"}) {
+      const auto p = fs::path(out) / (std::string(name) + "." + format);
+      INFO(p);
+      REQUIRE(fs::exists(p));
+      CHECK(fs::file_size(p) > 1000);
+      std::string head(magic.size(), '\0');
+      std::ifstream(p, std::ios::binary).read(head.data(), static_cast<std::streamsize>(head.size()));
+      CHECK(head == magic);
+    }
+  }
+}
+
+TEST_CASE("plot: a damaged batch table gives one line naming the column and exit code 2, no figures", "[cli][plot][batch][bad]") {
+  test::TempDir dir;
+  for (const std::string broken : {"missing:xi_integral_ratio_err", "short:nu", "missing:status"}) {
+    const auto table = dir.file("bad.h5");
+    test::write_batch_table(table, broken);
+    const auto out = dir.file("none");
+    const auto r = test::run_command(exe + " plot " + table + " --out " + out);
+    INFO(broken << " -> " << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK(r.output.find(table) != std::string::npos);
+    CHECK(r.output.find("/batch/runs/" + broken.substr(broken.find(':') + 1)) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
 }
 
 TEST_CASE("snapshot writes a picture of a frame, or a numbered series", "[cli][snapshot]") {
