@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <system_error>
 
 #include "grancorr/formats/trajectory_reader.hpp"
@@ -89,11 +89,17 @@ std::string run_file_name(const SweepPoint& p) {
 }
 
 std::optional<SweepPoint> parse_run_file_name(const std::string& name) {
-  static const std::regex form(R"(nu(-?[0-9]+\.[0-9]+)_e(-?[0-9]+\.[0-9]+)_mu(-?[0-9]+\.[0-9]+)\.h5)");
-  std::smatch m;
-  if (!std::regex_match(name, m, form)) return std::nullopt;
-  const auto nu = parse_number(m[1]), e = parse_number(m[2]), mu = parse_number(m[3]);
-  if (!nu || !e || !mu) return std::nullopt;
+  // The three numbers between the fixed parts "nu", "_e", "_mu", ".h5"; the canonical-spelling
+  // check at the end rejects every other text (exponents, signs, "nan", extra digits).
+  const std::string_view s(name);
+  if (!s.starts_with("nu") || !s.ends_with(".h5")) return std::nullopt;
+  const auto e_at = s.find("_e", 2);
+  const auto mu_at = e_at == std::string_view::npos ? e_at : s.find("_mu", e_at + 2);
+  if (mu_at == std::string_view::npos || mu_at + 3 > s.size() - 3) return std::nullopt;
+  const auto nu = parse_number(std::string(s.substr(2, e_at - 2)));
+  const auto e = parse_number(std::string(s.substr(e_at + 2, mu_at - e_at - 2)));
+  const auto mu = parse_number(std::string(s.substr(mu_at + 3, s.size() - 3 - (mu_at + 3))));
+  if (!nu || !e || !mu || !std::isfinite(*nu) || !std::isfinite(*e) || !std::isfinite(*mu)) return std::nullopt;
   const SweepPoint p{*nu, *e, *mu};
   // Only the canonical spelling names a run ("nu0.8000_..." would be a second name for nu0.800).
   if (run_file_name(p) != name) return std::nullopt;

@@ -62,6 +62,11 @@ TEST_CASE("parse_run_file_name: only canonical run names", "[sim][sweep]") {
   CHECK_FALSE(parse_run_file_name("dir/nu0.800_e0.50_mu0.00.h5"));
   CHECK_FALSE(parse_run_file_name("sweep.json"));
   CHECK_FALSE(parse_run_file_name(""));
+  CHECK_FALSE(parse_run_file_name("nunan_e0.50_mu0.00.h5"));
+  CHECK_FALSE(parse_run_file_name("nu8e-1_e0.50_mu0.00.h5"));
+  CHECK_FALSE(parse_run_file_name("nu0.800_e0.50_mu.h5"));
+  CHECK_FALSE(parse_run_file_name("nu0.800_e0.50.h5"));
+  CHECK_FALSE(parse_run_file_name("nu0.800_e0.50_mu0.00_mu0.00.h5"));
 }
 
 TEST_CASE("runs_of_rank: every run on exactly one rank, i % size == rank", "[sim][sweep]") {
