@@ -20,13 +20,16 @@ add_library(grancorr_analyze
   src/state_diagram.cpp
   src/frame_block_reduction.cpp
   src/batch_plots.cpp
+  src/batch_row.cpp
+  src/batch_table.cpp
+  src/manifest.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_analyze PUBLIC grancorr_formats Eigen3::Eigen PkgConfig::FFTW3 GSL::gsl
-                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt grancorr_mpi)
+                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt grancorr_mpi nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_analyze)
 set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_INDEPENDENT_CODE ON)
 
@@ -41,6 +44,8 @@ add_executable(grancorr-analyze
   src/xi_command.cpp
   src/aniso_command.cpp
   src/run_subcommand.cpp
+  src/batch_run.cpp
+  src/batch_command.cpp
 )
 target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr-analyze)

@@ -22,5 +22,6 @@ void add_corr_command(CLI::App&, CommandContext&);
 void add_forces_command(CLI::App&, CommandContext&);
 void add_xi_command(CLI::App& app, CommandContext& ctx);
 void add_aniso_command(CLI::App& app, CommandContext& ctx);
+void add_batch_command(CLI::App& app, CommandContext& ctx);
 
 }  // namespace grancorr::analyze

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   add_forces_command(app, ctx);
   add_xi_command(app, ctx);
   add_aniso_command(app, ctx);
+  add_batch_command(app, ctx);
   // The commands that split their work across MPI ranks; the others run on rank 0 only.
   const std::set<std::string> mpi_aware = {"corr", "batch"};
   if (mpi->rank() != 0) {

@@ -65,4 +65,17 @@ int run_subcommand(AddCommand add, const std::vector<std::string>& args, const s
   return inner.exit_code;
 }
 
+void check_subcommand_args(AddCommand add, const std::vector<std::string>& args, const std::string& what) {
+  CLI::App app{"in-process subcommand (options check)", "grancorr-analyze"};
+  CommandContext inner;
+  add(app, inner);
+  for (auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) sub->callback([] {});
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    throw std::runtime_error(what + ": " + e.what());
+  }
+}
+
 }  // namespace grancorr::analyze

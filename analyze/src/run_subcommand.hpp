@@ -22,4 +22,8 @@ std::vector<std::string> split_arguments(const std::string& extra);
 int run_subcommand(AddCommand add, const std::vector<std::string>& args, const std::string& command_line,
                    const std::string& what, bool quiet = false);
 
+// Parses `args` as run_subcommand would, without running the command: checks options given as a
+// string (e.g. batch --xi-args) before any work. Throws std::runtime_error naming `what`.
+void check_subcommand_args(AddCommand add, const std::vector<std::string>& args, const std::string& what);
+
 }  // namespace grancorr::analyze

@@ -1,0 +1,133 @@
+#include "batch_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <stdexcept>
+
+#include "commands.hpp"
+#include "grancorr/formats/results_file.hpp"
+#include "grancorr/formats/trajectory_reader.hpp"
+#include "run_subcommand.hpp"
+
+namespace grancorr::analyze {
+
+namespace {
+
+bool is_number(const std::string& s) {
+  try {
+    std::size_t pos = 0;
+    (void)std::stod(s, &pos);
+    return pos == s.size();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::vector<formats::InputIdentity> input_identities(const BatchRunSpec& spec) {
+  std::vector<formats::InputIdentity> in{formats::InputIdentity::of(spec.run)};
+  if (!spec.xi_el.empty() && !is_number(spec.xi_el)) in.push_back(formats::InputIdentity::of(spec.xi_el));
+  return in;
+}
+
+bool has(const std::vector<std::string>& v, const char* s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+
+const char* marker = "/batch_run";
+
+}  // namespace
+
+std::string run_options_json(const BatchRunSpec& spec) {
+  nlohmann::json j = {{"analyses", spec.analyses},     {"corr_args", spec.corr_args}, {"xi_args", spec.xi_args},
+                      {"aniso_args", spec.aniso_args}, {"forces_args", spec.forces_args},
+                      {"xi_el", spec.xi_el.empty() ? fmt::format("default: {} x mean diameter", default_xi_el_over_sigma)
+                                                   : spec.xi_el}};
+  return j.dump();
+}
+
+bool results_up_to_date(const BatchRunSpec& spec) {
+  if (!std::filesystem::exists(spec.results)) return false;
+  try {
+    const formats::ResultsReader r(spec.results);
+    if (!r.exists(marker)) return false;
+    const formats::Provenance p = r.provenance(marker);
+    if (p.options_json != run_options_json(spec)) return false;
+    if (p.inputs != input_identities(spec)) return false;
+    const auto groups = r.read_strings(std::string(marker) + "/groups");
+    const auto options = r.read_strings(std::string(marker) + "/group_options");
+    if (groups != spec.analyses || options.size() != groups.size()) return false;
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+      if (!r.exists("/" + groups[k]) || r.provenance("/" + groups[k]).options_json != options[k]) return false;
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;  // an unreadable results file is recomputed, not trusted
+  }
+}
+
+RunOutcome process_run(const BatchRunSpec& spec) {
+  if (results_up_to_date(spec)) return RunOutcome::skipped;
+  const std::string part = spec.results + ".part";
+  std::error_code ec;
+  std::filesystem::remove(part, ec);
+  struct RemovePart {  // a failed run leaves no half-made set behind
+    const std::string& path;
+    bool keep = false;
+    ~RemovePart() {
+      std::error_code e;
+      if (!keep) std::filesystem::remove(path, e);
+    }
+  } cleanup{part};
+
+  std::string xi_el = spec.xi_el;
+  if (xi_el.empty()) {
+    const formats::TrajectoryReader t(spec.run);
+    const auto& d = t.diameter();
+    const double sigma = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
+    xi_el = fmt::format("{:.17g}", default_xi_el_over_sigma * sigma);
+  }
+  auto step = [&](AddCommand add, std::vector<std::string> args, const std::string& extra, const char* option) {
+    for (auto& a : split_arguments(extra)) args.push_back(std::move(a));
+    std::string line = spec.command_line + "  [batch step:";
+    for (const auto& a : args) line += " " + a;
+    line += "]";
+    if (run_subcommand(add, args, line, std::string(option) + " '" + extra + "'", true) != 0)
+      throw std::runtime_error(args.front() + " failed");
+  };
+  const auto& a = spec.analyses;
+  if (has(a, "corr")) {
+    std::vector<std::string> args{"corr", spec.run, "-o", part, "-q"};
+    if (spec.threads > 0) args.insert(args.end(), {"--threads", std::to_string(spec.threads)});
+    step(add_corr_command, args, spec.corr_args, "--corr-args");
+  }
+  if (has(a, "xi")) step(add_xi_command, {"xi", part, "--xi-el", xi_el}, spec.xi_args, "--xi-args");
+  if (has(a, "aniso")) step(add_aniso_command, {"aniso", part}, spec.aniso_args, "--aniso-args");
+  if (has(a, "forces")) step(add_forces_command, {"forces", spec.run, "-o", part}, spec.forces_args, "--forces-args");
+
+  std::vector<std::string> group_options;
+  {
+    const formats::ResultsReader r(part);
+    for (const auto& g : a) group_options.push_back(r.provenance("/" + g).options_json);
+  }
+  {
+    formats::Provenance p;
+    p.analysis = "batch_run";
+    p.command_line = spec.command_line;
+    p.options_json = run_options_json(spec);
+    p.inputs = input_identities(spec);
+    formats::ResultsWriter w(part, formats::ResultsWriter::Mode::update);
+    w.begin_group("batch_run", p);
+    w.write_strings(std::string(marker) + "/groups", a);
+    w.write_strings(std::string(marker) + "/group_options", group_options);
+    w.commit();
+  }
+  std::filesystem::rename(part, spec.results, ec);
+  if (ec) throw std::runtime_error(spec.results + ": cannot rename " + part + " into place: " + ec.message());
+  cleanup.keep = true;
+  return RunOutcome::computed;
+}
+
+}  // namespace grancorr::analyze

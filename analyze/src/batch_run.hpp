@@ -1,0 +1,38 @@
+#pragma once
+// One run of a batch: its analyses by the subcommands themselves (run_subcommand), into one results
+// file per run, and the rule that decides whether the stored results are still up to date.
+#include <string>
+#include <vector>
+
+namespace grancorr::analyze {
+
+// The paper's dilute limit in our normalisation: ξ_el = 1.013 σ (Maxwellian binary collisions with
+// Δ = 0.26σ, area-normalised C; REFERENCES §1), σ the run's mean diameter. Used when --xi-el is not given.
+inline constexpr double default_xi_el_over_sigma = 1.013;
+
+struct BatchRunSpec {
+  std::string run;      // trajectory
+  std::string results;  // DIR/<stem>.results.h5
+  std::vector<std::string> analyses;  // in the order corr, xi, aniso, forces
+  std::string corr_args, xi_args, aniso_args, forces_args;
+  std::string xi_el;    // VALUE or REF.h5 as given to --xi-el; "" = the default above
+  int threads = 0;      // corr --threads (0: its default, all cores)
+  std::string command_line;  // of the batch, recorded in each group's provenance
+};
+
+enum class RunOutcome { computed, skipped };
+
+// The identity of what a run's results depend on: the options (JSON) and the inputs (run, ξ_el reference).
+std::string run_options_json(const BatchRunSpec& spec);
+
+// True when spec.results holds a complete, up-to-date set: its /batch_run marker records the same
+// options and the same input identities (path, size, mtime), and every analysis group still has
+// the options it had when the marker was written.
+bool results_up_to_date(const BatchRunSpec& spec);
+
+// Skips an up-to-date run; otherwise runs the analyses into spec.results + ".part", adds the marker
+// and renames it over spec.results (the old results stay until the new set is complete). Throws on
+// any failure (the message names the run and what is wrong).
+RunOutcome process_run(const BatchRunSpec& spec);
+
+}  // namespace grancorr::analyze
