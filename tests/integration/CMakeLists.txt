@@ -24,3 +24,9 @@ if(GRANCORR_WITH_MPI AND GRANCORR_MPIEXEC)
                              GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
   add_dependencies(test_cli_sweep_mpi grancorr-sim)
 endif()
+grancorr_add_test(test_cli_batch
+  SOURCES test_cli_batch.cpp
+  LIBS grancorr_formats nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_batch PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
+                           $<$<BOOL:${GRANCORR_WITH_MPI}>:GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}">)
+add_dependencies(test_cli_batch grancorr-analyze)
