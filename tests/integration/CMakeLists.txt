@@ -27,6 +27,8 @@ endif()
 grancorr_add_test(test_cli_batch
   SOURCES test_cli_batch.cpp
   LIBS grancorr_formats nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli_batch PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
-                           $<$<BOOL:${GRANCORR_WITH_MPI}>:GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}">)
+target_compile_definitions(test_cli_batch PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+if(GRANCORR_WITH_MPI AND GRANCORR_MPIEXEC)  # the mpirun -n 2 case
+  target_compile_definitions(test_cli_batch PRIVATE GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
+endif()
 add_dependencies(test_cli_batch grancorr-analyze)
