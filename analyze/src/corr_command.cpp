@@ -278,6 +278,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const bool tty = ::isatty(2) && !o.quiet && !o.json && world.rank() == 0;
   double contacts_total = 0.0;
   double seconds_compute = 0.0;
+  std::vector<double> seconds_compute_ranks;  // under MPI: each rank's share (load balance)
   auto last_print = std::chrono::steady_clock::now();
   std::future<Frame> next;
   std::string block_error;
@@ -324,6 +325,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     for (std::size_t i = 0; i + 2 < s.size(); i += 3) {
       contacts_total += s[i];
       seconds_compute += s[i + 1];
+      seconds_compute_ranks.push_back(s[i + 1]);
       worst_deviation = std::max(worst_deviation, s[i + 2]);
     }
   }
@@ -387,7 +389,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     j["xi_eq3_C_pair_full_range"] = num(xi_pair);
     j["xi_note"] = "Eq. 3 over [0, l_max) without any cutoff rule: see grancorr-analyze xi for estimators";
     j["seconds_total"] = seconds;
-    j["seconds_compute"] = seconds_compute;
+    j["seconds_compute"] = seconds_compute;  // summed over MPI ranks
+    if (world.parallel()) j["seconds_compute_ranks"] = seconds_compute_ranks;
     j["frames_per_second"] = static_cast<double>(r.frames + r.skipped_frames) / seconds;
     if (!o.output.empty()) j["output"] = o.output;
     if (!o.csv.empty()) j["csv"] = o.csv;
@@ -418,7 +421,8 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<CorrOptions>();
   auto* sub = app.add_subcommand("corr",
                                  "Force-force correlation C(l), C(l,theta) (seed paper Eq. 2) by direct pair sums or FFT, "
-                                 "with block errors; see analyze/README-corr.md");
+                                 "with block errors; see analyze/README-corr.md. Under mpirun each rank takes a block of "
+                                 "the frames and rank 0 writes the results (equal to a serial run's)");
   sub->add_option("runs", o->runs, "trajectory files (several runs of one state are pooled)")->required();
   sub->add_option("--method", o->method, "direct, fft or auto (cost model; says what it chose and why)")
       ->capture_default_str();
@@ -431,7 +435,8 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--assignment", o->assignment, "FFT assignment window: ngp, cic, tsc or pcs")->capture_default_str();
   sub->add_flag("--interlace", o->interlace, "FFT: interlace two grids shifted by half a cell");
   sub->add_flag("--no-compensate", o->no_compensate, "FFT: do not divide by the window");
-  sub->add_option("--threads", o->threads, "threads (default: all cores)");
+  sub->add_option("--threads", o->threads, "threads per process (default: all cores; under mpirun the cores of a node "
+                                           "shared among its ranks)");
   sub->add_option("-o,--output", o->output, "results file (HDF5; group /corr is created or replaced)");
   sub->add_option("--csv", o->csv, "directory for corr_l.csv, corr_l_theta.csv (and corr_sk.csv)");
   sub->add_option("--forces", o->forces,
