@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -18,9 +19,20 @@ PairBinning::PairBinning(const CorrelationBinning& b)
       theta_scale(b.n_theta / std::numbers::pi),
       nt1(b.n_theta - 1),
       nt(b.n_theta),
-      nb(static_cast<int>(b.bins())) {}
+      nb(static_cast<int>(b.bins())),
+      count_angle(b.n_theta > 1 && b.n_theta <= kMaxCountedAngles) {
+  // Boundary directions θ_k = kπ/nθ, k = 1..nθ−1 (unit vectors; exact at π/2 by construction).
+  for (int k = 0; k < kMaxCountedAngles; ++k) bound_cos[k] = bound_sin[k] = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 1; k < nt && k <= kMaxCountedAngles; ++k) {
+    const double t = std::numbers::pi * k / nt;
+    bound_cos[k - 1] = 2 * k == nt ? 0.0 : std::cos(t);
+    bound_sin[k - 1] = 2 * k == nt ? 1.0 : std::sin(t);
+  }
+}
 
 namespace {
+
+constexpr std::size_t kLanes = 8;  // doubles per AVX-512 vector: the kernel's padding
 
 // atan(t) for t ∈ [0, 1]: Cephes' rational approximation (double precision) after reducing
 // t > 0.66 by atan(t) = π/4 + atan((t − 1)/(t + 1)). Branch-free so that loops vectorise.
@@ -51,38 +63,86 @@ inline double folded_angle_inline(double dx, double dy) noexcept {
   return a;
 }
 
+// Angular bin of ±(dx, dy) by counting the boundary directions θ_k it has passed: with u = ±(dx, dy)
+// folded into the upper half plane, θ(u) ≥ θ_k ⇔ cos θ_k u_y − sin θ_k u_x ≥ 0 (both angles in
+// [0, π)). nθ − 1 multiply-adds and compares, no division or arctangent (bench_corr: the
+// rational arctangent's three divisions per pair were the costliest part of the kernel).
+inline int counted_angle_bin(double dx, double dy, const PairBinning& k) noexcept {
+  const bool flip = dy < 0.0 || (dy == 0.0 && dx < 0.0);
+  const double ux = flip ? -dx : dx;
+  const double uy = flip ? -dy : dy;
+  int c = 0;
+  for (int b = 0; b < k.nt - 1; ++b) c += (k.bound_cos[b] * uy - k.bound_sin[b] * ux >= 0.0) ? 1 : 0;
+  return c;
+}
+
 // Bin index (without the range test) of a separation with squared length r2.
 template <bool Angle>
 inline int bin_of(double dx, double dy, double r2, const PairBinning& k) noexcept {
   const double q = std::min(std::sqrt(r2) * k.inv_dl, k.nl1);
   int b = static_cast<int>(q) * k.nt;
   if constexpr (Angle) {
-    const double qt = std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1);
-    b += static_cast<int>(qt);
+    if (k.count_angle) {
+      b += counted_angle_bin(dx, dy, k);
+    } else {
+      const double qt = std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1);
+      b += static_cast<int>(qt);
+    }
   }
   return b;
 }
 
 // One grain (at xi, yi, already shifted by minus the image shift) against grains [0, n).
-template <bool Angle>
+// K = 0: no angle; K > 0: the angle bin by counting K boundary directions (nθ − 1 real ones, the
+// rest NaN, which never count), a compile-time count so that the inner loop unrolls and the j
+// loop vectorises; K < 0: the arctangent (nθ > kMaxCountedAngles). The loop runs to n rounded up
+// to a multiple of kLanes (the inputs are padded; lanes ≥ n go to the sinks), so the vector loop
+// never falls into a scalar remainder: at ℓ_max = 5σ the runs are ~10–30 grains and the scalar
+// remainder took half of the kernel's time (perf).
+template <int K>
 void kernel(const double* __restrict X, const double* __restrict Y, const double* __restrict FX,
             const double* __restrict FY, std::size_t n, double xi, double yi, double fxi, double fyi,
             const PairBinning& k, std::int32_t* __restrict idx, double* __restrict w) {
-  const double R2 = k.R2;
-  const int nb = k.nb;
-  for (std::size_t j = 0; j < n; ++j) {
+  const double R2 = k.R2, inv_dl = k.inv_dl, nl1 = k.nl1;
+  const int nb = k.nb, nt = k.nt;
+  double bc[K > 0 ? K : 1], bs[K > 0 ? K : 1];
+  for (int b = 0; b < K; ++b) {
+    bc[b] = k.bound_cos[b];
+    bs[b] = k.bound_sin[b];
+  }
+  const std::size_t n8 = (n + kLanes - 1) / kLanes * kLanes;
+  for (std::size_t j = 0; j < n8; ++j) {
     const double dx = X[j] - xi;
     const double dy = Y[j] - yi;
     const double r2 = dx * dx + dy * dy;
-    const int b = bin_of<Angle>(dx, dy, r2, k);
-    idx[j] = r2 < R2 ? b : nb + static_cast<int>(j & 7u);
+    int b;
+    if constexpr (K > 0) {
+      const bool flip = dy < 0.0 || (dy == 0.0 && dx < 0.0);
+      const double ux = flip ? -dx : dx;
+      const double uy = flip ? -dy : dy;
+      double cnt = 0.0;  // in double: one vector type (compare + masked add)
+      for (int t = 0; t < K; ++t) cnt += (bc[t] * uy - bs[t] * ux >= 0.0) ? 1.0 : 0.0;
+      b = static_cast<int>(std::min(std::sqrt(r2) * inv_dl, nl1)) * nt + static_cast<int>(cnt);
+    } else if constexpr (K < 0) {
+      b = static_cast<int>(std::min(std::sqrt(r2) * inv_dl, nl1)) * nt +
+          static_cast<int>(std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1));
+    } else {
+      b = static_cast<int>(std::min(std::sqrt(r2) * inv_dl, nl1)) * nt;
+    }
+    idx[j] = (r2 < R2 && j < n) ? b : nb + static_cast<int>(j & 7u);
     w[j] = fxi * FX[j] + fyi * FY[j];
   }
 }
 
+// Each bin holds kCopies interleaved {sum, count} accumulators (one cache line for 4) and
+// consecutive pairs go to different copies: neighbouring grains j usually fall in the same bin,
+// and a single accumulator made every add wait for the previous store (bench_corr: ~1.3× at
+// ℓ_max = 5σ and at the box limit).
+constexpr std::size_t kCopies = 4;
+
 inline void scatter(const std::int32_t* idx, const double* w, std::size_t n, double* hist) {
   for (std::size_t j = 0; j < n; ++j) {
-    double* h = hist + 2 * static_cast<std::size_t>(idx[j]);
+    double* h = hist + 2 * (kCopies * static_cast<std::size_t>(idx[j]) + (j & (kCopies - 1)));
     h[0] += w[j];
     h[1] += 1.0;
   }
@@ -102,6 +162,12 @@ int pair_bin(double dx, double dy, const PairBinning& k) noexcept {
   const double r2 = dx * dx + dy * dy;
   if (!(r2 < k.R2)) return -1;
   return k.nt > 1 ? bin_of<true>(dx, dy, r2, k) : bin_of<false>(dx, dy, r2, k);
+}
+
+int angle_bin(double dx, double dy, const PairBinning& k) noexcept {
+  if (k.nt <= 1) return 0;
+  if (k.count_angle) return counted_angle_bin(dx, dy, k);
+  return static_cast<int>(std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1));
 }
 
 formats::Vec2 shortest_image(const formats::LeesEdwardsBox& box, double dx, double dy) noexcept {
@@ -199,10 +265,11 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
     std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < N; ++i) order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<std::int32_t>(i);
   }
-  X_.resize(N);
-  Y_.resize(N);
-  FX_.resize(N);
-  FY_.resize(N);
+  // Padded by kLanes zeros: the kernel reads up to kLanes − 1 grains past a run's end.
+  X_.assign(N + kLanes, 0.0);
+  Y_.assign(N + kLanes, 0.0);
+  FX_.assign(N + kLanes, 0.0);
+  FY_.assign(N + kLanes, 0.0);
   for (std::size_t k = 0; k < N; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
     X_[k] = Lx * s1[i] + D * s2[i];
@@ -227,11 +294,12 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   std::vector<std::uint64_t> cand(static_cast<std::size_t>(T), 0);
   auto work = [&](int t) {
     auto& hist = hist_[static_cast<std::size_t>(t)];
-    hist.assign(2 * (nb + 8), 0.0);
-    std::vector<std::int32_t> idx(N);
-    std::vector<double> wt(N);
+    hist.assign(2 * kCopies * (nb + 8), 0.0);
+    std::vector<std::int32_t> idx(N + kLanes);
+    std::vector<double> wt(N + kLanes);
     std::uint64_t evaluated = 0;
-    const bool angle = binning_.n_theta > 1;
+    const int nt = binning_.n_theta;
+    auto* kern = nt <= 1 ? &kernel<0> : nt <= 8 ? &kernel<7> : nt <= 16 ? &kernel<15> : nt <= 32 ? &kernel<31> : &kernel<-1>;
     for (std::size_t c = cell_split[static_cast<std::size_t>(t)]; c < cell_split[static_cast<std::size_t>(t) + 1]; ++c) {
       const auto a = static_cast<std::size_t>(cell_start_[c]);
       const auto b = static_cast<std::size_t>(cell_start_[c + 1]);
@@ -276,13 +344,8 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
             const std::size_t ja = own ? i + 1 : ja0;
             if (ja >= jb) continue;
             const std::size_t n = jb - ja;
-            if (angle) {
-              kernel<true>(X_.data() + ja, Y_.data() + ja, FX_.data() + ja, FY_.data() + ja, n, X_[i] - sx, Y_[i] - sy,
-                           FX_[i], FY_[i], pb_, idx.data(), wt.data());
-            } else {
-              kernel<false>(X_.data() + ja, Y_.data() + ja, FX_.data() + ja, FY_.data() + ja, n, X_[i] - sx, Y_[i] - sy,
-                            FX_[i], FY_[i], pb_, idx.data(), wt.data());
-            }
+            kern(X_.data() + ja, Y_.data() + ja, FX_.data() + ja, FY_.data() + ja, n, X_[i] - sx, Y_[i] - sy, FX_[i],
+                 FY_[i], pb_, idx.data(), wt.data());
             scatter(idx.data(), wt.data(), n, hist.data());
             evaluated += n;
           }
@@ -302,8 +365,10 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   for (int t = 0; t < T; ++t) {
     const auto& hist = hist_[static_cast<std::size_t>(t)];
     for (std::size_t k = 0; k < nb; ++k) {
-      h.pair_sum[k] += hist[2 * k];
-      h.pair_count[k] += hist[2 * k + 1];
+      for (std::size_t c = 0; c < kCopies; ++c) {
+        h.pair_sum[k] += hist[2 * (kCopies * k + c)];
+        h.pair_count[k] += hist[2 * (kCopies * k + c) + 1];
+      }
     }
     stats_.candidates += cand[static_cast<std::size_t>(t)];
   }

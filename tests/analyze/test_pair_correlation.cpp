@@ -58,6 +58,35 @@ TEST_CASE("folded_angle matches std::atan2 folded into 0..pi", "[corr][direct]")
   CHECK(folded_angle(1, -1) == Approx(3 * std::numbers::pi / 4).epsilon(1e-15));
 }
 
+TEST_CASE("angle_bin (counted boundaries) equals floor(folded angle * ntheta / pi)", "[corr][direct]") {
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int nt : {2, 3, 7, 16, 31, 32, 33, 64}) {
+    const PairBinning k(CorrelationBinning::make(10.0, 0.1, nt));
+    CHECK(k.count_angle == (nt <= kMaxCountedAngles));
+    int mismatches = 0, near = 0;
+    for (int s = 0; s < 100000; ++s) {
+      const double dx = g(rng), dy = g(rng);
+      const double q = folded_angle(dx, dy) * nt / std::numbers::pi;
+      // Within 1e-12 of a boundary the two roundings may legitimately disagree: skip those.
+      if (std::fabs(q - std::nearbyint(q)) < 1e-12) {
+        ++near;
+        continue;
+      }
+      const int ref = std::min(nt - 1, static_cast<int>(q));
+      if (angle_bin(dx, dy, k) != ref) ++mismatches;
+    }
+    INFO("ntheta " << nt << " skipped near boundaries " << near);
+    CHECK(mismatches == 0);
+    // The axes and the fold: θ(−ℓ) = θ(ℓ); θ = 0 along ±x, the last bin just below π.
+    CHECK(angle_bin(1.0, 0.0, k) == 0);
+    CHECK(angle_bin(-1.0, 0.0, k) == 0);
+    CHECK(angle_bin(-1.0, 1e-9, k) == nt - 1);
+    CHECK(angle_bin(1.0, -1e-9, k) == nt - 1);
+    CHECK(angle_bin(0.3, 0.7, k) == angle_bin(-0.3, -0.7, k));
+  }
+}
+
 TEST_CASE("cell-list direct equals the O(N^2) reference at offsets near 0, Lx/2 and Lx", "[corr][direct]") {
   const double Lx = 31.0, Ly = 24.0;
   const double offsets[] = {0.0, 1e-9, 0.5 * Lx - 1e-9, 0.5 * Lx, 0.5 * Lx + 1e-7, 0.37 * Lx, Lx - 1e-9, Lx * (1 - 1e-16)};

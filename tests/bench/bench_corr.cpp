@@ -3,7 +3,9 @@
 // box (Δ = 0.3 Lx), nθ = 16, dℓ = σ/20. "pairs/s" counts unordered pairs within ℓ_max (what
 // Corrfunc reports); "evals" counts distance evaluations (the kernel's work, including the
 // cell-list overhead). Rates per wall-clock second and per CPU-second (all threads): the latter
-// is the per-core figure, robust to other load on the machine. Usage: bench_corr [--quick] [--max-seconds S]
+// is the per-core figure, robust to other load on the machine.
+// Usage: bench_corr [--quick] [--max-seconds S] [--n N] [--lmax-sigma X] [--ntheta K]
+// (--n and --lmax-sigma run that one configuration; the box limit if X exceeds it).
 #include <time.h>
 
 #include <chrono>
@@ -32,9 +34,14 @@ double cpu_seconds() {
 int main(int argc, char** argv) {
   bool quick = false;
   double max_seconds = 20.0;  // skip configurations whose estimated time exceeds this
+  int only_n = 0, ntheta = 16;
+  double only_lmax = 0.0;  // in units of sigma
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     if (!std::strcmp(argv[i], "--max-seconds") && i + 1 < argc) max_seconds = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--n") && i + 1 < argc) only_n = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--lmax-sigma") && i + 1 < argc) only_lmax = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--ntheta") && i + 1 < argc) ntheta = std::atoi(argv[++i]);
   }
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];
@@ -42,20 +49,22 @@ int main(int argc, char** argv) {
   const double density = nu / (std::numbers::pi * sigma * sigma / 4.0);
   std::printf("# %s\n", cmd.c_str());
   std::fflush(stdout);
-  std::printf("# direct C(l,theta): uniform grains, density %.4f (nu = %.2f, sigma = %.1f), offset 0.3 Lx, ntheta 16, dl = sigma/20\n",
-              density, nu, sigma);
+  std::printf("# direct C(l,theta): uniform grains, density %.4f (nu = %.2f, sigma = %.1f), offset 0.3 Lx, ntheta %d, dl = sigma/20\n",
+              density, nu, sigma, ntheta);
   std::printf("# %7s %8s %7s %2s %10s %10s %8s %8s %10s %12s %12s\n", "N", "L", "lmax", "T", "pairs", "evals", "wall_s",
               "cpu_s", "pairs/s", "pairs/cpu_s", "evals/cpu_s");
   std::vector<int> sizes = quick ? std::vector<int>{1000, 10000} : std::vector<int>{1000, 10000, 100000};
+  if (only_n > 0) sizes = {only_n};
   double rate_guess = 2e8;  // updated from measurements, for skipping
   for (int n : sizes) {
     const double L = std::sqrt(n / density);
     auto f = grancorr::test::random_frame(static_cast<std::size_t>(n), L, L, 0.3 * L, 42);
     const double limit = f.box.max_unique_separation();
     std::vector<double> lmaxes = {5 * sigma, 20 * sigma, limit};
+    if (only_lmax > 0.0) lmaxes = {std::min(only_lmax * sigma, limit)};
     for (double lm : lmaxes) {
       if (lm > limit) continue;
-      const auto b = CorrelationBinning::make(lm, sigma / 20, 16);
+      const auto b = CorrelationBinning::make(lm, sigma / 20, ntheta);
       for (int T : {1, 2}) {
         const double est_pairs = 0.5 * n * static_cast<double>(n) * std::numbers::pi * lm * lm / (L * L);
         if (est_pairs / rate_guess > max_seconds * T) {

@@ -13,8 +13,9 @@
 // within ℓ_max, so the stencil needs no de-duplication even when it wraps around a small box.
 //
 // Kernel. For one grain i against a contiguous run of grains j (structure of arrays, sorted by
-// cell) a branch-free, vectorisable loop computes the bin index (distance, and the folded angle
-// by a rational arctangent accurate to ~1e-15 rad) and F^i·F^j; a scalar loop then scatters into
+// cell) a branch-free, vectorisable loop over fixed blocks of 16 lanes computes the bin index
+// (distance; the folded angle by counting the bin-boundary directions passed, or for nθ > 32 by a
+// rational arctangent accurate to ~1e-15 rad) and F^i·F^j; a scalar loop then scatters into
 // a thread-local histogram (out-of-range pairs go to 8 dummy bins, so no dependency chain).
 // Threads get contiguous ranges of cells balanced by grain count; their histograms are summed in
 // thread order (deterministic for a given thread count).
@@ -25,6 +26,9 @@
 
 namespace grancorr::analyze {
 
+// Angle bins up to this many are found by counting boundary directions (no arctangent).
+inline constexpr int kMaxCountedAngles = 32;
+
 // Constants of the per-pair binning, shared by the kernel and the brute-force reference.
 struct PairBinning {
   double R2 = 0.0;       // ℓ_max²
@@ -34,6 +38,9 @@ struct PairBinning {
   double nt1 = 0.0;      // nθ − 1
   int nt = 1;
   int nb = 0;            // bins; indices ≥ nb are the out-of-range sinks
+  bool count_angle = false;  // 1 < nθ ≤ kMaxCountedAngles: bin θ by counting boundaries
+  double bound_cos[kMaxCountedAngles] = {};  // cos, sin of the boundaries θ_k = kπ/nθ, k = 1..nθ−1
+  double bound_sin[kMaxCountedAngles] = {};
   explicit PairBinning(const CorrelationBinning& b);
 };
 
@@ -42,6 +49,9 @@ struct PairBinning {
 double folded_angle(double dx, double dy) noexcept;
 // The (ℓ,θ) bin of separation (dx, dy), or −1 when |ℓ| ≥ ℓ_max.
 int pair_bin(double dx, double dy, const PairBinning& k) noexcept;
+// The θ bin alone: floor(θ nθ/π) of the folded angle, found without an arctangent for
+// nθ ≤ kMaxCountedAngles (by the side of each bin boundary direction the vector lies on).
+int angle_bin(double dx, double dy, const PairBinning& k) noexcept;
 
 // The shortest image of the separation (dx, dy) on the Lees–Edwards lattice. box.minimum_image()
 // takes the y image first, which is the shortest image only while |ℓ| < Ly/2 and |ℓ| < Lx/2;
