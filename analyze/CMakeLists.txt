@@ -12,6 +12,7 @@ add_library(grancorr_analyze
   src/block_errors.cpp
   src/pair_correlation.cpp
   src/fft_correlation.cpp
+  src/hybrid_correlation.cpp
   src/bootstrap.cpp
   src/linear_fit.cpp
   src/xi_estimators.cpp

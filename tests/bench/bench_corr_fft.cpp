@@ -1,9 +1,19 @@
-// FFT against direct: relative L2 error of C(ℓ) and of ξ (Eq. 3 over [0, ℓ_max)) against run time,
-// per assignment scheme and grid size, on one frame of N grains (default 10⁴) over the full ℓ range
-// (the box limit). Two synthetic frames: "smooth" (Gaussian-smoothed random forces, width σ, on
-// uniform grains: a smooth positive C) and "pairs" (isolated equal-and-opposite pairs at
-// distance σ: a δ-shell, the hardest case for a grid).
-// Usage: bench_corr_fft [--n N] [--dl DL] [--quick]
+// FFT and hybrid (direct below ℓ_s, FFT beyond) against direct: the error of C(ℓ) and of ξ (Eq. 3
+// over [0, ℓ_max)) against run time, per assignment scheme, grid size and split, over the full ℓ
+// range (the box limit).
+// Frames: "smooth" (Gaussian-smoothed random forces, width σ, on N uniform grains: a smooth
+// positive C), "pairs" (isolated equal-and-opposite pairs at distance σ: a δ-shell, the hardest
+// case for a grid) and, with --trajectory, the first K frames of a simulated run (C averaged over
+// the K frames, as corr does).
+// Error metrics, over the n_l isotropic bins (NaN FFT bins are counted, not included):
+//   L2  = sqrt(Σ (C_m − C_direct)² / Σ C_direct²)
+//   max = max |C_m − C_direct| / max |C_direct|
+//   xi  = |ξ_m − ξ_direct| / |ξ_direct|, ξ by Eq. 3 over the full range;
+//   z   = rms over bins of (C_m − C_direct)/C_err, C_err the direct block error (several frames
+//         only): below ~0.3 the method's deviation is small against the statistical error of C.
+// Times are CPU seconds per frame (both threads: robust to other load on a shared machine).
+// Usage: bench_corr_fft [--n N] [--dl DL] [--ntheta K] [--quick] [--trajectory FILE --frames K]
+//                       [--hybrid-only] [--no-compensate]
 #include <time.h>
 
 #include <chrono>
@@ -16,6 +26,8 @@
 
 #include "../analyze/test_corr_support.hpp"
 #include "grancorr/analyze/fft_correlation.hpp"
+#include "grancorr/analyze/frame_source.hpp"
+#include "grancorr/analyze/hybrid_correlation.hpp"
 #include "grancorr/analyze/pair_correlation.hpp"
 
 using namespace grancorr::analyze;
@@ -26,9 +38,9 @@ double cpu_seconds() {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
-// Mean CPU seconds (all threads) per call: robust to other load on a shared machine.
+// Mean CPU seconds (all threads) per call of f (which handles `frames` frames), per frame.
 template <class F>
-double time_it(F&& f) {
+double time_it(F&& f, std::size_t frames) {
   f();
   int reps = 0;
   const double c0 = cpu_seconds();
@@ -39,11 +51,59 @@ double time_it(F&& f) {
     ++reps;
     el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } while (el < 0.3 && reps < 20);
-  return (cpu_seconds() - c0) / reps;
+  return (cpu_seconds() - c0) / reps / static_cast<double>(frames);
 }
-CorrelationResult one(const CorrelationBinning& b, const FrameHistogram& h) {
+
+struct Case {
+  std::string name;
+  std::vector<ForceFrame> frames;
+  double sigma = 1.4;
+};
+
+struct Errors {
+  double l2 = 0, max = 0, xi = 0, z = std::nan("");
+  int nan = 0;
+};
+
+Errors compare(const CorrelationBinning& b, const CorrelationResult& rf, const CorrelationResult& rd) {
+  Errors e;
+  double s2 = 0, n2 = 0, dmax = 0, cmax = 0, z2 = 0;
+  int nz = 0;
+  for (int k = 0; k < b.n_l; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    cmax = std::max(cmax, std::fabs(rd.C.value[kk]));
+    if (std::isnan(rf.C.value[kk])) {
+      ++e.nan;
+      continue;
+    }
+    const double d = rf.C.value[kk] - rd.C.value[kk];
+    s2 += d * d;
+    n2 += rd.C.value[kk] * rd.C.value[kk];
+    dmax = std::max(dmax, std::fabs(d));
+    if (rd.C.error[kk] > 0) {
+      z2 += d * d / (rd.C.error[kk] * rd.C.error[kk]);
+      ++nz;
+    }
+  }
+  if (nz > 0) e.z = std::sqrt(z2 / nz);
+  e.l2 = std::sqrt(s2 / n2);
+  e.max = dmax / cmax;
+  const double xid = integral_ratio(b, rd.C.value, b.n_l), xif = integral_ratio(b, rf.C.value, b.n_l);
+  e.xi = std::fabs(xif - xid) / std::fabs(xid);
+  return e;
+}
+
+// Runs a correlator over the case's frames. A single synthetic frame is re-offset by a tiny
+// amount per call, because each frame of a sheared run has a new offset (the lag map is rebuilt).
+template <class C>
+CorrelationResult run(C& corr, const CorrelationBinning& b, std::vector<ForceFrame>& frames, bool shift) {
   CorrelationAccumulator a(b);
-  a.add(h);
+  FrameHistogram h;
+  for (auto& f : frames) {
+    if (shift) f.box.offset = std::fmod(f.box.offset + 1e-3, f.box.Lx);
+    corr.compute(f, h);
+    a.add(h);
+  }
   return a.finish();
 }
 }  // namespace
@@ -52,77 +112,108 @@ int main(int argc, char** argv) {
   std::size_t n = 10000;
   double sigma = 1.4;
   double dl = 0.25 * sigma;
+  int ntheta = 1;
   bool quick = false;
+  std::string trajectory;
+  int traj_frames = 20;
+  bool hybrid_only = false, compensate = true;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--n") && i + 1 < argc) n = static_cast<std::size_t>(std::atol(argv[++i]));
     if (!std::strcmp(argv[i], "--dl") && i + 1 < argc) dl = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--ntheta") && i + 1 < argc) ntheta = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--quick")) quick = true;
+    if (!std::strcmp(argv[i], "--hybrid-only")) hybrid_only = true;
+    if (!std::strcmp(argv[i], "--no-compensate")) compensate = false;
+    if (!std::strcmp(argv[i], "--trajectory") && i + 1 < argc) trajectory = argv[++i];
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) traj_frames = std::atoi(argv[++i]);
   }
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];
   const double density = 0.8 / (std::numbers::pi * sigma * sigma / 4.0);
   const double L = std::sqrt(static_cast<double>(n) / density);
-  std::printf("# %s\n# N = %zu, L = %.1f, offset 0.3 L, l_max = box limit, dl = %.3g, ntheta = 1, 2 threads; times are CPU seconds per frame (both threads)\n", cmd.c_str(), n, L, dl);
-  struct Case {
-    const char* name;
-    ForceFrame f;
-  };
+  std::printf("# %s\n# l_max = box limit, dl = %.3g, ntheta = %d, 2 threads; CPU seconds per frame (both threads)\n",
+              cmd.c_str(), dl, ntheta);
   std::vector<Case> cases;
-  cases.push_back({"smooth", grancorr::test::smooth_field_frame(n, L, 0.3 * L, sigma, 3)});
-  {
+  if (trajectory.empty()) {
+    cases.push_back({"smooth", {grancorr::test::smooth_field_frame(n, L, 0.3 * L, sigma, 3)}, sigma});
     const int side = static_cast<int>(std::sqrt(static_cast<double>(n) / 2.0));
-    auto p = grancorr::test::isolated_pairs(side, L / side, sigma, 0.3 * L, -1.0, 0.2 * L / side, 4);
-    cases.push_back({"pairs", p});
+    cases.push_back({"pairs", {grancorr::test::isolated_pairs(side, L / side, sigma, 0.3 * L, -1.0, 0.2 * L / side, 4)}, sigma});
+  } else {
+    FrameNeeds needs;
+    needs.force = true;
+    needs.contacts = true;
+    FrameSource src({trajectory}, FrameSelection::parse("0:" + std::to_string(traj_frames)), needs);
+    Case c{"trajectory " + trajectory, {}, 0.0};
+    for (std::size_t k = 0; k < src.size(); ++k) {
+      const Frame fr = src.load(k);
+      c.frames.push_back(make_force_frame(fr.box, fr.position, fr.force, fr.contacts.pair));
+    }
+    const auto& d = src.run(0).diameter();
+    for (double x : d) c.sigma += x;
+    c.sigma /= static_cast<double>(d.size());
+    cases.push_back(std::move(c));
   }
   for (auto& c : cases) {
-    const auto b = CorrelationBinning::make(c.f.box.max_unique_separation(), dl, 1);
+    double limit = 1e300, grains = 0;
+    for (const auto& f : c.frames) {
+      limit = std::min(limit, f.box.max_unique_separation());
+      grains += static_cast<double>(f.size()) / static_cast<double>(c.frames.size());
+    }
+    const bool shift = c.frames.size() == 1;
+    const auto b = CorrelationBinning::make(limit, trajectory.empty() ? dl : dl * c.sigma / sigma, ntheta);
     DirectCorrelator d(b, 2);
-    FrameHistogram hd;
-    const double td = time_it([&] { d.compute(c.f, hd); });
-    const auto rd = one(b, hd);
-    const double xid = integral_ratio(b, rd.C.value, b.n_l);
-    std::printf("\n## frame '%s': direct %.4f s, xi(Eq. 3) = %.5g\n", c.name, td, xid);
-    std::printf("# %-4s %4s %5s %10s %10s %10s %9s %8s %6s\n", "win", "il", "M", "err C", "err C_pair", "err xi", "cpu_s",
-                "speedup", "nan");
-    const std::vector<int> grids = quick ? std::vector<int>{128, 512} : std::vector<int>{128, 256, 512, 1024};
-    for (int p = 1; p <= 4; ++p)
+    auto timing = c.frames;  // re-offset copy for timing; the comparisons use the frames as they are
+    const auto rd = run(d, b, c.frames, false);
+    const double td = time_it([&] { run(d, b, timing, shift); }, c.frames.size());
+    std::printf("\n## frame(s) '%s': %zu frame(s), %.0f contacting grains, box %.1f x %.1f, l_max %.4g, dl %.4g\n",
+                c.name.c_str(), c.frames.size(), grains, c.frames[0].box.Lx, c.frames[0].box.Ly, b.l_max(), b.dl);
+    std::printf("## direct %.4g s per frame, xi(Eq. 3) = %.5g\n", td, integral_ratio(b, rd.C.value, b.n_l));
+    std::printf("# %-6s %-4s %2s %5s %6s %10s %10s %10s %7s %9s %8s %4s\n", "method", "win", "il", "M", "split/sigma",
+                "err L2", "err max", "err xi", "z", "cpu_s", "speedup", "nan");
+    auto row = [&](const char* method, const FftOptions& o, double split, const CorrelationResult& rf, double tf) {
+      const auto e = compare(b, rf, rd);
+      std::printf("  %-6s %-4s %2d %5d %6.2f %10.3e %10.3e %10.3e %7.3f %9.4g %8.1f %4d\n", method,
+                  assignment_name(o.assignment), o.interlace ? 1 : 0, o.grid, split / c.sigma, e.l2, e.max, e.xi, e.z, tf,
+                  td / tf, e.nan);
+      std::fflush(stdout);
+    };
+    // FFT over the whole range.
+    const std::vector<int> grids = quick ? std::vector<int>{256, 1024} : std::vector<int>{128, 256, 512, 1024};
+    for (int p = 1; p <= (hybrid_only ? 0 : 4); ++p)
       for (bool il : {false, true})
         for (int M : grids) {
+          if (quick && il && p != 3) continue;
           FftOptions o;
           o.grid = M;
           o.assignment = static_cast<Assignment>(p);
           o.interlace = il;
+          o.compensate = compensate;
           o.threads = 2;
           FftCorrelator fc(b, o);
-          FrameHistogram hf;
-          // Each frame of a sheared run has a new offset: time with the lag map rebuilt.
-          double off = c.f.box.offset;
-          auto g = c.f;
-          const double tf = time_it([&] {
-            off = std::fmod(off + 1e-3, g.box.Lx);
-            g.box.offset = off;
-            fc.compute(g, hf);
-          });
-          fc.compute(c.f, hf);
-          const auto rf = one(b, hf);
-          double e = 0, nn = 0, ep = 0, np = 0;
-          int nan = 0;
-          for (int k = 0; k < b.n_l; ++k) {
-            const auto kk = static_cast<std::size_t>(k);
-            if (std::isnan(rf.C.value[kk])) {
-              ++nan;
-              continue;
-            }
-            e += std::pow(rf.C.value[kk] - rd.C.value[kk], 2);
-            nn += std::pow(rd.C.value[kk], 2);
-            if (!std::isnan(rd.C_pair.value[kk]) && !std::isnan(rf.C_pair.value[kk])) {
-              ep += std::pow(rf.C_pair.value[kk] - rd.C_pair.value[kk], 2);
-              np += std::pow(rd.C_pair.value[kk], 2);
-            }
+          const auto rf = run(fc, b, c.frames, false);
+          row("fft", o, 0.0, rf, time_it([&] { run(fc, b, timing, shift); }, c.frames.size()));
+        }
+    // Hybrid: direct below the split (in σ), FFT beyond, at the default grid for the split
+    // (hybrid_grid) and at half and twice that.
+    const std::vector<double> splits = quick ? std::vector<double>{3.0, 5.0} : std::vector<double>{2.0, 3.0, 5.0, 8.0};
+    for (int p = 1; p <= 4; ++p)
+      for (bool il : {false, true})
+        for (double s : splits) {
+          if (il && p != 3) continue;
+          const double split = s * c.sigma;
+          const int M0 = hybrid_grid(b, c.frames[0].box, split);
+          for (int M : {M0 / 2, M0, 2 * M0}) {
+            if (quick && M != M0) continue;
+            FftOptions o;
+            o.grid = M;
+            o.assignment = static_cast<Assignment>(p);
+            o.interlace = il;
+            o.compensate = compensate;
+            o.threads = 2;
+            HybridCorrelator hc(b, split, o, 2);
+            const auto rf = run(hc, b, c.frames, false);
+            row(M == M0 ? "hybrid" : "hyb", o, split, rf, time_it([&] { run(hc, b, timing, shift); }, c.frames.size()));
           }
-          const double xif = integral_ratio(b, rf.C.value, b.n_l);
-          std::printf("  %-4s %4d %5d %10.3e %10.3e %10.3e %9.4f %8.1f %6d\n", assignment_name(o.assignment), il ? 1 : 0, M,
-                      std::sqrt(e / nn), std::sqrt(ep / np), std::fabs(xif - xid) / std::fabs(xid), tf, td / tf, nan);
         }
   }
   return 0;
