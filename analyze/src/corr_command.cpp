@@ -26,6 +26,7 @@
 #include "grancorr/analyze/fft_correlation.hpp"
 #include "grancorr/analyze/frame_block_reduction.hpp"
 #include "grancorr/analyze/frame_source.hpp"
+#include "grancorr/analyze/hybrid_correlation.hpp"
 #include "grancorr/analyze/mpi_world.hpp"
 #include "grancorr/analyze/pair_correlation.hpp"
 #include "grancorr/formats/results_file.hpp"
@@ -43,6 +44,7 @@ struct CorrOptions {
   std::string frames = ":";
   int grid = 0;  // 0: default_grid()
   std::string assignment = "tsc";
+  double split = 0.0;  // hybrid: direct below this ℓ (0: 5 mean diameters)
   bool interlace = false;
   bool no_compensate = false;
   int threads = 0;
@@ -169,8 +171,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
   const MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
   const MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
-  if (o.method != "direct" && o.method != "fft" && o.method != "auto") {
-    throw std::invalid_argument("--method '" + o.method + "': expected direct, fft or auto");
+  if (o.method != "direct" && o.method != "fft" && o.method != "hybrid" && o.method != "auto") {
+    throw std::invalid_argument("--method '" + o.method + "': expected direct, fft, hybrid or auto");
   }
   const auto selection = FrameSelection::parse(o.frames);
   if (o.forces != "grain" && o.forces != "contacts") {
@@ -246,25 +248,36 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   Frame first = src.load(0);
   const ForceFrame ff0 = make_force_frame(first.box, first.position, forces_of(first), first.contacts.pair);
   const formats::LeesEdwardsBox box0 = first.box;
-  MethodChoice choice = choose_method(static_cast<double>(std::max<std::size_t>(ff0.size(), 2)), binning, box0, fo, o.grid, threads);
-  bool use_fft = o.method == "fft" || (o.method == "auto" && choice.fft);
+  if (o.split < 0.0) throw std::invalid_argument("--split must be >= 0");
+  const double split = o.split > 0.0 ? o.split : 5.0 * sigma;
+  MethodChoice choice =
+      choose_method(static_cast<double>(std::max<std::size_t>(ff0.size(), 2)), binning, box0, fo, o.grid, threads, split);
+  const std::string method = o.method == "auto" ? choice.method() : o.method;
+  const bool use_hybrid = method == "hybrid";
+  const bool use_fft = method == "fft";
   std::string reason = o.method == "auto" ? "auto: " + choice.reason : "requested";
-  fo.grid = choice.grid;
+  fo.grid = use_hybrid ? (o.grid > 0 ? o.grid : hybrid_grid(binning, box0, split)) : choice.grid;
 
   std::unique_ptr<DirectCorrelator> direct;
   std::unique_ptr<FftCorrelator> fftc;
+  std::unique_ptr<HybridCorrelator> hybc;
   std::optional<StructureFactorAccumulator> skacc;
   if (use_fft) {
     fftc = std::make_unique<FftCorrelator>(binning, fo);
     const auto skb = fftc->sk_binning(box0);
     fftc->set_sk_binning(skb);
     skacc.emplace(skb);
+  } else if (use_hybrid) {
+    hybc = std::make_unique<HybridCorrelator>(binning, split, fo, threads);
+    const auto skb = hybc->sk_binning(box0);
+    hybc->set_sk_binning(skb);
+    skacc.emplace(skb);
   } else {
     direct = std::make_unique<DirectCorrelator>(binning, threads);
   }
   if (!o.quiet && !o.json && world.rank() == 0) {
     std::fprintf(stderr, "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
-                 src.size(), src.runs(), use_fft ? "fft" : "direct", reason.c_str(), binning.l_max(), binning.n_l,
+                 src.size(), src.runs(), method.c_str(), reason.c_str(), binning.l_max(), binning.n_l,
                  binning.dl, binning.n_theta);
     if (world.parallel()) std::fprintf(stderr, "corr: frame blocks on %d MPI ranks\n", world.size());
   }
@@ -291,11 +304,13 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
       const auto t0 = std::chrono::steady_clock::now();
       if (use_fft) {
         fftc->compute(f, h, &sk);
+      } else if (use_hybrid) {
+        hybc->compute(f, h, &sk);
       } else {
         direct->compute(f, h);
       }
       seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      reduction.add(h, use_fft ? &sk : nullptr);
+      reduction.add(h, skacc ? &sk : nullptr);
       if (tty) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_print > std::chrono::milliseconds(500) || k + 1 == block.end) {
@@ -341,8 +356,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
                             {"dl", binning.dl},      {"ntheta", binning.n_theta}, {"frames", o.frames},
                             {"grid", fo.grid},       {"assignment", o.assignment}, {"interlace", o.interlace},
                             {"compensate", fo.compensate}, {"threads", threads},
-                            {"forces", o.forces},    {"check_forces", o.check_forces}};
-  nlohmann::json attrs = {{"method", use_fft ? "fft" : "direct"},
+                            {"forces", o.forces},    {"check_forces", o.check_forces}, {"split", split}};
+  nlohmann::json attrs = {{"method", method},
                           {"method_reason", reason},
                           {"l_max", binning.l_max()},
                           {"dl", binning.dl},
@@ -364,7 +379,11 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
                           {"normalisation_C_pair", "<F^i.F^j>_bin / <F.F>, pooled over frames"}};
   if (o.check_forces) attrs["force_check_max_relative_deviation"] = worst_deviation;
   if (world.parallel()) attrs["mpi_ranks"] = world.size();
-  if (use_fft) {
+  if (use_hybrid) {
+    attrs["split"] = hybc->split_length();
+    attrs["split_bins"] = hybc->split_bins();
+  }
+  if (use_fft || use_hybrid) {
     attrs["grid"] = fo.grid;
     attrs["assignment"] = o.assignment;
     attrs["interlace"] = o.interlace;
@@ -399,7 +418,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!o.quiet) {
     std::printf("# corr: %lld frames, %.1f contacting grains per frame, <F.F> = %.6g, method %s\n",
-                static_cast<long long>(r.frames), r.mean_grains, r.mean_FF, use_fft ? "fft" : "direct");
+                static_cast<long long>(r.frames), r.mean_grains, r.mean_FF, method.c_str());
     std::printf("# block errors: tau_int %.3g frames, %zu blocks of %.3g frames\n", r.blocks.tau_int, r.blocks.n_blocks,
                 r.blocks.block_length);
     std::printf("# Eq. 3 over [0, %.4g): xi(C) = %.5g, xi(C_pair) = %.5g (no cutoff rule)\n", binning.l_max(),
@@ -424,8 +443,12 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
                                  "with block errors; see analyze/README-corr.md. Under mpirun each rank takes a block of "
                                  "the frames and rank 0 writes the results (equal to a serial run's)");
   sub->add_option("runs", o->runs, "trajectory files (several runs of one state are pooled)")->required();
-  sub->add_option("--method", o->method, "direct, fft or auto (cost model; says what it chose and why)")
+  sub->add_option("--method", o->method,
+                  "direct, fft, hybrid (direct below --split, FFT beyond) or auto (cost model; says what it chose and why)")
       ->capture_default_str();
+  sub->add_option("--split", o->split,
+                  "hybrid: exact direct pair sums below this |l|, FFT beyond, length, rounded up to a bin edge "
+                  "(default: 5 mean diameters)");
   sub->add_option("--lmax", o->lmax, "largest |l| (default and maximum: the box limit, half the smallest lattice-plane "
                                      "spacing of the sheared box over the selected frames)");
   sub->add_option("--dl", o->dl, "bin width in |l| (default: mean diameter / 20)");

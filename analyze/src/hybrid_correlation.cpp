@@ -18,8 +18,13 @@ int hybrid_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box,
   const int ns = hybrid_split_bins(b, l_split);
   if (ns >= b.n_l) return 32;  // all direct: the grid only serves S(k)
   const double a = b.bin_area(ns);  // the smallest (ℓ,θ) bin the FFT fills
+  const double ls = b.dl * ns;
   int M = 32;
-  while (M < 2048 && box.area() / (static_cast<double>(M) * M) > a / kLagsAtSplit) M *= 2;
+  // Lags: ≥ kLagsAtSplit per bin at the split. Resolution: spacing ≤ ℓ_s/kSplitOverSpacing along
+  // the longer side, so that the grid is fine compared with the structure left beyond ℓ_s.
+  while (M < 2048 && (box.area() / (static_cast<double>(M) * M) > a / kLagsAtSplit ||
+                      std::max(box.Lx, box.Ly) / M > ls / kSplitOverSpacing))
+    M *= 2;
   return M;
 }
 

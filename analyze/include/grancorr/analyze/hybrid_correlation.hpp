@@ -9,9 +9,9 @@
 // So the result is exact (equal to direct to rounding) in [0, ℓ_s) and an FFT estimate beyond, where
 // its grid is fine compared with the structure. S(k) comes from the FFT grid as in the fft method.
 //
-// The split is at a bin edge: n_s = min(n_l, ceil(ℓ_s/dℓ)) bins are direct. The grid is chosen so that
-// the (ℓ,θ) bins at ℓ_s hold at least kLagsAtSplit grid lags on average (hybrid_grid()), i.e. no
-// FFT bin is empty.
+// The split is at a bin edge: n_s = min(n_l, ceil(ℓ_s/dℓ)) bins are direct. The default grid
+// (hybrid_grid()) holds at least kLagsAtSplit grid lags per (ℓ,θ) bin at ℓ_s on average (so no
+// FFT bin is empty in practice) and has a spacing ≤ ℓ_s/kSplitOverSpacing.
 #include <memory>
 
 #include "grancorr/analyze/correlation_result.hpp"
@@ -21,12 +21,15 @@
 namespace grancorr::analyze {
 
 inline constexpr double kLagsAtSplit = 4.0;
+inline constexpr double kSplitOverSpacing = 8.0;
 
 // Bins [0, n_s) of b that the hybrid computes directly for a split at l_split (≥ 0).
 int hybrid_split_bins(const CorrelationBinning& b, double l_split);
 
 // The grid for the FFT part: the smallest power of two in [32, 2048] whose cell (area A/M²) fits
-// kLagsAtSplit times into an (ℓ,θ) bin at the split radius, and at least 32.
+// kLagsAtSplit times into an (ℓ,θ) bin at the split radius and whose spacing (longer side / M) is
+// at most ℓ_s/kSplitOverSpacing (bench_corr_fft: coarser grids lose the structure of simulated
+// frames just beyond ℓ_s).
 int hybrid_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box, double l_split);
 
 class HybridCorrelator {
