@@ -3,6 +3,7 @@
 // in parallel (forked children, or MPI ranks under mpirun), and one table with the quantities
 // derived across runs (ν_bc, ν_c). Usage, columns and rules: analyze/README-batch.md.
 #include <fcntl.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -254,7 +255,12 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   if (entries.empty()) throw std::runtime_error(o.manifest.empty() ? "no runs given" : "--manifest " + o.manifest + ": no runs");
   const auto analyses = parse_analyses(o.analyses);
   if (o.jobs < 0) throw std::runtime_error("-j " + std::to_string(o.jobs) + ": must be >= 1");
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // The cores this process may use (e.g. a batch allocation), not all of the node's.
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  const int cores = ::sched_getaffinity(0, sizeof cpus, &cpus) == 0
+                        ? std::max(1, CPU_COUNT(&cpus))
+                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int jobs = o.jobs > 0 ? o.jobs : cores;
   check_xi_el(o.xi_el);
   if (!o.results_dir.empty()) {
@@ -442,10 +448,10 @@ void add_batch_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--results-dir", o->results_dir,
                   "Directory of the per-run results files <run-stem>.results.h5 (default: beside each run)");
   sub->add_option("--xi-el", o->xi_el,
-                  "Elastic reference length for xi/xi_el, as `xi --xi-el`: a length, or the results file of a dilute "
+                  "Elastic reference length for xi/xi_el, as `xi --xi-el`: a length (the run's length unit), or the results file of a dilute "
                   "reference run (default: 1.013 x the run's mean diameter, flagged in the table)");
   sub->add_option("-j,--jobs", o->jobs,
-                  "Runs at once, each in a child process with --threads 1 when > 1 (default: the cores); ignored under "
+                  "Runs at once, each in a child process with --threads 1 when > 1 (default: the cores this process may use); ignored under "
                   "mpirun (one run at a time per rank)");
   sub->add_option("--corr-args", o->corr_args, "Extra options of the corr step, e.g. \"--method fft --dl 0.05\"");
   sub->add_option("--xi-args", o->xi_args, "Extra options of the xi step, e.g. \"--bootstrap 200\"");

@@ -100,7 +100,7 @@ nlohmann::json derived_json(const BatchDerived& d) {
                   {"points", t.points}, {"crossings", t.crossings}});
   for (const auto& f : d.nu_c)
     c.push_back({{"e", f.e}, {"mu", f.mu}, {"nu_c", num(f.nu_c)}, {"nu_c_err", num(f.nu_c_err)}, {"alpha", num(f.alpha)},
-                 {"alpha_err", num(f.alpha_err)}, {"points", f.points}, {"note", f.note}});
+                 {"alpha_err", num(f.alpha_err)}, {"chi2", num(f.chi2)}, {"points", f.points}, {"note", f.note}});
   return {{"nu_bc", bc}, {"nu_c", c}};
 }
 
