@@ -4,6 +4,7 @@
 // derived across runs (ν_bc, ν_c). Usage, columns and rules: analyze/README-batch.md.
 #include <fcntl.h>
 #include <sched.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -176,6 +177,9 @@ void run_forked(const std::vector<BatchRunSpec>& specs, const std::vector<std::s
       const pid_t pid = ::fork();
       if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
       if (pid == 0) {
+        // A child ends with the batch (e.g. killed): no orphan keeps writing while a rerun redoes its run.
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() == 1) ::_exit(4);  // the parent died before prctl took effect
         ::close(fds[0]);
         const Outcome o = run_in_process(specs[i]);
         std::string msg = std::string(kind_name(o.kind)) + "\t" + o.error.substr(0, 3500);

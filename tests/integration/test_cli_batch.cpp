@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "../support/mpirun.hpp"
 #include "../support/run_command.hpp"
@@ -218,6 +219,34 @@ TEST_CASE("batch: a killed batch continues; leftovers of a killed run are not tr
   fs::copy_file(b, c);
   const auto r2 = test::run_command(exe + " batch " + a + " " + c + opts);
   CHECK(r2.output.find("1 computed, 1 up to date") != std::string::npos);
+}
+
+TEST_CASE("batch: killed (SIGKILL) after its first run, the same command continues with the others", "[cli][batch]") {
+  test::TempDir dir;
+  const auto a = copy_sample(dir, dilute), b = copy_sample(dir, transition), c = dir.file("again_nu0.30.h5");
+  fs::copy_file(a, c);
+  const std::string cmd = exe + " batch " + a + " " + b + " " + c + " -j 1 -q --analyses corr,xi -o " + dir.file("t.h5");
+  const auto pidfile = dir.file("pid");
+  REQUIRE(std::system((cmd + " > /dev/null 2>&1 & echo $! > " + pidfile).c_str()) == 0);
+  long pid = 0;
+  std::ifstream(pidfile) >> pid;
+  REQUIRE(pid > 0);
+  const auto first = dir.file("dilute_nu0.30_e0.9_mu0.results.h5");
+  for (int k = 0; k < 3000 && !fs::exists(first); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(fs::exists(first));
+  REQUIRE(std::system(("kill -KILL " + std::to_string(pid)).c_str()) == 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the child dies with it (PR_SET_PDEATHSIG)
+  const bool finished = fs::exists(dir.file("t.csv"));
+  const auto r = test::run_command(cmd);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  if (!finished) {  // killed in time (the usual case): at least the first run is kept
+    CHECK(r.output.find("0 up to date") == std::string::npos);
+    CHECK(r.output.find("3 computed") == std::string::npos);
+  }
+  CHECK(read_json(dir.file("t.json"))["runs"].size() == 3);
+  for (const char* leftover : {"transition_nu0.70_e0.5_mu0.results.h5.part", "again_nu0.30.results.h5.part"})
+    CHECK_FALSE(fs::exists(dir.file(leftover)));
 }
 
 TEST_CASE("batch: a truncated run gets a failed row naming it, the others complete, exit code 1", "[cli][batch]") {
