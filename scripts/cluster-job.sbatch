@@ -18,16 +18,18 @@ PREFIX=${PREFIX:-$HOME/opt/grancorr}
 export PATH="$PREFIX/bin:$PATH"
 OUT=${OUT:-sweep-e-nu}
 
+# Each rank runs its share of the grid (run i on rank i mod R), one run at a time, 1 thread each.
+# Every element is recorded (batch needs per-grain forces and the contacts' pre-solve velocities);
+# float32 + gzip: about 90 kB per frame at 2500 grains (measured), so about 0.35 GB per run here.
+mpirun grancorr-sim sweep \
+  --nu 0.60,0.64,0.68,0.72,0.74,0.76,0.78,0.80,0.82 --e 0.1,0.3,0.5,0.7,0.9 --mu 0 \
+  -N 10000 --warmup-strain 10 --frames 1000 --record-every 5 --float32 --compression 4 \
+  --checkpoint-every 20000 --out "$OUT" &
+sweep_pid=$!
 # SLURM sends SIGTERM 300 s before the time limit (--signal above) to this script; pass it on to
 # mpirun, which passes it on to the ranks: each run writes its checkpoint and the sweep its
 # manifest. Without this, the ranks would only get the SIGKILL at the limit and a run would
 # restart from its last periodic checkpoint (--checkpoint-every) instead.
-# Each rank runs its share of the grid (run i on rank i mod R), one run at a time, 1 thread each.
-mpirun grancorr-sim sweep \
-  --nu 0.60,0.64,0.68,0.72,0.74,0.76,0.78,0.80,0.82 --e 0.1,0.3,0.5,0.7,0.9 --mu 0 \
-  -N 10000 --warmup-strain 10 --frames 5000 --record-every 1 --float32 --compression 4 \
-  --elements contacts,observables --checkpoint-every 20000 --out "$OUT" &
-sweep_pid=$!
 trap 'kill -TERM "$sweep_pid" 2>/dev/null' TERM
 status=0
 wait "$sweep_pid" || status=$?
