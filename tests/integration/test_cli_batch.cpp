@@ -327,20 +327,27 @@ TEST_CASE("batch: bad options exit 2 with one line and no table", "[cli][batch][
 }
 
 #ifdef GRANCORR_MPIEXEC
-TEST_CASE("batch under mpirun -n 2 gives the serial table", "[cli][batch][mpi]") {
+TEST_CASE("batch under mpirun -n 2 gives the serial table, failed rows included", "[cli][batch][mpi]") {
   test::TempDir dir;
   const auto a = copy_sample(dir, dilute), b = copy_sample(dir, transition);
-  const auto serial = test::run_command(exe + " batch " + a + " " + b + " -q --results-dir " + dir.file("s") + " -o " +
+  const auto bad = dir.file("truncated.h5");  // run 1: rank 1's, so its error reaches rank 0 by the gather
+  {
+    const auto text = read_text(b);
+    std::ofstream(bad, std::ios::binary) << text.substr(0, text.size() / 3);
+  }
+  const std::string runs = " " + a + " " + bad + " " + b;
+  const auto serial = test::run_command(exe + " batch" + runs + " -q --results-dir " + dir.file("s") + " -o " +
                                         dir.file("serial.h5"));
-  REQUIRE(serial.exit_code == 0);
-  const auto mpi = test::run_command(test::mpirun_prefix(2) + exe + " batch " + a + " " + b + " -q --results-dir " +
+  REQUIRE(serial.exit_code == 1);
+  const auto mpi = test::run_command(test::mpirun_prefix(2) + exe + " batch" + runs + " -q --results-dir " +
                                      dir.file("m") + " -o " + dir.file("mpi.h5"));
   INFO(mpi.output);
-  REQUIRE(mpi.exit_code == 0);
-  CHECK(mpi.output.find("2 computed") != std::string::npos);
+  CHECK(mpi.exit_code == 1);
+  CHECK(mpi.output.find("2 computed, 0 up to date (skipped), 1 failed") != std::string::npos);
   const auto s = read_json(dir.file("serial.json")), m = read_json(dir.file("mpi.json"));
-  REQUIRE(m["runs"].size() == 2);
-  for (std::size_t i = 0; i < 2; ++i)
+  REQUIRE(m["runs"].size() == 3);
+  CHECK(m["runs"][1]["status"] == "failed");
+  for (std::size_t i = 0; i < 3; ++i)
     for (const auto& c : columns) {
       INFO(c);
       if (s["runs"][i][c].is_number())
