@@ -10,6 +10,7 @@ void SolveStats::merge(const SolveStats& o) noexcept {
   contact_updates += o.contact_updates;
   capped_clusters += o.capped_clusters;
   residual = std::max(residual, o.residual);
+  overlap = std::max(overlap, o.overlap);
   rounds = std::max(rounds, o.rounds);
   largest_cluster = std::max(largest_cluster, o.largest_cluster);
 }
@@ -61,11 +62,20 @@ namespace {
 
 struct SweepNorms {
   double sum_dp2 = 0.0, max_dp = 0.0, sum_p = 0.0;
+  double overlap = 0.0;  // largest predicted end-of-step overlap −(g + dt u_n) met in the sweep
   std::int64_t active = 0;
 };
 
+// The stopping rule of nlgs.hpp on one sweep's norms over n contacts.
+bool sweep_converged(const SweepNorms& s, double n, double tol, double overlap_tol) {
+  if (!(s.overlap <= overlap_tol)) return false;
+  return s.active > 0 ? (std::sqrt(s.sum_dp2 / n) <= tol * (s.sum_p / static_cast<double>(s.active)) &&
+                         s.max_dp <= 16.0 * tol * (s.sum_p / static_cast<double>(s.active)))
+                      : s.max_dp == 0.0;
+}
+
 // One Gauss–Seidel sweep, frictionless: only normal impulses and translations.
-SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t last, double shear_rate,
+SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t last, double shear_rate, double dt,
                         bool backward) {
   SweepNorms s;
   double* __restrict cx = g.cx.data();
@@ -77,6 +87,7 @@ SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t l
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
     const double nx = c.nx[k], ny = c.ny[k];
     const double un = (cx[b] - cx[a] + shear_rate * c.dy[k]) * nx + (cy[b] - cy[a]) * ny;
+    s.overlap = std::max(s.overlap, -(c.gap[k] + dt * un));
     const double old = c.pn[k];
     const double pn = std::max(0.0, old + (c.target_n[k] - un) / c.wnn[k]);
     const double dp = pn - old;
@@ -104,6 +115,7 @@ SweepNorms sweep_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t 
     const std::size_t k = backward ? last - 1 - q : first + q;
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
     const double un = normal_velocity(g, c, k, law.shear_rate), ut = tangential_velocity(g, c, k, law.shear_rate);
+    s.overlap = std::max(s.overlap, -(c.gap[k] + law.dt * un));
     const double oldn = c.pn[k], oldt = c.pt[k];
     const LocalImpulse p = local_solve_coulomb(un - c.wnn[k] * oldn, ut - c.wtt[k] * oldt, c.target_n[k],
                                                c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
@@ -129,13 +141,18 @@ SweepNorms sweep_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t 
   return s;
 }
 
-// Largest change a Jacobi pass of exact local solves would make (nothing is applied).
-double jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, std::size_t last,
-                       const ContactLaw& law) {
-  double r = 0.0;
+// Largest change a Jacobi pass of exact local solves would make (nothing is applied), and the
+// largest predicted end-of-step overlap −(g + dt u_n) of the current velocities.
+struct Residual {
+  double impulse = 0.0, overlap = 0.0;
+};
+Residual jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, std::size_t last,
+                         const ContactLaw& law) {
+  double r = 0.0, ov = 0.0;
   const bool fric = law.frictional();
   for (std::size_t k = first; k < last; ++k) {
     const double un = normal_velocity(g, c, k, law.shear_rate);
+    ov = std::max(ov, -(c.gap[k] + law.dt * un));
     if (!fric) {
       const double pn = local_solve_normal(un - c.wnn[k] * c.pn[k], c.target_n[k], c.wnn[k]).pn;
       r = std::max(r, std::abs(pn - c.pn[k]));
@@ -146,7 +163,7 @@ double jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, st
       r = std::max(r, std::hypot(p.pn - c.pn[k], p.pt - c.pt[k]));
     }
   }
-  return r;
+  return {r, ov};
 }
 
 }  // namespace
@@ -159,7 +176,7 @@ namespace {
 // one cache line per grain instead of two. The arithmetic is the same local solve.
 struct PackedContact {
   std::int32_t a, b;
-  double nx, ny, bias, inv_w, target, pn;
+  double nx, ny, bias, inv_w, target, pn, gap;  // 64 bytes: one cache line per contact
 };
 struct PackedScratch {
   std::vector<std::int32_t> local_of, global;
@@ -169,12 +186,13 @@ struct PackedScratch {
 thread_local PackedScratch scratch;
 
 SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
-                        const double* __restrict im) {
+                        const double* __restrict im, double dt) {
   SweepNorms s;
   for (std::size_t k = 0; k < m; ++k) {
     PackedContact& q = pc[k];
     const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
     const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
+    s.overlap = std::max(s.overlap, -(q.gap + dt * un));
     const double old = q.pn;
     const double pn = std::max(0.0, old + (q.target - un) * q.inv_w);
     const double dp = pn - old;
@@ -193,15 +211,16 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
   return s;
 }
 
-double residual_packed(const PackedContact* pc, std::size_t m, const double* v) {
-  double r = 0.0;
+Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v, double dt) {
+  double r = 0.0, ov = 0.0;
   for (std::size_t k = 0; k < m; ++k) {
     const PackedContact& q = pc[k];
     const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
     const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
     r = std::max(r, std::abs(std::max(0.0, q.pn + (q.target - un) * q.inv_w) - q.pn));
+    ov = std::max(ov, -(q.gap + dt * un));
   }
-  return r;
+  return {r, ov};
 }
 
 SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
@@ -228,6 +247,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
     q.inv_w = 1.0 / c.wnn[k];
     q.target = c.target_n[k];
     q.pn = c.pn[k];
+    q.gap = c.gap[k];
     w.pc.push_back(q);
   }
   const std::size_t ng = w.global.size(), m = w.pc.size();
@@ -241,20 +261,20 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
   }
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(m);
-  const double tol = settings.tolerance, n = static_cast<double>(m);
+  const double tol = settings.tolerance, n = static_cast<double>(m), dt = law.dt;
   bool done = false;
   double mean_p = 0.0;
   for (std::int64_t it = 1; it <= settings.max_iterations && !done; ++it) {
-    const SweepNorms s = sweep_packed(w.pc.data(), m, w.v.data(), w.im.data());
+    const SweepNorms s = sweep_packed(w.pc.data(), m, w.v.data(), w.im.data(), dt);
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(m);
+    if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;
     mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
-    const bool sweep_ok = s.active > 0 ? (std::sqrt(s.sum_dp2 / n) <= tol * mean_p && s.max_dp <= 16.0 * tol * mean_p)
-                                       : s.max_dp == 0.0;
-    if (!sweep_ok) continue;
-    const double res = residual_packed(w.pc.data(), m, w.v.data());
-    st.residual = s.active > 0 ? res / mean_p : (res == 0.0 ? 0.0 : 1.0);
-    done = s.active > 0 ? res <= 16.0 * tol * mean_p : res == 0.0;
+    const Residual res = residual_packed(w.pc.data(), m, w.v.data(), dt);
+    st.residual = s.active > 0 ? res.impulse / mean_p : (res.impulse == 0.0 ? 0.0 : 1.0);
+    st.overlap = res.overlap;
+    done = (s.active > 0 ? res.impulse <= 16.0 * tol * mean_p : res.impulse == 0.0) &&
+           res.overlap <= law.overlap_tolerance;
   }
   if (!done) {
     double sum_p = 0.0;
@@ -263,8 +283,9 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
       sum_p += q.pn;
       active += q.pn > 0.0;
     }
-    const double res = residual_packed(w.pc.data(), m, w.v.data());
-    st.residual = active > 0 ? res / (sum_p / static_cast<double>(active)) : (res == 0.0 ? 0.0 : 1.0);
+    const Residual res = residual_packed(w.pc.data(), m, w.v.data(), dt);
+    st.residual = active > 0 ? res.impulse / (sum_p / static_cast<double>(active)) : (res.impulse == 0.0 ? 0.0 : 1.0);
+    st.overlap = res.overlap;
     st.capped_clusters = 1;
   }
   // Scatter back and clear the map entries used (the scratch stays all −1 between calls).
@@ -293,16 +314,17 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
     // ~50 % more sweeps on sheared dense states (ν = 0.8, tol 1e-4).
     const bool backward = false;
     const SweepNorms s = fric ? sweep_coulomb(g, c, first, last, law, backward)
-                              : sweep_normal(g, c, first, last, law.shear_rate, backward);
+                              : sweep_normal(g, c, first, last, law.shear_rate, law.dt, backward);
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(last - first);
+    if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;
     const double mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
-    const bool sweep_ok = s.active > 0 ? (std::sqrt(s.sum_dp2 / n) <= tol * mean_p && s.max_dp <= 16.0 * tol * mean_p)
-                                       : s.max_dp == 0.0;
-    if (!sweep_ok) continue;
-    const double res = jacobi_residual(g, c, first, last, law);
-    st.residual = s.active > 0 ? res / mean_p : (res == 0.0 ? 0.0 : 1.0);
-    if (s.active > 0 ? res <= 16.0 * tol * mean_p : res == 0.0) return st;
+    const Residual res = jacobi_residual(g, c, first, last, law);
+    st.residual = s.active > 0 ? res.impulse / mean_p : (res.impulse == 0.0 ? 0.0 : 1.0);
+    st.overlap = res.overlap;
+    if ((s.active > 0 ? res.impulse <= 16.0 * tol * mean_p : res.impulse == 0.0) &&
+        res.overlap <= law.overlap_tolerance)
+      return st;
   }
   // Capped: report the residual of the state we stop at.
   double sum_p = 0.0;
@@ -311,8 +333,9 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
     sum_p += c.pn[k];
     active += c.pn[k] > 0.0;
   }
-  const double res = jacobi_residual(g, c, first, last, law);
-  st.residual = active > 0 ? res / (sum_p / static_cast<double>(active)) : (res == 0.0 ? 0.0 : 1.0);
+  const Residual res = jacobi_residual(g, c, first, last, law);
+  st.residual = active > 0 ? res.impulse / (sum_p / static_cast<double>(active)) : (res.impulse == 0.0 ? 0.0 : 1.0);
+  st.overlap = res.overlap;
   st.capped_clusters = 1;
   return st;
 }

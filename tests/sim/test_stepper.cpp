@@ -142,8 +142,9 @@ TEST_CASE("results do not depend on the thread count", "[sim][stepper]") {
 }
 
 // KNOWN LIMITATION: at ν = 0.84 (reachable by the packing, test_packing.cpp) the flows of a few
-// hundred grains hit the iteration cap and blow up (overlaps ~0.03 σ, T ~ 10³): this solver does
-// not yet handle the state within 0.01 of jamming. The dense test therefore runs at ν = 0.82,
+// hundred grains hit the iteration cap and blow up (overlaps ~0.03 σ, T ~ 10³): the flow jams
+// intermittently there (z > 4, pressure ×1.1–1.5 per step; measurements and what was tried in
+// sim/README-physics.md, "Dense flows at ν = 0.84"). The dense test therefore runs at ν = 0.82,
 // where it must hold for μ = 0. Frictional discs jam at a lower ν (≈ 0.77–0.80 for μ = 0.5 in
 // 2D), and at ν = 0.82 the μ = 0.5 run also blows up; it is tested at ν = 0.76.
 TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-up, small overlap",

@@ -26,6 +26,7 @@
 // r_i : r_j (lever arms ℓ_i = r_i|d|/(r_i + r_j), ℓ_j = r_j|d|/(r_i + r_j)): the arms then sum to
 // |d| even when the pair is resolved at a small gap, so angular momentum is conserved exactly.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "grancorr/formats/lees_edwards.hpp"
@@ -40,6 +41,9 @@ struct ContactLaw {
   double friction = 0.0;
   double shear_rate = 0.0;
   double dt = 0.0;
+  // Largest predicted end-of-step overlap max(0, −(g + dt u_n)) a converged solve may leave, as a
+  // length (SolverSettings::overlap_tolerance × σ); infinite: no geometric criterion.
+  double overlap_tolerance = std::numeric_limits<double>::infinity();
   [[nodiscard]] bool frictional() const noexcept { return friction > 0.0; }
 };
 

@@ -8,8 +8,11 @@
 // in that sweep and P̄ the mean normal impulse of the contacts with P_n > 0,
 //     sqrt(mean |ΔP|²) ≤ tol·P̄   and   max |ΔP| ≤ 16·tol·P̄            (LMGC90 'QM/16'),
 // then a full residual — the largest change a Jacobi pass of local solves would make, relative
-// to P̄ — must also be ≤ 16·tol; otherwise sweeping continues. All criteria are relative, so the
-// solve is invariant under a scaling of all velocities (Bagnold invariance holds bit for bit).
+// to P̄ — must also be ≤ 16·tol; otherwise sweeping continues. Both the sweep and the final pass
+// must also leave no predicted end-of-step overlap −(g + dt u_n) above law.overlap_tolerance (a
+// length): near jamming P̄ is self-stress and the relative rule alone lets overlaps grow. All
+// criteria are relative or lengths, so the solve is invariant under a scaling of all velocities
+// with 1/dt (Bagnold invariance holds bit for bit).
 // A cluster that reaches max_iterations sweeps is reported as capped.
 #include <cstdint>
 
@@ -24,6 +27,7 @@ struct SolveStats {
   std::int64_t contact_updates = 0; // local solves performed (all clusters)
   std::int64_t capped_clusters = 0; // clusters that hit max_iterations
   double residual = 0.0;            // largest final residual over clusters (relative to P̄)
+  double overlap = 0.0;             // largest predicted end-of-step overlap −(g + dt u_n) left (length)
   std::int64_t rounds = 0;          // active-set rounds of the step (clusters.hpp, solve_step)
   std::int64_t largest_cluster = 0; // contacts in the largest cluster
   void merge(const SolveStats& o) noexcept;

@@ -15,6 +15,12 @@ struct SolverSettings {
   // impulse (LMGC90's 'QM/16'), confirmed by a final full residual of the same size.
   double tolerance = 1e-6;
   std::int64_t max_iterations = 2000;  // sweeps per cluster per step; a capped solve is counted
+  // Largest overlap a converged solve may leave at the end of the step, predicted from the
+  // linearised gap g + dt u_n, as a fraction of σ. The impulse criterion alone is relative to
+  // the mean impulse, which near jamming is dominated by self-stress (forces ≫ momentum change):
+  // its allowed velocity error then grows with the pressure and lets overlaps grow step after step
+  // (sim/README-physics.md, "dense flows"). This geometric bound caps that error independently.
+  double overlap_tolerance = 1e-4;
 };
 
 struct Scene {
