@@ -161,7 +161,7 @@ void TrajectoryWriter::Impl::layout_file(const RunDescription& run) {
     stress = element(o + "/stress", H5T_IEEE_F64LE, {2, 2}, 256);
     for (const char* name : scalar_observables) {
       const std::string sname(name);
-      const bool integer = sname == "contact_count" || sname == "solver_iterations";
+      const bool integer = integer_observable(sname);
       scalars.push_back(element(o + "/" + sname, integer ? H5T_STD_I64LE : H5T_IEEE_F64LE, {}, 1024));
     }
   }

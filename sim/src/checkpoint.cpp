@@ -83,6 +83,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunP
     o.pod(nl.builds);
     o.pod(sim.step_count());
     o.pod(sim.capped_total());
+    o.pod(sim.capped_steps_since_record());
     o.pod(progress.frames_recorded);
     o.vec(progress.temperature);
     o.vec(progress.pressure);
@@ -136,7 +137,8 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
   nl.builds = in.pod<std::int64_t>();
   const auto step = in.pod<std::int64_t>();
   const auto capped = in.pod<std::int64_t>();
-  sim.restore_counters(step, capped);
+  const auto capped_since_record = in.pod<std::int64_t>();
+  sim.restore_counters(step, capped, capped_since_record);
   progress.frames_recorded = in.pod<std::int64_t>();
   progress.temperature = in.vec<double>();
   progress.pressure = in.vec<double>();

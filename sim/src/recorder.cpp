@@ -54,6 +54,8 @@ formats::FrameData frame_of(const Simulation& sim, formats::ElementMask elements
   f.scalars[4] = static_cast<double>(o.solver_iterations);
   f.scalars[5] = o.solver_residual;
   f.scalars[6] = o.max_overlap;
+  f.scalars[7] = static_cast<double>(sim.capped_steps_since_record());
+  f.scalars[8] = static_cast<double>(o.candidates);
   return f;
 }
 
@@ -83,6 +85,9 @@ Recorder::Recorder(const std::string& path, formats::WriterOptions options, std:
   writer_ = std::make_unique<formats::TrajectoryWriter>(path, options_, keep_frames);
 }
 
-void Recorder::record(const Simulation& sim) { writer_->append(frame_of(sim, options_.elements)); }
+void Recorder::record(Simulation& sim) {
+  writer_->append(frame_of(sim, options_.elements));
+  sim.mark_recorded();  // solver_capped counts the steps since this frame
+}
 
 }  // namespace grancorr::sim

@@ -59,6 +59,7 @@ void Simulation::detect() {
 void Simulation::solve() {
   stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, scene_.threads);
   capped_total_ += stats_.capped_clusters;
+  capped_since_record_ += stats_.capped_clusters > 0;
   // Warm start of the next step: this step's impulses, per listed pair (0 for pairs not in contact).
   std::fill(nl_.warm_n.begin(), nl_.warm_n.end(), 0.0);
   std::fill(nl_.warm_t.begin(), nl_.warm_t.end(), 0.0);

@@ -62,3 +62,59 @@ TEST_CASE("recorded frames read back with the formats reader: positions, contact
   for (std::size_t q = 0; q < sum.size(); ++q) CHECK(sum[q] == Approx(fr.force[q]).margin(1e-9 * (1 + std::abs(sum[q]))));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("solver_capped counts the capped steps since the last frame; candidate_contacts the pairs within alert",
+          "[sim][recorder]") {
+  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_recorder_counts.h5";
+  std::filesystem::remove(path);
+  Scene s;
+  s.grains = 200;
+  s.packing_fraction = 0.8;
+  s.restitution_normal = 0.2;
+  s.seed = 5;
+  // A cap of 100 sweeps: some dense steps are capped, others converge, so the per-frame counts
+  // differ from both 0 and the record interval.
+  s.solver.max_iterations = 100;
+  Simulation sim(s);
+  std::int64_t capped = 0;  // the first frame also counts the steps before recording (warm-up)
+  for (int k = 0; k < 20; ++k) {
+    sim.step();
+    capped += sim.observables().capped_clusters > 0;
+  }
+  std::vector<std::int64_t> capped_expected, candidates_expected;
+  {
+    Recorder rec(path, sim, {{"grain_count", std::int64_t{200}}}, fmt_::WriterOptions{});
+    for (int k = 1; k <= 40; ++k) {
+      const Grains before = sim.grains();  // positions at the step start (free flight moves none)
+      const auto box = sim.box();          // and the offset: the step advances it
+      sim.step();
+      capped += sim.observables().capped_clusters > 0;
+      if (k % 4 != 0) continue;
+      // Independent count: all pairs by brute force, minimum image, gap below the step's alert.
+      std::int64_t within = 0;
+      for (std::size_t a = 0; a < before.size(); ++a)
+        for (std::size_t b = a + 1; b < before.size(); ++b) {
+          const auto d = box.minimum_image(before.x[b] - before.x[a], before.y[b] - before.y[a]);
+          within += std::sqrt(d.x * d.x + d.y * d.y) - before.radius[a] - before.radius[b] < sim.alert();
+        }
+      rec.record(sim);
+      capped_expected.push_back(capped);
+      candidates_expected.push_back(within);
+      capped = 0;
+    }
+    rec.close();
+  }
+  fmt_::TrajectoryReader r(path);
+  REQUIRE(r.frames() == 10);
+  const auto capped_read = r.observable("solver_capped", 0, 10), cand = r.observable("candidate_contacts", 0, 10);
+  std::int64_t total = 0;
+  for (std::size_t f = 0; f < 10; ++f) {
+    CHECK(capped_read[f] == static_cast<double>(capped_expected[f]));
+    CHECK(cand[f] == static_cast<double>(candidates_expected[f]));
+    total += capped_expected[f];
+  }
+  // The test must be able to fail: some frames count capped steps, not every step was capped.
+  CHECK(total > 0);
+  CHECK(total < 60);
+  std::filesystem::remove(path);
+}

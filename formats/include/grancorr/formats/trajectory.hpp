@@ -34,8 +34,13 @@ using Parameters = std::map<std::string, ParameterValue>;
 // The stress tensor is /observables/stress (value [T][2][2]).
 inline constexpr const char* scalar_observables[] = {
     "temperature", "kinetic_energy", "contact_count", "coordination",
-    "solver_iterations", "solver_residual", "max_overlap"};
-inline constexpr int n_scalar_observables = 7;
+    "solver_iterations", "solver_residual", "max_overlap", "solver_capped", "candidate_contacts"};
+inline constexpr int n_scalar_observables = 9;
+// Observables stored as int64 (counts); the others are floating point.
+inline bool integer_observable(const std::string& name) {
+  return name == "contact_count" || name == "solver_iterations" || name == "solver_capped" ||
+         name == "candidate_contacts";
+}
 
 // One recorded frame, as the writer takes it: plain arrays, grain-major, x then y.
 // Sizes: position/velocity/force 2N, angular_velocity N; contacts K rows.
@@ -56,7 +61,7 @@ struct FrameData {
   std::vector<double> velocity_tangential_pre;  // K: (v_j − v_i)·t before the solve
   // Observables
   double stress[2][2] = {{0, 0}, {0, 0}};
-  double scalars[n_scalar_observables] = {0, 0, 0, 0, 0, 0, 0};  // in the order of scalar_observables
+  double scalars[n_scalar_observables] = {};  // in the order of scalar_observables
 };
 
 // The contacts of one frame, as the reader returns them (absent columns are empty).

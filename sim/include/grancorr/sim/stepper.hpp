@@ -55,13 +55,17 @@ class Simulation {
   [[nodiscard]] double time() const noexcept { return static_cast<double>(step_) * law_.dt; }
   [[nodiscard]] double strain() const noexcept { return scene_.shear_rate * time(); }
   [[nodiscard]] std::int64_t capped_total() const noexcept { return capped_total_; }
+  // Steps whose solve hit the iteration cap since the last recorded frame (mark_recorded()).
+  [[nodiscard]] std::int64_t capped_steps_since_record() const noexcept { return capped_since_record_; }
+  void mark_recorded() noexcept { capped_since_record_ = 0; }
   [[nodiscard]] const PackingStats& packing() const noexcept { return packing_; }
   [[nodiscard]] double alert() const noexcept { return alert_; }
 
   // For checkpoints: restores the counters that are not part of the grains or the box.
-  void restore_counters(std::int64_t step, std::int64_t capped_total) noexcept {
+  void restore_counters(std::int64_t step, std::int64_t capped_total, std::int64_t capped_since_record) noexcept {
     step_ = step;
     capped_total_ = capped_total;
+    capped_since_record_ = capped_since_record;
   }
   formats::LeesEdwardsBox& box_mutable() noexcept { return box_; }
 
@@ -82,6 +86,7 @@ class Simulation {
   double overlap_start_ = 0.0;
   std::int64_t step_ = 0;
   std::int64_t capped_total_ = 0;
+  std::int64_t capped_since_record_ = 0;
 };
 
 }  // namespace grancorr::sim
