@@ -70,6 +70,17 @@ MpiWorld::MpiWorld([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv) {
   MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
   MPI_Comm_size(node, &node_size_);
   MPI_Comm_free(&node);
+#else
+  // Started by mpirun as several processes, a build without MPI would run everything once per
+  // process (and write the same outputs concurrently): refuse instead.
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const char* v = std::getenv(var);
+    if (v && std::atoi(v) > 1) {
+      throw std::runtime_error(std::string("launched by mpirun as ") + v +
+                               " processes, but this grancorr-analyze was built without MPI (GRANCORR_WITH_MPI=OFF or "
+                               "OpenMPI not found): run it without mpirun, or rebuild with MPI");
+    }
+  }
 #endif
 }
 

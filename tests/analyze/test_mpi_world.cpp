@@ -1,6 +1,7 @@
 // MpiWorld (analyze/include/grancorr/analyze/mpi_world.hpp): the rank blocks, the serial world,
 // and (built with MPI) every collective under mpirun with 2 ranks.
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -63,3 +64,16 @@ TEST_CASE("MpiWorld under mpirun -n 2: gather in rank order and broadcast and al
   CHECK(r.output.find("streamed 1.25 2.5 5\n") != std::string::npos);
 }
 #endif
+
+TEST_CASE("MpiWorld in a build without MPI refuses to run as several mpirun processes", "[mpi]") {
+  if (MpiWorld::built_with_mpi()) return;  // with MPI the variable would start MPI: see the mpirun case
+  int argc = 1;
+  char name[] = "test";
+  char* args[] = {name, nullptr};
+  char** argv = args;
+  ::setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
+  CHECK_THROWS_WITH(MpiWorld(&argc, &argv), Catch::Contains("built without MPI"));
+  ::setenv("OMPI_COMM_WORLD_SIZE", "1", 1);  // one process: plainly serial
+  CHECK(MpiWorld(&argc, &argv).size() == 1);
+  ::unsetenv("OMPI_COMM_WORLD_SIZE");
+}

@@ -25,7 +25,8 @@ class MpiWorld {
  public:
   // MPI_Init_thread (MPI_THREAD_FUNNELED: only the main thread calls MPI; worker threads compute)
   // only when built with MPI and the environment shows mpirun (OMPI_COMM_WORLD_SIZE or PMIX_RANK).
-  // Throws std::runtime_error when MPI_Init fails.
+  // Throws std::runtime_error when MPI_Init fails, and in a build without MPI launched by mpirun
+  // as several processes (each would do all the work).
   MpiWorld(int* argc, char*** argv);
   // A serial world (rank 0 of 1) that never starts MPI: for a command run in-process by another
   // (run_subcommand), whose context has no MpiWorld.
