@@ -102,14 +102,15 @@ TEST_CASE("corr under mpirun: the direct method's results equal serial bit for b
   CHECK(serial_vs_mpi(dir, "--method direct --threads 1 --ntheta 8", 3) == 0.0);
 }
 
-TEST_CASE("corr under mpirun: the FFT method's results equal serial to rounding", "[corr][mpi]") {
+TEST_CASE("corr under mpirun: the FFT and hybrid methods equal serial to rounding", "[corr][mpi]") {
   test::TempDir dir;
   // Each process plans its FFTs with FFTW_MEASURE, which may pick a different algorithm in each,
   // so a frame's spectrum differs at rounding: ~ε log2(M²) ≈ 4e-15 of the largest value for
   // M = 128. 1e-11 leaves a margin of >1000 while a lost, doubled or reordered frame changes
   // C(ℓ) and its block errors at the 1e-3 level.
-  const double d = serial_vs_mpi(dir, "--method fft --grid 128 --threads 1", 2);
-  CHECK(d < 1e-11);
+  CHECK(serial_vs_mpi(dir, "--method fft --grid 128 --threads 1", 2) < 1e-11);
+  // Hybrid: the direct part is exact, the FFT part as above.
+  CHECK(serial_vs_mpi(dir, "--method hybrid --grid 128 --threads 1", 2) < 1e-11);
 }
 
 TEST_CASE("corr under mpirun: a bad frame in the block of rank 1 is reported once with exit code 2 and no results file", "[corr][mpi]") {
