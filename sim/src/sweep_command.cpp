@@ -141,9 +141,20 @@ class Launcher {
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     const pid_t parent = ::getpid();
+    // Until exec the child would run the sweep's handler, which would swallow a stop signal; so
+    // the signals stay blocked across fork, and the child resets them before unblocking.
+    sigset_t stop_signals, before;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    ::sigprocmask(SIG_BLOCK, &stop_signals, &before);
     const pid_t pid = ::fork();
-    if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
+      struct sigaction dfl {};
+      dfl.sa_handler = SIG_DFL;
+      sigemptyset(&dfl.sa_mask);
+      ::sigaction(SIGINT, &dfl, nullptr);
+      ::sigaction(SIGTERM, &dfl, nullptr);
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // a killed sweep's runs checkpoint and stop
       if (::getppid() != parent) ::_exit(128 + SIGTERM);
       const int fd = ::open(r.log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
@@ -160,6 +171,8 @@ class Launcher {
       [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
       ::_exit(127);
     }
+    ::sigprocmask(SIG_SETMASK, &before, nullptr);
+    if (pid < 0) throw std::runtime_error("fork failed");
     return pid;
   }
 
