@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
@@ -121,6 +122,18 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
   plcol0(1);
   plenv(xmin, xmax, ymin, ymax, f.polar ? 1 : 0, f.polar ? -1 : (f.log_y ? 20 : 0));
   pllab(f.xlabel.c_str(), f.ylabel.c_str(), f.title.c_str());
+  if (f.log_y && !f.polar && ymax - ymin < 2.0) {
+    // PLplot labels a log axis at decades only: within two decades that leaves one label or none,
+    // so the 2 and 5 of each decade are labelled too (as plain numbers, beside the ticks).
+    for (double k = std::floor(ymin); k <= std::ceil(ymax); k += 1.0)
+      for (double m : {2.0, 5.0}) {
+        const double ly = k + std::log10(m);
+        if (ly <= ymin || ly >= ymax) continue;
+        char text[32];
+        std::snprintf(text, sizeof text, "%g", m * std::pow(10.0, k));
+        plmtex("lv", 0.5, (ly - ymin) / (ymax - ymin), 1.0, text);
+      }
+  }
   PlotFrame frame;
   {  // The viewport in normalised device coordinates (y up) → pixels (y down).
     PLFLT vx0 = 0, vx1 = 0, vy0 = 0, vy1 = 0;
