@@ -81,6 +81,18 @@ RunOutcome process_run(const BatchRunSpec& spec) {
       if (!keep) std::filesystem::remove(path, e);
     }
   } cleanup{part};
+  // Start from the existing results (when readable) so that groups other than ours (e.g. from a
+  // user's own `xi -o`) survive; each analysis then replaces its own group.
+  if (std::filesystem::exists(spec.results)) {
+    bool readable = true;
+    try {
+      const formats::ResultsReader probe(spec.results);
+    } catch (const std::exception&) {
+      readable = false;
+    }
+    if (readable) std::filesystem::copy_file(spec.results, part, std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec) throw std::runtime_error(spec.results + ": cannot copy to " + part + ": " + ec.message());
+  }
 
   std::string xi_el = spec.xi_el;
   if (xi_el.empty()) {

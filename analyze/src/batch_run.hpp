@@ -30,7 +30,8 @@ std::string run_options_json(const BatchRunSpec& spec);
 // the options it had when the marker was written.
 bool results_up_to_date(const BatchRunSpec& spec);
 
-// Skips an up-to-date run; otherwise runs the analyses into spec.results + ".part", adds the marker
+// Skips an up-to-date run; otherwise runs the analyses into spec.results + ".part" (a copy of the
+// existing results when readable, so other groups are kept), adds the marker
 // and renames it over spec.results (the old results stay until the new set is complete). Throws on
 // any failure (the message names the run and what is wrong).
 RunOutcome process_run(const BatchRunSpec& spec);

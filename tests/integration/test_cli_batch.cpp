@@ -219,6 +219,14 @@ TEST_CASE("batch: a killed batch continues; leftovers of a killed run are not tr
   fs::copy_file(b, c);
   const auto r2 = test::run_command(exe + " batch " + a + " " + c + opts);
   CHECK(r2.output.find("1 computed, 1 up to date") != std::string::npos);
+  // A group of another analysis already in a results file is kept (here: corr written by hand).
+  REQUIRE(test::run_command(exe + " corr " + c + " -q -o " + dir.file("c_nu0.70.results.h5")).exit_code == 0);
+  fs::last_write_time(c, fs::last_write_time(c) + std::chrono::seconds(5));  // so that c is redone
+  const auto r3 = test::run_command(exe + " batch " + a + " " + c + opts);
+  CHECK(r3.output.find("1 computed, 1 up to date") != std::string::npos);
+  const formats::ResultsReader kept(dir.file("c_nu0.70.results.h5"));
+  CHECK(kept.exists("/corr"));
+  CHECK(kept.exists("/forces"));
 }
 
 TEST_CASE("batch: killed (SIGKILL) after its first run, the same command continues with the others", "[cli][batch]") {
