@@ -294,7 +294,8 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   if (!o.forces_args.empty() && uses("forces"))
     check_subcommand_args(add_forces_command, with({"forces", probe_run, "-o", probe_out}, o.forces_args),
                           "--forces-args '" + o.forces_args + "'");
-  const bool children_single_threaded = mpi ? false : jobs > 1;
+  // Several runs at once: one thread each; a single run at a time (-j 1, or one run) keeps corr's default.
+  const bool children_single_threaded = mpi ? false : std::min<std::size_t>(static_cast<std::size_t>(jobs), entries.size()) > 1;
   const int threads = mpi ? std::max(1, cores / std::max(1, mpi->node_size())) : (children_single_threaded ? 1 : 0);
   std::vector<BatchRunSpec> specs;
   std::map<std::string, std::string> result_owner;
