@@ -56,7 +56,8 @@ std::string csv_field(const std::string& s) {
   return q + "\"";
 }
 
-std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "NaN"; }
+// Shortest text that reads back as the same double (0.2, not 0.20000000000000001).
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "NaN"; }
 
 // Writes `text` to a temporary file beside `path`, then renames it into place.
 void write_atomically(const std::string& path, const std::string& text) {
