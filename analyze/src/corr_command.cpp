@@ -187,14 +187,12 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   // The box limit over every selected frame (the offset changes from frame to frame).
   double limit = std::numeric_limits<double>::infinity();
   std::string limit_where;
-  for (std::size_t r = 0; r < src.runs(); ++r) {
-    const auto& run = src.run(r);
-    for (auto t : selection.indices(run.frames(), run.path())) {
-      const double l = run.box(t).max_unique_separation();
-      if (l < limit) {
-        limit = l;
-        limit_where = fmt::format("{} frame {} (offset {:.6g})", run.path(), t, run.offset(t));
-      }
+  for (std::size_t k = 0; k < src.size(); ++k) {
+    const auto box = src.box(k);
+    if (const double l = box.max_unique_separation(); l < limit) {
+      limit = l;
+      const auto id = src.id(k);
+      limit_where = fmt::format("{} frame {} (offset {:.6g})", src.run(id.run).path(), id.index, box.offset);
     }
   }
   if (o.lmax < 0.0) throw std::invalid_argument("--lmax must be positive");

@@ -499,20 +499,12 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
   if (!(I.cached_D == D && I.cached_Lx == Lx && I.cached_Ly == Ly)) {
     I.lag_bin.assign(I.nr, -1);
     I.lag_count.assign(nb, 0.0);
-    const double R = binning_.l_max();
-    const double d1 = Lx * Ly / std::hypot(D, Ly), d2 = Ly;
-    const int K1 = static_cast<int>(std::ceil(R / d1 + 0.5)), K2 = static_cast<int>(std::ceil(R / d2 + 0.5));
     for (std::size_t a = 0; a < Mz; ++a) {
       const double u1 = (a < Mz / 2 ? static_cast<double>(a) : static_cast<double>(a) - M) / M;
       for (std::size_t b = 0; b < Mz; ++b) {
         const double u2 = (b < Mz / 2 ? static_cast<double>(b) : static_cast<double>(b) - M) / M;
-        double best = std::numeric_limits<double>::infinity(), bx = 0, by = 0;
-        for (int n2 = -K2; n2 <= K2; ++n2)
-          for (int n1 = -K1; n1 <= K1; ++n1) {
-            const double x = Lx * (u1 + n1) + D * (u2 + n2), y = Ly * (u2 + n2);
-            const double r2 = x * x + y * y;
-            if (r2 < best) best = r2, bx = x, by = y;
-          }
+        const auto l = f.box.shortest_image(Lx * u1 + D * u2, Ly * u2);
+        const double bx = l.x, by = l.y;
         const int bin = pair_bin(bx, by, pb);
         if (bin < 0) continue;
         I.lag_bin[a * Mz + b] = bin;

@@ -74,6 +74,16 @@ FrameSource::FrameSource(const std::vector<std::string>& paths, const FrameSelec
   }
 }
 
+FrameId FrameSource::id(std::size_t k) const {
+  const auto [r, t] = order_.at(k);
+  return {r, t};
+}
+
+formats::LeesEdwardsBox FrameSource::box(std::size_t k) const {
+  const auto [r, t] = order_.at(k);
+  return runs_[r].box(t);
+}
+
 Frame FrameSource::load(std::size_t k) const {
   const auto [r, t] = order_.at(k);
   const auto& run = runs_[r];

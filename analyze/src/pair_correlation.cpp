@@ -170,28 +170,6 @@ int angle_bin(double dx, double dy, const PairBinning& k) noexcept {
   return static_cast<int>(std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1));
 }
 
-formats::Vec2 shortest_image(const formats::LeesEdwardsBox& box, double dx, double dy) noexcept {
-  const formats::Vec2 d0 = box.minimum_image(dx, dy);
-  formats::Vec2 best = d0;
-  double best2 = d0.x * d0.x + d0.y * d0.y;
-  // Images d0 + n2·(Δ, Ly) + n1·(Lx, 0); |n2| Ly ≤ |ℓ| + Ly/2 for any image shorter than d0.
-  const int K2 = static_cast<int>(std::ceil(std::sqrt(best2) / box.Ly)) + 1;
-  for (int n2 = -K2; n2 <= K2; ++n2) {
-    const double y = d0.y + n2 * box.Ly;
-    const double x0 = d0.x + n2 * box.offset;
-    const double n1c = std::nearbyint(-x0 / box.Lx);
-    for (double n1 = n1c - 1; n1 <= n1c + 1; n1 += 1.0) {
-      const double x = x0 + n1 * box.Lx;
-      const double r2 = x * x + y * y;
-      if (r2 < best2) {
-        best2 = r2;
-        best = {x, y};
-      }
-    }
-  }
-  return best;
-}
-
 void check_l_max(const CorrelationBinning& b, const formats::LeesEdwardsBox& box) {
   const double lim = box.max_unique_separation();
   if (b.l_max() > lim * (1.0 + 1e-12)) {
@@ -386,7 +364,7 @@ void brute_force_histogram(const ForceFrame& f, const CorrelationBinning& binnin
   h.grains = static_cast<double>(N);
   for (std::size_t i = 0; i < N; ++i) {
     for (std::size_t j = i + 1; j < N; ++j) {
-      const auto d = shortest_image(f.box, f.x[j] - f.x[i], f.y[j] - f.y[i]);
+      const auto d = f.box.shortest_image(f.x[j] - f.x[i], f.y[j] - f.y[i]);
       const int b = pair_bin(d.x, d.y, k);
       if (b < 0) continue;
       h.pair_sum[static_cast<std::size_t>(b)] += f.fx[i] * f.fx[j] + f.fy[i] * f.fy[j];

@@ -1,6 +1,7 @@
 #include "grancorr/formats/lees_edwards.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace grancorr::formats {
@@ -21,6 +22,29 @@ double LeesEdwardsBox::max_unique_separation() const noexcept {
   }
   // The reduced basis has |a| <= |b|; the smallest plane spacing is area/|b|.
   return 0.5 * area() / std::sqrt(std::max(norm2(a), norm2(b)));
+}
+
+Vec2 LeesEdwardsBox::shortest_image(double dx, double dy) const noexcept {
+  const Vec2 d0 = minimum_image(dx, dy);
+  Vec2 best = d0;
+  double best2 = d0.x * d0.x + d0.y * d0.y;
+  // Images d0 + n2·(Δ, Ly) + n1·(Lx, 0). A shorter image has |y| < |d0|, so |n2| Ly ≤ |d0| + Ly/2;
+  // for each row n2 the nearest x images are the rounding of −x0/Lx and its two neighbours.
+  const int K2 = static_cast<int>(std::ceil(std::sqrt(best2) / Ly)) + 1;
+  for (int n2 = -K2; n2 <= K2; ++n2) {
+    const double y = d0.y + n2 * Ly;
+    const double x0 = d0.x + n2 * offset;
+    const double n1c = std::nearbyint(-x0 / Lx);
+    for (double n1 = n1c - 1; n1 <= n1c + 1; n1 += 1.0) {
+      const double x = x0 + n1 * Lx;
+      const double r2 = x * x + y * y;
+      if (r2 < best2) {
+        best2 = r2;
+        best = {x, y};
+      }
+    }
+  }
+  return best;
 }
 
 }  // namespace grancorr::formats

@@ -332,31 +332,6 @@ TEST_CASE("independent random forces give C = 0 within the reported errors, corr
   }
 }
 
-TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_image is not", "[corr][direct]") {
-  std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> u(-40.0, 40.0);
-  for (auto box : {grancorr::formats::LeesEdwardsBox{31, 24, 15.5}, grancorr::formats::LeesEdwardsBox{12, 2.5, 6},
-                   grancorr::formats::LeesEdwardsBox{10, 10, 0}, grancorr::formats::LeesEdwardsBox{10, 13, 9.9}}) {
-    for (int k = 0; k < 2000; ++k) {
-      const double dx = u(rng), dy = u(rng);
-      double best = 1e300;
-      for (int a = -30; a <= 30; ++a)
-        for (int b = -30; b <= 30; ++b) {
-          const double x = dx + a * box.Lx + b * box.offset, y = dy + b * box.Ly;
-          best = std::min(best, x * x + y * y);
-        }
-      const auto s = shortest_image(box, dx, dy);
-      REQUIRE(s.x * s.x + s.y * s.y == Approx(best).epsilon(1e-12));
-    }
-  }
-  // (0, 13) in the 31 × 24 box at Δ = Lx/2 is its own shortest image (|ℓ| = 13 < the box limit
-  // 13.02), but box.minimum_image, taking the y image first, returns (−15.5, −11).
-  const grancorr::formats::LeesEdwardsBox box{31, 24, 15.5};
-  REQUIRE(box.max_unique_separation() > 13.0);
-  CHECK(shortest_image(box, 0.0, 13.0).y == 13.0);
-  CHECK(box.minimum_image(0.0, 13.0).y == -11.0);
-}
-
 TEST_CASE("forces_from_contacts: equal and opposite, normal and tangential parts", "[corr]") {
   // One contact 0→2 along n = (0.6, 0.8), f_n = 2, f_t = 1 along t = (−0.8, 0.6); one 1→2 along x.
   const auto F = forces_from_contacts(3, {0, 2, 1, 2}, {0.6, 0.8, 1.0, 0.0}, {2.0, 0.5}, {1.0, 0.0});

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -73,4 +74,29 @@ TEST_CASE("the offset stays wrapped and exact after very many steps", "[lees_edw
   // Compared on the circle: the reference may sit just below Lx while the offset wrapped to ~0.
   const double diff = std::abs(box.offset - ref);
   CHECK(std::min(diff, 37.0 - diff) < 1e-8);
+}
+
+TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_image is not", "[lees_edwards]") {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-40.0, 40.0);
+  for (auto box : {LeesEdwardsBox{31, 24, 15.5}, LeesEdwardsBox{12, 2.5, 6},
+                   LeesEdwardsBox{10, 10, 0}, LeesEdwardsBox{10, 13, 9.9}}) {
+    for (int k = 0; k < 2000; ++k) {
+      const double dx = u(rng), dy = u(rng);
+      double best = 1e300;
+      for (int a = -30; a <= 30; ++a)
+        for (int b = -30; b <= 30; ++b) {
+          const double x = dx + a * box.Lx + b * box.offset, y = dy + b * box.Ly;
+          best = std::min(best, x * x + y * y);
+        }
+      const auto s = box.shortest_image(dx, dy);
+      REQUIRE(s.x * s.x + s.y * s.y == Approx(best).epsilon(1e-12));
+    }
+  }
+  // (0, 13) in the 31 × 24 box at Δ = Lx/2 is its own shortest image (|ℓ| = 13 < the box limit
+  // 13.02), but box.minimum_image, taking the y image first, returns (−15.5, −11).
+  const LeesEdwardsBox box{31, 24, 15.5};
+  REQUIRE(box.max_unique_separation() > 13.0);
+  CHECK(box.shortest_image(0.0, 13.0).y == 13.0);
+  CHECK(box.minimum_image(0.0, 13.0).y == -11.0);
 }

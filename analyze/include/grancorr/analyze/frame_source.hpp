@@ -43,6 +43,12 @@ struct Frame {
   formats::FrameContacts contacts;  // if asked
 };
 
+// Which frame a selected frame is: its run (index into the source's runs) and its index there.
+struct FrameId {
+  std::size_t run = 0;
+  std::int64_t index = 0;
+};
+
 class FrameSource {
  public:
   // Opens every run (validating each), checks that what `needs` asks is present in each, and that
@@ -51,6 +57,10 @@ class FrameSource {
 
   [[nodiscard]] std::size_t size() const noexcept { return order_.size(); }
   [[nodiscard]] Frame load(std::size_t k) const;
+  // The k-th selected frame's (run, frame) and its box, without loading the frame's data (the box
+  // is the edges plus that frame's Lees–Edwards offset). Throw std::out_of_range for k ≥ size().
+  [[nodiscard]] FrameId id(std::size_t k) const;
+  [[nodiscard]] formats::LeesEdwardsBox box(std::size_t k) const;
   [[nodiscard]] const formats::TrajectoryReader& run(std::size_t i) const { return runs_.at(i); }
   [[nodiscard]] std::size_t runs() const noexcept { return runs_.size(); }
   [[nodiscard]] const std::vector<std::string>& paths() const noexcept { return paths_; }

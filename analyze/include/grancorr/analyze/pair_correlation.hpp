@@ -53,12 +53,6 @@ int pair_bin(double dx, double dy, const PairBinning& k) noexcept;
 // nθ ≤ kMaxCountedAngles (by the side of each bin boundary direction the vector lies on).
 int angle_bin(double dx, double dy, const PairBinning& k) noexcept;
 
-// The shortest image of the separation (dx, dy) on the Lees–Edwards lattice. box.minimum_image()
-// takes the y image first, which is the shortest image only while |ℓ| < Ly/2 and |ℓ| < Lx/2;
-// near Δ = Lx/2, or in a flat box, box.max_unique_separation() exceeds Ly/2 and the two differ.
-// The direct and FFT methods bin at this shortest image. (A candidate for formats/.)
-formats::Vec2 shortest_image(const formats::LeesEdwardsBox& box, double dx, double dy) noexcept;
-
 // Throws std::invalid_argument (one line) when ℓ_max exceeds box.max_unique_separation().
 void check_l_max(const CorrelationBinning& b, const formats::LeesEdwardsBox& box);
 
@@ -89,7 +83,7 @@ class DirectCorrelator {
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
 };
 
-// The O(N²) reference: every unordered pair at its shortest_image() separation.
+// The O(N²) reference: every unordered pair at its box.shortest_image() separation.
 void brute_force_histogram(const ForceFrame& frame, const CorrelationBinning& binning, FrameHistogram& h);
 
 }  // namespace grancorr::analyze

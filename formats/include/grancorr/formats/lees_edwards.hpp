@@ -20,8 +20,7 @@ struct LeesEdwardsBox {
   // Minimum image of d = r_j − r_i (REFERENCES §2): the y image first, then x with its shift.
   // It is the shortest lattice image whenever that image has |d_y| < Ly/2 and |d_x| < Lx/2 — always
   // the case for contacts and cell-list neighbours; for separations approaching
-  // max_unique_separation() in a flat or strongly sheared box it may not be (the correlation
-  // analysis uses its own shortest-image search, analyze/pair_correlation.hpp, for that reason).
+  // max_unique_separation() in a flat or strongly sheared box it may not be: use shortest_image().
   [[nodiscard]] Vec2 minimum_image(double dx, double dy) const noexcept {
     const double k = std::nearbyint(dy / Ly);
     dx -= k * offset;
@@ -29,6 +28,11 @@ struct LeesEdwardsBox {
     dy -= k * Ly;
     return {dx, dy};
   }
+
+  // The shortest lattice image of d (a search over the images near minimum_image()). Differs
+  // from minimum_image() where |ℓ| nears max_unique_separation(), which can exceed Ly/2 (e.g.
+  // Δ = Lx/2 in a 31 × 24 box: 13.02 > 12); the correlation analyses bin at this image.
+  [[nodiscard]] Vec2 shortest_image(double dx, double dy) const noexcept;
 
   // Image index k (cells crossed in y) used by minimum_image; the lab relative velocity of the
   // image gains −k γ̇ Ly x̂.
