@@ -181,8 +181,44 @@ struct PackedContact {
 struct PackedScratch {
   std::vector<std::int32_t> local_of, global;
   std::vector<double> v, im;
-  std::vector<PackedContact> pc;
+  std::vector<PackedContact> pc, sorted;
+  std::vector<std::int32_t> order;  // sorted[r] is the cluster's contact first + order[r]
+  std::vector<std::uint64_t> used;  // per local grain: colours of its contacts so far
+  std::vector<std::int32_t> colour, count;
 };
+
+// Sweep order: contacts grouped by a greedy edge colouring (no two contacts of a colour share a
+// grain), each colour in the cluster's order. Gauss–Seidel stays sequential and exact; what
+// changes is that consecutive contacts rarely touch the same grain, so a local solve no longer
+// waits for the previous one's velocity store (the sweep was latency-bound on that chain).
+// Deterministic: depends only on the cluster's contact order.
+void colour_order(PackedScratch& w, std::size_t ng) {
+  const std::size_t m = w.pc.size();
+  w.used.assign(ng, 0);
+  w.colour.resize(m);
+  int n_colours = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto a = static_cast<std::size_t>(w.pc[k].a), b = static_cast<std::size_t>(w.pc[k].b);
+    const std::uint64_t free = ~(w.used[a] | w.used[b]);
+    // A grain with > 63 contacts cannot occur for discs; the last colour then takes the rest.
+    const int col = free == 0 ? 63 : std::min(63, __builtin_ctzll(free));
+    w.used[a] |= std::uint64_t{1} << col;
+    w.used[b] |= std::uint64_t{1} << col;
+    w.colour[k] = col;
+    n_colours = std::max(n_colours, col + 1);
+  }
+  w.count.assign(static_cast<std::size_t>(n_colours) + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) ++w.count[static_cast<std::size_t>(w.colour[k]) + 1];
+  for (int c = 0; c < n_colours; ++c) w.count[static_cast<std::size_t>(c) + 1] += w.count[static_cast<std::size_t>(c)];
+  w.order.resize(m);
+  w.sorted.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto r = static_cast<std::size_t>(w.count[static_cast<std::size_t>(w.colour[k])]++);
+    w.order[r] = static_cast<std::int32_t>(k);
+    w.sorted[r] = w.pc[k];
+  }
+  w.pc.swap(w.sorted);
+}
 thread_local PackedScratch scratch;
 
 SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
@@ -251,6 +287,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
     w.pc.push_back(q);
   }
   const std::size_t ng = w.global.size(), m = w.pc.size();
+  colour_order(w, ng);
   w.v.resize(2 * ng);
   w.im.resize(ng);
   for (std::size_t l = 0; l < ng; ++l) {
@@ -289,7 +326,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
     st.capped_clusters = 1;
   }
   // Scatter back and clear the map entries used (the scratch stays all −1 between calls).
-  for (std::size_t k = 0; k < m; ++k) c.pn[first + k] = w.pc[k].pn;
+  for (std::size_t r = 0; r < m; ++r) c.pn[first + static_cast<std::size_t>(w.order[r])] = w.pc[r].pn;
   for (std::size_t l = 0; l < ng; ++l) {
     const auto gi = static_cast<std::size_t>(w.global[l]);
     g.cx[gi] = w.v[2 * l];
