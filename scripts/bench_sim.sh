@@ -4,8 +4,9 @@
 set -e
 B=${1:-build/release}
 "$B/tests/bench/bench_sim" --sizes 1000 10000 --steps 100 --warm 100 --threads
-"$B/tests/bench/bench_sim" --sizes 100000 --steps 20 --warm 20
-"$B/tests/bench/bench_sim" --sizes 1000 --steps 10 --warm 10 --errors
+# Cost against N side by side (10⁵ grains tiled 4 × 4 from a packing of 6250, see bench_sim.cpp):
+"$B/tests/bench/bench_sim" --sizes 1000 10000 100000 --steps 20 --warm 20
+"$B/tests/bench/bench_sim" --sizes 1000 --steps 10 --warm 10 --errors --error-nu 0.6 0.8 0.83
 # Paper-scale state (10⁴ grains, ν = 0.8, e = 0.5, warm-up strain 10, 5000 recorded steps):
 time "$B/sim/grancorr-sim" run -q -N 10000 --packing-fraction 0.8 -e 0.5 --warmup-strain 10 --frames 5000 \
   --record-every 1 --elements observables -o /tmp/grancorr-paper-scale.h5
