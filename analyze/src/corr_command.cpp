@@ -163,6 +163,9 @@ void write_results(const std::string& path, const formats::Provenance& prov, con
     w.write("/corr/sk/S_err", sk->S_err, shape1(nk));
     w.write("/corr/sk/S_theta", sk->S_theta, shape2(nk, static_cast<std::size_t>(sk->binning.n_theta)));
     w.write("/corr/sk/modes", sk->modes, shape1(nk));
+    // Block means of S over the same blocks as /corr/blocks/C (its frames: /corr/blocks/frames).
+    if (sk->block_frames != r.block_frames) throw std::logic_error("corr: S(k) and C blocks differ");
+    w.write("/corr/blocks/S", sk->block_S, shape2(sk->block_frames.size(), nk));
   }
   w.commit();
 }

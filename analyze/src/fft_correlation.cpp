@@ -48,17 +48,27 @@ StructureFactorBinning StructureFactorBinning::make(double Lx, double Ly, int gr
 
 // ---------------------------------------------------------------------------------------------
 StructureFactorAccumulator::StructureFactorAccumulator(const StructureFactorBinning& b)
-    : binning_(b), blocks_(2 * b.bins() + 1, 128) {}
+    : binning_(b), blocks_(2 * b.bins() + static_cast<std::size_t>(b.n_k) + 1, 128) {}
 
 void StructureFactorAccumulator::add(const FrameStructureFactor& f) {
   const std::size_t nb = binning_.bins();
   if (f.sum.size() != nb || f.modes.size() != nb) throw std::invalid_argument("StructureFactorAccumulator: wrong binning");
-  std::vector<double> row(2 * nb + 1, 0.0);
+  const auto nk = static_cast<std::size_t>(binning_.n_k), nt = static_cast<std::size_t>(binning_.n_theta);
+  std::vector<double> row(2 * nb + nk + 1, 0.0);
   for (std::size_t k = 0; k < nb; ++k) {
     row[k] = f.modes[k] > 0 ? f.sum[k] / f.modes[k] : 0.0;
     row[nb + k] = f.modes[k];
   }
-  row[2 * nb] = 1.0;
+  // The frame's isotropic S per |k| bin: the mean over all its modes (every angle).
+  for (std::size_t ik = 0; ik < nk; ++ik) {
+    double s = 0.0, m = 0.0;
+    for (std::size_t it = 0; it < nt; ++it) {
+      s += f.sum[ik * nt + it];
+      m += f.modes[ik * nt + it];
+    }
+    row[2 * nb + ik] = m > 0 ? s / m : 0.0;
+  }
+  row[2 * nb + nk] = 1.0;
   blocks_.add(row);
   ++frames_;
 }
@@ -78,24 +88,35 @@ StructureFactorResult StructureFactorAccumulator::finish(double block_length) co
   const auto nt = static_cast<std::size_t>(binning_.n_theta);
   const auto groups = group_blocks(blocks_, block_length);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  // S per bin: mode-weighted mean over θ bins of the per-frame means; frames weigh equally.
+  // S per |k| bin: the mean over frames of each frame's mean over its modes (frames weigh
+  // equally; linear in the frames, so the block means below average back to S exactly).
+  const double nan_if_empty = nan;
   const auto j = jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(nk + nb + nk, 0.0);
-    const double F = T[2 * nb];
+    const double F = T[2 * nb + nk];
     for (std::size_t ik = 0; ik < nk; ++ik) {
-      double s = 0.0, m = 0.0;
+      double m = 0.0;
       for (std::size_t it = 0; it < nt; ++it) {
         const std::size_t k = ik * nt + it;
-        // per-frame mean S of the bin times its modes, summed: weights by mode count.
-        const double mk = T[nb + k] / F;
-        s += T[k] / F * mk;
-        m += mk;
-        out[nk + k] = T[nb + k] > 0 ? T[k] / F : nan;
+        m += T[nb + k] / F;
+        out[nk + k] = T[nb + k] > 0 ? T[k] / F : nan_if_empty;
       }
-      out[ik] = m > 0 ? s / m : nan;
+      out[ik] = m > 0 ? T[2 * nb + ik] / F : nan_if_empty;
       out[nk + nb + ik] = m;
     }
   });
+  // Block means of S (one row per block group, as /corr/blocks/C), for the block bootstrap of
+  // the Ornstein–Zernike ξ.
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const auto& T = groups.sums[g];
+    const double F = T[2 * nb + nk];
+    for (std::size_t ik = 0; ik < nk; ++ik) {
+      double m = 0.0;
+      for (std::size_t it = 0; it < nt; ++it) m += T[nb + ik * nt + it];
+      r.block_S.push_back(m > 0 ? T[2 * nb + ik] / F : nan);
+    }
+    r.block_frames.push_back(F);
+  }
   r.S.assign(j.value.begin(), j.value.begin() + static_cast<std::ptrdiff_t>(nk));
   r.S_err.assign(j.error.begin(), j.error.begin() + static_cast<std::ptrdiff_t>(nk));
   r.S_theta.assign(j.value.begin() + static_cast<std::ptrdiff_t>(nk), j.value.begin() + static_cast<std::ptrdiff_t>(nk + nb));

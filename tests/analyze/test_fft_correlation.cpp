@@ -245,3 +245,59 @@ TEST_CASE("auto: the cost model picks direct for paper-sized states, fft for hug
   CHECK_FALSE(c.fft);
   CHECK(c.reason.find("exceeds dl") != std::string::npos);
 }
+
+TEST_CASE("fft: block means of S(k) over the correlation's blocks average back to S", "[corr][fft]") {
+  // 60 frames of random grains in a sheared box whose offset advances (the mode map changes), with
+  // four angle bins. The S(k) blocks must be the C blocks (same frames per block) and their
+  // frame-weighted mean must be the stored S (S is linear in the frames: mean over frames of each
+  // frame's mean over modes), to rounding.
+  const auto b = CorrelationBinning::make(8.0, 0.4, 4);
+  FftOptions o;
+  o.grid = 64;
+  o.threads = 1;
+  FftCorrelator fc(b, o);
+  const grancorr::formats::LeesEdwardsBox box0{24.0, 20.0, 3.0};
+  const auto skb = fc.sk_binning(box0);
+  fc.set_sk_binning(skb);
+  CorrelationAccumulator acc(b);
+  StructureFactorAccumulator sacc(skb);
+  for (int t = 0; t < 60; ++t) {
+    auto f = grancorr::test::random_frame(300, 24.0, 20.0, std::fmod(3.0 + 0.37 * t, 24.0), 100 + static_cast<std::uint64_t>(t));
+    FrameHistogram h;
+    FrameStructureFactor sk;
+    fc.compute(f, h, &sk);
+    acc.add(h);
+    sacc.add(sk);
+  }
+  const auto r = acc.finish();
+  const auto s = sacc.finish(r.blocks.target_length);
+  REQUIRE(s.block_frames == r.block_frames);
+  const std::size_t G = s.block_frames.size(), nk = static_cast<std::size_t>(skb.n_k);
+  REQUIRE(G >= 2);
+  REQUIRE(s.block_S.size() == G * nk);
+  double F = 0;
+  for (double f : s.block_frames) F += f;
+  CHECK(F == 60.0);
+  int checked = 0;
+  for (std::size_t ik = 0; ik < nk; ++ik) {
+    if (std::isnan(s.S[ik])) continue;
+    double m = 0;
+    for (std::size_t g = 0; g < G; ++g) m += s.block_frames[g] * s.block_S[g * nk + ik];
+    CHECK(m / F == Approx(s.S[ik]).epsilon(1e-12));
+    ++checked;
+  }
+  CHECK(checked > 10);
+  // And S_err is the block standard error of these block means (jackknife of a mean over groups).
+  for (std::size_t ik = 1; ik < nk; ik += 7) {
+    if (std::isnan(s.S[ik])) continue;
+    std::vector<double> loo(G);  // leave-one-block-out means, weighted by frames
+    double mean = 0, var = 0;
+    for (std::size_t g = 0; g < G; ++g) {
+      loo[g] = (s.S[ik] * F - s.block_frames[g] * s.block_S[g * nk + ik]) / (F - s.block_frames[g]);
+      mean += loo[g] / static_cast<double>(G);
+    }
+    for (std::size_t g = 0; g < G; ++g) var += (loo[g] - mean) * (loo[g] - mean);
+    var *= static_cast<double>(G - 1) / static_cast<double>(G);
+    CHECK(s.S_err[ik] == Approx(std::sqrt(var)).epsilon(1e-9));
+  }
+}

@@ -112,6 +112,13 @@ TEST_CASE("coverage: Ornstein-Zernike S(k) with noise", "[xi][coverage]") {
   s.noise = 0.05;  // S runs from 6 at k → 0 to ≈ 1.1 at k = 5
   XiOptions o;
   check(run(Estimator::ornstein_zernike, s, xi_test::lorentzian(2.0, 5.0, 1.0), 2.0, o), 2.0, 0.0);
+  // With block samples of S (what corr's fft and hybrid paths store as /corr/blocks/S) the SE is
+  // the block bootstrap over those blocks, not the parametric fallback.
+  s.seed = 7;
+  o.bootstrap = true;
+  const auto r = estimate_xi(Estimator::ornstein_zernike, make_curve(s, xi_test::lorentzian(2.0, 5.0, 1.0)), o);
+  INFO(r.error_method);
+  CHECK(r.error_method.rfind("block bootstrap", 0) == 0);
 }
 
 TEST_CASE("the spread of ξ scales with the noise, and correlated noise is covered too", "[xi][coverage]") {

@@ -61,6 +61,9 @@ struct StructureFactorResult {
   std::vector<double> S, S_err;  // [n_k] mean over modes and frames; error by blocks
   std::vector<double> S_theta;   // [n_k × nθ]
   std::vector<double> modes;     // [n_k] modes per frame
+  // Block means of S, n_blocks × n_k, over the same block groups as the correlation's
+  // (group_blocks with the same target length over frames with contacts), and their frames.
+  std::vector<double> block_S, block_frames;
   std::int64_t frames = 0;
 };
 
@@ -74,7 +77,7 @@ class StructureFactorAccumulator {
 
  private:
   StructureFactorBinning binning_;
-  BlockSeries blocks_;  // per frame: S_theta mean per bin [bins] | modes [bins] | 1
+  BlockSeries blocks_;  // per frame: S_theta mean per bin [bins] | modes [bins] | isotropic S [n_k] | 1
   std::int64_t frames_ = 0;
 };
 
