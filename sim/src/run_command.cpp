@@ -83,6 +83,7 @@ Scene build_scene(const RunOptions& o) {
   if (o.skin) s.skin = *o.skin;
   set(s.threads, o.threads);
   set(s.solver.tolerance, o.tol);
+  set(s.solver.overlap_tolerance, o.overlap_tol);
   set(s.solver.max_iterations, o.max_iterations);
   validate(s);
   return resolved(s);
@@ -120,6 +121,8 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
                 run ? "worker threads (detection, cluster solves); the output is identical for any count [default 1]"
                     : "worker threads of each run; the output is identical for any count [default 1]");
   r->add_option("--tolerance", o.tol, "solver relative tolerance (QM/16 rule) [default 1e-4]");
+  r->add_option("--overlap-tolerance", o.overlap_tol,
+                "largest predicted end-of-step overlap a converged solve may leave, fraction of sigma [default 1e-4]");
   r->add_option("--max-iterations", o.max_iterations, "Gauss-Seidel sweeps per cluster per step [default 2000]");
   r->add_option("--warmup-strain", o.warmup_strain, "strain run before recording (time if shear rate is 0)")
       ->capture_default_str();
@@ -186,6 +189,7 @@ std::vector<std::string> run_arguments(const RunOptions& o) {
   opt("--skin", o.skin);
   opt("--threads", o.threads);
   opt("--tolerance", o.tol);
+  opt("--overlap-tolerance", o.overlap_tol);
   opt("--max-iterations", o.max_iterations);
   str("--warmup-strain", number_text(o.warmup_strain));
   str("--record-every", std::to_string(o.record_every));
@@ -255,8 +259,10 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
       {"seed", static_cast<std::int64_t>(scene.seed)},
       {"solver_tolerance", scene.solver.tolerance},
       {"solver_max_iterations", scene.solver.max_iterations},
+      {"solver_overlap_tolerance", scene.solver.overlap_tolerance},
       {"solver_stopping_rule", std::string("QM/16: quadratic <= tol, max <= 16 tol, of impulse change per sweep "
-                                           "relative to mean impulse; final Jacobi residual <= 16 tol")},
+                                           "relative to mean impulse; final Jacobi residual <= 16 tol; and no "
+                                           "predicted end-of-step overlap above overlap_tolerance x sigma")},
       {"initial_temperature", *scene.initial_temperature},
       {"verlet_skin", *scene.skin},
       {"threads", static_cast<std::int64_t>(scene.threads)},

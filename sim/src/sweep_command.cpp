@@ -67,6 +67,7 @@ formats::Parameters expected_parameters(const Scene& s, const RunOptions& o) {
           {"seed", static_cast<std::int64_t>(s.seed)},
           {"solver_tolerance", s.solver.tolerance},
           {"solver_max_iterations", s.solver.max_iterations},
+          {"solver_overlap_tolerance", s.solver.overlap_tolerance},
           {"warmup_strain", o.warmup_strain},
           {"record_every", o.record_every},
           {"frames_requested", o.frames}};
