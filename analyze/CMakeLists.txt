@@ -24,6 +24,7 @@ add_library(grancorr_analyze
   src/batch_row.cpp
   src/batch_table.cpp
   src/manifest.cpp
+  src/command_support.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/anisotropy.hpp"
 #include "grancorr/formats/results_file.hpp"
@@ -35,17 +36,6 @@ struct AnisoCommandOptions {
   bool json = false;
 };
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-[[noreturn]] void bad(const std::string& file, const std::string& object, const std::string& what) {
-  throw std::runtime_error(file + ": " + object + ": " + what);
-}
-
-formats::DatasetValues need(const formats::ResultsReader& r, const std::string& file, const std::string& ds) {
-  if (!r.exists(ds)) bad(file, ds, "missing (run `grancorr-analyze corr` first)");
-  return r.read(ds);
-}
-
 AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string* blocks_note) {
   formats::ResultsReader r(file);
   if (!r.exists("/corr")) {
@@ -54,12 +44,12 @@ AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string*
                                " -o RESULTS.h5` first");
     bad(file, "/corr", "no correlation results in this file (run `grancorr-analyze corr`)");
   }
-  const auto l = need(r, file, "/corr/l_centers");
-  const auto le = need(r, file, "/corr/l_edges");
-  const auto th = need(r, file, "/corr/theta_centers");
+  const auto l = need_corr_dataset(r, file, "/corr/l_centers");
+  const auto le = need_corr_dataset(r, file, "/corr/l_edges");
+  const auto th = need_corr_dataset(r, file, "/corr/theta_centers");
   const std::string name = pair ? "C_pair_theta" : "C_theta";
-  const auto c = need(r, file, "/corr/" + name);
-  const auto ce = need(r, file, "/corr/" + name + "_err");
+  const auto c = need_corr_dataset(r, file, "/corr/" + name);
+  const auto ce = need_corr_dataset(r, file, "/corr/" + name + "_err");
   const std::size_t nl = l.data.size(), nt = th.data.size();
   if (le.data.size() != nl + 1) bad(file, "/corr/l_edges", fmt::format("{} edges for {} bins", le.data.size(), nl));
   for (const auto* d : {&c, &ce})
@@ -128,15 +118,13 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
 
   const std::string out = o.output.empty() ? o.input : o.output;
   {
-    formats::Provenance p;
-    p.analysis = "aniso";
-    p.command_line = ctx.command_line;
-    p.options_json = nlohmann::json{{"input", o.input},     {"estimator", o.estimator}, {"normalisation", o.normalisation},
-                                    {"harmonics", o.harmonics}, {"lmin", num(o.lmin)}, {"lmax", num(o.lmax)},
-                                    {"lmax_rule", o.lmax_rule}, {"noise_sigma", o.noise_sigma},
-                                    {"bootstrap", o.bootstrap}, {"seed", o.seed},     {"output", o.output}}
-                         .dump();
-    p.inputs.push_back(formats::InputIdentity::of(o.input));
+    const formats::Provenance p =
+        make_provenance("aniso", ctx.command_line,
+                        {{"input", o.input},         {"estimator", o.estimator}, {"normalisation", o.normalisation},
+                         {"harmonics", o.harmonics}, {"lmin", num(o.lmin)},      {"lmax", num(o.lmax)},
+                         {"lmax_rule", o.lmax_rule}, {"noise_sigma", o.noise_sigma},
+                         {"bootstrap", o.bootstrap}, {"seed", o.seed},           {"output", o.output}},
+                        {o.input});
     formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
     w.begin_group("aniso", p);
     const std::string g = "/aniso";

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/force_clusters.hpp"
 #include "grancorr/analyze/force_statistics.hpp"
@@ -55,9 +56,6 @@ nlohmann::json options_json(const ForcesCommandOptions& o) {
           {"slip_tolerance", o.slip_tolerance}, {"output", o.output},
           {"csv", o.csv}};
 }
-
-// NaN and infinities are not JSON numbers: null.
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json mode_json(const ModeEstimate& m) {
   return {{"f_max", num(m.mode)},
@@ -194,11 +192,7 @@ void write_mode(formats::ResultsWriter& w, const std::string& at, const ModeEsti
 
 void write_results(const ForcesCommandOptions& o, const CommandContext& ctx, const ForceStatisticsResult& f,
                    const NetworkResult& n) {
-  formats::Provenance p;
-  p.analysis = "forces";
-  p.command_line = ctx.command_line;
-  p.options_json = options_json(o).dump();
-  for (const auto& file : o.files) p.inputs.push_back(formats::InputIdentity::of(file));
+  const formats::Provenance p = make_provenance("forces", ctx.command_line, options_json(o), o.files);
   formats::ResultsWriter w(o.output, formats::ResultsWriter::Mode::update);
   w.begin_group("forces", p);
   const std::string g = "/forces";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/batch_plots.hpp"
 #include "grancorr/analyze/figure.hpp"
@@ -34,9 +35,7 @@ struct Named {
 };
 
 double attr_number(const formats::ResultsReader& r, const std::string& obj, const std::string& name) {
-  const auto v = r.attribute(obj, name);
-  if (const auto* d = std::get_if<double>(&v)) return *d;
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  if (const auto v = number_attribute(r, obj, name)) return *v;
   throw formats::FormatError("", obj + "@" + name, "expected a number");
 }
 
