@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "batch_run.hpp"
+#include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/batch_table.hpp"
 #include "grancorr/analyze/manifest.hpp"
@@ -377,13 +378,11 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
         }
       }
       const BatchDerived derived = derive_across_runs(rows);
-      formats::Provenance p;
-      p.analysis = "batch";
-      p.command_line = ctx.command_line;
-      p.options_json = options_json(o, analyses).dump();
+      std::vector<std::string> inputs;
       for (const auto& s : specs)
-        if (std::filesystem::exists(s.run)) p.inputs.push_back(formats::InputIdentity::of(s.run));
-      if (!o.manifest.empty()) p.inputs.push_back(formats::InputIdentity::of(o.manifest));
+        if (std::filesystem::exists(s.run)) inputs.push_back(s.run);
+      if (!o.manifest.empty()) inputs.push_back(o.manifest);
+      const formats::Provenance p = make_provenance("batch", ctx.command_line, options_json(o, analyses), inputs);
       const std::string xi_el_source =
           o.xi_el.empty() ? fmt::format("default: {} x the run's mean diameter (binary-collision estimate for "
                                         "Delta = 0.26 sigma, REFERENCES 1; pass --xi-el for another size distribution)",

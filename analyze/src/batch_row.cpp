@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <variant>
 
+#include "command_support.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 
@@ -41,9 +42,7 @@ double mean(const std::vector<double>& v) {
 }
 
 double number(const formats::ResultsReader& r, const std::string& file, const std::string& obj, const std::string& name) {
-  const auto v = r.attribute(obj, name);
-  if (const auto* d = std::get_if<double>(&v)) return *d;
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  if (const auto v = number_attribute(r, obj, name)) return *v;
   throw std::runtime_error(file + ": " + obj + ": attribute " + name + " is not a number");
 }
 

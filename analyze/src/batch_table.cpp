@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include "command_support.hpp"
+
 namespace grancorr::analyze {
 
 BatchDerived derive_across_runs(const std::vector<BatchRow>& rows) {
@@ -46,8 +48,6 @@ TablePaths table_paths(const std::string& output) {
 }
 
 namespace {
-
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
