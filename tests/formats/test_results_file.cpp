@@ -20,6 +20,22 @@ formats::Provenance prov(const std::string& analysis, const std::string& input) 
   p.inputs.push_back(formats::InputIdentity::of(input));
   return p;
 }
+
+// A stand-in input file (its identity is all the provenance needs).
+std::string stand_in_input(const test::TempDir& dir) {
+  const auto input = dir.file("in.h5");
+  std::ofstream(input) << "x";
+  return input;
+}
+
+// Writes the group `group` with the one 1-D dataset `dataset` into `out` and commits.
+void write_group(const std::string& out, formats::ResultsWriter::Mode mode, const std::string& group,
+                 const std::string& input, const std::string& dataset, const std::vector<double>& values) {
+  formats::ResultsWriter w(out, mode);
+  w.begin_group(group, prov(group, input));
+  w.write(dataset, values, {values.size()});
+  w.commit();
+}
 }  // namespace
 
 TEST_CASE("results: datasets, attributes and provenance round trip", "[formats][results]") {
@@ -56,15 +72,9 @@ TEST_CASE("results: datasets, attributes and provenance round trip", "[formats][
 
 TEST_CASE("results: without commit the target is untouched and no temporary file remains", "[formats][results]") {
   test::TempDir dir;
-  const auto input = dir.file("in.h5");
-  std::ofstream(input) << "x";
+  const auto input = stand_in_input(dir);
   const auto out = dir.file("res.h5");
-  {
-    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::create);
-    w.begin_group("corr", prov("corr", input));
-    w.write("/corr/C", std::vector<double>{1}, {1});
-    w.commit();
-  }
+  write_group(out, formats::ResultsWriter::Mode::create, "corr", input, "/corr/C", {1});
   const auto before = fs::file_size(out);
   {
     formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
@@ -83,21 +93,11 @@ TEST_CASE("results: without commit the target is untouched and no temporary file
 
 TEST_CASE("results: update replaces its own group and keeps the others", "[formats][results]") {
   test::TempDir dir;
-  const auto input = dir.file("in.h5");
-  std::ofstream(input) << "x";
+  const auto input = stand_in_input(dir);
   const auto out = dir.file("res.h5");
-  for (const char* g : {"corr", "forces"}) {
-    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
-    w.begin_group(g, prov(g, input));
-    w.write(std::string("/") + g + "/v", std::vector<double>{1}, {1});
-    w.commit();
-  }
-  {
-    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
-    w.begin_group("corr", prov("corr", input));
-    w.write("/corr/v", std::vector<double>{2}, {1});
-    w.commit();
-  }
+  for (const std::string g : {"corr", "forces"})
+    write_group(out, formats::ResultsWriter::Mode::update, g, input, "/" + g + "/v", {1});
+  write_group(out, formats::ResultsWriter::Mode::update, "corr", input, "/corr/v", {2});
   formats::ResultsReader r(out);
   CHECK(r.read("/corr/v").data == std::vector<double>{2});
   CHECK(r.read("/forces/v").data == std::vector<double>{1});
@@ -109,8 +109,7 @@ TEST_CASE("results: update keeps a group with many string attributes (dense attr
   // More than 8 attributes switch HDF5 to dense attribute storage; copying such a group with
   // variable-length string attributes crashed HDF5 1.10.8 in the update's H5Ocopy.
   test::TempDir dir;
-  const auto input = dir.file("in.h5");
-  std::ofstream(input) << "x";
+  const auto input = stand_in_input(dir);
   const auto out = dir.file("res.h5");
   {
     formats::ResultsWriter w(out, formats::ResultsWriter::Mode::create);
@@ -119,12 +118,7 @@ TEST_CASE("results: update keeps a group with many string attributes (dense attr
     w.attribute("/corr", "empty", std::string());
     w.commit();
   }
-  {
-    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
-    w.begin_group("xi", prov("xi", input));
-    w.write("/xi/values", std::vector<double>{1.0}, {1});
-    w.commit();
-  }
+  write_group(out, formats::ResultsWriter::Mode::update, "xi", input, "/xi/values", {1.0});
   formats::ResultsReader r(out);
   for (int k = 0; k < 25; ++k) {
     CHECK(std::get<std::string>(r.attribute("/corr", "text_" + std::to_string(k))) == std::string(k + 1, 'a'));
