@@ -32,12 +32,14 @@ struct Surgery {
   explicit Surgery(const std::string& p) : f(H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)) { REQUIRE(f >= 0); }
   ~Surgery() { H5Fclose(f); }
   void remove(const char* path) const { REQUIRE(H5Ldelete(f, path, H5P_DEFAULT) >= 0); }
-  void write_doubles(const char* path, const hsize_t* start, const hsize_t* count, int rank, const double* v) const {
+  // Overwrites the block start..start+count of a rank-`rank` dataset with `v` (memory type `mem`).
+  void write_values(const char* path, const hsize_t* start, const hsize_t* count, int rank, hid_t mem,
+                    const void* v) const {
     const hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
     const hid_t fs = H5Dget_space(d);
     H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
     const hid_t ms = H5Screate_simple(rank, count, nullptr);
-    REQUIRE(H5Dwrite(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v) >= 0);
+    REQUIRE(H5Dwrite(d, mem, ms, fs, H5P_DEFAULT, v) >= 0);
     H5Sclose(ms);
     H5Sclose(fs);
     H5Dclose(d);
@@ -142,17 +144,9 @@ TEST_CASE("bad input: an out-of-range contact index", "[formats][bad]") {
   test::TempDir dir;
   const auto p = good_file(dir, "idx.h5");
   {
-    Surgery s(p);
-    const hid_t d = H5Dopen2(s.f, "/contacts/pair", H5P_DEFAULT);
-    const hid_t fs = H5Dget_space(d);
     const hsize_t start[2] = {0, 1}, count[2] = {1, 1};
-    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    const hid_t ms = H5Screate_simple(2, count, nullptr);
     const int bad = N;  // one past the last grain
-    REQUIRE(H5Dwrite(d, H5T_NATIVE_INT, ms, fs, H5P_DEFAULT, &bad) >= 0);
-    H5Sclose(ms);
-    H5Sclose(fs);
-    H5Dclose(d);
+    Surgery(p).write_values("/contacts/pair", start, count, 2, H5T_NATIVE_INT, &bad);
   }
   expect_error(p, "/contacts/pair", "invalid for 20 grains");
 }
@@ -163,7 +157,7 @@ TEST_CASE("bad input: a NaN position", "[formats][bad]") {
   {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const hsize_t start[3] = {2, 5, 1}, count[3] = {1, 1, 1};
-    Surgery(p).write_doubles("/particles/grains/position/value", start, count, 3, &nan);
+    Surgery(p).write_values("/particles/grains/position/value", start, count, 3, H5T_NATIVE_DOUBLE, &nan);
   }
   expect_error(p, "/particles/grains/position/value", "non-finite value (nan) at frame 2, item 5");
 }
@@ -172,32 +166,16 @@ TEST_CASE("bad input: decreasing steps and bad contact offsets", "[formats][bad]
   test::TempDir dir;
   {
     const auto p = good_file(dir, "steps.h5");
-    Surgery s(p);
-    const hid_t d = H5Dopen2(s.f, "/particles/grains/position/step", H5P_DEFAULT);
-    const hid_t fs = H5Dget_space(d);
     const hsize_t start[1] = {1}, count[1] = {1};
-    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    const hid_t ms = H5Screate_simple(1, count, nullptr);
     const long long v = 0;  // below step[0] = 3
-    H5Dwrite(d, H5T_NATIVE_LLONG, ms, fs, H5P_DEFAULT, &v);
-    H5Sclose(ms);
-    H5Sclose(fs);
-    H5Dclose(d);
+    Surgery(p).write_values("/particles/grains/position/step", start, count, 1, H5T_NATIVE_LLONG, &v);
   }
   expect_error(dir.file("steps.h5"), "/particles/grains/position/step", "not strictly increasing");
   {
     const auto p = good_file(dir, "offs.h5");
-    Surgery s(p);
-    const hid_t d = H5Dopen2(s.f, "/contacts/offset", H5P_DEFAULT);
-    const hid_t fs = H5Dget_space(d);
     const hsize_t start[1] = {0}, count[1] = {1};
-    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    const hid_t ms = H5Screate_simple(1, count, nullptr);
     const long long v = 2;
-    H5Dwrite(d, H5T_NATIVE_LLONG, ms, fs, H5P_DEFAULT, &v);
-    H5Sclose(ms);
-    H5Sclose(fs);
-    H5Dclose(d);
+    Surgery(p).write_values("/contacts/offset", start, count, 1, H5T_NATIVE_LLONG, &v);
   }
   expect_error(dir.file("offs.h5"), "/contacts/offset", "must start at 0");
 }
