@@ -8,15 +8,29 @@
 using namespace grancorr::sim;
 namespace fmt_ = grancorr::formats;
 
-TEST_CASE("recorded frames read back with the formats reader: positions, contacts, forces, parameters",
-          "[sim][recorder]") {
-  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_recorder.h5";
-  std::filesystem::remove(path);
+namespace {
+// A 200-grain scene (the recorder's parameter grain_count below says 200 too).
+Scene scene_of_200(double packing_fraction, std::uint64_t seed) {
   Scene s;
   s.grains = 200;
-  s.packing_fraction = 0.75;
+  s.packing_fraction = packing_fraction;
+  s.seed = seed;
+  return s;
+}
+
+// An output path in the build tree, with no file left from an earlier run.
+std::string fresh_path(const std::string& name) {
+  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/" + name;
+  std::filesystem::remove(path);
+  return path;
+}
+}  // namespace
+
+TEST_CASE("recorded frames read back with the formats reader: positions, contacts, forces, parameters",
+          "[sim][recorder]") {
+  const std::string path = fresh_path("test_sim_recorder.h5");
+  Scene s = scene_of_200(0.75, 2);
   s.friction = 0.3;
-  s.seed = 2;
   Simulation sim(s);
   sim.run(50);
   std::vector<fmt_::FrameData> kept;
@@ -65,13 +79,9 @@ TEST_CASE("recorded frames read back with the formats reader: positions, contact
 
 TEST_CASE("solver_capped counts the capped steps since the last frame; candidate_contacts the pairs within alert",
           "[sim][recorder]") {
-  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_recorder_counts.h5";
-  std::filesystem::remove(path);
-  Scene s;
-  s.grains = 200;
-  s.packing_fraction = 0.8;
+  const std::string path = fresh_path("test_sim_recorder_counts.h5");
+  Scene s = scene_of_200(0.8, 5);
   s.restitution_normal = 0.2;
-  s.seed = 5;
   // A cap of 100 sweeps: some dense steps are capped, others converge, so the per-frame counts
   // differ from both 0 and the record interval.
   s.solver.max_iterations = 100;
