@@ -49,6 +49,23 @@ formats::FrameContacts contacts_of(const sim::Simulation& s) {
   return f;
 }
 
+// Two grains in a 40 x 40 box, moving towards each other: one isolated collision, the only contact of the run.
+sim::Simulation binary_collision(double e, double shear) {
+  sim::Scene sc;
+  sc.grains = 2;
+  sc.packing_fraction = 0.01;
+  sc.restitution_normal = e;
+  sc.shear_rate = shear;
+  sc.time_step = 1e-3;
+  sim::Grains g;
+  g.resize_from_diameters({1.4, 1.1});
+  g.x = {-1.5, 0.0};
+  g.y = {0.0, 0.3};
+  g.cx = {2.0, -1.0};
+  g.cy = {0.0, -0.2};
+  return sim::Simulation(sc, g, formats::LeesEdwardsBox{40.0, 40.0, 0.0});
+}
+
 struct Pooled {
   analyze::ForceStatisticsResult forces;
   analyze::NetworkResult network;
@@ -94,19 +111,7 @@ TEST_CASE("an isolated binary collision made by the simulator carries exactly F_
   // to rounding: relative 1e-12.
   for (const double shear : {0.0, 1.0}) {
     for (const double e : {0.0, 0.75, 1.0}) {
-      sim::Scene sc;
-      sc.grains = 2;
-      sc.packing_fraction = 0.01;
-      sc.restitution_normal = e;
-      sc.shear_rate = shear;
-      sc.time_step = 1e-3;
-      sim::Grains g;
-      g.resize_from_diameters({1.4, 1.1});
-      g.x = {-1.5, 0.0};
-      g.y = {0.0, 0.3};
-      g.cx = {2.0, -1.0};
-      g.cy = {0.0, -0.2};
-      sim::Simulation s(sc, g, formats::LeesEdwardsBox{40.0, 40.0, 0.0});
+      sim::Simulation s = binary_collision(e, shear);
       int collisions = 0;
       for (int k = 0; k < 3000 && collisions == 0; ++k) {
         s.step();
@@ -170,19 +175,7 @@ TEST_CASE("a recorded binary collision: the stored F_n equals F_bc from the stor
   // as float64, so the agreement is to rounding (1e-12 relative).
   test::TempDir dir;
   const auto path = dir.file("pair.h5");
-  sim::Scene sc;
-  sc.grains = 2;
-  sc.packing_fraction = 0.01;
-  sc.restitution_normal = 0.75;
-  sc.shear_rate = 1.0;
-  sc.time_step = 1e-3;
-  sim::Grains g;
-  g.resize_from_diameters({1.4, 1.1});
-  g.x = {-1.5, 0.0};
-  g.y = {0.0, 0.3};
-  g.cx = {2.0, -1.0};
-  g.cy = {0.0, -0.2};
-  sim::Simulation s(sc, g, formats::LeesEdwardsBox{40.0, 40.0, 0.0});
+  sim::Simulation s = binary_collision(0.75, 1.0);
   {
     formats::Parameters params{{"restitution_normal", 0.75}, {"time_step", 1e-3}, {"friction", 0.0}};
     sim::Recorder rec(path, s, params, formats::WriterOptions{});
