@@ -114,6 +114,14 @@ nlohmann::json parse_json(const std::string& out) {
   return nlohmann::json::parse(out.substr(b));
 }
 
+// Runs grancorr-analyze with `args` (which ask for --json); it must succeed. Its JSON output.
+nlohmann::json run_json(const std::string& args) {
+  const auto r = test::run_command(exe + args);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return parse_json(r.output);
+}
+
 const nlohmann::json* row(const nlohmann::json& j, const std::string& name) {
   for (const auto& r : j["estimators"])
     if (r["estimator"] == name) return &r;
@@ -135,10 +143,7 @@ TEST_CASE("xi on a results file: table, JSON, /xi group, xi_el and regime", "[cl
   CHECK(t.output.find("no S(k)") != std::string::npos);                              // OZ without the FFT path
   CHECK(t.output.find("network") != std::string::npos);                              // ξ/ξ_el ≈ 2
 
-  const auto r = test::run_command(exe + " xi " + res + " --bootstrap 100 --json --estimators ratio,env,m2");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const auto j = parse_json(r.output);
+  const auto j = run_json(" xi " + res + " --bootstrap 100 --json --estimators ratio,env,m2");
   REQUIRE(j["estimators"].size() == 3);
   for (const char* name : {"integral_ratio", "envelope", "second_moment"}) {
     const auto* e = row(j, name);
@@ -172,10 +177,7 @@ TEST_CASE("xi reads S(k) of the FFT path for the Ornstein-Zernike fit", "[cli][x
   test::TempDir dir;
   const auto res = dir.file("res.h5");
   write_corr(res, 1.0, 0.0, 0.0, 0.005, 7, true, 3.0);
-  const auto r = test::run_command(exe + " xi " + res + " --estimators oz --bootstrap 200 --json");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const auto j = parse_json(r.output);
+  const auto j = run_json(" xi " + res + " --estimators oz --bootstrap 200 --json");
   const auto* e = row(j, "ornstein_zernike");
   REQUIRE(e != nullptr);
   REQUIRE((*e)["applicable"] == true);
@@ -191,11 +193,7 @@ TEST_CASE("xi_el from a reference results file, same estimators and options", "[
   const auto res = dir.file("res.h5"), ref = dir.file("ref.h5"), out = dir.file("out.h5");
   write_corr(res, 1.0, 0.0, 0.0, 0.003, 2);
   write_corr(ref, 0.9, 0.0, 0.0, 0.003, 3);
-  const auto r = test::run_command(exe + " xi " + res + " --estimators ratio --bootstrap 100 --json --xi-el " + ref +
-                                   " -o " + out);
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const auto j = parse_json(r.output);
+  const auto j = run_json(" xi " + res + " --estimators ratio --bootstrap 100 --json --xi-el " + ref + " -o " + out);
   const auto* e = row(j, "integral_ratio");
   REQUIRE(e != nullptr);
   const double ratio = (*e)["ratio_to_xi_el"].get<double>(), se = (*e)["ratio_standard_error"].get<double>();
@@ -210,10 +208,7 @@ TEST_CASE("aniso on a results file recovers a0 and theta0", "[cli][aniso]") {
   test::TempDir dir;
   const auto res = dir.file("res.h5");
   write_corr(res, 1.0, 0.21, 0.013, 0.003, 4);
-  const auto r = test::run_command(exe + " aniso " + res + " --bootstrap 200 --json");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const auto j = parse_json(r.output);
+  const auto j = run_json(" aniso " + res + " --bootstrap 200 --json");
   REQUIRE(j["applicable"] == true);
   const double a0 = j["a0"][0], a0_se = j["a0"][1], t0 = j["theta0"][0], t0_se = j["theta0"][1];
   CHECK(std::abs(a0 - 0.21) < 5 * a0_se + 0.003);
@@ -285,11 +280,8 @@ TEST_CASE("xi on a trajectory computes C first (equal and opposite pairs at d: x
     w.close();
   }
   const auto out = dir.file("out.h5");
-  const auto r = test::run_command(exe + " xi " + run + " --estimators ratio --lmax 2 --bootstrap 100 --json -o " +
-                                   out + " --corr-args \"--method direct --dl 0.05\"");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const auto j = parse_json(r.output);
+  const auto j = run_json(" xi " + run + " --estimators ratio --lmax 2 --bootstrap 100 --json -o " + out +
+                          " --corr-args \"--method direct --dl 0.05\"");
   const auto* e = row(j, "integral_ratio");
   REQUIRE(e != nullptr);
   REQUIRE((*e)["applicable"] == true);
