@@ -34,6 +34,7 @@ struct XiCommandOptions {
   double kmax = std::numeric_limits<double>::quiet_NaN();
   double noise_sigma = 3.0;
   std::size_t noise_run = 10;
+  double max_cutoff_change = 0.15;
   bool oz_no_background = false;
   std::size_t bootstrap = 400;
   std::uint64_t seed = 20261214;
@@ -48,7 +49,7 @@ nlohmann::json options_json(const XiCommandOptions& o) {
   return {{"input", o.input},         {"estimators", o.estimators},   {"xi_el", o.xi_el},
           {"normalisation", o.normalisation}, {"lmin", num(o.lmin)},   {"lmax", num(o.lmax)},
           {"lmax_rule", o.lmax_rule}, {"kmin", num(o.kmin)},          {"kmax", num(o.kmax)},
-          {"noise_sigma", o.noise_sigma}, {"noise_run", o.noise_run}, {"oz_background", !o.oz_no_background},
+          {"noise_sigma", o.noise_sigma}, {"noise_run", o.noise_run}, {"max_cutoff_change", o.max_cutoff_change}, {"oz_background", !o.oz_no_background},
           {"bootstrap", o.bootstrap}, {"seed", o.seed},               {"output", o.output}};
 }
 
@@ -132,6 +133,7 @@ XiOptions xi_options(const XiCommandOptions& o, Estimator e) {
   x.lmax_rule = parse_lmax_rule(o.lmax_rule);
   x.noise_sigma = o.noise_sigma;
   x.noise_run = o.noise_run;
+  x.max_cutoff_change = o.max_cutoff_change;
   x.oz_background = !o.oz_no_background;
   x.bootstrap = o.bootstrap > 0;
   x.bootstrap_options.replicates = o.bootstrap;
@@ -472,6 +474,11 @@ void add_xi_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--kmax", opt->kmax, "Upper end of the k range (default: k <= 3/xi, self-consistent)");
   sub->add_option("--noise-sigma", opt->noise_sigma, "Noise floor of |C| in standard errors")->check(CLI::PositiveNumber);
   sub->add_option("--noise-run", opt->noise_run, "Quiet bins in a row that end the signal")->check(CLI::PositiveNumber);
+  sub->add_option("--max-cutoff-change", opt->max_cutoff_change,
+                  "integral ratio and second moment decline when their value changes by more than this fraction between "
+                  "the cutoffs 3 lmax/4 and lmax (not converged: correlations longer than the box measures)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_flag("--oz-no-background", opt->oz_no_background, "Fit S0/(1+k^2 xi^2) without a constant background");
   sub->add_option("--bootstrap", opt->bootstrap, "Block-bootstrap replicates (0: none)")->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");

@@ -479,7 +479,16 @@ XiEstimate moment_estimator(Estimator which, const Curve& c, const XiOptions& o)
         out.details.emplace_back(f == 0.5 ? "xi_at_half_lmax" : "xi_at_three_quarter_lmax", v);
       }
       const double x75 = out.details.back().second;
-      out.details.emplace_back("relative_change_three_quarter_to_full", (*out.xi - x75) / *out.xi);
+      const double change = (*out.xi - x75) / *out.xi;
+      out.details.emplace_back("relative_change_three_quarter_to_full", change);
+      if (!(std::abs(change) <= o.max_cutoff_change)) {  // also when ξ(3ℓ_max/4) is undefined
+        out.why = fmt::format(
+            "{} changes by {:.3g} % between the cutoffs {:.4g} and {:.4g} (limit {:.3g} %): not converged in the cutoff, "
+            "the correlations reach beyond what this box measures",
+            ratio ? "∫ℓC/∫C" : "sqrt(∫ℓ²C/(2∫C))", 100 * change, 0.75 * L, L, 100 * o.max_cutoff_change);
+        out.xi.reset();
+        return out;
+      }
     }
     return out;
   };

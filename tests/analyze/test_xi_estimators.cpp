@@ -60,6 +60,33 @@ TEST_CASE("the cutoff scan follows the truncated exponential", "[xi]") {
   }
 }
 
+TEST_CASE("integral ratio declines when it has not converged in the cutoff", "[xi]") {
+  // Truncated exponential, ξ(L) = ξ − L e^(−L/ξ)/(1 − e^(−L/ξ)): from L = 9 to 12 the value changes
+  // by 12.8 % for ξ = 4 (L = 3ξ; under the default limit of 15 %) and by 17.1 % for ξ = 6 (L = 2ξ).
+  Spec s;
+  const auto change = [](double L) {
+    auto f = [](double x) { return 1 - x * std::exp(-x) / (1 - std::exp(-x)); };
+    return (f(L) - f(0.75 * L)) / f(L);
+  };
+  XiEstimate ok = xi_integral_ratio(make_curve(s, xi_test::exponential(4.0)), no_boot());
+  REQUIRE(ok.applicable());
+  // Midpoint-rule error ~(Δ/ξ)² is negligible here; 1e-3 absolute covers it.
+  CHECK(ok.detail("relative_change_three_quarter_to_full") == Approx(change(3.0)).margin(1e-3));
+  XiEstimate no = xi_integral_ratio(make_curve(s, xi_test::exponential(6.0)), no_boot());
+  CHECK_FALSE(no.applicable());
+  CHECK(no.not_applicable.find("not converged in the cutoff") != std::string::npos);
+  // The limit is an option: raised above the change, the same curve gives the truncated value.
+  XiOptions loose = no_boot();
+  loose.max_cutoff_change = 0.2;
+  XiEstimate lo = xi_integral_ratio(make_curve(s, xi_test::exponential(6.0)), loose);
+  REQUIRE(lo.applicable());
+  CHECK(*lo.value == Approx(6.0 * (1 - 2 * std::exp(-2.0) / (1 - std::exp(-2.0)))).epsilon(2e-3));
+  // A C that changes sign beyond 3ℓ_max/4 (long anticorrelated tail) moves the ratio far more.
+  XiEstimate tail = xi_integral_ratio(
+      make_curve(s, [](double x) { return x < 9 ? std::exp(-x / 2) : -0.2; }), no_boot());
+  CHECK_FALSE(tail.applicable());
+}
+
 TEST_CASE("integral ratio of a damped oscillation is the analytic moment ratio, not ξ", "[xi]") {
   // Eq. 3 on e^(−ℓ/ξ)cos(2πℓ/λ + φ) gives Re(e^{iφ}/z²)/Re(e^{iφ}/z): 3.41 for ξ = 1.5, λ = 2, φ = 0.3.
   // Δ = 0.01: midpoint error ≈ (qΔ)²/24 ≈ 4·10⁻⁵ of each integral; the tolerance allows ×5.

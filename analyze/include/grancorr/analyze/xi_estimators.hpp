@@ -74,6 +74,12 @@ struct XiOptions {
   double noise_sigma = 3.0;        // noise floor of |C| in units of its standard error
   std::size_t noise_run = 10;      // for LmaxRule::noise
   std::size_t min_points = 4;      // fewer usable points than this: not applicable
+  // Integral ratio and second moment: not applicable when the value changes by more than this
+  // (relative) between the cutoffs 3ℓ_max/4 and ℓ_max. For a truncated exponential the change
+  // exceeds 0.15 only when ℓ_max < 2.5ξ, where truncation has already biased ξ low by > 20 %; a
+  // C that changes sign or has not decayed within the box changes far more (the paper's "ξ too
+  // large to be measured"). Infinite: never decline.
+  double max_cutoff_change = 0.15;
   bool oz_background = true;       // fit S0/(1+k²ξ²) + B (true) or without B
   double oz_kxi_max = 3.0;         // default k range of the OZ fit: k ≤ oz_kxi_max/ξ, self-consistently
   bool bootstrap = true;
