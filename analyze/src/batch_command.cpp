@@ -392,8 +392,10 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
                         {{"xi_el_source", xi_el_source},
                          {"nu_bc_method", "first upward crossing of xi/xi_el = 1.25 along nu of the linear interpolant "
                                           "(per e, mu); error propagated from the two bracketing points"},
-                         {"nu_c_method", "weighted fit xi = A (nu_c - nu)^-alpha (GSL multifit_nlinear), >= 4 points; "
-                                         "errors from the covariance, not rescaled"}});
+                         {"nu_c_method", "weighted fit xi = A (nu_c - nu)^-alpha (GSL multifit_nlinear) over the network points "
+                                         "(xi/xi_el >= 1.25), >= 4 of them; errors from the covariance, not rescaled "
+                                         "(chi2_dof reported); NaN with a note when nu_c - max nu <= 2x its error or "
+                                         "alpha < 2 sigma"}});
       code = failed > 0 ? 1 : 0;
       if (o.json) {
         std::FILE* f = std::fopen(table.json.c_str(), "rb");
@@ -415,8 +417,9 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
         for (const auto& d : derived.nu_c)
           std::printf("  e = %g, mu = %g: nu_c = %s\n", d.e, d.mu,
                       std::isfinite(d.nu_c)
-                          ? fmt::format("{:.4f} ± {:.4f}, alpha = {:.3f} ± {:.3f}", d.nu_c, d.nu_c_err, d.alpha, d.alpha_err).c_str()
-                          : d.note.c_str());
+                          ? fmt::format("{:.4f} ± {:.4f}, alpha = {:.3f} ± {:.3f}, chi2/dof = {:.3g} ({} network points)", d.nu_c,
+                                        d.nu_c_err, d.alpha, d.alpha_err, d.chi2_dof, d.points).c_str()
+                          : ("none (" + d.note + ")").c_str());
         std::printf("table: %s, %s, %s\n", table.h5.c_str(), table.csv.c_str(), table.json.c_str());
       }
     } catch (const std::exception& e) {

@@ -101,7 +101,7 @@ nlohmann::json derived_json(const BatchDerived& d) {
                   {"points", t.points}, {"crossings", t.crossings}});
   for (const auto& f : d.nu_c)
     c.push_back({{"e", f.e}, {"mu", f.mu}, {"nu_c", num(f.nu_c)}, {"nu_c_err", num(f.nu_c_err)}, {"alpha", num(f.alpha)},
-                 {"alpha_err", num(f.alpha_err)}, {"chi2", num(f.chi2)}, {"points", f.points}, {"note", f.note}});
+                 {"alpha_err", num(f.alpha_err)}, {"chi2", num(f.chi2)}, {"chi2_dof", num(f.chi2_dof)}, {"points", f.points}, {"note", f.note}});
   return {{"nu_bc", bc}, {"nu_c", c}};
 }
 
@@ -158,6 +158,10 @@ void write_batch_table(const TablePaths& paths, const std::vector<BatchRow>& row
     column("nu_c/nu_c_err", derived.nu_c, [](const D& t) { return t.nu_c_err; });
     column("nu_c/alpha", derived.nu_c, [](const D& t) { return t.alpha; });
     column("nu_c/alpha_err", derived.nu_c, [](const D& t) { return t.alpha_err; });
+    column("nu_c/chi2_dof", derived.nu_c, [](const D& t) { return t.chi2_dof; });
+    std::vector<std::string> nu_c_notes;
+    for (const auto& t : derived.nu_c) nu_c_notes.push_back(t.note);
+    w.write_strings("/batch/derived/nu_c/note", nu_c_notes);
     // Text as string datasets, not attributes (HDF5 1.10.8 and dense vlen-string attributes: xi_command.cpp).
     for (const auto& [k, v] : notes) w.write_strings("/batch/info/" + k, {v});
     w.commit();

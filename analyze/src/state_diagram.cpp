@@ -8,6 +8,8 @@
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_vector.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -168,15 +170,19 @@ struct VectorDeleter {
 
 }  // namespace
 
-DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group) {
+DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group, double threshold) {
   DivergenceEstimate d;
   if (group.empty()) return d;
   d.e = group.front().e;
   d.mu = group.front().mu;
-  const Series s = sorted_series(group, false);
+  std::vector<StatePoint> network;  // a point without a finite ratio has no known regime: left out
+  for (const auto& p : group)
+    if (std::isfinite(p.xi_ratio) && p.xi_ratio >= threshold) network.push_back(p);
+  const Series s = sorted_series(network, false);
   d.points = s.nu.size();
   if (s.nu.size() < 4) {
-    d.note = "fewer than 4 points with xi and its error";
+    d.note = fmt::format("{} network-regime points (xi/xi_el >= {:g}) with xi and its error, need 4", s.nu.size(),
+                         threshold);
     return d;
   }
   for (double y : s.y)
@@ -188,7 +194,7 @@ DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group) {
   // Start: for a few trial gaps ν_c − max ν, the weighted linear fit of log ξ = log A − α log(ν_c − ν);
   // the gap with the smallest χ² of that linearised fit seeds the nonlinear fit.
   double best_chi2 = std::numeric_limits<double>::infinity(), a0 = 0, u0 = 0, alpha0 = 1;
-  for (double g : {0.01, 0.03, 0.1, 0.3, 1.0, 3.0}) {
+  for (double g : {0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0}) {
     const double gap = g * std::max(span, 1e-3);
     std::vector<double> X, y, w;  // rows (1, log(ν_c − ν))
     for (std::size_t k = 0; k < s.nu.size(); ++k) {
@@ -225,24 +231,45 @@ DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group) {
   gsl_multifit_nlinear_init(p0.get(), &fdf, w.get());
   int info = 0;
   const int status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, nullptr, nullptr, &info, w.get());
+  const gsl_vector* p = gsl_multifit_nlinear_position(w.get());
   if (status != GSL_SUCCESS) {
-    d.note = std::string("the fit did not converge: ") + gsl_strerror(status);
+    // Where it stopped tells which way it ran off (ν_c onto the last point, or away to infinity).
+    d.note = fmt::format("the fit did not converge ({}); it stopped at nu_c - max nu = {:.2g}, alpha = {:.2g}",
+                         gsl_strerror(status), std::exp(gsl_vector_get(p, 1)), gsl_vector_get(p, 2));
     return d;
   }
-  const gsl_vector* p = gsl_multifit_nlinear_position(w.get());
   std::unique_ptr<gsl_matrix, MatrixDeleter> cov(gsl_matrix_alloc(3, 3));
   gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w.get()), 0.0, cov.get());
   const double a = gsl_vector_get(p, 0), u = gsl_vector_get(p, 1);
   const gsl_vector* f = gsl_multifit_nlinear_residual(w.get());
   double chi2 = 0;
   gsl_blas_ddot(f, f, &chi2);
+  const double gap = std::exp(u), gap_err = gap * std::sqrt(gsl_matrix_get(cov.get(), 1, 1));
+  const double alpha = gsl_vector_get(p, 2), alpha_err = std::sqrt(gsl_matrix_get(cov.get(), 2, 2));
+  d.chi2 = chi2;
+  d.chi2_dof = chi2 / static_cast<double>(s.nu.size() - 3);
+  if (!std::isfinite(gap_err) || !std::isfinite(alpha_err)) {
+    d.note = "the fit's covariance is singular: nu_c and alpha are not determined";
+    return d;
+  }
+  // A gap within 2 of its own errors (the same 2 σ as for α) means ν_c could be the last point
+  // itself: the pinning of a fit without a divergence in the data, not an estimate.
+  if (!(gap > 2 * gap_err)) {
+    d.note = fmt::format("nu_c - max nu = {:.2g} +- {:.2g}: the data do not bound nu_c above the last point (2 sigma)", gap,
+                         gap_err);
+    return d;
+  }
+  if (!(alpha > 2 * alpha_err)) {
+    d.note = fmt::format("alpha = {:.2g} +- {:.2g} is not significantly positive (2 sigma): no divergence", alpha,
+                         alpha_err);
+    return d;
+  }
   d.amplitude = std::exp(a);
   d.amplitude_err = d.amplitude * std::sqrt(gsl_matrix_get(cov.get(), 0, 0));
-  d.nu_c = top + std::exp(u);
-  d.nu_c_err = std::exp(u) * std::sqrt(gsl_matrix_get(cov.get(), 1, 1));
-  d.alpha = gsl_vector_get(p, 2);
-  d.alpha_err = std::sqrt(gsl_matrix_get(cov.get(), 2, 2));
-  d.chi2 = chi2;
+  d.nu_c = top + gap;
+  d.nu_c_err = gap_err;
+  d.alpha = alpha;
+  d.alpha_err = alpha_err;
   return d;
 }
 

@@ -118,58 +118,147 @@ TEST_CASE("nu_bc: groups by (e, mu), no crossing gives NaN, the lowest of severa
 
 namespace {
 
-// ξ = A (ν_c − ν)^(−α) at ν = 0.50, 0.55, ..., 0.80.
-std::vector<StatePoint> power_law_group(double A, double nu_c, double alpha, double rel_se, gsl_rng* noise) {
+// Two regimes, as in the paper: ξ = ξ_el = 1 below ν_bc (binary collisions, no divergence) and
+// ξ = A (ν_c − ν)^(−α) from ν_bc on, at ν = 0.50, 0.52, ..., 0.82; relative errors rel_se (and
+// Gaussian noise of that size when `noise` is given). xi_ratio = ξ/ξ_el with the same relative error.
+std::vector<StatePoint> two_regime_group(double A, double nu_c, double alpha, double nu_bc, double rel_se,
+                                         gsl_rng* noise) {
   std::vector<StatePoint> g;
-  for (int k = 0; k <= 6; ++k) {
+  for (int k = 0; k <= 16; ++k) {
     StatePoint p;
     p.e = 0.5;
-    p.nu = 0.5 + 0.05 * k;
-    const double xi = A * std::pow(nu_c - p.nu, -alpha);
+    p.nu = 0.5 + 0.02 * k;
+    const double xi = p.nu < nu_bc - 1e-12 ? 1.0 : A * std::pow(nu_c - p.nu, -alpha);
     p.xi_err = rel_se * xi;
     p.xi = xi + (noise ? gsl_ran_gaussian(noise, p.xi_err) : 0.0);
+    p.xi_ratio = p.xi;  // ξ_el = 1
+    p.xi_ratio_err = p.xi_err;
     g.push_back(p);
   }
   return g;
 }
 
+// ξ(ν) with no divergence, every point in the network regime (ξ/ξ_el ≥ 1.25, ξ_el = 1).
+template <class F>
+std::vector<StatePoint> no_divergence_group(F xi_of_nu, double rel_se, gsl_rng* noise) {
+  std::vector<StatePoint> g;
+  for (int k = 0; k <= 16; ++k) {
+    StatePoint p;
+    p.nu = 0.5 + 0.02 * k;
+    const double xi = xi_of_nu(p.nu);
+    p.xi_err = rel_se * xi;
+    p.xi = xi + (noise ? gsl_ran_gaussian(noise, p.xi_err) : 0.0);
+    p.xi_ratio = p.xi;
+    p.xi_ratio_err = p.xi_err;
+    g.push_back(p);
+  }
+  return g;
+}
+
+double linear_xi(double nu) { return 1.3 + 2 * (nu - 0.5); }
+double saturating_xi(double nu) { return 3.0 - 1.5 * std::exp(-(nu - 0.5) / 0.08); }
+
 }  // namespace
 
-TEST_CASE("nu_c fit: exact power-law data give back nu_c, alpha and A", "[batch][state]") {
-  const auto d = divergence_fit(power_law_group(0.9, 0.84, 0.7, 0.01, nullptr));
+TEST_CASE("nu_c fit: exact two-regime data give back nu_c, alpha and A from the network points only",
+          "[batch][state]") {
+  // ν_bc = 0.70: network points ν = 0.70..0.82 (ξ/ξ_el ≥ 1.98), the 10 dilute ones (ξ = ξ_el) left out.
+  const auto d = divergence_fit(two_regime_group(0.5, 0.84, 0.7, 0.70, 0.01, nullptr));
   REQUIRE(d.note.empty());
   // Noise-free data: the minimum is at the truth; the 1e-12 driver tolerances leave ~1e-7.
   CHECK(d.nu_c == Approx(0.84).epsilon(1e-6));
   CHECK(d.alpha == Approx(0.7).epsilon(1e-5));
-  CHECK(d.amplitude == Approx(0.9).epsilon(1e-5));
+  CHECK(d.amplitude == Approx(0.5).epsilon(1e-5));
   CHECK(d.chi2 < 1e-8);
+  CHECK(d.chi2_dof == Approx(d.chi2 / 4));
   CHECK(d.points == 7);
   CHECK(d.nu_c_err > 0);
   CHECK(d.alpha_err > 0);
 }
 
-TEST_CASE("nu_c fit: the covariance errors cover the truth at the nominal rate on noisy data", "[batch][state]") {
+TEST_CASE("nu_c fit: on noisy two-regime data the estimates are unbiased and the errors cover the truth",
+          "[batch][state]") {
   auto rng = make_rng(11);
   const int n = 200;
   int in_nu = 0, in_alpha = 0, ok = 0;
+  double sum_nu = 0, sum_alpha = 0, sum_chi2_dof = 0;
   for (int k = 0; k < n; ++k) {
-    const auto d = divergence_fit(power_law_group(0.9, 0.84, 0.7, 0.02, rng.get()));
+    const auto d = divergence_fit(two_regime_group(0.5, 0.84, 0.7, 0.70, 0.02, rng.get()));
     if (!d.note.empty()) continue;
     ++ok;
     in_nu += std::abs(d.nu_c - 0.84) < d.nu_c_err;
     in_alpha += std::abs(d.alpha - 0.7) < d.alpha_err;
+    sum_nu += d.nu_c;
+    sum_alpha += d.alpha;
+    sum_chi2_dof += d.chi2_dof;
   }
+  // A divergence this well sampled is (almost) never declined.
   REQUIRE(ok >= n - 2);
   // 1-sigma coverage is 0.683 for a linear model; the binomial sd over 200 fits is 0.033, so
   // ±0.12 (3.6 sd) admits the mild nonlinearity of the model at 2 % errors but not a wrong scale.
   CHECK(static_cast<double>(in_nu) / ok == Approx(0.683).margin(0.12));
   CHECK(static_cast<double>(in_alpha) / ok == Approx(0.683).margin(0.12));
+  // Mean over ~200 fits: its sd is σ/√200 ≈ 0.07 σ; 0.003 in ν_c and 0.05 in α are several of those
+  // (σ_νc ≈ 0.005, σ_α ≈ 0.1 at 2 %, printed by a failing check) yet well below a pinned fit's bias.
+  CHECK(sum_nu / ok == Approx(0.84).margin(0.003));
+  CHECK(sum_alpha / ok == Approx(0.7).margin(0.05));
+  // Errors taken as given and the model true: ⟨χ²/dof⟩ = 1 (sd of the mean ≈ √(2/4)/√200 = 0.05).
+  CHECK(sum_chi2_dof / ok == Approx(1.0).margin(0.2));
 }
 
-TEST_CASE("nu_c fit: fewer than 4 points give no estimate, with the reason", "[batch][state]") {
-  auto g = power_law_group(0.9, 0.84, 0.7, 0.01, nullptr);
-  g.resize(3);
+TEST_CASE("nu_c fit: data without a divergence are declined with a note, not pinned at max nu",
+          "[batch][state]") {
+  for (auto xi_of_nu : {&linear_xi, &saturating_xi}) {
+    const auto exact = divergence_fit(no_divergence_group(xi_of_nu, 0.02, nullptr));
+    CHECK(std::isnan(exact.nu_c));
+    CHECK(std::isnan(exact.alpha));
+    CHECK_FALSE(exact.note.empty());
+    auto rng = make_rng(5);
+    int declined = 0;
+    const int n = 100;
+    for (int k = 0; k < n; ++k) {
+      const auto d = divergence_fit(no_divergence_group(xi_of_nu, 0.02, rng.get()));
+      if (std::isnan(d.nu_c) && !d.note.empty()) ++declined;
+    }
+    CHECK(declined >= 95);
+  }
+}
+
+TEST_CASE("nu_c fit: a divergence far beyond the data does not constrain nu_c and is declined", "[batch][state]") {
+  // ξ = 0.5 (0.84 − ν)^(−0.7) sampled at ν = 0.50..0.62 only, 5 % errors: ξ grows by 1.3x over the
+  // range, a gentle curvature that a ν_c anywhere from just above 0.62 to far away fits as well.
+  auto rng = make_rng(3);
+  int declined = 0, by_gap = 0;
+  for (int k = 0; k < 100; ++k) {
+    std::vector<StatePoint> g;
+    for (int j = 0; j <= 6; ++j) {
+      StatePoint p;
+      p.nu = 0.5 + 0.02 * j;
+      const double xi = 0.5 * std::pow(0.84 - p.nu, -0.7);
+      p.xi_err = 0.05 * xi;
+      p.xi = xi + gsl_ran_gaussian(rng.get(), p.xi_err);
+      p.xi_ratio = 2.0;  // network regime throughout
+      p.xi_ratio_err = 0.1;
+      g.push_back(p);
+    }
+    const auto d = divergence_fit(g);
+    declined += std::isnan(d.nu_c) && !d.note.empty();
+    by_gap += d.note.find("do not bound nu_c") != std::string::npos;
+  }
+  CHECK(declined == 100);
+  CHECK(by_gap > 0);  // the gap test itself declines some (others do not converge)
+}
+
+TEST_CASE("nu_c fit: fewer than 4 network points give no estimate, with the reason", "[batch][state]") {
+  // ν_bc = 0.77: 17 points, of which only ν = 0.78, 0.80, 0.82 are in the network regime.
+  const auto g = two_regime_group(0.5, 0.84, 0.7, 0.77, 0.01, nullptr);
   const auto d = divergence_fit(g);
+  CHECK(d.points == 3);
   CHECK(std::isnan(d.nu_c));
-  CHECK_FALSE(d.note.empty());
+  CHECK(d.note.find("3 network-regime points") != std::string::npos);
+  // A point whose regime is unknown (no ratio) is not used either.
+  auto h = two_regime_group(0.5, 0.84, 0.7, 0.76, 0.01, nullptr);  // 4 network points
+  REQUIRE(divergence_fit(h).note.empty());
+  h.back().xi_ratio = std::nan("");
+  CHECK(std::isnan(divergence_fit(h).nu_c));
 }

@@ -163,7 +163,7 @@ TEST_CASE("batch: the table equals the per-run analyses called separately, in al
   }
   CHECK(h5.read_strings("/batch/runs/status") == std::vector<std::string>{"ok", "ok"});
   for (const char* ds : {"nu_bc/e", "nu_bc/mu", "nu_bc/nu_bc", "nu_bc/nu_bc_err", "nu_c/e", "nu_c/mu", "nu_c/nu_c",
-                         "nu_c/nu_c_err", "nu_c/alpha", "nu_c/alpha_err"})
+                         "nu_c/nu_c_err", "nu_c/alpha", "nu_c/alpha_err", "nu_c/chi2_dof"})
     CHECK(h5.read(std::string("/batch/derived/") + ds).data.size() == 2);  // two (e, μ) groups
   // One results file per run, with the four groups.
   const formats::ResultsReader per(res + "/dilute_nu0.30_e0.9_mu0.results.h5");

@@ -30,8 +30,10 @@ struct DivergenceEstimate {
   double alpha = std::numeric_limits<double>::quiet_NaN(), alpha_err = std::numeric_limits<double>::quiet_NaN();
   double amplitude = std::numeric_limits<double>::quiet_NaN(), amplitude_err = std::numeric_limits<double>::quiet_NaN();
   double chi2 = std::numeric_limits<double>::quiet_NaN();
-  std::size_t points = 0;
-  std::string note;  // why there is no estimate (too few points, no convergence), empty when there is
+  double chi2_dof = std::numeric_limits<double>::quiet_NaN();  // χ²/(points − 3), the fit quality
+  std::size_t points = 0;  // network-regime points used in the fit (ξ/ξ_el ≥ threshold)
+  std::string note;  // why there is no estimate (too few points, no convergence, ν_c or α not
+                     // constrained), empty when there is
 };
 
 // Groups by exact (e, μ), in order of first appearance.
@@ -47,9 +49,14 @@ std::vector<std::vector<StatePoint>> group_by_e_mu(const std::vector<StatePoint>
 TransitionEstimate transition_crossing(const std::vector<StatePoint>& group, double threshold = 1.25);
 
 // Weighted nonlinear least squares (GSL multifit_nlinear, trust region) of ξ = A (ν_c − ν)^(−α)
-// with weights 1/xi_err², parametrised A = e^a, ν_c = max ν + e^u so that ν_c stays above every
-// point; errors from the covariance (not rescaled by χ²/dof: the ξ errors are taken as given),
-// mapped back to ν_c and A by the chain rule. Needs at least 4 points (3 parameters).
-DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group);
+// over the network-regime points only (ξ/ξ_el ≥ `threshold`, the regime boundary of ν_bc): in the
+// binary-collision regime ξ → ξ_el does not diverge, and fitting the law through those points
+// drives α → 0 and ν_c → max ν. Weights 1/xi_err², parametrised A = e^a, ν_c = max ν + e^u so that
+// ν_c stays above every point; errors from the covariance (not rescaled by χ²/dof: the ξ errors
+// are taken as given; χ²/dof is reported), mapped back to ν_c and A by the chain rule.
+// No estimate (NaN and a note) when fewer than 4 network points (3 parameters), when the fit does
+// not converge, when the gap ν_c − max ν is not larger than its standard error (the data do not
+// bound ν_c away from the last point), or when α < 2 σ_α (no significant divergence).
+DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group, double threshold = 1.25);
 
 }  // namespace grancorr::analyze
