@@ -34,7 +34,7 @@ struct XiCommandOptions {
   double kmax = std::numeric_limits<double>::quiet_NaN();
   double noise_sigma = 3.0;
   std::size_t noise_run = 10;
-  double max_cutoff_change = 0.15;
+  double max_cutoff_change = 0.5;
   bool oz_no_background = false;
   std::size_t bootstrap = 400;
   std::uint64_t seed = 20261214;

@@ -301,20 +301,25 @@ XiEstimate run_estimator(Estimator e, const Curve& c, const XiOptions& o, const 
 struct Moments {
   double m0 = 0, m1 = 0, m2 = 0;
   double m0_se = 0;  // from the per-bin errors, bins taken as independent
+  double m1_se = 0;
 };
 
 Moments moments(const std::vector<double>& x, const std::vector<double>& edges, const std::vector<double>& y,
                 const std::vector<double>& se, BinRange r) {
   Moments m;
-  double v0 = 0;
+  double v0 = 0, v1 = 0;
   for (std::size_t b = r.first; b <= r.last; ++b) {
     const double d = edges[b + 1] - edges[b];
     m.m0 += y[b] * d;
     m.m1 += x[b] * y[b] * d;
     m.m2 += x[b] * x[b] * y[b] * d;
-    if (std::isfinite(se[b])) v0 += se[b] * se[b] * d * d;
+    if (std::isfinite(se[b])) {
+      v0 += se[b] * se[b] * d * d;
+      v1 += x[b] * x[b] * se[b] * se[b] * d * d;
+    }
   }
   m.m0_se = std::sqrt(v0);
+  m.m1_se = std::sqrt(v1);
   return m;
 }
 
@@ -481,7 +486,15 @@ XiEstimate moment_estimator(Estimator which, const Curve& c, const XiOptions& o)
       const double x75 = out.details.back().second;
       const double change = (*out.xi - x75) / *out.xi;
       out.details.emplace_back("relative_change_three_quarter_to_full", change);
-      if (!(std::abs(change) <= o.max_cutoff_change)) {  // also when ξ(3ℓ_max/4) is undefined
+      // The last quarter's own ∫C and ∫ℓC: a large change counts only when they differ from zero by
+      // more than 3 standard errors (structure, not noise; noise is what the bootstrap error covers).
+      auto q3 = bins_in(c, c.x[br.first], 0.75 * L);
+      bool tail_significant = true;
+      if (q3 && q3->last < br.last) {
+        const Moments t = moments(c.x, edges, y, c.se, BinRange{q3->last + 1, br.last});
+        tail_significant = std::abs(t.m0) > 3 * t.m0_se || std::abs(t.m1) > 3 * t.m1_se;
+      }
+      if (tail_significant && !(std::abs(change) <= o.max_cutoff_change)) {  // also when ξ(3ℓ_max/4) is undefined
         out.why = fmt::format(
             "{} changes by {:.3g} % between the cutoffs {:.4g} and {:.4g} (limit {:.3g} %): not converged in the cutoff, "
             "the correlations reach beyond what this box measures",

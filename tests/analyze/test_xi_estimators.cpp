@@ -61,30 +61,25 @@ TEST_CASE("the cutoff scan follows the truncated exponential", "[xi]") {
 }
 
 TEST_CASE("integral ratio declines when it has not converged in the cutoff", "[xi]") {
-  // Truncated exponential, ξ(L) = ξ − L e^(−L/ξ)/(1 − e^(−L/ξ)): from L = 9 to 12 the value changes
-  // by 12.8 % for ξ = 4 (L = 3ξ; under the default limit of 15 %) and by 17.1 % for ξ = 6 (L = 2ξ).
+  // Truncated exponential, ξ(L) = ξ − L e^(−L/ξ)/(1 − e^(−L/ξ)): a change from L = 9 to 12 of at most
+  // 25 % (L ≪ ξ), so even ξ = 6 (L = 2ξ, change 17.1 %) is kept, with its truncated value.
   Spec s;
-  const auto change = [](double L) {
-    auto f = [](double x) { return 1 - x * std::exp(-x) / (1 - std::exp(-x)); };
-    return (f(L) - f(0.75 * L)) / f(L);
-  };
-  XiEstimate ok = xi_integral_ratio(make_curve(s, xi_test::exponential(4.0)), no_boot());
+  const auto f = [](double x) { return 1 - x * std::exp(-x) / (1 - std::exp(-x)); };
+  XiEstimate ok = xi_integral_ratio(make_curve(s, xi_test::exponential(6.0)), no_boot());
   REQUIRE(ok.applicable());
-  // Midpoint-rule error ~(Δ/ξ)² is negligible here; 1e-3 absolute covers it.
-  CHECK(ok.detail("relative_change_three_quarter_to_full") == Approx(change(3.0)).margin(1e-3));
-  XiEstimate no = xi_integral_ratio(make_curve(s, xi_test::exponential(6.0)), no_boot());
+  // Midpoint-rule error ~(Δ/ξ)²/12 is negligible here; 2e-3 covers it.
+  CHECK(*ok.value == Approx(6.0 * f(2.0)).epsilon(2e-3));
+  CHECK(ok.detail("relative_change_three_quarter_to_full") == Approx((f(2.0) - f(1.5)) / f(2.0)).margin(2e-3));
+  // A C that changes sign beyond 3ℓ_max/4 (weak anticorrelated tail −0.05): ∫C, ∫ℓC over [0, 9] are
+  // 1.98, 3.76 (ratio 1.90); the tail adds −0.15, −1.58, so ξ(12) = 1.19: a 60 % change, declined.
+  const Curve tail = make_curve(s, [](double x) { return x < 9 ? std::exp(-x / 2) : -0.05; });
+  XiEstimate no = xi_integral_ratio(tail, no_boot());
   CHECK_FALSE(no.applicable());
   CHECK(no.not_applicable.find("not converged in the cutoff") != std::string::npos);
-  // The limit is an option: raised above the change, the same curve gives the truncated value.
-  XiOptions loose = no_boot();
-  loose.max_cutoff_change = 0.2;
-  XiEstimate lo = xi_integral_ratio(make_curve(s, xi_test::exponential(6.0)), loose);
-  REQUIRE(lo.applicable());
-  CHECK(*lo.value == Approx(6.0 * (1 - 2 * std::exp(-2.0) / (1 - std::exp(-2.0)))).epsilon(2e-3));
-  // A C that changes sign beyond 3ℓ_max/4 (long anticorrelated tail) moves the ratio far more.
-  XiEstimate tail = xi_integral_ratio(
-      make_curve(s, [](double x) { return x < 9 ? std::exp(-x / 2) : -0.2; }), no_boot());
-  CHECK_FALSE(tail.applicable());
+  // The limit is an option: the 17 % change of the truncated exponential is refused at 0.15.
+  XiOptions strict = no_boot();
+  strict.max_cutoff_change = 0.15;
+  CHECK_FALSE(xi_integral_ratio(make_curve(s, xi_test::exponential(6.0)), strict).applicable());
 }
 
 TEST_CASE("integral ratio of a damped oscillation is the analytic moment ratio, not ξ", "[xi]") {

@@ -75,11 +75,12 @@ struct XiOptions {
   std::size_t noise_run = 10;      // for LmaxRule::noise
   std::size_t min_points = 4;      // fewer usable points than this: not applicable
   // Integral ratio and second moment: not applicable when the value changes by more than this
-  // (relative) between the cutoffs 3ℓ_max/4 and ℓ_max. For a truncated exponential the change
-  // exceeds 0.15 only when ℓ_max < 2.5ξ, where truncation has already biased ξ low by > 20 %; a
-  // C that changes sign or has not decayed within the box changes far more (the paper's "ξ too
-  // large to be measured"). Infinite: never decline.
-  double max_cutoff_change = 0.15;
+  // (relative) between the cutoffs 3ℓ_max/4 and ℓ_max. A truncated exponential never changes by
+  // more than 25 % (the limit L → 0, where ξ(L) → L/2), and noise in the tail moves it by tens of
+  // per cent (test_xi_coverage), so 0.5 declines only a ratio that is not a decay length at all:
+  // C changing sign or not decayed within the box (the paper's "ξ too large to be measured"),
+  // and only when the last quarter's ∫C or ∫ℓC differs from zero by more than 3 standard errors.
+  double max_cutoff_change = 0.5;
   bool oz_background = true;       // fit S0/(1+k²ξ²) + B (true) or without B
   double oz_kxi_max = 3.0;         // default k range of the OZ fit: k ≤ oz_kxi_max/ξ, self-consistently
   bool bootstrap = true;
