@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/correlation_result.hpp"
 #include "grancorr/analyze/fft_correlation.hpp"
@@ -62,8 +63,6 @@ std::vector<std::uint64_t> shape2(std::size_t a, std::size_t b) {
 }
 
 double finite_or_nan(double v) { return std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN(); }
-
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 void write_csv(const std::string& dir, const CorrelationResult& r, const std::optional<StructureFactorResult>& sk) {
   std::filesystem::create_directories(dir);
@@ -391,11 +390,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     attrs["compensate"] = fo.compensate;
   }
   if (!o.output.empty()) {
-    formats::Provenance prov;
-    prov.analysis = "corr";
-    prov.command_line = ctx.command_line;
-    prov.options_json = options.dump();
-    for (const auto& p : o.runs) prov.inputs.push_back(formats::InputIdentity::of(p));
+    const formats::Provenance prov = make_provenance("corr", ctx.command_line, options, o.runs);
     write_results(o.output, prov, r, skr, attrs);
   }
   if (!o.csv.empty()) write_csv(o.csv, r, skr);

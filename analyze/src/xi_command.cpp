@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "command_support.hpp"
 #include "commands.hpp"
 #include "run_subcommand.hpp"
 #include "grancorr/analyze/xi_estimators.hpp"
@@ -43,27 +44,12 @@ struct XiCommandOptions {
   bool json = false;
 };
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 nlohmann::json options_json(const XiCommandOptions& o) {
   return {{"input", o.input},         {"estimators", o.estimators},   {"xi_el", o.xi_el},
           {"normalisation", o.normalisation}, {"lmin", num(o.lmin)},   {"lmax", num(o.lmax)},
           {"lmax_rule", o.lmax_rule}, {"kmin", num(o.kmin)},          {"kmax", num(o.kmax)},
           {"noise_sigma", o.noise_sigma}, {"noise_run", o.noise_run}, {"max_cutoff_change", o.max_cutoff_change}, {"oz_background", !o.oz_no_background},
           {"bootstrap", o.bootstrap}, {"seed", o.seed},               {"output", o.output}};
-}
-
-[[noreturn]] void bad(const std::string& file, const std::string& object, const std::string& what) {
-  throw std::runtime_error(file + ": " + object + ": " + what);
-}
-
-std::vector<double> read_vector(const formats::ResultsReader& r, const std::string& file, const std::string& ds,
-                                std::size_t expect) {
-  if (!r.exists(ds)) bad(file, ds, "missing (run `grancorr-analyze corr` first)");
-  auto v = r.read(ds);
-  if (v.shape.size() != 1 || (expect && v.shape[0] != expect))
-    bad(file, ds, fmt::format("expected shape [{}], found rank {} with {} values", expect, v.shape.size(), v.data.size()));
-  return v.data;
 }
 
 // The isotropic C(ℓ) (or C_pair) of a results file, with its block samples when stored.
@@ -164,10 +150,7 @@ std::vector<XiEstimate> estimate_all(const std::string& file, const XiCommandOpt
 }
 
 double attr_double(const formats::ResultsReader& r, const std::string& obj, const std::string& name) {
-  const auto v = r.attribute(obj, name);
-  if (const auto* d = std::get_if<double>(&v)) return *d;
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
-  return std::numeric_limits<double>::quiet_NaN();
+  return number_attribute(r, obj, name).value_or(std::numeric_limits<double>::quiet_NaN());
 }
 
 // ξ_el per estimator: a number (the same for all), or from a reference results file (its stored
@@ -318,12 +301,9 @@ nlohmann::json row_json(const Row& r) {
 
 void write_results(const std::string& out, const XiCommandOptions& o, const CommandContext& ctx,
                    const std::vector<Row>& rows, const XiEl& el, const CutoffScan& scan) {
-  formats::Provenance p;
-  p.analysis = "xi";
-  p.command_line = ctx.command_line;
-  p.options_json = options_json(o).dump();
-  p.inputs.push_back(formats::InputIdentity::of(o.input));
-  if (!el.source.empty() && el.source.rfind("value ", 0) != 0) p.inputs.push_back(formats::InputIdentity::of(o.xi_el));
+  std::vector<std::string> inputs{o.input};
+  if (!el.source.empty() && el.source.rfind("value ", 0) != 0) inputs.push_back(o.xi_el);
+  const formats::Provenance p = make_provenance("xi", ctx.command_line, options_json(o), inputs);
   formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
   w.begin_group("xi", p);
   const std::string g = "/xi";
