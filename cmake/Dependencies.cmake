@@ -55,16 +55,19 @@ find_package(Threads REQUIRED)
 
 # MPI distributes sweeps, batches and frame blocks across ranks (issue 7). A build option, on by
 # default when OpenMPI is found; without it the same commands run serially. The C API is used
-# from C++ (the C++ bindings are deprecated). grancorr_mpi carries the compile definition.
+# from C++: the CXX component without the deprecated C++ bindings (MPI_CXX_SKIP_MPICXX), so that
+# a C++-only project consuming the installed package finds it too. grancorr_mpi carries the
+# compile definition.
 option(GRANCORR_WITH_MPI "Build MPI support (mpirun distributes runs and frame blocks)" ON)
 add_library(grancorr_mpi INTERFACE)
 if(GRANCORR_WITH_MPI)
-  find_package(MPI COMPONENTS C QUIET)
-  if(MPI_C_FOUND)
-    target_link_libraries(grancorr_mpi INTERFACE MPI::MPI_C)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    target_link_libraries(grancorr_mpi INTERFACE MPI::MPI_CXX)
     target_compile_definitions(grancorr_mpi INTERFACE GRANCORR_HAVE_MPI=1)
-    find_program(GRANCORR_MPIEXEC NAMES mpirun mpiexec HINTS ${MPI_C_COMPILER_DIR})
-    message(STATUS "grancorr: MPI enabled (${MPI_C_VERSION}); mpiexec: ${GRANCORR_MPIEXEC}")
+    find_program(GRANCORR_MPIEXEC NAMES mpirun mpiexec HINTS ${MPI_CXX_COMPILER_DIR})
+    message(STATUS "grancorr: MPI enabled (${MPI_CXX_VERSION}); mpiexec: ${GRANCORR_MPIEXEC}")
   else()
     message(STATUS "grancorr: MPI not found (Debian: libopenmpi-dev openmpi-bin); building without it")
     set(GRANCORR_WITH_MPI OFF)
