@@ -251,7 +251,9 @@ void add_aniso_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");
   sub->add_option("-o,--output", opt->output, "Results file to write /aniso into (default: the input)");
   sub->add_flag("--json", opt->json, "Print the results as JSON instead of the summary");
-  sub->callback([opt, &ctx] { run_aniso(*opt, ctx); });
+  sub->callback([opt, &ctx] {
+    if (!ctx.check_only) run_aniso(*opt, ctx);
+  });
 }
 
 }  // namespace grancorr::analyze

@@ -467,7 +467,9 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
                 "(relative to the rms force) is reported as force_check_max_relative_deviation");
   sub->add_flag("--json", o->json, "print a JSON summary on stdout");
   sub->add_flag("-q,--quiet", o->quiet, "no summary table");
-  sub->callback([o, &ctx] { run_corr(*o, ctx); });
+  sub->callback([o, &ctx] {
+    if (!ctx.check_only) run_corr(*o, ctx);
+  });
 }
 
 }  // namespace grancorr::analyze

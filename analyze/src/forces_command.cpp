@@ -408,7 +408,9 @@ void add_forces_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("-o,--output", opt->output, "Results file (HDF5): group /forces, replaced; other groups kept");
   sub->add_option("--csv", opt->csv, "Also write CSV tables into this directory");
   sub->add_flag("--json", opt->json, "Print the summary as JSON instead of text");
-  sub->callback([opt, &ctx] { run_forces(*opt, ctx); });
+  sub->callback([opt, &ctx] {
+    if (!ctx.check_only) run_forces(*opt, ctx);
+  });
 }
 
 }  // namespace grancorr::analyze

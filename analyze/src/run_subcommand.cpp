@@ -68,8 +68,8 @@ int run_subcommand(AddCommand add, const std::vector<std::string>& args, const s
 void check_subcommand_args(AddCommand add, const std::vector<std::string>& args, const std::string& what) {
   CLI::App app{"in-process subcommand (options check)", "grancorr-analyze"};
   CommandContext inner;
+  inner.check_only = true;  // the callbacks stay (they own the options the parser writes into) but do nothing
   add(app, inner);
-  for (auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) sub->callback([] {});
   std::vector<std::string> reversed(args.rbegin(), args.rend());
   try {
     app.parse(reversed);

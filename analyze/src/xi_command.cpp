@@ -464,7 +464,9 @@ void add_xi_command(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");
   sub->add_option("-o,--output", opt->output, "Results file to write /xi into (default: the input)");
   sub->add_flag("--json", opt->json, "Print the results as JSON instead of the table");
-  sub->callback([opt, &ctx] { run_xi(*opt, ctx); });
+  sub->callback([opt, &ctx] {
+    if (!ctx.check_only) run_xi(*opt, ctx);
+  });
 }
 
 }  // namespace grancorr::analyze
