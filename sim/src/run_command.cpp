@@ -206,6 +206,25 @@ std::vector<std::string> run_arguments(const RunOptions& o) {
   return a;
 }
 
+formats::Parameters run_parameters(const Scene& s, const RunOptions& o) {
+  return {{"grain_count", s.grains},
+          {"packing_fraction", s.packing_fraction},
+          {"restitution_normal", s.restitution_normal},
+          {"restitution_tangential", s.restitution_tangential},
+          {"friction", s.friction},
+          {"shear_rate", s.shear_rate},
+          {"time_step", *s.time_step},
+          {"diameter_mean", s.diameter_mean},
+          {"diameter_halfwidth", s.diameter_halfwidth},
+          {"seed", static_cast<std::int64_t>(s.seed)},
+          {"solver_tolerance", s.solver.tolerance},
+          {"solver_max_iterations", s.solver.max_iterations},
+          {"solver_overlap_tolerance", s.solver.overlap_tolerance},
+          {"warmup_strain", o.warmup_strain},
+          {"record_every", o.record_every},
+          {"frames_requested", o.frames}};
+}
+
 int run_simulation(const RunOptions& o, const std::string& command_line) {
   const Scene scene = build_scene(o);
   validate_recording(o);
@@ -246,35 +265,20 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
       std::llround(scene.shear_rate > 0.0 ? o.warmup_strain / (scene.shear_rate * dt) : o.warmup_strain / dt));
   const std::int64_t total_steps = warm_steps + o.frames * o.record_every;
 
-  formats::Parameters params{
-      {"grain_count", scene.grains},
-      {"packing_fraction", scene.packing_fraction},
-      {"restitution_normal", scene.restitution_normal},
-      {"restitution_tangential", scene.restitution_tangential},
-      {"friction", scene.friction},
-      {"shear_rate", scene.shear_rate},
-      {"time_step", dt},
-      {"diameter_mean", scene.diameter_mean},
-      {"diameter_halfwidth", scene.diameter_halfwidth},
-      {"seed", static_cast<std::int64_t>(scene.seed)},
-      {"solver_tolerance", scene.solver.tolerance},
-      {"solver_max_iterations", scene.solver.max_iterations},
-      {"solver_overlap_tolerance", scene.solver.overlap_tolerance},
+  formats::Parameters params = run_parameters(scene, o);
+  params.insert({
       {"solver_stopping_rule", std::string("QM/16: quadratic <= tol, max <= 16 tol, of impulse change per sweep "
                                            "relative to mean impulse; final Jacobi residual <= 16 tol; and no "
                                            "predicted end-of-step overlap above overlap_tolerance x sigma")},
       {"initial_temperature", *scene.initial_temperature},
       {"verlet_skin", *scene.skin},
       {"threads", static_cast<std::int64_t>(scene.threads)},
-      {"warmup_strain", o.warmup_strain},
-      {"record_every", o.record_every},
-      {"frames_requested", o.frames},
       {"density", 1.0},
       {"stress_convention", std::string("pressure tensor, compression positive; shear stress = -stress[0][1]")},
       {"command_line", command_line},
       {"grancorr_version", std::string(formats::version())},
       {"grancorr_revision", std::string(formats::source_revision())},
-  };
+  });
 
   const bool tty = !o.quiet && isatty(fileno(stderr));
   auto last_print = std::chrono::steady_clock::now();

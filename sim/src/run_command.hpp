@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "grancorr/formats/trajectory.hpp"
 #include "grancorr/sim/scene.hpp"
 
 namespace grancorr::sim {
@@ -39,6 +40,10 @@ void validate_recording(const RunOptions& o);
 
 // The `grancorr-sim run` arguments (after "run") that give these options back exactly.
 std::vector<std::string> run_arguments(const RunOptions& o);
+
+// The parameters that define a run's trajectory (scene and recording), as /parameters stores them;
+// the sweep checks an existing file against them. run_simulation adds its provenance entries.
+formats::Parameters run_parameters(const Scene& s, const RunOptions& o);
 
 // Runs the simulation; returns the exit code (0, or 128 + signal after an interruption that left
 // a checkpoint). Throws std::invalid_argument on bad input before any work.

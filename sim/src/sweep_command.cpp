@@ -54,25 +54,6 @@ struct Run {
   int code = INT_MIN;  // child's exit code, or -signal when it was killed
 };
 
-formats::Parameters expected_parameters(const Scene& s, const RunOptions& o) {
-  return {{"grain_count", s.grains},
-          {"packing_fraction", s.packing_fraction},
-          {"restitution_normal", s.restitution_normal},
-          {"restitution_tangential", s.restitution_tangential},
-          {"friction", s.friction},
-          {"shear_rate", s.shear_rate},
-          {"time_step", *s.time_step},
-          {"diameter_mean", s.diameter_mean},
-          {"diameter_halfwidth", s.diameter_halfwidth},
-          {"seed", static_cast<std::int64_t>(s.seed)},
-          {"solver_tolerance", s.solver.tolerance},
-          {"solver_max_iterations", s.solver.max_iterations},
-          {"solver_overlap_tolerance", s.solver.overlap_tolerance},
-          {"warmup_strain", o.warmup_strain},
-          {"record_every", o.record_every},
-          {"frames_requested", o.frames}};
-}
-
 std::string last_line(const std::string& path) {
   std::ifstream in(path);
   std::string line, last;
@@ -284,7 +265,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
     r.log = (dir / fs::path(r.name).replace_extension(".log")).string();
     r.checkpoint = r.options.output + ".ckpt";
     try {
-      r.expected = expected_parameters(build_scene(r.options), r.options);
+      r.expected = run_parameters(build_scene(r.options), r.options);
     } catch (const std::invalid_argument& e) {
       bad_input(fmt::format("run {}: {}", r.name, e.what()));
     }
