@@ -3,12 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
 #include <fmt/format.h>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace grancorr::analyze {
 
@@ -20,13 +25,18 @@ PairBinning::PairBinning(const CorrelationBinning& b)
       nt1(b.n_theta - 1),
       nt(b.n_theta),
       nb(static_cast<int>(b.bins())),
-      count_angle(b.n_theta > 1 && b.n_theta <= kMaxCountedAngles) {
+      count_angle(b.n_theta > 1 && b.n_theta <= kMaxCountedAngles),
+      octant(b.n_theta % 4 == 0 && b.n_theta <= kMaxCountedAngles) {
   // Boundary directions θ_k = kπ/nθ, k = 1..nθ−1 (unit vectors; exact at π/2 by construction).
   for (int k = 0; k < kMaxCountedAngles; ++k) bound_cos[k] = bound_sin[k] = std::numeric_limits<double>::quiet_NaN();
   for (int k = 1; k < nt && k <= kMaxCountedAngles; ++k) {
     const double t = std::numbers::pi * k / nt;
     bound_cos[k - 1] = 2 * k == nt ? 0.0 : std::cos(t);
     bound_sin[k - 1] = 2 * k == nt ? 1.0 : std::sin(t);
+  }
+  // Octant thresholds tan(jπ/nθ), j = 1..nθ/4; the last is the diagonal, exactly 1.
+  if (octant) {
+    for (int j = 1; j <= nt / 4; ++j) octant_tan[j - 1] = 4 * j == nt ? 1.0 : std::tan(std::numbers::pi * j / nt);
   }
 }
 
@@ -76,13 +86,53 @@ inline int counted_angle_bin(double dx, double dy, const PairBinning& k) noexcep
   return c;
 }
 
+// Angle bin for nθ = 4Q by reflection into the octant ψ ∈ [0, π/4]: with a = |dx|, c = |dy| the
+// angle φ = atan2(c, a) ∈ [0, π/2] of the quadrant, ψ = φ (a ≥ c) or π/2 − φ (c > a), and
+// q = #{j : tan ψ ≥ tan(jπ/nθ)} = floor(ψ nθ/π) counted on num ≥ t_j·den (no division). The bin
+// of φ is q, or 2Q − 1 − q for the reflected case; the folded θ is φ when ±(dx, dy) lies in the
+// right quadrant, else π − φ, bin 4Q − 1 − bin(φ). Where ψ nθ/π is an integer (ψ = 0: an axis;
+// q = Q: the diagonal, t_Q = 1 exactly) a reflection maps the bin's closed left edge onto a right
+// edge, hence the + z corrections; every other boundary has an irrational tangent, so no double
+// lies on it and the rounded t_j decide, in the kernel and the reference alike.
+template <int Q>
+inline double octant_angle_bin(double dx, double dy, const double* t) noexcept {
+  const double a = std::fabs(dx), c = std::fabs(dy);
+  const bool swap = c > a;
+  const double num = swap ? a : c, den = swap ? c : a;
+  double q = 0.0;
+  for (int j = 0; j < Q; ++j) q += (num >= t[j] * den) ? 1.0 : 0.0;
+  q = den > 0.0 ? q : 0.0;  // (0, 0): bin 0
+  // Exclusive (q = Q needs num ≥ den > 0); a sum, since GCC 12 does not vectorise (a | b) ? 1 : 0.
+  const double z = (num == 0.0 ? 1.0 : 0.0) + (q == Q ? 1.0 : 0.0);
+  const double bphi = swap ? (2 * Q - 1) - q + z : q;
+  // ±(dx, dy) in the left quadrant of the upper half plane (x < 0 after the fold): signs strictly opposite.
+  const bool left = ((dx < 0.0) & (dy > 0.0)) | ((dx > 0.0) & (dy < 0.0));
+  return left ? (4 * Q - 1) - bphi + z : bphi;
+}
+
+int octant_dispatch(double dx, double dy, const PairBinning& k) noexcept {
+  const double* t = k.octant_tan;
+  switch (k.nt / 4) {
+    case 1: return static_cast<int>(octant_angle_bin<1>(dx, dy, t));
+    case 2: return static_cast<int>(octant_angle_bin<2>(dx, dy, t));
+    case 3: return static_cast<int>(octant_angle_bin<3>(dx, dy, t));
+    case 4: return static_cast<int>(octant_angle_bin<4>(dx, dy, t));
+    case 5: return static_cast<int>(octant_angle_bin<5>(dx, dy, t));
+    case 6: return static_cast<int>(octant_angle_bin<6>(dx, dy, t));
+    case 7: return static_cast<int>(octant_angle_bin<7>(dx, dy, t));
+    default: return static_cast<int>(octant_angle_bin<8>(dx, dy, t));
+  }
+}
+
 // Bin index (without the range test) of a separation with squared length r2.
 template <bool Angle>
 inline int bin_of(double dx, double dy, double r2, const PairBinning& k) noexcept {
   const double q = std::min(std::sqrt(r2) * k.inv_dl, k.nl1);
   int b = static_cast<int>(q) * k.nt;
   if constexpr (Angle) {
-    if (k.count_angle) {
+    if (k.octant) {
+      b += octant_dispatch(dx, dy, k);
+    } else if (k.count_angle) {
       b += counted_angle_bin(dx, dy, k);
     } else {
       const double qt = std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1);
@@ -92,45 +142,110 @@ inline int bin_of(double dx, double dy, double r2, const PairBinning& k) noexcep
   return b;
 }
 
-// One grain (at xi, yi, already shifted by minus the image shift) against grains [0, n).
-// K = 0: no angle; K > 0: the angle bin by counting K boundary directions (nθ − 1 real ones, the
-// rest NaN, which never count), a compile-time count so that the inner loop unrolls and the j
-// loop vectorises; K < 0: the arctangent (nθ > kMaxCountedAngles). The loop runs to n rounded up
-// to a multiple of kLanes (the inputs are padded; lanes ≥ n go to the sinks), so the vector loop
-// never falls into a scalar remainder: at ℓ_max = 5σ the runs are ~10–30 grains and the scalar
-// remainder took half of the kernel's time (perf).
-template <int K>
-void kernel(const double* __restrict X, const double* __restrict Y, const double* __restrict FX,
-            const double* __restrict FY, std::size_t n, double xi, double yi, double fxi, double fyi,
-            const PairBinning& k, std::int32_t* __restrict idx, double* __restrict w) {
-  const double R2 = k.R2, inv_dl = k.inv_dl, nl1 = k.nl1;
-  const int nb = k.nb, nt = k.nt;
-  double bc[K > 0 ? K : 1], bs[K > 0 ? K : 1];
-  for (int b = 0; b < K; ++b) {
-    bc[b] = k.bound_cos[b];
-    bs[b] = k.bound_sin[b];
+// The angle rules as small value types, so that the kernel is instantiated (and inlined into the
+// grain loop, its constants kept in registers) once per rule.
+struct NoAngle {
+  explicit NoAngle(const PairBinning&) {}
+  double operator()(double, double) const noexcept { return 0.0; }
+};
+template <int Q>
+struct OctantAngle {
+  double t[Q];
+  explicit OctantAngle(const PairBinning& k) {
+    for (int j = 0; j < Q; ++j) t[j] = k.octant_tan[j];
   }
-  const std::size_t n8 = (n + kLanes - 1) / kLanes * kLanes;
-  for (std::size_t j = 0; j < n8; ++j) {
-    const double dx = X[j] - xi;
-    const double dy = Y[j] - yi;
-    const double r2 = dx * dx + dy * dy;
-    int b;
-    if constexpr (K > 0) {
-      const bool flip = dy < 0.0 || (dy == 0.0 && dx < 0.0);
-      const double ux = flip ? -dx : dx;
-      const double uy = flip ? -dy : dy;
-      double cnt = 0.0;  // in double: one vector type (compare + masked add)
-      for (int t = 0; t < K; ++t) cnt += (bc[t] * uy - bs[t] * ux >= 0.0) ? 1.0 : 0.0;
-      b = static_cast<int>(std::min(std::sqrt(r2) * inv_dl, nl1)) * nt + static_cast<int>(cnt);
-    } else if constexpr (K < 0) {
-      b = static_cast<int>(std::min(std::sqrt(r2) * inv_dl, nl1)) * nt +
-          static_cast<int>(std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1));
-    } else {
-      b = static_cast<int>(std::min(std::sqrt(r2) * inv_dl, nl1)) * nt;
+  double operator()(double dx, double dy) const noexcept { return octant_angle_bin<Q>(dx, dy, t); }
+};
+// K boundary directions counted (nθ − 1 real ones, the rest NaN, which never count).
+template <int K>
+struct CountedAngle {
+  double bc[K], bs[K];
+  explicit CountedAngle(const PairBinning& k) {
+    for (int b = 0; b < K; ++b) {
+      bc[b] = k.bound_cos[b];
+      bs[b] = k.bound_sin[b];
     }
-    idx[j] = (r2 < R2 && j < n) ? b : nb + static_cast<int>(j & 7u);
-    w[j] = fxi * FX[j] + fyi * FY[j];
+  }
+  double operator()(double dx, double dy) const noexcept {
+    const bool flip = dy < 0.0 || (dy == 0.0 && dx < 0.0);
+    const double ux = flip ? -dx : dx;
+    const double uy = flip ? -dy : dy;
+    double cnt = 0.0;  // in double: one vector type (compare + masked add)
+    for (int t = 0; t < K; ++t) cnt += (bc[t] * uy - bs[t] * ux >= 0.0) ? 1.0 : 0.0;
+    return cnt;
+  }
+};
+struct AtanAngle {
+  double scale, nt1;
+  explicit AtanAngle(const PairBinning& k) : scale(k.theta_scale), nt1(k.nt1) {}
+  double operator()(double dx, double dy) const noexcept { return std::min(folded_angle_inline(dx, dy) * scale, nt1); }
+};
+
+// Pairs within ℓ_max waiting to be binned, per thread: separations and F^i·F^j. Filling it
+// first and binning a whole batch afterwards keeps the square root, the angle and the scatter to
+// the pairs in range (at ℓ_max = 5σ a grain's runs are ~10–20 candidates, a quarter of them out
+// of range, and a fixed vector length wasted a third of the lanes on padding). 1024 pairs: the
+// batch stays in L1 with the histogram.
+constexpr std::size_t kBatch = 1024;
+
+struct PairBatch {
+  alignas(64) double dx[kBatch + kLanes] = {};
+  alignas(64) double dy[kBatch + kLanes] = {};
+  alignas(64) double w[kBatch + kLanes] = {};
+  alignas(64) std::int32_t idx[kBatch + kLanes] = {};
+  std::size_t m = 0;
+};
+
+// Appends the grains j ∈ [0, n) with |ℓ| < ℓ_max (ℓ = r_j − (xi, yi); the caller has shifted
+// grain i by minus the image shift) to the batch, calling flush() whenever it might overflow.
+// With AVX-512: eight candidates at a time, the in-range lanes packed by vcompresspd (register
+// form; the memory form is slow on Zen 4) and stored contiguously. The inputs are padded by
+// kLanes, so whole vectors can be loaded past n; the tail lanes are masked off.
+template <class Flush>
+inline void collect(const double* __restrict X, const double* __restrict Y, const double* __restrict FX,
+                    const double* __restrict FY, std::size_t n, double xi, double yi, double fxi, double fyi, double R2,
+                    PairBatch& B, Flush&& flush) {
+#if defined(__AVX512F__)
+  const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi);
+  const __m512d vfx = _mm512_set1_pd(fxi), vfy = _mm512_set1_pd(fyi), vR2 = _mm512_set1_pd(R2);
+  for (std::size_t j = 0; j < n; j += kLanes) {
+    if (B.m > kBatch - kLanes) flush();
+    const std::size_t left = n - j;
+    const auto tail = static_cast<__mmask8>(left >= kLanes ? 0xFFu : (1u << left) - 1u);
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(X + j), vxi);
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(Y + j), vyi);
+    const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 in = _mm512_mask_cmp_pd_mask(tail, r2, vR2, _CMP_LT_OQ);
+    const __m512d w = _mm512_add_pd(_mm512_mul_pd(vfx, _mm512_loadu_pd(FX + j)), _mm512_mul_pd(vfy, _mm512_loadu_pd(FY + j)));
+    _mm512_storeu_pd(B.dx + B.m, _mm512_maskz_compress_pd(in, dx));
+    _mm512_storeu_pd(B.dy + B.m, _mm512_maskz_compress_pd(in, dy));
+    _mm512_storeu_pd(B.w + B.m, _mm512_maskz_compress_pd(in, w));
+    B.m += static_cast<std::size_t>(__builtin_popcount(in));
+  }
+#else
+  for (std::size_t j = 0; j < n; ++j) {
+    const double dx = X[j] - xi, dy = Y[j] - yi;
+    if (!(dx * dx + dy * dy < R2)) continue;
+    if (B.m == kBatch) flush();
+    B.dx[B.m] = dx;
+    B.dy[B.m] = dy;
+    B.w[B.m] = fxi * FX[j] + fyi * FY[j];
+    ++B.m;
+  }
+#endif
+}
+
+// The (ℓ,θ) bin of every pair of the batch (a vectorised loop run to a whole number of vectors;
+// the padding lanes hold finite stale values and are not scattered).
+template <class Angle>
+void bin_batch(PairBatch& B, double inv_dl, double nl1, int nt, const Angle& angle) {
+  const std::size_t m8 = (B.m + kLanes - 1) / kLanes * kLanes;
+  const double* __restrict DX = B.dx;
+  const double* __restrict DY = B.dy;
+  std::int32_t* __restrict idx = B.idx;
+  for (std::size_t j = 0; j < m8; ++j) {
+    const double dx = DX[j], dy = DY[j];
+    idx[j] = static_cast<int>(std::min(std::sqrt(dx * dx + dy * dy) * inv_dl, nl1)) * nt + static_cast<int>(angle(dx, dy));
   }
 }
 
@@ -138,7 +253,7 @@ void kernel(const double* __restrict X, const double* __restrict Y, const double
 // consecutive pairs go to different copies: neighbouring grains j usually fall in the same bin,
 // and a single accumulator made every add wait for the previous store (bench_corr: ~1.3× at
 // ℓ_max = 5σ and at the box limit).
-constexpr std::size_t kCopies = 4;
+constexpr std::size_t kCopies = 2;
 
 inline void scatter(const std::int32_t* idx, const double* w, std::size_t n, double* hist) {
   for (std::size_t j = 0; j < n; ++j) {
@@ -166,6 +281,7 @@ int pair_bin(double dx, double dy, const PairBinning& k) noexcept {
 
 int angle_bin(double dx, double dy, const PairBinning& k) noexcept {
   if (k.nt <= 1) return 0;
+  if (k.octant) return octant_dispatch(dx, dy, k);
   if (k.count_angle) return counted_angle_bin(dx, dy, k);
   return static_cast<int>(std::min(folded_angle_inline(dx, dy) * k.theta_scale, k.nt1));
 }
@@ -179,6 +295,119 @@ void check_l_max(const CorrelationBinning& b, const formats::LeesEdwardsBox& box
         b.l_max(), lim, box.Lx, box.Ly, box.offset));
   }
 }
+
+namespace {
+
+// Cell geometry (bench_corr at ℓ_max = 5σ–20σ): rows of height ≈ ℓ_max/3 in y, narrow columns
+// ≈ ℓ_max/8 along the rows. Per grain and row the candidates are the one contiguous run of cells
+// that meets the chord of the ℓ_max circle at the row's nearest edge, so the searched area
+// exceeds the half disc only by a thin staircase (≈ 1.3× instead of the 9/π of a 3 × 3 cell
+// stencil), and the per-run overhead is paid once per grain and row.
+constexpr double kRowsPerLmax = 3.0;
+constexpr double kColumnsPerLmax = 8.0;
+
+// The sorted grains and their cells, as the pair pass sees them.
+struct Layout {
+  const double *X, *Y, *FX, *FY;          // sorted by cell, padded by kLanes
+  const std::int32_t* cell_start;         // M1·M2 + 1, row-major (row = s2 band, column = s1 band)
+  const std::int32_t *row_of, *col_of;    // per sorted grain
+  int M1 = 1, M2 = 1, n2 = 0;             // columns, rows, rows above searched
+  double Lx = 0, Ly = 0, D = 0, R = 0;    // lattice [[Lx, D], [0, Ly]], ℓ_max
+  double row_h = 0, cols_per_u = 0;       // Ly/M2, M1/Lx
+  const double *row_dlo, *row_dhi;        // per row: the range of D·s2 over it
+};
+
+// Grains [i0, i1) against their half stencil, into hist; returns the distances evaluated.
+// Row o2 above grain i's row (unwrapped: o2 = 0 is its own row, where only grains after i in
+// memory order count, so each unordered pair of a row is met once): the row is at least
+// dy = (its lower edge − y_i) away, so only |dx| < c = sqrt(ℓ_max² − dy²) can be within
+// ℓ_max; in the fractional frame x = u + D·s2 (u = Lx·s1 the position along the row), so the
+// cells to search are those whose u band meets [x_i − c − (D s2)_max, x_i + c − (D s2)_min] of
+// the row, in unwrapped columns: each period of M1 columns is one image shift Lx, each period
+// of M2 rows one shift (D, Ly). The margins (1e-10 Lx in u, 1e-9 Ly in dy) only add candidates,
+// which the kernel's |ℓ| < ℓ_max test rejects; they absorb the rounding of the cell assignment.
+template <class Angle>
+std::uint64_t pair_pass(const Layout& L, const PairBinning& pb, std::size_t i0, std::size_t i1, double* hist,
+                        PairBatch& B) {
+  const Angle angle(pb);
+  const double R2 = pb.R2, inv_dl = pb.inv_dl, nl1 = pb.nl1;
+  const int nt = pb.nt;
+  const double eps_u = 1e-10 * L.Lx, eps_y = 1e-9 * L.Ly;
+  const std::int64_t M1 = L.M1;
+  auto flush = [&] {
+    bin_batch(B, inv_dl, nl1, nt, angle);
+    scatter(B.idx, B.w, B.m, hist);
+    B.m = 0;
+  };
+  std::uint64_t evaluated = 0;
+  for (std::size_t i = i0; i < i1; ++i) {
+    const double xi = L.X[i], yi = L.Y[i], fxi = L.FX[i], fyi = L.FY[i];
+    const int r = L.row_of[i];
+    const std::int64_t ci = L.col_of[i];
+    int rr = r, m2 = 0;  // target row (wrapped) and its image count
+    for (int o2 = 0; o2 <= L.n2; ++o2, ++rr) {
+      if (rr == L.M2) {
+        rr = 0;
+        ++m2;
+      }
+      const double dy_min = o2 == 0 ? 0.0 : std::max(0.0, (r + o2) * L.row_h - yi - eps_y);
+      const double c2 = R2 - dy_min * dy_min;
+      if (c2 <= 0.0) break;  // this row and all above are out of reach
+      const double c = std::sqrt(c2) + eps_u;
+      const double sxr = m2 * L.D, sy = m2 * L.Ly;
+      const auto rs = static_cast<std::size_t>(rr);
+      std::int64_t col_hi = static_cast<std::int64_t>(std::floor((xi + c - sxr - L.row_dlo[rs]) * L.cols_per_u));
+      std::int64_t col = static_cast<std::int64_t>(std::floor((xi - c - sxr - L.row_dhi[rs]) * L.cols_per_u));
+      if (o2 == 0) {
+        col = ci;  // the own row starts at the own cell, after grain i
+        col_hi = std::max(col_hi, ci);
+      }
+      bool own = o2 == 0;
+      const std::size_t base = rs * static_cast<std::size_t>(M1);
+      while (col <= col_hi) {
+        // Columns wrap with period M1, one image shift Lx per period (usually m1 = 0 or ±1).
+        const std::int64_t m1 = col >= 0 && col < M1 ? 0 : floor_div(col, M1);
+        const std::int64_t last = std::min<std::int64_t>(col_hi, (m1 + 1) * M1 - 1);
+        const auto ja0 = static_cast<std::size_t>(L.cell_start[base + static_cast<std::size_t>(col - m1 * M1)]);
+        const auto jb = static_cast<std::size_t>(L.cell_start[base + static_cast<std::size_t>(last - m1 * M1) + 1]);
+        const std::size_t ja = own ? i + 1 : ja0;
+        own = false;
+        col = last + 1;
+        if (ja >= jb) continue;
+        const std::size_t n = jb - ja;
+        const double sx = static_cast<double>(m1) * L.Lx + sxr;
+        collect(L.X + ja, L.Y + ja, L.FX + ja, L.FY + ja, n, xi - sx, yi - sy, fxi, fyi, R2, B, flush);
+        evaluated += n;
+      }
+    }
+  }
+  flush();
+  return evaluated;
+}
+
+using PassFn = std::uint64_t (*)(const Layout&, const PairBinning&, std::size_t, std::size_t, double*, PairBatch&);
+
+PassFn choose_pass(const PairBinning& k) {
+  if (k.nt <= 1) return &pair_pass<NoAngle>;
+  if (k.octant) {
+    switch (k.nt / 4) {
+      case 1: return &pair_pass<OctantAngle<1>>;
+      case 2: return &pair_pass<OctantAngle<2>>;
+      case 3: return &pair_pass<OctantAngle<3>>;
+      case 4: return &pair_pass<OctantAngle<4>>;
+      case 5: return &pair_pass<OctantAngle<5>>;
+      case 6: return &pair_pass<OctantAngle<6>>;
+      case 7: return &pair_pass<OctantAngle<7>>;
+      default: return &pair_pass<OctantAngle<8>>;
+    }
+  }
+  if (k.nt <= 8) return &pair_pass<CountedAngle<7>>;
+  if (k.nt <= 16) return &pair_pass<CountedAngle<15>>;
+  if (k.nt <= 32) return &pair_pass<CountedAngle<31>>;
+  return &pair_pass<AtanAngle>;
+}
+
+}  // namespace
 
 DirectCorrelator::DirectCorrelator(const CorrelationBinning& binning, int threads)
     : binning_(binning), pb_(binning) {
@@ -198,42 +427,42 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   if (N < 2) return;
 
   // The lattice h = [[Lx, D],[0, Ly]], D = offset in [−Lx/2, Lx/2).
-  const double Lx = f.box.Lx, Ly = f.box.Ly;
-  const double D = f.box.offset >= 0.5 * Lx ? f.box.offset - Lx : f.box.offset;
-  const double R = binning_.l_max();
-  const double d1 = Lx * Ly / std::hypot(D, Ly);  // spacing of the planes s1 = const
-  const double d2 = Ly;                          // spacing of the planes s2 = const
-  const double area = Lx * Ly;
-  // Cell width: ~25 grains per cell on average (long inner loops; the stencil rows are clipped to
-  // the chord of the circle per grain, so wide cells cost little), within [R/4, R/2] (bench_corr:
-  // 1.3–1.5× faster at ℓ_max = 5σ–10σ than R/4 alone, the same at 20σ).
-  const double w = std::clamp(std::sqrt(25.0 * area / static_cast<double>(N)), 0.25 * R, 0.5 * R);
-  const double R2 = R * R;
-  const int M1 = static_cast<int>(std::clamp(std::floor(d1 / w), 1.0, 4096.0));
-  const int M2 = static_cast<int>(std::clamp(std::floor(d2 / w), 1.0, 4096.0));
-  const int n1 = static_cast<int>(std::ceil(M1 * R / d1 * (1.0 + 1e-12)));
-  const int n2 = static_cast<int>(std::ceil(M2 * R / d2 * (1.0 + 1e-12)));
-  stats_.cells_x = M1;
-  stats_.cells_y = M2;
-  stats_.stencil_x = n1;
-  stats_.stencil_y = n2;
-  const std::size_t ncell = static_cast<std::size_t>(M1) * static_cast<std::size_t>(M2);
+  Layout L;
+  L.Lx = f.box.Lx;
+  L.Ly = f.box.Ly;
+  L.D = f.box.offset >= 0.5 * L.Lx ? f.box.offset - L.Lx : f.box.offset;
+  L.R = binning_.l_max();
+  // At most ~4 cells per grain (memory and cell_start traffic), at least one row and column.
+  const double max_cells = std::max(64.0, 4.0 * static_cast<double>(N));
+  L.M2 = static_cast<int>(std::clamp(std::floor(L.Ly * kRowsPerLmax / L.R), 1.0, 4096.0));
+  L.M1 = static_cast<int>(std::clamp(std::floor(L.Lx * kColumnsPerLmax / L.R), 1.0,
+                                     std::max(1.0, std::floor(max_cells / L.M2))));
+  L.row_h = L.Ly / L.M2;
+  L.cols_per_u = L.M1 / L.Lx;
+  // Rows above whose lower edge can be within ℓ_max (the pass stops earlier when out of reach).
+  L.n2 = static_cast<int>(std::ceil(L.R / L.row_h)) + 1;
+  stats_.cells_x = L.M1;
+  stats_.cells_y = L.M2;
+  stats_.stencil_x = static_cast<int>(std::ceil(L.R * L.cols_per_u));
+  stats_.stencil_y = L.n2;
+  const auto M1 = static_cast<std::size_t>(L.M1);
+  const std::size_t ncell = M1 * static_cast<std::size_t>(L.M2);
 
   // Fractional coordinates, cells, counting sort.
   cell_of_.resize(N);
   std::vector<double> s1(N), s2(N);
   for (std::size_t i = 0; i < N; ++i) {
-    double b2 = f.y[i] / Ly;
-    double b1 = (f.x[i] - D * b2) / Lx;
+    double b2 = f.y[i] / L.Ly;
+    double b1 = (f.x[i] - L.D * b2) / L.Lx;
     b1 -= std::floor(b1);
     b2 -= std::floor(b2);
     if (b1 >= 1.0) b1 = 0.0;
     if (b2 >= 1.0) b2 = 0.0;
     s1[i] = b1;
     s2[i] = b2;
-    const int c1 = std::min(M1 - 1, static_cast<int>(b1 * M1));
-    const int c2 = std::min(M2 - 1, static_cast<int>(b2 * M2));
-    cell_of_[i] = c2 * M1 + c1;
+    const int c1 = std::min(L.M1 - 1, static_cast<int>(b1 * L.M1));
+    const int c2 = std::min(L.M2 - 1, static_cast<int>(b2 * L.M2));
+    cell_of_[i] = c2 * L.M1 + c1;
   }
   cell_start_.assign(ncell + 1, 0);
   for (std::size_t i = 0; i < N; ++i) ++cell_start_[static_cast<std::size_t>(cell_of_[i]) + 1];
@@ -248,89 +477,46 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   Y_.assign(N + kLanes, 0.0);
   FX_.assign(N + kLanes, 0.0);
   FY_.assign(N + kLanes, 0.0);
+  row_of_.resize(N);
+  col_of_.resize(N);
   for (std::size_t k = 0; k < N; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
-    X_[k] = Lx * s1[i] + D * s2[i];
-    Y_[k] = Ly * s2[i];
+    X_[k] = L.Lx * s1[i] + L.D * s2[i];
+    Y_[k] = L.Ly * s2[i];
     FX_[k] = f.fx[i];
     FY_[k] = f.fy[i];
+    row_of_[k] = cell_of_[i] / L.M1;
+    col_of_[k] = cell_of_[i] - row_of_[k] * L.M1;
   }
+  L.X = X_.data();
+  L.Y = Y_.data();
+  L.FX = FX_.data();
+  L.FY = FY_.data();
+  L.cell_start = cell_start_.data();
+  std::vector<double> dlo(static_cast<std::size_t>(L.M2)), dhi(static_cast<std::size_t>(L.M2));
+  for (int r = 0; r < L.M2; ++r) {
+    const double d0 = L.D * r / L.M2, d1 = L.D * (r + 1) / L.M2;
+    dlo[static_cast<std::size_t>(r)] = std::min(d0, d1);
+    dhi[static_cast<std::size_t>(r)] = std::max(d0, d1);
+  }
+  L.row_dlo = dlo.data();
+  L.row_dhi = dhi.data();
+  L.row_of = row_of_.data();
+  L.col_of = col_of_.data();
 
-  // Partition the cells among threads by grain count.
+  // Threads take equal contiguous ranges of the sorted grains (the work per grain is its
+  // neighbourhood's, nearly uniform; whole rows per thread would leave a thread idle when the
+  // box has only a few rows).
   const int T = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), std::max<std::size_t>(1, N / 256)));
-  std::vector<std::size_t> cell_split(static_cast<std::size_t>(T) + 1, 0);
-  {
-    std::size_t c = 0;
-    for (int t = 1; t < T; ++t) {
-      const auto target = static_cast<std::int32_t>(N * static_cast<std::size_t>(t) / static_cast<std::size_t>(T));
-      while (c < ncell && cell_start_[c + 1] <= target) ++c;
-      cell_split[static_cast<std::size_t>(t)] = c;
-    }
-    cell_split[static_cast<std::size_t>(T)] = ncell;
-  }
-
+  const PassFn pass = choose_pass(pb_);
   std::vector<std::uint64_t> cand(static_cast<std::size_t>(T), 0);
   auto work = [&](int t) {
     auto& hist = hist_[static_cast<std::size_t>(t)];
     hist.assign(2 * kCopies * (nb + 8), 0.0);
-    std::vector<std::int32_t> idx(N + kLanes);
-    std::vector<double> wt(N + kLanes);
-    std::uint64_t evaluated = 0;
-    const int nt = binning_.n_theta;
-    auto* kern = nt <= 1 ? &kernel<0> : nt <= 8 ? &kernel<7> : nt <= 16 ? &kernel<15> : nt <= 32 ? &kernel<31> : &kernel<-1>;
-    for (std::size_t c = cell_split[static_cast<std::size_t>(t)]; c < cell_split[static_cast<std::size_t>(t) + 1]; ++c) {
-      const auto a = static_cast<std::size_t>(cell_start_[c]);
-      const auto b = static_cast<std::size_t>(cell_start_[c + 1]);
-      if (a == b) continue;
-      const int c1 = static_cast<int>(c % static_cast<std::size_t>(M1));
-      const int c2 = static_cast<int>(c / static_cast<std::size_t>(M1));
-      for (int o2 = 0; o2 <= n2; ++o2) {
-        const std::int64_t row = c2 + o2;
-        const std::int64_t m2 = floor_div(row, M2);
-        const std::int64_t rr = row - m2 * M2;
-        // The target row, unwrapped: s2 ∈ [row/M2, (row+1)/M2); its cells' x extent depends on s2.
-        const double s2lo = static_cast<double>(row) / M2, s2hi = static_cast<double>(row + 1) / M2;
-        const double dlo = std::min(D * s2lo, D * s2hi), dhi = std::max(D * s2lo, D * s2hi);
-        const double sx2 = static_cast<double>(m2) * D;
-        const double sy = static_cast<double>(m2) * Ly;
-        const std::int64_t lo_st = c1 + (o2 == 0 ? 0 : -n1);
-        const std::int64_t hi_st = c1 + n1;
-        for (std::size_t i = a; i < b; ++i) {
-          // Clip the stencil row to the chord of the ℓ_max circle: a grain of the row is at least
-          // dy_min above grain i, so |dx| ≤ sqrt(R² − dy_min²). Only shrinks the visited set, and
-          // keeps every pair within R (the test suite compares with the O(N²) reference).
-          const double dy_min = o2 == 0 ? 0.0 : std::max(0.0, Ly * s2lo - Y_[i]);
-          const double c2sq = R2 - dy_min * dy_min;
-          if (c2sq < 0.0) continue;
-          const double chord = std::sqrt(c2sq) * (1.0 + 1e-12) + 1e-12 * Lx;
-          const auto col_lo = std::max<std::int64_t>(
-              lo_st, static_cast<std::int64_t>(std::ceil((X_[i] - chord - dhi) * M1 / Lx)) - 1);
-          const auto col_hi =
-              std::min<std::int64_t>(hi_st, static_cast<std::int64_t>(std::floor((X_[i] + chord - dlo) * M1 / Lx)));
-          // Row 0 always starts at the own cell (pairs j > i in it), whatever rounding says.
-          std::int64_t col = o2 == 0 ? c1 : col_lo;
-          while (col <= col_hi) {
-            const std::int64_t m1 = floor_div(col, M1);
-            const std::int64_t rc0 = col - m1 * M1;
-            const std::int64_t last = std::min<std::int64_t>(col_hi, (m1 + 1) * M1 - 1);
-            const std::int64_t rc1 = last - m1 * M1;
-            const bool own = (o2 == 0 && col == c1);  // the segment that starts with the own cell
-            const auto ja0 = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(rr * M1 + rc0)]);
-            const auto jb = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(rr * M1 + rc1 + 1)]);
-            const double sx = static_cast<double>(m1) * Lx + sx2;
-            col = last + 1;
-            const std::size_t ja = own ? i + 1 : ja0;
-            if (ja >= jb) continue;
-            const std::size_t n = jb - ja;
-            kern(X_.data() + ja, Y_.data() + ja, FX_.data() + ja, FY_.data() + ja, n, X_[i] - sx, Y_[i] - sy, FX_[i],
-                 FY_[i], pb_, idx.data(), wt.data());
-            scatter(idx.data(), wt.data(), n, hist.data());
-            evaluated += n;
-          }
-        }
-      }
-    }
-    cand[static_cast<std::size_t>(t)] = evaluated;
+    auto batch = std::make_unique<PairBatch>();
+    const std::size_t i0 = N * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
+    const std::size_t i1 = N * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
+    cand[static_cast<std::size_t>(t)] = pass(L, pb_, i0, i1, hist.data(), *batch);
   };
   if (T == 1) {
     work(0);

@@ -61,9 +61,10 @@ TEST_CASE("folded_angle matches std::atan2 folded into 0..pi", "[corr][direct]")
 TEST_CASE("angle_bin (counted boundaries) equals floor(folded angle * ntheta / pi)", "[corr][direct]") {
   std::mt19937_64 rng(2);
   std::normal_distribution<double> g(0.0, 1.0);
-  for (int nt : {2, 3, 7, 16, 31, 32, 33, 64}) {
+  for (int nt : {2, 3, 4, 7, 8, 12, 16, 24, 28, 31, 32, 33, 64}) {
     const PairBinning k(CorrelationBinning::make(10.0, 0.1, nt));
     CHECK(k.count_angle == (nt <= kMaxCountedAngles));
+    CHECK(k.octant == (nt % 4 == 0 && nt <= kMaxCountedAngles));
     int mismatches = 0, near = 0;
     for (int s = 0; s < 100000; ++s) {
       const double dx = g(rng), dy = g(rng);
@@ -84,6 +85,26 @@ TEST_CASE("angle_bin (counted boundaries) equals floor(folded angle * ntheta / p
     CHECK(angle_bin(-1.0, 1e-9, k) == nt - 1);
     CHECK(angle_bin(1.0, -1e-9, k) == nt - 1);
     CHECK(angle_bin(0.3, 0.7, k) == angle_bin(-0.3, -0.7, k));
+    // Directions on the bin edges that a double can hold exactly: the axes and, for nθ a multiple
+    // of 4, the diagonals (where the octant reflection must keep the left-closed convention).
+    // Exact by construction without the arctangent only (nθ ≤ kMaxCountedAngles).
+    if (!k.count_angle) continue;
+    CHECK(angle_bin(0.0, 2.5, k) == nt / 2);
+    CHECK(angle_bin(0.0, -2.5, k) == nt / 2);
+    if (k.octant) {
+      CHECK(angle_bin(1.5, 1.5, k) == nt / 4);
+      CHECK(angle_bin(-1.5, -1.5, k) == nt / 4);
+      CHECK(angle_bin(-1.5, 1.5, k) == 3 * nt / 4);
+      CHECK(angle_bin(1.5, -1.5, k) == 3 * nt / 4);
+      // Just off the diagonals and the y axis, on either side.
+      const double e = 1e-9;
+      CHECK(angle_bin(1.5, 1.5 - e, k) == nt / 4 - 1);
+      CHECK(angle_bin(1.5 - e, 1.5, k) == nt / 4);
+      CHECK(angle_bin(-1.5, 1.5 - e, k) == 3 * nt / 4);
+      CHECK(angle_bin(-1.5 + e, 1.5, k) == 3 * nt / 4 - 1);
+      CHECK(angle_bin(e, 1.0, k) == nt / 2 - 1);
+      CHECK(angle_bin(-e, 1.0, k) == nt / 2);
+    }
   }
 }
 
@@ -94,7 +115,7 @@ TEST_CASE("cell-list direct equals the O(N^2) reference at offsets near 0, Lx/2 
     const auto f = random_frame(700, Lx, Ly, off, 17 + static_cast<std::uint64_t>(off * 1000));
     const double lim = f.box.max_unique_separation();
     for (double lmax : {2.5, 0.5 * lim, lim}) {
-      for (int nt : {1, 7}) {
+      for (int nt : {1, 7, 16}) {  // no angle, counted boundaries, the octant rule
         const auto b = CorrelationBinning::make(lmax, 0.1, nt);
         FrameHistogram ref, got1, got2;
         brute_force_histogram(f, b, ref);

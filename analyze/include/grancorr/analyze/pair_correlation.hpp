@@ -39,6 +39,8 @@ struct PairBinning {
   int nt = 1;
   int nb = 0;            // bins; indices ≥ nb are the out-of-range sinks
   bool count_angle = false;  // 1 < nθ ≤ kMaxCountedAngles: bin θ by counting boundaries
+  bool octant = false;       // nθ a multiple of 4 (≤ kMaxCountedAngles): count only one octant's boundaries
+  double octant_tan[kMaxCountedAngles / 4] = {};  // tan(jπ/nθ), j = 1..nθ/4 (the last exactly 1)
   double bound_cos[kMaxCountedAngles] = {};  // cos, sin of the boundaries θ_k = kπ/nθ, k = 1..nθ−1
   double bound_sin[kMaxCountedAngles] = {};
   explicit PairBinning(const CorrelationBinning& b);
@@ -50,7 +52,9 @@ double folded_angle(double dx, double dy) noexcept;
 // The (ℓ,θ) bin of separation (dx, dy), or −1 when |ℓ| ≥ ℓ_max.
 int pair_bin(double dx, double dy, const PairBinning& k) noexcept;
 // The θ bin alone: floor(θ nθ/π) of the folded angle, found without an arctangent for
-// nθ ≤ kMaxCountedAngles (by the side of each bin boundary direction the vector lies on).
+// nθ ≤ kMaxCountedAngles (by the side of each bin boundary direction the vector lies on; for nθ
+// a multiple of 4 the direction is first reflected into the octant 0 ≤ ψ ≤ π/4, which needs
+// only nθ/4 comparisons, and the bin reflected back; the axes and diagonals are exact).
 int angle_bin(double dx, double dy, const PairBinning& k) noexcept;
 
 // Throws std::invalid_argument (one line) when ℓ_max exceeds box.max_unique_separation().
@@ -79,7 +83,7 @@ class DirectCorrelator {
   DirectStats stats_;
   // Sorted structure of arrays and cell starts, reused between frames.
   std::vector<double> X_, Y_, FX_, FY_;
-  std::vector<std::int32_t> cell_start_, cell_of_, order_;
+  std::vector<std::int32_t> cell_start_, cell_of_, order_, row_of_, col_of_;
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
 };
 
