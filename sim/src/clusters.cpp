@@ -1,8 +1,11 @@
 #include "grancorr/sim/clusters.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <numeric>
-#include <thread>
+#include <vector>
+
+#include "grancorr/sim/worker_team.hpp"
 
 namespace grancorr::sim {
 
@@ -41,9 +44,13 @@ void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Cluste
 }
 
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, int threads, bool apply_warm, std::int32_t only_round) {
+                          const SolverSettings& settings, WorkerTeam& team, bool apply_warm, std::int32_t only_round) {
   const bool fric = law.frictional();
-  auto solve_one = [&](std::size_t q, SolveStats& st) {
+  const bool teamwork = team.size() > 1 && !fric;
+  auto big = [&](std::size_t q) {
+    return teamwork && static_cast<std::size_t>(cl.start[q + 1] - cl.start[q]) >= kTeamClusterContacts;
+  };
+  auto solve_one = [&](std::size_t q, SolveStats& st, WorkerTeam* whole) {
     const auto first = static_cast<std::size_t>(cl.start[q]), last = static_cast<std::size_t>(cl.start[q + 1]);
     if (only_round >= 0) {
       bool dirty = false;
@@ -76,27 +83,67 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
       return;
     }
     if (apply_warm) apply_impulses(g, c, first, last, fric);
-    st.merge(solve_cluster(g, c, first, last, law, settings));
+    st.merge(solve_cluster(g, c, first, last, law, settings, whole));
   };
   const std::size_t n = cl.count();
   SolveStats total;
-  if (threads <= 1 || n < 2) {
-    for (std::size_t q = 0; q < n; ++q) solve_one(q, total);
+  if (team.size() <= 1) {
+    for (std::size_t q = 0; q < n; ++q) solve_one(q, total, nullptr);
     return total;
   }
+  // A large cluster (the giant cluster of a dense flow) goes either to the whole team, before the
+  // others, or first into the queue for one thread while the rest take the small clusters; which
+  // is faster is measured (split_choice.hpp: the result is the same bit for bit either way).
+  using clock = std::chrono::steady_clock;
+  std::vector<std::size_t> queue;
+  queue.reserve(n);
+  std::vector<double> alone_s(static_cast<std::size_t>(team.size()), 0.0);
+  std::vector<std::int64_t> alone_updates(static_cast<std::size_t>(team.size()), 0);
+  for (std::size_t q = 0; q < n; ++q) {
+    if (!big(q)) continue;
+    if (team.split.team_next()) {
+      const auto t0 = clock::now();
+      SolveStats one;
+      solve_one(q, one, &team);
+      if (one.contact_updates > 0)
+        team.split.record(true, std::chrono::duration<double>(clock::now() - t0).count(), one.contact_updates);
+      total.merge(one);
+    } else {
+      queue.push_back(q);
+    }
+  }
+  const std::size_t n_alone = queue.size();
+  for (std::size_t q = 0; q < n; ++q)
+    if (!big(q)) queue.push_back(q);
   // Clusters are independent, so dynamic scheduling cannot change any result; the statistics
   // are maxima and integer sums, which do not depend on the order either.
   std::atomic<std::size_t> next{0};
-  std::vector<SolveStats> part(static_cast<std::size_t>(threads));
-  auto work = [&](std::size_t t) {
-    for (std::size_t q = next.fetch_add(1); q < n; q = next.fetch_add(1)) solve_one(q, part[t]);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, static_cast<std::size_t>(t));
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const auto& p : part) total.merge(p);
+  std::vector<SolveStats> part(static_cast<std::size_t>(team.size()));
+  team.run([&](int t) {
+    const auto tt = static_cast<std::size_t>(t);
+    for (std::size_t r = next.fetch_add(1); r < queue.size(); r = next.fetch_add(1)) {
+      if (r >= n_alone) {
+        solve_one(queue[r], part[tt], nullptr);
+        continue;
+      }
+      const auto t0 = clock::now();
+      const std::int64_t before = part[tt].contact_updates;
+      solve_one(queue[r], part[tt], nullptr);
+      alone_s[tt] += std::chrono::duration<double>(clock::now() - t0).count();
+      alone_updates[tt] += part[tt].contact_updates - before;
+    }
+  });
+  for (std::size_t t = 0; t < part.size(); ++t) {
+    total.merge(part[t]);
+    if (alone_updates[t] > 0) team.split.record(false, alone_s[t], alone_updates[t]);
+  }
   return total;
+}
+
+SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
+                          const SolverSettings& settings, int threads, bool apply_warm, std::int32_t only_round) {
+  WorkerTeam team(threads);
+  return solve_clusters(g, c, cl, law, settings, team, apply_warm, only_round);
 }
 
 }  // namespace grancorr::sim
@@ -105,6 +152,12 @@ namespace grancorr::sim {
 
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
                       int threads) {
+  WorkerTeam team(threads);
+  return solve_step(g, c, cl, law, settings, team);
+}
+
+SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
+                      WorkerTeam& team) {
   const std::size_t n = c.size();
   // Round 0: impacting contacts and those with a warm start; the others start dormant with P = 0.
   std::vector<std::int32_t> order;
@@ -123,7 +176,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
   c.permute(order);
   group_clusters(g.size(), c, n_live, cl);
-  SolveStats total = solve_clusters(g, c, cl, law, settings, threads, true, -1);
+  SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
   for (std::int32_t round = 1; n_live < n; ++round) {
     order.clear();
     for (std::size_t k = 0; k < n_live; ++k) order.push_back(static_cast<std::int32_t>(k));
@@ -140,7 +193,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     c.permute(order);
     n_live = grown;
     group_clusters(g.size(), c, n_live, cl);
-    total.merge(solve_clusters(g, c, cl, law, settings, threads, false, round));
+    total.merge(solve_clusters(g, c, cl, law, settings, team, false, round));
     total.rounds = round;
   }
   // The clusters cover the live contacts; dormant ones (P = 0) are appended as their own ranges so

@@ -1,7 +1,10 @@
 #include "grancorr/sim/nlgs.hpp"
 
+#include "grancorr/sim/worker_team.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace grancorr::sim {
 
@@ -178,46 +181,104 @@ struct PackedContact {
   std::int32_t a, b;
   double nx, ny, bias, inv_w, target, pn, gap;  // 64 bytes: one cache line per contact
 };
+
+// Sweep order of a packed cluster. Large clusters (≥ kTeamClusterContacts contacts) are cut at a
+// height y_s into two bands of about equal contact counts; a grain belongs to the band of its y.
+// A sweep is then: the contacts inside band 0, those inside band 1, the seam contacts (one grain
+// in each band, including those across the periodic y boundary). The two bands share no grain, so
+// their sweeps commute: two threads sweep them at once and the result is that of one thread
+// sweeping band 0 then band 1; the seam (a few % of the contacts) is swept by one thread after a
+// barrier. Two barriers per sweep: a split of every colour over the threads needed one per colour
+// (~8 per sweep) and, measured, lost badly on a loaded machine where each barrier may wait for a
+// descheduled partner. Smaller clusters are one range (part 2). Within each part, contacts are
+// grouped by a greedy edge colouring (no two contacts of a colour share a grain), each colour in
+// contact order: still sequential Gauss–Seidel, but consecutive solves rarely touch the same
+// grain, so one does not wait for the previous one's velocity store (latency-bound otherwise).
+// Deterministic: depends only on the cluster's contacts and positions, not on the thread count.
+constexpr int kParts = 3;
+
 struct PackedScratch {
   std::vector<std::int32_t> local_of, global;
   std::vector<double> v, im;
   std::vector<PackedContact> pc, sorted;
-  std::vector<std::int32_t> order;  // sorted[r] is the cluster's contact first + order[r]
-  std::vector<std::uint64_t> used;  // per local grain: colours of its contacts so far
-  std::vector<std::int32_t> colour, count;
+  std::vector<std::int32_t> order, tmp;  // pc[r] is the cluster's contact first + order[r]
+  std::vector<std::uint64_t> used;       // per local grain: colours of its contacts so far
+  std::vector<std::int32_t> colour, count, part_of;
+  std::size_t part_begin[kParts + 1] = {};  // part p holds the contacts [part_begin[p], part_begin[p+1])
+  SweepNorms norms[2][kParts];     // per part, of the sweeps of odd/even parity
+  std::vector<Residual> res_part;  // per thread
 };
 
-// Sweep order: contacts grouped by a greedy edge colouring (no two contacts of a colour share a
-// grain), each colour in the cluster's order. Gauss–Seidel stays sequential and exact; what
-// changes is that consecutive contacts rarely touch the same grain, so a local solve no longer
-// waits for the previous one's velocity store (the sweep was latency-bound on that chain).
-// Deterministic: depends only on the cluster's contact order.
-void colour_order(PackedScratch& w, std::size_t ng) {
-  const std::size_t m = w.pc.size();
-  w.used.assign(ng, 0);
-  w.colour.resize(m);
-  int n_colours = 0;
+// Height strips of the band cut.
+constexpr std::size_t kStrips = 64;
+
+// Orders the cluster's contacts by part (band 0, band 1, seam), stable; w.order[r] = contact r's
+// index in the cluster, w.part_of[r] its part.
+void band_order(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t first, std::size_t last) {
+  const std::size_t m = last - first;
+  w.order.resize(m);
+  w.part_of.assign(m, 2);
+  if (m < kTeamClusterContacts) {
+    for (std::size_t k = 0; k < m; ++k) w.order[k] = static_cast<std::int32_t>(k);
+    return;
+  }
+  double lo = g.y[static_cast<std::size_t>(c.i[first])], hi = lo;
+  for (std::size_t k = first; k < last; ++k) {
+    lo = std::min(lo, g.y[static_cast<std::size_t>(c.i[k])]);
+    hi = std::max(hi, g.y[static_cast<std::size_t>(c.i[k])]);
+  }
+  // The cut: the strip boundary where the contacts (by grain i's height) reach half.
+  const double scale = hi > lo ? static_cast<double>(kStrips) / (hi - lo) : 0.0;
+  w.count.assign(kStrips, 0);
+  for (std::size_t k = first; k < last; ++k)
+    ++w.count[std::min<std::size_t>(kStrips - 1, static_cast<std::size_t>((g.y[static_cast<std::size_t>(c.i[k])] - lo) * scale))];
+  std::size_t cut = 0, below = 0;
+  while (cut < kStrips && 2 * below < m) below += static_cast<std::size_t>(w.count[cut++]);
+  const double ys = scale > 0.0 ? lo + static_cast<double>(cut) / scale : hi;
+  std::size_t fill[kParts + 1] = {};
   for (std::size_t k = 0; k < m; ++k) {
+    const bool a_up = g.y[static_cast<std::size_t>(c.i[first + k])] >= ys;
+    const bool b_up = g.y[static_cast<std::size_t>(c.j[first + k])] >= ys;
+    w.part_of[k] = a_up != b_up ? 2 : (a_up ? 1 : 0);
+    ++fill[w.part_of[k] + 1];
+  }
+  for (int p = 0; p < kParts; ++p) fill[p + 1] += fill[p];
+  w.tmp.resize(m);
+  for (std::size_t k = 0; k < m; ++k) w.tmp[fill[w.part_of[k]]++] = static_cast<std::int32_t>(k);
+  w.order.swap(w.tmp);
+  for (std::size_t r = 0; r < m; ++r) w.tmp[r] = w.part_of[static_cast<std::size_t>(w.order[r])];
+  w.part_of.swap(w.tmp);
+}
+
+// Greedy edge colouring of the contacts [r0, r1) of w.pc and their stable grouping by colour
+// (w.order follows).
+void colour_range(PackedScratch& w, std::size_t ng, std::size_t r0, std::size_t r1) {
+  w.used.assign(ng, 0);
+  w.colour.resize(r1 - r0);
+  int n_colours = 0;
+  for (std::size_t k = r0; k < r1; ++k) {
     const auto a = static_cast<std::size_t>(w.pc[k].a), b = static_cast<std::size_t>(w.pc[k].b);
     const std::uint64_t free = ~(w.used[a] | w.used[b]);
-    // A grain with > 63 contacts cannot occur for discs; the last colour then takes the rest.
+    // A grain with > 63 contacts cannot occur for discs; the last colour then takes the rest
+    // (only the order of a sequential sweep, so sharing a grain there is harmless).
     const int col = free == 0 ? 63 : std::min(63, __builtin_ctzll(free));
     w.used[a] |= std::uint64_t{1} << col;
     w.used[b] |= std::uint64_t{1} << col;
-    w.colour[k] = col;
+    w.colour[k - r0] = col;
     n_colours = std::max(n_colours, col + 1);
   }
   w.count.assign(static_cast<std::size_t>(n_colours) + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) ++w.count[static_cast<std::size_t>(w.colour[k]) + 1];
+  for (std::size_t k = 0; k < r1 - r0; ++k) ++w.count[static_cast<std::size_t>(w.colour[k]) + 1];
   for (int c = 0; c < n_colours; ++c) w.count[static_cast<std::size_t>(c) + 1] += w.count[static_cast<std::size_t>(c)];
-  w.order.resize(m);
-  w.sorted.resize(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const auto r = static_cast<std::size_t>(w.count[static_cast<std::size_t>(w.colour[k])]++);
-    w.order[r] = static_cast<std::int32_t>(k);
+  w.sorted.resize(r1 - r0);
+  w.tmp.resize(r1 - r0);
+  for (std::size_t k = r0; k < r1; ++k) {
+    const auto r = static_cast<std::size_t>(w.count[static_cast<std::size_t>(w.colour[k - r0])]++);
+    w.tmp[r] = w.order[k];
     w.sorted[r] = w.pc[k];
   }
-  w.pc.swap(w.sorted);
+  std::copy(w.sorted.begin(), w.sorted.end(), w.pc.begin() + static_cast<std::ptrdiff_t>(r0));
+  std::copy(w.tmp.begin(), w.tmp.end(), w.order.begin() + static_cast<std::ptrdiff_t>(r0));
 }
 thread_local PackedScratch scratch;
 
@@ -259,9 +320,11 @@ Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v
   return {r, ov};
 }
 
-SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                        const SolverSettings& settings) {
-  PackedScratch& w = scratch;
+// Gathers contacts [first, last) into the scratch: parts and colours. Local grain numbers
+// follow the first touch in part order, so the bands' velocities sit in separate ranges of w.v
+// (two threads then rarely write the same cache line).
+void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t first, std::size_t last,
+          const ContactLaw& law) {
   if (w.local_of.size() < g.size()) w.local_of.assign(g.size(), -1);
   w.global.clear();
   w.pc.clear();
@@ -273,7 +336,9 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
     }
     return l;
   };
-  for (std::size_t k = first; k < last; ++k) {
+  band_order(w, g, c, first, last);
+  for (const std::int32_t r : w.order) {
+    const std::size_t k = first + static_cast<std::size_t>(r);
     PackedContact q{};
     q.a = slot(c.i[k]);
     q.b = slot(c.j[k]);
@@ -287,7 +352,15 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
     w.pc.push_back(q);
   }
   const std::size_t ng = w.global.size(), m = w.pc.size();
-  colour_order(w, ng);
+  std::size_t r0 = 0;
+  for (int p = 0; p < kParts; ++p) {
+    std::size_t r1 = r0;
+    while (r1 < m && w.part_of[r1] == p) ++r1;
+    w.part_begin[p] = r0;
+    if (r1 > r0) colour_range(w, ng, r0, r1);
+    r0 = r1;
+  }
+  w.part_begin[kParts] = m;
   w.v.resize(2 * ng);
   w.im.resize(ng);
   for (std::size_t l = 0; l < ng; ++l) {
@@ -296,51 +369,128 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
     w.v[2 * l + 1] = g.cy[gi];
     w.im[l] = g.inv_mass[gi];
   }
+}
+
+// Scatters impulses and velocities back and clears the map entries used (the scratch stays all −1
+// between calls).
+void unpack(PackedScratch& w, Grains& g, Contacts& c, std::size_t first) {
+  for (std::size_t r = 0; r < w.pc.size(); ++r) c.pn[first + static_cast<std::size_t>(w.order[r])] = w.pc[r].pn;
+  for (std::size_t l = 0; l < w.global.size(); ++l) {
+    const auto gi = static_cast<std::size_t>(w.global[l]);
+    g.cx[gi] = w.v[2 * l];
+    g.cy[gi] = w.v[2 * l + 1];
+    w.local_of[gi] = -1;
+  }
+}
+
+// The largest Jacobi change and predicted overlap over all contacts, computed in contiguous
+// shares by every thread of the team and combined by max (exact in any order; std::max(acc, x)
+// from 0 skips a NaN the same way whatever the split).
+Residual residual_team(PackedScratch& w, double dt, WorkerTeam* team, int t) {
+  const int T = team ? team->size() : 1;
+  const std::size_t m = w.pc.size();
+  const std::size_t k0 = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
+  const std::size_t k1 = m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
+  const Residual mine = residual_packed(w.pc.data() + k0, k1 - k0, w.v.data(), dt);
+  if (T == 1) return mine;
+  w.res_part[static_cast<std::size_t>(t)] = mine;
+  team->sync();
+  Residual r;
+  for (const Residual& p : w.res_part) {
+    r.impulse = std::max(r.impulse, p.impulse);
+    r.overlap = std::max(r.overlap, p.overlap);
+  }
+  team->sync();  // res_part may be rewritten by the next call only after everyone has read it
+  return r;
+}
+
+// The sweeps of one packed cluster to the stopping rule, run by every thread t of the team (or by
+// one thread with team == nullptr): band 0 on thread 0, band 1 on thread 1 (or 0), barrier, the
+// seam on thread 0, barrier. The norms are summed per part, then over the parts in order, by
+// every thread alike: the same sums, hence the same decisions and the same result, for any team
+// size. norms[] alternates between sweeps, so a thread may start sweep k+1 while another still
+// reads the sums of sweep k (it cannot reach sweep k+2 before that one passes a barrier).
+SolveStats iterate_packed(PackedScratch& w, const ContactLaw& law, const SolverSettings& settings, WorkerTeam* team,
+                          int t) {
+  const int T = team ? team->size() : 1;
+  const std::size_t m = w.pc.size();
+  auto sweep_part = [&](int p, SweepNorms* norms) {
+    const std::size_t k0 = w.part_begin[p], k1 = w.part_begin[p + 1];
+    norms[p] = sweep_packed(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), law.dt);
+  };
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(m);
   const double tol = settings.tolerance, n = static_cast<double>(m), dt = law.dt;
   bool done = false;
-  double mean_p = 0.0;
   for (std::int64_t it = 1; it <= settings.max_iterations && !done; ++it) {
-    const SweepNorms s = sweep_packed(w.pc.data(), m, w.v.data(), w.im.data(), dt);
+    SweepNorms* norms = w.norms[it & 1];
+    if (T == 1) {
+      for (int p = 0; p < kParts; ++p) sweep_part(p, norms);
+    } else {
+      if (t < 2) sweep_part(t, norms);
+      team->sync();
+      if (t == 0) sweep_part(2, norms);
+      team->sync();
+    }
+    // One running sum per part, combined in part order: for a cluster of one part this is the
+    // plain running sum over the sweep (0 + x is exact).
+    SweepNorms s;
+    for (int p = 0; p < kParts; ++p) {
+      s.sum_dp2 += norms[p].sum_dp2;
+      s.max_dp = std::max(s.max_dp, norms[p].max_dp);
+      s.sum_p += norms[p].sum_p;
+      s.overlap = std::max(s.overlap, norms[p].overlap);
+      s.active += norms[p].active;
+    }
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(m);
     if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;
-    mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
-    const Residual res = residual_packed(w.pc.data(), m, w.v.data(), dt);
+    const double mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
+    const Residual res = residual_team(w, dt, team, t);
     st.residual = s.active > 0 ? res.impulse / mean_p : (res.impulse == 0.0 ? 0.0 : 1.0);
     st.overlap = res.overlap;
     done = (s.active > 0 ? res.impulse <= 16.0 * tol * mean_p : res.impulse == 0.0) &&
            res.overlap <= law.overlap_tolerance;
   }
   if (!done) {
+    const Residual res = residual_team(w, dt, team, t);
     double sum_p = 0.0;
     std::int64_t active = 0;
     for (const auto& q : w.pc) {
       sum_p += q.pn;
       active += q.pn > 0.0;
     }
-    const Residual res = residual_packed(w.pc.data(), m, w.v.data(), dt);
     st.residual = active > 0 ? res.impulse / (sum_p / static_cast<double>(active)) : (res.impulse == 0.0 ? 0.0 : 1.0);
     st.overlap = res.overlap;
     st.capped_clusters = 1;
   }
-  // Scatter back and clear the map entries used (the scratch stays all −1 between calls).
-  for (std::size_t r = 0; r < m; ++r) c.pn[first + static_cast<std::size_t>(w.order[r])] = w.pc[r].pn;
-  for (std::size_t l = 0; l < ng; ++l) {
-    const auto gi = static_cast<std::size_t>(w.global[l]);
-    g.cx[gi] = w.v[2 * l];
-    g.cy[gi] = w.v[2 * l + 1];
-    w.local_of[gi] = -1;
+  return st;
+}
+
+SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
+                        const SolverSettings& settings, WorkerTeam* team) {
+  PackedScratch& w = scratch;
+  pack(w, g, c, first, last, law);
+  SolveStats st;
+  if (team && team->size() > 1) {
+    w.res_part.assign(static_cast<std::size_t>(team->size()), Residual{});
+    team->run([&](int t) {
+      const SolveStats mine = iterate_packed(w, law, settings, team, t);
+      if (t == 0) st = mine;
+    });
+  } else {
+    st = iterate_packed(w, law, settings, nullptr, 0);
   }
+  unpack(w, g, c, first);
   return st;
 }
 
 }  // namespace
 
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings) {
-  if (!law.frictional() && last - first >= 16) return solve_packed(g, c, first, last, law, settings);
+                         const SolverSettings& settings, WorkerTeam* team) {
+  if (!law.frictional() && last - first >= 16)
+    return solve_packed(g, c, first, last, law, settings, last - first >= kTeamClusterContacts ? team : nullptr);
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(last - first);
   const bool fric = law.frictional();

@@ -27,6 +27,7 @@ void Simulation::init() {
   law_.dt = *scene_.time_step;
   law_.overlap_tolerance = scene_.solver.overlap_tolerance * scene_.diameter_mean;
   nl_.skin = *scene_.skin;
+  team_ = std::make_unique<WorkerTeam>(scene_.threads);
   d_max_ = 2.0 * (g_.size() ? *std::max_element(g_.radius.begin(), g_.radius.end()) : 0.0);
 }
 
@@ -57,7 +58,7 @@ void Simulation::detect() {
 }
 
 void Simulation::solve() {
-  stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, scene_.threads);
+  stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, *team_);
   capped_total_ += stats_.capped_clusters;
   capped_since_record_ += stats_.capped_clusters > 0;
   // Warm start of the next step: this step's impulses, per listed pair (0 for pairs not in contact).

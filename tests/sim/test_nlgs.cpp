@@ -137,3 +137,54 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
     CHECK(c.E_after < c.E_before);
   }
 }
+
+#include "grancorr/sim/clusters.hpp"
+#include "grancorr/sim/stepper.hpp"
+#include "grancorr/sim/worker_team.hpp"
+
+TEST_CASE("the team sweep of a giant cluster equals the one-thread coloured sweep bit for bit", "[sim][nlgs]") {
+  // A dense frictionless flow (ν = 0.8): most contacts form one cluster above the team threshold.
+  Scene s;
+  s.grains = 2500;
+  s.packing_fraction = 0.8;
+  s.seed = 11;
+  Simulation sim(s);
+  sim.run(test::sanitized ? 5 : 30);
+  sim.free_flight();
+  sim.detect();
+  const Grains g0 = sim.grains();
+  const Contacts c0 = sim.contacts();
+  auto solve = [&](int threads, int way, Grains& g, Contacts& c, std::int64_t& team_solves) {
+    g = g0;
+    c = c0;
+    Clusters cl;
+    WorkerTeam team(threads);
+    team.split.force(way);
+    const SolveStats st = solve_step(g, c, cl, sim.law(), sim.scene().solver, team);
+    team_solves = team.split.samples(true);
+    return st;
+  };
+  Grains g1, g;
+  Contacts c1, c;
+  std::int64_t team_solves = 0;
+  const SolveStats ref = solve(1, -1, g1, c1, team_solves);
+  REQUIRE(static_cast<std::size_t>(ref.largest_cluster) >= kTeamClusterContacts);
+  REQUIRE(ref.iterations > 5);  // a real Gauss–Seidel solve, not a single pass
+  for (const int threads : {2, 3}) {
+    for (const int way : {1, 0}) {
+      INFO("threads = " << threads << ", way = " << (way ? "team" : "one thread per cluster"));
+      const SolveStats st = solve(threads, way, g, c, team_solves);
+      if (way == 1) CHECK(team_solves >= 1);  // the team path ran (samples are team solves)
+      else CHECK(team_solves == 0);
+      // Bit for bit: the bands commute and the norms are summed in the same blocks and order.
+      CHECK(c.pn == c1.pn);
+      CHECK(g.cx == g1.cx);
+      CHECK(g.cy == g1.cy);
+      CHECK(st.iterations == ref.iterations);
+      CHECK(st.contact_updates == ref.contact_updates);
+      CHECK(st.residual == ref.residual);
+      CHECK(st.overlap == ref.overlap);
+      CHECK(st.rounds == ref.rounds);
+    }
+  }
+}

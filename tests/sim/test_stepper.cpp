@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <utility>
 
 #include "grancorr/sim/stepper.hpp"
 #include "sim_test_util.hpp"
@@ -139,6 +140,40 @@ TEST_CASE("results do not depend on the thread count", "[sim][stepper]") {
   CHECK(a.grains().x == b.grains().x);
   CHECK(a.grains().cx == b.grains().cx);
   CHECK(a.grains().omega == b.grains().omega);
+}
+
+TEST_CASE("a dense frictionless run with a giant cluster is the same on 1, 2 and 3 threads, bit for bit",
+          "[sim][stepper]") {
+  // ν = 0.8, 2500 grains: the giant cluster is above the team threshold, so with 2 and 3 threads
+  // it is swept by the team (forced, so that the check does not depend on the machine's load)
+  // or by one thread (the measured choice, whichever it makes).
+  Scene s;
+  s.grains = 2500;
+  s.packing_fraction = 0.8;
+  s.seed = 4;
+  const std::int64_t steps = test::sanitized ? 10 : 30;
+  Simulation ref(s);
+  const Grains start = ref.grains();  // the packing, made once
+  const auto box = ref.box();
+  ref.run(steps);
+  for (const auto& [threads, way] : {std::pair{2, 1}, std::pair{3, 1}, std::pair{2, -1}}) {
+    {
+      s.threads = threads;
+      Simulation b(s, start, box);
+      b.team().split.force(way);
+      b.run(steps);
+      INFO("threads = " << threads << (way == 1 ? ", team forced" : ", measured choice"));
+      if (way == 1) CHECK(b.team().split.samples(true) >= steps);  // at least one team solve per step
+      CHECK(b.grains().x == ref.grains().x);
+      CHECK(b.grains().y == ref.grains().y);
+      CHECK(b.grains().cx == ref.grains().cx);
+      CHECK(b.grains().cy == ref.grains().cy);
+      CHECK(b.contacts().pn == ref.contacts().pn);
+      CHECK(b.observables().solver_iterations == ref.observables().solver_iterations);
+      CHECK(b.observables().solver_residual == ref.observables().solver_residual);
+      CHECK(b.observables().pressure() == ref.observables().pressure());
+    }
+  }
 }
 
 // KNOWN LIMITATION: at ν = 0.84 (reachable by the packing, test_packing.cpp) the flows of a few

@@ -9,6 +9,7 @@
 
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/nlgs.hpp"
+#include "grancorr/sim/worker_team.hpp"
 
 namespace grancorr::sim {
 
@@ -26,8 +27,14 @@ inline void group_clusters(std::size_t n_grains, Contacts& c, Clusters& out) {
 }
 
 // Solves the clusters that contain a contact with round == only_round (every cluster when
-// only_round < 0), on `threads` threads. With apply_warm, the contacts' impulses are first added
-// to the velocities (warm start); otherwise they are assumed to be in the velocities already.
+// only_round < 0), on the team's threads: frictionless clusters of ≥ kTeamClusterContacts
+// contacts one after another by the whole team (nlgs.hpp), the others one per thread. With
+// apply_warm, the contacts' impulses are first added to the velocities (warm start); otherwise
+// they are assumed to be in the velocities already. The result is the same for any team size.
+SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
+                          const SolverSettings& settings, WorkerTeam& team, bool apply_warm = true,
+                          std::int32_t only_round = -1);
+// The same on a team of `threads` threads made for this call.
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
                           const SolverSettings& settings, int threads, bool apply_warm = true,
                           std::int32_t only_round = -1);
@@ -37,6 +44,8 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
 // checked against its target, the violated ones join, and only the clusters they touch are
 // solved again, until no dormant contact is violated. Dormant contacts never link clusters, which
 // keeps clusters small; the check guarantees the result is the same law on all candidates.
+SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
+                      WorkerTeam& team);
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
                       int threads);
 

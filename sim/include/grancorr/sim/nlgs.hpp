@@ -14,6 +14,7 @@
 // criteria are relative or lengths, so the solve is invariant under a scaling of all velocities
 // with 1/dt (Bagnold invariance holds bit for bit).
 // A cluster that reaches max_iterations sweeps is reported as capped.
+#include <cstddef>
 #include <cstdint>
 
 #include "grancorr/sim/contacts.hpp"
@@ -45,9 +46,19 @@ LocalImpulse local_solve_coulomb(double u0n, double u0t, double target_n, double
 // Applies the warm-start impulses of contacts [first, last) to the grain velocities.
 void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t last, bool frictional);
 
+class WorkerTeam;
+
+// Frictionless clusters of at least this many contacts are cut into two bands of grains and a
+// seam (nlgs.cpp); with a team, two threads sweep the bands at once, one the seam, with a barrier
+// between (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
+inline constexpr std::size_t kTeamClusterContacts = 1024;
+
 // Solves contacts [first, last) (one connected cluster, warm start already applied) to the
-// stopping rule; updates impulses and grain velocities.
+// stopping rule; updates impulses and grain velocities. With a team (used for frictionless
+// clusters of ≥ kTeamClusterContacts contacts), its threads work on the cluster together; the
+// result is bit for bit the same as without: the bands share no grain, and the norms are summed
+// per band and seam, combined in a fixed order, whatever the team size.
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings);
+                         const SolverSettings& settings, WorkerTeam* team = nullptr);
 
 }  // namespace grancorr::sim

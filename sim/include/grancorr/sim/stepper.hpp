@@ -9,6 +9,7 @@
 // Every stage is homogeneous in (γ̇, velocities, 1/dt), so a run at 2γ̇ with dt/2 is the same
 // trajectory in strain, bit for bit (tests/sim/test_stepper.cpp).
 #include <cstdint>
+#include <memory>
 
 #include "grancorr/formats/lees_edwards.hpp"
 #include "grancorr/sim/cell_list.hpp"
@@ -18,6 +19,7 @@
 #include "grancorr/sim/observables.hpp"
 #include "grancorr/sim/packing.hpp"
 #include "grancorr/sim/scene.hpp"
+#include "grancorr/sim/worker_team.hpp"
 
 namespace grancorr::sim {
 
@@ -60,6 +62,8 @@ class Simulation {
   void mark_recorded() noexcept { capped_since_record_ = 0; }
   [[nodiscard]] const PackingStats& packing() const noexcept { return packing_; }
   [[nodiscard]] double alert() const noexcept { return alert_; }
+  // The run's worker threads (scene.threads) and their measured split choice.
+  [[nodiscard]] WorkerTeam& team() noexcept { return *team_; }
 
   // For checkpoints: restores the counters that are not part of the grains or the box.
   void restore_counters(std::int64_t step, std::int64_t capped_total, std::int64_t capped_since_record) noexcept {
@@ -87,6 +91,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t capped_total_ = 0;
   std::int64_t capped_since_record_ = 0;
+  std::unique_ptr<WorkerTeam> team_;  // scene.threads workers, kept for the whole run
 };
 
 }  // namespace grancorr::sim
