@@ -3,11 +3,16 @@
 namespace grancorr::sim {
 
 namespace {
+// Spin length before yielding (a pause is ~10–50 ns: a few to ~25 µs, about one band sweep of a
+// 2500-grain cluster), and yields before sleeping. Measured on the shared machine: 4000 spins
+// burnt 10× the 1-thread CPU per step when the partner was descheduled.
+constexpr int kSpins = 500, kYields = 10;
+
 // Waits until pred() holds: a short spin (the other threads are usually microseconds away inside a
 // solve), then yielding the core, so that a descheduled partner on a loaded machine gets it.
 template <class Pred>
 void spin_then_yield(Pred pred) noexcept {
-  for (int k = 0; k < 4000; ++k) {
+  for (int k = 0; k < kSpins; ++k) {
     if (pred()) return;
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
@@ -47,7 +52,7 @@ void WorkerTeam::helper(int t) noexcept {
   std::uint32_t seen = 0;
   for (;;) {
     // Idle: spin a little (the next job often follows within microseconds), then sleep.
-    for (int k = 0; k < 20000 && generation_.load(std::memory_order_acquire) == seen; ++k) {
+    for (int k = 0; k < 4 * kSpins && generation_.load(std::memory_order_acquire) == seen; ++k) {
 #if defined(__x86_64__) || defined(__i386__)
       __builtin_ia32_pause();
 #endif
@@ -73,13 +78,13 @@ void WorkerTeam::sync() noexcept {
   }
   // Spin, then yield, then sleep: a partner descheduled on a loaded machine is not waited for
   // by burning the core it needs.
-  for (int k = 0; k < 4000; ++k) {
+  for (int k = 0; k < kSpins; ++k) {
     if (phase_.load(std::memory_order_acquire) != phase) return;
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
   }
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < kYields; ++k) {
     if (phase_.load(std::memory_order_acquire) != phase) return;
     std::this_thread::yield();
   }

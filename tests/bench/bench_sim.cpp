@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <map>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -37,6 +38,7 @@ struct Timing {
   double sweep_updates_per_s = 0;  // local solves per CPU second of the solve stage alone (1 thread)
   double T = 0, p = 0, tau = 0, mean_force = 0;
   std::int64_t capped = 0, tile = 1;
+  double team_share = 0;  // share of the giant-cluster solves done by the whole team (≥ 2 threads)
 };
 
 // The initial state of scene s: packed directly when N ≤ max_pack, else tiled k × k from a packing
@@ -83,10 +85,13 @@ Simulation make_simulation(const Scene& s, std::int64_t max_pack, std::int64_t& 
   return Simulation(s, std::move(g), grancorr::formats::LeesEdwardsBox{L, L, 0.0});
 }
 
-Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_pack = 10000) {
+// split_way: how a giant cluster is solved on ≥ 2 threads (split_choice.hpp): 1 whole team,
+// 0 one thread, −1 measured. The team's measured choice is reported as the share of team solves.
+Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_pack = 10000, int split_way = -1) {
   Timing t;
   auto t0 = std::chrono::steady_clock::now();
   Simulation sim = make_simulation(s, max_pack, t.tile);
+  sim.team().split.force(split_way);
   t.pack_s = seconds_since(t0);
   sim.run(warm);
   std::int64_t updates = 0, its = 0;
@@ -135,6 +140,9 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   t.tau /= n;
   t.mean_force = force_n ? force_sum / static_cast<double>(force_n) : 0.0;
   t.capped = sim.capped_total();
+  const auto& sp = sim.team().split;
+  const auto total = sp.samples(true) + sp.samples(false);
+  t.team_share = total > 0 ? static_cast<double>(sp.samples(true)) / static_cast<double>(total) : 0.0;
   return t;
 }
 }  // namespace
@@ -148,12 +156,19 @@ int main(int argc, char** argv) {
   std::vector<double> error_nus{0.6, 0.8, 0.83};
   double nu = 0.8, tol = 1e-4;
   bool threads = false, errors = false;
+  std::vector<std::string> splits{"auto"};
+  const std::map<std::string, int> split_ways{{"auto", -1}, {"team", 1}, {"alone", 0}};
   app.add_option("--sizes", sizes, "grain counts")->capture_default_str();
   app.add_option("--steps", steps, "timed steps per case")->capture_default_str();
   app.add_option("--warm", warm, "untimed steps before timing")->capture_default_str();
   app.add_option("--nu", nu, "packing fraction")->capture_default_str();
   app.add_option("--tolerance", tol, "solver tolerance")->capture_default_str();
   app.add_flag("--threads", threads, "also time 2 threads");
+  app.add_option("--split", splits,
+                 "with --threads: how the giant cluster is solved on 2 threads, one row each: auto (measured "
+                 "choice), team (both threads, two bands), alone (one thread, the other takes small clusters)")
+      ->check(CLI::IsMember({"auto", "team", "alone"}))
+      ->capture_default_str();
   app.add_option("--max-pack", max_pack, "largest N packed directly; larger N are tiled k x k from N/k^2")
       ->capture_default_str();
   app.add_flag("--errors", errors, "tolerance / dt against observables (N = 1000, the packing fractions of --error-nu)");
@@ -164,20 +179,29 @@ int main(int argc, char** argv) {
   fmt::print("# nu = {}, e = 0.5, mu = 0, shear rate 1, default dt (2e-3), tolerance {}\n", nu, tol);
   fmt::print("# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
   fmt::print("# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
-  fmt::print("{:>8} {:>4} {:>3} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10} {:>8} {:>10} {:>8} {:>8}\n", "N", "tile",
-             "thr", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s", "mean_it", "s/strain", "p",
-             "capped");
+  fmt::print("# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
+             "# on 2 threads (team share: the share of its solves done by both threads)\n");
+  fmt::print("{:>8} {:>4} {:>3} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} {:>6} {:>6}\n",
+             "N", "tile", "thr", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s", "mean_it",
+             "s/strain", "cpu_s/strain", "p", "capped", "split", "team");
   for (const auto n : sizes) {
-    for (int th = 1; th <= (threads ? 2 : 1); ++th) {
+    std::vector<std::pair<int, std::string>> cases{{1, "-"}};
+    if (threads)
+      for (const auto& w : splits) cases.emplace_back(2, w);
+    for (const auto& [th, way] : cases) {
       Scene s;
       s.grains = n;
       s.packing_fraction = nu;
       s.solver.tolerance = tol;
       s.threads = th;
-      const Timing t = measure(s, warm, steps, max_pack);
-      fmt::print("{:>8} {:>4} {:>3} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>12.3g} {:>10.3g} {:>8.1f} {:>10.2f} {:>8.1f} {:>8}\n",
-                 n, t.tile, th, t.pack_s, t.ms_per_step, t.cpu_ms_per_step, t.us_per_grain_step, t.updates_per_s,
-                 t.sweep_updates_per_s, t.mean_iterations, t.ms_per_step * 1e-3 / *resolved(s).time_step, t.p, t.capped);
+      const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
+      const double dt = *resolved(s).time_step;
+      fmt::print(
+          "{:>8} {:>4} {:>3} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>12.3g} {:>10.3g} {:>8.1f} {:>10.2f} {:>12.2f} {:>8.1f} "
+          "{:>8} {:>6} {:>6.2f}\n",
+          n, t.tile, th, t.pack_s, t.ms_per_step, t.cpu_ms_per_step, t.us_per_grain_step, t.updates_per_s,
+          t.sweep_updates_per_s, t.mean_iterations, t.ms_per_step * 1e-3 / dt, t.cpu_ms_per_step * 1e-3 / dt, t.p,
+          t.capped, way, t.team_share);
       std::fflush(stdout);  // long runs: each row as soon as it is measured
     }
   }
