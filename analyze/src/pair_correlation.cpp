@@ -249,11 +249,11 @@ void bin_batch(PairBatch& B, double inv_dl, double nl1, int nt, const Angle& ang
   }
 }
 
-// Each bin holds kCopies interleaved {sum, count} accumulators (one cache line for 4) and
-// consecutive pairs go to different copies: neighbouring grains j usually fall in the same bin,
-// and a single accumulator made every add wait for the previous store (bench_corr: ~1.3× at
-// ℓ_max = 5σ and at the box limit).
-constexpr std::size_t kCopies = 2;
+// Each bin holds kCopies interleaved {sum, count} accumulators and consecutive pairs go to
+// different copies, so that pairs falling in the same bin do not wait for each other's store.
+// With the cell runs of grains sorted by column, consecutive pairs of a batch rarely share a bin,
+// and one copy (a 4× smaller histogram, 25 KB at ℓ_max = 5σ) measured as fast as 2 or 4.
+constexpr std::size_t kCopies = 1;
 
 inline void scatter(const std::int32_t* idx, const double* w, std::size_t n, double* hist) {
   for (std::size_t j = 0; j < n; ++j) {
@@ -298,12 +298,14 @@ void check_l_max(const CorrelationBinning& b, const formats::LeesEdwardsBox& box
 
 namespace {
 
-// Cell geometry (bench_corr at ℓ_max = 5σ–20σ): rows of height ≈ ℓ_max/3 in y, narrow columns
-// ≈ ℓ_max/8 along the rows. Per grain and row the candidates are the one contiguous run of cells
-// that meets the chord of the ℓ_max circle at the row's nearest edge, so the searched area
-// exceeds the half disc only by a thin staircase (≈ 1.3× instead of the 9/π of a 3 × 3 cell
-// stencil), and the per-run overhead is paid once per grain and row.
-constexpr double kRowsPerLmax = 3.0;
+// Cell geometry: rows of height ≈ ℓ_max/2 in y, narrow columns ≈ ℓ_max/8 along the rows. Per
+// grain and row the candidates are the one contiguous run of cells that meets the chord of the
+// ℓ_max circle at the row's nearest edge, so the searched area exceeds the half disc only by a
+// staircase (≈ 1.5× at ℓ_max/2 rows instead of the 9/π of a 3 × 3 cell stencil), and the per-run
+// overhead is paid once per grain and row (3 rows). bench_corr at 5σ, 10⁴ grains: rows of ℓ_max/2
+// 2.4·10⁸ pairs/s, ℓ_max/3 2.2·10⁸, ℓ_max/4 1.7·10⁸ (fewer candidates, more runs); columns of
+// ℓ_max/4, /8, /16 within 3 %.
+constexpr double kRowsPerLmax = 2.0;
 constexpr double kColumnsPerLmax = 8.0;
 
 // The sorted grains and their cells, as the pair pass sees them.
@@ -450,7 +452,10 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
 
   // Fractional coordinates, cells, counting sort.
   cell_of_.resize(N);
-  std::vector<double> s1(N), s2(N);
+  s1_.resize(N);
+  s2_.resize(N);
+  double* s1 = s1_.data();
+  double* s2 = s2_.data();
   for (std::size_t i = 0; i < N; ++i) {
     double b2 = f.y[i] / L.Ly;
     double b1 = (f.x[i] - L.D * b2) / L.Lx;
@@ -468,10 +473,8 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   for (std::size_t i = 0; i < N; ++i) ++cell_start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   order_.resize(N);
-  {
-    std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < N; ++i) order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<std::int32_t>(i);
-  }
+  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < N; ++i) order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<std::int32_t>(i);
   // Padded by kLanes zeros: the kernel reads up to kLanes − 1 grains past a run's end.
   X_.assign(N + kLanes, 0.0);
   Y_.assign(N + kLanes, 0.0);
@@ -493,21 +496,27 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   L.FX = FX_.data();
   L.FY = FY_.data();
   L.cell_start = cell_start_.data();
-  std::vector<double> dlo(static_cast<std::size_t>(L.M2)), dhi(static_cast<std::size_t>(L.M2));
+  row_dlo_.resize(static_cast<std::size_t>(L.M2));
+  row_dhi_.resize(static_cast<std::size_t>(L.M2));
   for (int r = 0; r < L.M2; ++r) {
     const double d0 = L.D * r / L.M2, d1 = L.D * (r + 1) / L.M2;
-    dlo[static_cast<std::size_t>(r)] = std::min(d0, d1);
-    dhi[static_cast<std::size_t>(r)] = std::max(d0, d1);
+    row_dlo_[static_cast<std::size_t>(r)] = std::min(d0, d1);
+    row_dhi_[static_cast<std::size_t>(r)] = std::max(d0, d1);
   }
-  L.row_dlo = dlo.data();
-  L.row_dhi = dhi.data();
+  L.row_dlo = row_dlo_.data();
+  L.row_dhi = row_dhi_.data();
   L.row_of = row_of_.data();
   L.col_of = col_of_.data();
 
   // Threads take equal contiguous ranges of the sorted grains (the work per grain is its
   // neighbourhood's, nearly uniform; whole rows per thread would leave a thread idle when the
-  // box has only a few rows).
-  const int T = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), std::max<std::size_t>(1, N / 256)));
+  // box has only a few rows). A thread is started only for ≥ 10⁵ expected pairs (~0.5 ms):
+  // starting and joining one costs ~0.1 ms, which made 10³ grains at 5σ (4·10⁴ pairs, 0.15 ms)
+  // slower on two threads than on one. The count depends on the frame alone, so results stay
+  // deterministic for a given --threads.
+  const double expected_pairs = 0.5 * static_cast<double>(N) * static_cast<double>(N) * std::numbers::pi * L.R * L.R / (L.Lx * L.Ly);
+  const int T = static_cast<int>(std::clamp(std::floor(expected_pairs / 1e5), 1.0, static_cast<double>(threads_)));
+  stats_.threads = T;
   const PassFn pass = choose_pass(pb_);
   std::vector<std::uint64_t> cand(static_cast<std::size_t>(T), 0);
   auto work = [&](int t) {

@@ -5,7 +5,7 @@ target_link_libraries(bench_xi PRIVATE grancorr_analyze)
 grancorr_warnings(bench_xi)
 # Force–force correlation (issue 4): direct pair rates; FFT vs direct error/time per scheme and grid.
 add_executable(bench_corr bench_corr.cpp)
-target_link_libraries(bench_corr PRIVATE grancorr_analyze)
+target_link_libraries(bench_corr PRIVATE grancorr_analyze CLI11::CLI11)
 grancorr_warnings(bench_corr)
 add_executable(bench_corr_fft bench_corr_fft.cpp)
 target_link_libraries(bench_corr_fft PRIVATE grancorr_analyze)

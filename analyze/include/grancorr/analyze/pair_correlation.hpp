@@ -64,6 +64,7 @@ struct DirectStats {
   std::uint64_t candidates = 0;  // pair distances evaluated
   std::uint64_t in_range = 0;    // unordered pairs with |ℓ| < ℓ_max
   int cells_x = 0, cells_y = 0, stencil_x = 0, stencil_y = 0;
+  int threads = 0;  // threads used (fewer than asked for small frames)
 };
 
 class DirectCorrelator {
@@ -81,9 +82,10 @@ class DirectCorrelator {
   PairBinning pb_;
   int threads_ = 1;
   DirectStats stats_;
-  // Sorted structure of arrays and cell starts, reused between frames.
-  std::vector<double> X_, Y_, FX_, FY_;
-  std::vector<std::int32_t> cell_start_, cell_of_, order_, row_of_, col_of_;
+  // Sorted structure of arrays, cells and scratch, reused between frames (fresh large vectors
+  // per frame cost page faults: ~10 % at 10⁵ grains).
+  std::vector<double> X_, Y_, FX_, FY_, s1_, s2_, row_dlo_, row_dhi_;
+  std::vector<std::int32_t> cell_start_, cell_of_, order_, row_of_, col_of_, fill_;
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
 };
 
