@@ -1,5 +1,6 @@
 #include "grancorr/sim/clusters.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <numeric>
@@ -17,30 +18,43 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
   }
   return a;
 }
-}  // namespace
 
-void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Clusters& out) {
+// The grouping of group_clusters on a virtual arrangement: row q is the contact rows[q]. Rewrites
+// rows[0, count) so that each cluster is contiguous (clusters in the order of their first row,
+// rows in their order within a cluster), so that the caller permutes the contacts only once.
+void cluster_rows(std::size_t n_grains, const Contacts& c, std::vector<std::int32_t>& rows, std::size_t count,
+                  Clusters& out) {
   const std::size_t k = count;
   std::vector<std::int32_t> parent(n_grains);
   std::iota(parent.begin(), parent.end(), 0);
   for (std::size_t q = 0; q < k; ++q) {
-    const std::int32_t ra = find_root(parent, c.i[q]), rb = find_root(parent, c.j[q]);
+    const auto r = static_cast<std::size_t>(rows[q]);
+    const std::int32_t ra = find_root(parent, c.i[r]), rb = find_root(parent, c.j[r]);
     if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);  // smaller index wins: deterministic
   }
   // Number the clusters in the order of their first contact, then a stable counting sort.
   std::vector<std::int32_t> id_of_root(n_grains, -1), label(k);
   std::int32_t n_clusters = 0;
   for (std::size_t q = 0; q < k; ++q) {
-    const std::int32_t r = find_root(parent, c.i[q]);
+    const std::int32_t r = find_root(parent, c.i[static_cast<std::size_t>(rows[q])]);
     if (id_of_root[r] < 0) id_of_root[r] = n_clusters++;
     label[q] = id_of_root[r];
   }
   out.start.assign(static_cast<std::size_t>(n_clusters) + 1, 0);
   for (std::size_t q = 0; q < k; ++q) ++out.start[static_cast<std::size_t>(label[q]) + 1];
   std::partial_sum(out.start.begin(), out.start.end(), out.start.begin());
-  std::vector<std::int32_t> fill(out.start.begin(), out.start.end() - 1), order(k);
-  for (std::size_t q = 0; q < k; ++q) order[static_cast<std::size_t>(fill[label[q]]++)] = static_cast<std::int32_t>(q);
-  c.permute(order);
+  std::vector<std::int32_t> fill(out.start.begin(), out.start.end() - 1), grouped(k);
+  for (std::size_t q = 0; q < k; ++q) grouped[static_cast<std::size_t>(fill[label[q]]++)] = rows[q];
+  std::copy(grouped.begin(), grouped.end(), rows.begin());
+}
+
+}  // namespace
+
+void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Clusters& out) {
+  std::vector<std::int32_t> rows(count);
+  std::iota(rows.begin(), rows.end(), 0);
+  cluster_rows(n_grains, c, rows, count, out);
+  c.permute(rows);
 }
 
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
@@ -174,8 +188,8 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   std::size_t n_live = order.size();
   for (std::size_t k = 0; k < n; ++k)
     if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
+  cluster_rows(g.size(), c, order, n_live, cl);
   c.permute(order);
-  group_clusters(g.size(), c, n_live, cl);
   SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
   for (std::int32_t round = 1; n_live < n; ++round) {
     order.clear();
@@ -190,9 +204,9 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     const std::size_t grown = order.size();
     for (std::size_t k = n_live; k < n; ++k)
       if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
-    c.permute(order);
     n_live = grown;
-    group_clusters(g.size(), c, n_live, cl);
+    cluster_rows(g.size(), c, order, n_live, cl);
+    c.permute(order);
     total.merge(solve_clusters(g, c, cl, law, settings, team, false, round));
     total.rounds = round;
   }

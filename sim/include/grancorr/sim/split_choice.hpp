@@ -12,7 +12,7 @@ namespace grancorr::sim {
 
 class SplitChoice {
  public:
-  static constexpr std::int64_t kRetry = 16;
+  static constexpr std::int64_t kRetry = 64;
 
   // The way for the next large cluster: true = the whole team.
   [[nodiscard]] bool team_next() noexcept {
