@@ -2,6 +2,7 @@
 grancorr_add_test(test_sim_scene SOURCES test_scene.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_packing SOURCES test_packing.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_cell_list SOURCES test_cell_list.cpp LIBS grancorr_sim)
+grancorr_add_test(test_sim_contacts SOURCES test_contacts.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_nlgs SOURCES test_nlgs.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_clusters SOURCES test_clusters.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_stepper SOURCES test_stepper.cpp LIBS grancorr_sim)
