@@ -184,9 +184,9 @@ struct AtanAngle {
 // Pairs within ℓ_max waiting to be binned, per thread: separations and F^i·F^j. Filling it
 // first and binning a whole batch afterwards keeps the square root, the angle and the scatter to
 // the pairs in range (at ℓ_max = 5σ a grain's runs are ~10–20 candidates, a quarter of them out
-// of range, and a fixed vector length wasted a third of the lanes on padding). 1024 pairs: the
-// batch stays in L1 with the histogram.
-constexpr std::size_t kBatch = 1024;
+// of range, and a fixed vector length wasted a third of the lanes on padding). 256 pairs (7 KB):
+// the batch stays in L1 next to the histogram (bench_corr at 5σ: 1024 pairs up to 20 % slower).
+constexpr std::size_t kBatch = 256;
 
 struct PairBatch {
   alignas(64) double dx[kBatch + kLanes] = {};
@@ -208,8 +208,14 @@ inline void collect(const double* __restrict X, const double* __restrict Y, cons
 #if defined(__AVX512F__)
   const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi);
   const __m512d vfx = _mm512_set1_pd(fxi), vfy = _mm512_set1_pd(fyi), vR2 = _mm512_set1_pd(R2);
+  // The fill level in a register: the intrinsic stores may alias B.m, which kept it in memory.
+  std::size_t m = B.m;
   for (std::size_t j = 0; j < n; j += kLanes) {
-    if (B.m > kBatch - kLanes) flush();
+    if (m > kBatch - kLanes) {
+      B.m = m;
+      flush();
+      m = B.m;
+    }
     const std::size_t left = n - j;
     const auto tail = static_cast<__mmask8>(left >= kLanes ? 0xFFu : (1u << left) - 1u);
     const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(X + j), vxi);
@@ -217,21 +223,29 @@ inline void collect(const double* __restrict X, const double* __restrict Y, cons
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     const __mmask8 in = _mm512_mask_cmp_pd_mask(tail, r2, vR2, _CMP_LT_OQ);
     const __m512d w = _mm512_add_pd(_mm512_mul_pd(vfx, _mm512_loadu_pd(FX + j)), _mm512_mul_pd(vfy, _mm512_loadu_pd(FY + j)));
-    _mm512_storeu_pd(B.dx + B.m, _mm512_maskz_compress_pd(in, dx));
-    _mm512_storeu_pd(B.dy + B.m, _mm512_maskz_compress_pd(in, dy));
-    _mm512_storeu_pd(B.w + B.m, _mm512_maskz_compress_pd(in, w));
-    B.m += static_cast<std::size_t>(__builtin_popcount(in));
+    _mm512_storeu_pd(B.dx + m, _mm512_maskz_compress_pd(in, dx));
+    _mm512_storeu_pd(B.dy + m, _mm512_maskz_compress_pd(in, dy));
+    _mm512_storeu_pd(B.w + m, _mm512_maskz_compress_pd(in, w));
+    m += static_cast<std::size_t>(__builtin_popcount(in));
   }
+  B.m = m;
 #else
+  // Branch-free packing: every candidate is written, the fill level advances only when in range
+  // (a branch on |ℓ| < ℓ_max is taken at random 30 % of the time).
+  std::size_t m = B.m;
   for (std::size_t j = 0; j < n; ++j) {
+    if (m == kBatch) {
+      B.m = m;
+      flush();
+      m = B.m;
+    }
     const double dx = X[j] - xi, dy = Y[j] - yi;
-    if (!(dx * dx + dy * dy < R2)) continue;
-    if (B.m == kBatch) flush();
-    B.dx[B.m] = dx;
-    B.dy[B.m] = dy;
-    B.w[B.m] = fxi * FX[j] + fyi * FY[j];
-    ++B.m;
+    B.dx[m] = dx;
+    B.dy[m] = dy;
+    B.w[m] = fxi * FX[j] + fyi * FY[j];
+    m += dx * dx + dy * dy < R2 ? 1 : 0;
   }
+  B.m = m;
 #endif
 }
 
