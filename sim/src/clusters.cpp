@@ -60,7 +60,7 @@ void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Cluste
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
                           const SolverSettings& settings, WorkerTeam& team, bool apply_warm, std::int32_t only_round) {
   const bool fric = law.frictional();
-  const bool teamwork = team.size() > 1 && !fric;
+  const bool teamwork = team.size() > 1;
   auto big = [&](std::size_t q) {
     return teamwork && static_cast<std::size_t>(cl.start[q + 1] - cl.start[q]) >= kTeamClusterContacts;
   };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace grancorr::sim {
@@ -109,13 +110,13 @@ SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t l
   return s;
 }
 
-// One Gauss–Seidel sweep with Coulomb friction (2D local solves, rotations).
-SweepNorms sweep_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         bool backward) {
+// One Gauss–Seidel sweep with Coulomb friction (2D local solves, rotations) over the contacts
+// row(0), …, row(count − 1).
+template <class Row>
+SweepNorms sweep_coulomb(Grains& g, Contacts& c, std::size_t count, Row row, const ContactLaw& law) {
   SweepNorms s;
-  const std::size_t count = last - first;
   for (std::size_t q = 0; q < count; ++q) {
-    const std::size_t k = backward ? last - 1 - q : first + q;
+    const std::size_t k = row(q);
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
     const double un = normal_velocity(g, c, k, law.shear_rate), ut = tangential_velocity(g, c, k, law.shear_rate);
     s.overlap = std::max(s.overlap, -(c.gap[k] + law.dt * un));
@@ -383,15 +384,15 @@ void unpack(PackedScratch& w, Grains& g, Contacts& c, std::size_t first) {
   }
 }
 
-// The largest Jacobi change and predicted overlap over all contacts, computed in contiguous
-// shares by every thread of the team and combined by max (exact in any order; std::max(acc, x)
-// from 0 skips a NaN the same way whatever the split).
-Residual residual_team(PackedScratch& w, double dt, WorkerTeam* team, int t) {
+// The largest Jacobi change and predicted overlap over the m contacts, computed in contiguous
+// shares by every thread of the team (residual(k0, k1) of rows [k0, k1)) and combined by max
+// (exact in any order; std::max(acc, x) from 0 skips a NaN the same way whatever the split).
+template <class ResidualRange>
+Residual residual_team(PackedScratch& w, std::size_t m, WorkerTeam* team, int t, ResidualRange residual) {
   const int T = team ? team->size() : 1;
-  const std::size_t m = w.pc.size();
   const std::size_t k0 = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
   const std::size_t k1 = m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
-  const Residual mine = residual_packed(w.pc.data() + k0, k1 - k0, w.v.data(), dt);
+  const Residual mine = residual(k0, k1);
   if (T == 1) return mine;
   w.res_part[static_cast<std::size_t>(t)] = mine;
   team->sync();
@@ -404,32 +405,32 @@ Residual residual_team(PackedScratch& w, double dt, WorkerTeam* team, int t) {
   return r;
 }
 
-// The sweeps of one packed cluster to the stopping rule, run by every thread t of the team (or by
-// one thread with team == nullptr): band 0 on thread 0, band 1 on thread 1 (or 0), barrier, the
-// seam on thread 0, barrier. The norms are summed per part, then over the parts in order, by
-// every thread alike: the same sums, hence the same decisions and the same result, for any team
-// size. norms[] alternates between sweeps, so a thread may start sweep k+1 while another still
-// reads the sums of sweep k (it cannot reach sweep k+2 before that one passes a barrier).
-SolveStats iterate_packed(PackedScratch& w, const ContactLaw& law, const SolverSettings& settings, WorkerTeam* team,
-                          int t) {
+// The sweeps of one cluster cut into parts (band 0, band 1, seam) to the stopping rule, run by
+// every thread t of the team (or by one thread with team == nullptr): band 0 on thread 0, band 1
+// on thread 1 (or 0), barrier, the seam on thread 0, barrier. sweep_part(p) sweeps part p and
+// returns its norms; residual(k0, k1) is that of rows [k0, k1) of the m; capped_sums() the sum
+// and count of positive normal impulses in a fixed order. The norms are summed per part, then over
+// the parts in order, by every thread alike: the same sums, hence the same decisions and the same
+// result, for any team size. norms[] alternates between sweeps, so a thread may start sweep k+1
+// while another still reads the sums of sweep k (it cannot reach sweep k+2 before that one passes
+// a barrier).
+template <class SweepPart, class ResidualRange, class CappedSums>
+SolveStats iterate_parts(PackedScratch& w, std::size_t m, const ContactLaw& law, const SolverSettings& settings,
+                         WorkerTeam* team, int t, SweepPart sweep_part, ResidualRange residual,
+                         CappedSums capped_sums) {
   const int T = team ? team->size() : 1;
-  const std::size_t m = w.pc.size();
-  auto sweep_part = [&](int p, SweepNorms* norms) {
-    const std::size_t k0 = w.part_begin[p], k1 = w.part_begin[p + 1];
-    norms[p] = sweep_packed(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), law.dt);
-  };
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(m);
-  const double tol = settings.tolerance, n = static_cast<double>(m), dt = law.dt;
+  const double tol = settings.tolerance, n = static_cast<double>(m);
   bool done = false;
   for (std::int64_t it = 1; it <= settings.max_iterations && !done; ++it) {
     SweepNorms* norms = w.norms[it & 1];
     if (T == 1) {
-      for (int p = 0; p < kParts; ++p) sweep_part(p, norms);
+      for (int p = 0; p < kParts; ++p) norms[p] = sweep_part(p);
     } else {
-      if (t < 2) sweep_part(t, norms);
+      if (t < 2) norms[t] = sweep_part(t);
       team->sync();
-      if (t == 0) sweep_part(2, norms);
+      if (t == 0) norms[2] = sweep_part(2);
       team->sync();
     }
     // One running sum per part, combined in part order: for a cluster of one part this is the
@@ -446,20 +447,15 @@ SolveStats iterate_packed(PackedScratch& w, const ContactLaw& law, const SolverS
     st.contact_updates += static_cast<std::int64_t>(m);
     if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;
     const double mean_p = s.active > 0 ? s.sum_p / static_cast<double>(s.active) : 0.0;
-    const Residual res = residual_team(w, dt, team, t);
+    const Residual res = residual_team(w, m, team, t, residual);
     st.residual = s.active > 0 ? res.impulse / mean_p : (res.impulse == 0.0 ? 0.0 : 1.0);
     st.overlap = res.overlap;
     done = (s.active > 0 ? res.impulse <= 16.0 * tol * mean_p : res.impulse == 0.0) &&
            res.overlap <= law.overlap_tolerance;
   }
   if (!done) {
-    const Residual res = residual_team(w, dt, team, t);
-    double sum_p = 0.0;
-    std::int64_t active = 0;
-    for (const auto& q : w.pc) {
-      sum_p += q.pn;
-      active += q.pn > 0.0;
-    }
+    const Residual res = residual_team(w, m, team, t, residual);
+    const auto [sum_p, active] = capped_sums();
     st.residual = active > 0 ? res.impulse / (sum_p / static_cast<double>(active)) : (res.impulse == 0.0 ? 0.0 : 1.0);
     st.overlap = res.overlap;
     st.capped_clusters = 1;
@@ -467,30 +463,88 @@ SolveStats iterate_packed(PackedScratch& w, const ContactLaw& law, const SolverS
   return st;
 }
 
+// Runs iterate(team, t) on every thread of the team (or once without one); returns thread 0's.
+template <class Iterate>
+SolveStats on_team(PackedScratch& w, WorkerTeam* team, Iterate iterate) {
+  if (!team || team->size() == 1) return iterate(nullptr, 0);
+  SolveStats st;
+  w.res_part.assign(static_cast<std::size_t>(team->size()), Residual{});
+  team->run([&](int t) {
+    const SolveStats mine = iterate(team, t);
+    if (t == 0) st = mine;
+  });
+  return st;
+}
+
 SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
                         const SolverSettings& settings, WorkerTeam* team) {
   PackedScratch& w = scratch;
   pack(w, g, c, first, last, law);
-  SolveStats st;
-  if (team && team->size() > 1) {
-    w.res_part.assign(static_cast<std::size_t>(team->size()), Residual{});
-    team->run([&](int t) {
-      const SolveStats mine = iterate_packed(w, law, settings, team, t);
-      if (t == 0) st = mine;
-    });
-  } else {
-    st = iterate_packed(w, law, settings, nullptr, 0);
-  }
+  const std::size_t m = w.pc.size();
+  const double dt = law.dt;
+  const SolveStats st = on_team(w, team, [&](WorkerTeam* tm, int t) {
+    return iterate_parts(
+        w, m, law, settings, tm, t,
+        [&](int p) {
+          const std::size_t k0 = w.part_begin[p], k1 = w.part_begin[p + 1];
+          return sweep_packed(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), dt);
+        },
+        [&](std::size_t k0, std::size_t k1) { return residual_packed(w.pc.data() + k0, k1 - k0, w.v.data(), dt); },
+        [&] {
+          double sum_p = 0.0;
+          std::int64_t active = 0;
+          for (const auto& q : w.pc) {
+            sum_p += q.pn;
+            active += q.pn > 0.0;
+          }
+          return std::pair{sum_p, active};
+        });
+  });
   unpack(w, g, c, first);
   return st;
+}
+
+// Frictional clusters of ≥ kTeamClusterContacts contacts: the same bands and seam (band_order),
+// swept in place over the contact rows (no packed copy; within a part, contact order).
+SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
+                                const SolverSettings& settings, WorkerTeam* team) {
+  PackedScratch& w = scratch;
+  band_order(w, g, c, first, last);
+  const std::size_t m = last - first;
+  for (int p = 0, r = 0; p <= kParts; ++p) {
+    while (static_cast<std::size_t>(r) < m && w.part_of[static_cast<std::size_t>(r)] < p) ++r;
+    w.part_begin[p] = static_cast<std::size_t>(r);
+  }
+  w.part_begin[kParts] = m;
+  const std::int32_t* rows = w.order.data();
+  return on_team(w, team, [&](WorkerTeam* tm, int t) {
+    return iterate_parts(
+        w, m, law, settings, tm, t,
+        [&](int p) {
+          const std::size_t k0 = w.part_begin[p];
+          return sweep_coulomb(g, c, w.part_begin[p + 1] - k0,
+                               [&](std::size_t q) { return first + static_cast<std::size_t>(rows[k0 + q]); }, law);
+        },
+        [&](std::size_t k0, std::size_t k1) { return jacobi_residual(g, c, first + k0, first + k1, law); },
+        [&] {
+          double sum_p = 0.0;
+          std::int64_t active = 0;
+          for (std::size_t k = first; k < last; ++k) {
+            sum_p += c.pn[k];
+            active += c.pn[k] > 0.0;
+          }
+          return std::pair{sum_p, active};
+        });
+  });
 }
 
 }  // namespace
 
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
                          const SolverSettings& settings, WorkerTeam* team) {
-  if (!law.frictional() && last - first >= 16)
-    return solve_packed(g, c, first, last, law, settings, last - first >= kTeamClusterContacts ? team : nullptr);
+  const bool large = last - first >= kTeamClusterContacts;
+  if (!law.frictional() && last - first >= 16) return solve_packed(g, c, first, last, law, settings, large ? team : nullptr);
+  if (law.frictional() && large) return solve_banded_coulomb(g, c, first, last, law, settings, team);
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(last - first);
   const bool fric = law.frictional();
@@ -500,7 +554,8 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
     // Forward sweeps only: alternating directions (symmetric Gauss–Seidel) was measured to need
     // ~50 % more sweeps on sheared dense states (ν = 0.8, tol 1e-4).
     const bool backward = false;
-    const SweepNorms s = fric ? sweep_coulomb(g, c, first, last, law, backward)
+    const SweepNorms s = fric ? sweep_coulomb(g, c, last - first,
+                                              [=](std::size_t q) { return backward ? last - 1 - q : first + q; }, law)
                               : sweep_normal(g, c, first, last, law.shear_rate, law.dt, backward);
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(last - first);

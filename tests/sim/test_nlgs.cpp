@@ -142,11 +142,15 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/sim/worker_team.hpp"
 
-TEST_CASE("the team sweep of a giant cluster equals the one-thread coloured sweep bit for bit", "[sim][nlgs]") {
-  // A dense frictionless flow (ν = 0.8): most contacts form one cluster above the team threshold.
+TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for bit", "[sim][nlgs]") {
+  // A dense flow (ν = 0.8), frictionless (packed, coloured sweep) and frictional (in place): most
+  // contacts form one cluster above the team threshold.
+  const double mu = GENERATE(0.0, 0.3);
+  INFO("mu = " << mu);
   Scene s;
   s.grains = 2500;
   s.packing_fraction = 0.8;
+  s.friction = mu;
   s.seed = 11;
   Simulation sim(s);
   sim.run(test::sanitized ? 5 : 30);
@@ -180,6 +184,8 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread coloured swee
       CHECK(c.pn == c1.pn);
       CHECK(g.cx == g1.cx);
       CHECK(g.cy == g1.cy);
+      CHECK(c.pt == c1.pt);
+      CHECK(g.omega == g1.omega);
       CHECK(st.iterations == ref.iterations);
       CHECK(st.contact_updates == ref.contact_updates);
       CHECK(st.residual == ref.residual);

@@ -27,8 +27,9 @@ inline void group_clusters(std::size_t n_grains, Contacts& c, Clusters& out) {
 }
 
 // Solves the clusters that contain a contact with round == only_round (every cluster when
-// only_round < 0), on the team's threads: frictionless clusters of ≥ kTeamClusterContacts
-// contacts one after another by the whole team (nlgs.hpp), the others one per thread. With
+// only_round < 0), on the team's threads: clusters of ≥ kTeamClusterContacts contacts one after
+// another by the whole team or one per thread (measured choice, split_choice.hpp; nlgs.hpp), the
+// others one per thread. With
 // apply_warm, the contacts' impulses are first added to the velocities (warm start); otherwise
 // they are assumed to be in the velocities already. The result is the same for any team size.
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,

@@ -48,16 +48,16 @@ void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t
 
 class WorkerTeam;
 
-// Frictionless clusters of at least this many contacts are cut into two bands of grains and a
-// seam (nlgs.cpp); with a team, two threads sweep the bands at once, one the seam, with a barrier
-// between (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
+// Clusters of at least this many contacts are cut into two bands of grains and a seam (nlgs.cpp);
+// with a team, two threads sweep the bands at once, then one the seam, with a barrier between
+// (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
 inline constexpr std::size_t kTeamClusterContacts = 1024;
 
 // Solves contacts [first, last) (one connected cluster, warm start already applied) to the
-// stopping rule; updates impulses and grain velocities. With a team (used for frictionless
-// clusters of ≥ kTeamClusterContacts contacts), its threads work on the cluster together; the
-// result is bit for bit the same as without: the bands share no grain, and the norms are summed
-// per band and seam, combined in a fixed order, whatever the team size.
+// stopping rule; updates impulses and grain velocities. With a team (used for clusters of
+// ≥ kTeamClusterContacts contacts), its threads work on the cluster together; the result is bit
+// for bit the same as without: the bands share no grain, and the norms are summed per band and
+// seam, combined in a fixed order, whatever the team size.
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
                          const SolverSettings& settings, WorkerTeam* team = nullptr);
 
