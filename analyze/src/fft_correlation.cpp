@@ -204,9 +204,13 @@ struct FftCorrelator::Impl {
   fftw_plan r2c = nullptr, c2r = nullptr;
   std::vector<double> comp;    // 1/W² per mode (or 1)
   std::vector<cplx> phase;     // interlacing phase per mode
-  // stencils (2p+1)² with offset p: self of grid 1, grid 2, cross 1→2; for q = F·F and q = 1
+  // Self stencils: a grain's own-window autocorrelation is symmetric in each lag separately, so
+  // only the lags 0..p−1 per axis are kept (p × p, grids 1 and 2 summed), for q = F·F and q = 1;
+  // their transform is then a sum of cosines (cosw[k][l] = 1 for l = 0, 2 cos(2πkl/M) else).
+  // Cross stencils (interlacing, grid 1 → grid 2): (2p+1)² with offset p, not symmetric.
   int S = 0;
-  std::vector<double> sF11, sF22, xF12, s111, s122, x112;
+  std::vector<double> sFh, s1h, xF12, x112;
+  std::vector<double> cosw;  // [M][p]
   // lag map cache
   double cached_D = std::numeric_limits<double>::quiet_NaN();
   double cached_Lx = 0, cached_Ly = 0;
@@ -274,6 +278,11 @@ FftCorrelator::FftCorrelator(const CorrelationBinning& binning, const FftOptions
     }
   }
   I.S = 2 * I.p + 1;
+  I.cosw.resize(M * static_cast<std::size_t>(I.p));
+  for (std::size_t k = 0; k < M; ++k)
+    for (int l = 0; l < I.p; ++l)
+      I.cosw[k * static_cast<std::size_t>(I.p) + static_cast<std::size_t>(l)] =
+          l == 0 ? 1.0 : 2.0 * std::cos(2.0 * std::numbers::pi * static_cast<double>(k) * l / I.M);
   I.skb = StructureFactorBinning{};
 }
 
@@ -308,7 +317,11 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
   const std::size_t SS = static_cast<std::size_t>(S) * static_cast<std::size_t>(S);
 
   // 1. Deposit (grid set 1, and the half-cell shifted set 2), self and cross stencils.
-  for (auto* v : {&I.sF11, &I.sF22, &I.xF12, &I.s111, &I.s122, &I.x112}) v->assign(SS, 0.0);
+  const auto P = static_cast<std::size_t>(p);
+  std::vector<double> sF_set[2], s1_set[2];
+  for (auto& v : sF_set) v.assign(P * P, 0.0);
+  for (auto& v : s1_set) v.assign(P * P, 0.0);
+  for (auto* v : {&I.xF12, &I.x112}) v->assign(SS, 0.0);
   auto deposit = [&](int set) {
     double* gx = I.real[static_cast<std::size_t>(3 * set)];
     double* gy = I.real[static_cast<std::size_t>(3 * set + 1)];
@@ -317,8 +330,8 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
     std::fill(gy, gy + I.nr, 0.0);
     std::fill(g1, g1 + I.nr, 0.0);
     const double shift = set == 0 ? 0.0 : 0.5;
-    auto& sF = set == 0 ? I.sF11 : I.sF22;
-    auto& s1 = set == 0 ? I.s111 : I.s122;
+    auto& sF = sF_set[set];
+    auto& s1 = s1_set[set];
     double w1[4], w2[4], v1[4], v2[4];
     double A1[9], A2[9], X1[9], X2[9];
     for (std::size_t i = 0; i < N; ++i) {
@@ -340,21 +353,22 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
           g1[g] += w;
         }
       }
-      // Own-window autocorrelation per axis, lags −p..p (offset p).
-      for (int l = 0; l < S; ++l) A1[l] = A2[l] = 0.0;
-      for (int a = 0; a < p; ++a)
-        for (int b = 0; b < p; ++b) {
-          A1[b - a + p] += w1[a] * w1[b];
-          A2[b - a + p] += w2[a] * w2[b];
+      // Own-window autocorrelation per axis at lags 0..p−1 (the negative lags mirror them).
+      for (int l = 0; l < p; ++l) {
+        double a1 = 0.0, a2 = 0.0;
+        for (int a = 0; a + l < p; ++a) {
+          a1 += w1[a] * w1[a + l];
+          a2 += w2[a] * w2[a + l];
         }
-      for (int l1 = 0; l1 < S; ++l1) {
-        if (A1[l1] == 0.0) continue;
-        for (int l2 = 0; l2 < S; ++l2) {
-          const double a = A1[l1] * A2[l2];
-          sF[static_cast<std::size_t>(l1 * S + l2)] += qq * a;
-          s1[static_cast<std::size_t>(l1 * S + l2)] += a;
-        }
+        A1[l] = a1;
+        A2[l] = a2;
       }
+      for (int l1 = 0; l1 < p; ++l1)
+        for (int l2 = 0; l2 < p; ++l2) {
+          const double a = A1[l1] * A2[l2];
+          sF[static_cast<std::size_t>(l1 * p + l2)] += qq * a;
+          s1[static_cast<std::size_t>(l1 * p + l2)] += a;
+        }
       if (I.interlace && set == 0) {
         // Cross-correlation of this grain's window on grid 1 with its window on grid 2.
         const int j1 = axis_weights(u1 + 0.5, p, v1);
@@ -408,12 +422,21 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
       }
     return Tk;
   };
-  std::vector<double> sumF(SS), sum1(SS);
-  for (std::size_t k = 0; k < SS; ++k) {
-    sumF[k] = I.sF11[k] + (I.interlace ? I.sF22[k] : 0.0);
-    sum1[k] = I.s111[k] + (I.interlace ? I.s122[k] : 0.0);
-  }
-  const auto TF = partial(sumF), T1 = partial(sum1);
+  // Self terms: TF[l1][k2] = Σ_l2 (sF of both grids)[l1][l2] cosw[k2][l2]; the mode's self term is
+  // then Σ_l1 cosw[k1][l1] TF[l1][k2] (real: the self stencil is symmetric).
+  std::vector<double> TF(P * h2, 0.0), T1(P * h2, 0.0);
+  for (std::size_t l1 = 0; l1 < P; ++l1)
+    for (std::size_t k2 = 0; k2 < h2; ++k2) {
+      double a = 0.0, b = 0.0;
+      for (std::size_t l2 = 0; l2 < P; ++l2) {
+        const double c = I.cosw[k2 * P + l2];
+        const std::size_t q = l1 * P + l2;
+        a += (sF_set[0][q] + (I.interlace ? sF_set[1][q] : 0.0)) * c;
+        b += (s1_set[0][q] + (I.interlace ? s1_set[1][q] : 0.0)) * c;
+      }
+      TF[l1 * h2 + k2] = a;
+      T1[l1 * h2 + k2] = b;
+    }
   std::vector<cplx> TXF, TX1;
   if (I.interlace) {
     TXF = partial(I.xF12);
@@ -430,7 +453,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
         const double n2 = static_cast<double>(k2);
         const double kx = 2.0 * std::numbers::pi * n1 / Lx;
         const double ky = 2.0 * std::numbers::pi * (n2 - D * n1 / Lx) / Ly;
-        const double kk = std::hypot(kx, ky);
+        const double kk = std::sqrt(kx * kx + ky * ky);
         const int j = static_cast<int>(std::floor(kk / I.skb.dk + 0.5));
         if (j >= I.skb.n_k) continue;
         const int it = std::min(I.skb.n_theta - 1, static_cast<int>(folded_angle(kx, ky) * I.skb.n_theta / std::numbers::pi));
@@ -455,10 +478,11 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
         const std::size_t m = k1 * h2 + k2;
         auto at = [&](int fidx) { return cplx(I.spec[static_cast<std::size_t>(fidx)][m][0], I.spec[static_cast<std::size_t>(fidx)][m][1]); };
         cplx X = at(0), Y = at(1), G = at(2);
-        cplx selfF(0, 0), self1(0, 0);
-        for (int l1 = 0; l1 < S; ++l1) {
-          selfF += E1[l1] * TF[static_cast<std::size_t>(l1) * h2 + k2];
-          self1 += E1[l1] * T1[static_cast<std::size_t>(l1) * h2 + k2];
+        double selfF = 0.0, self1 = 0.0;
+        for (std::size_t l1 = 0; l1 < P; ++l1) {
+          const double c = I.cosw[k1 * P + l1];
+          selfF += c * TF[l1 * h2 + k2];
+          self1 += c * T1[l1 * h2 + k2];
         }
         double sF, s1;
         if (I.interlace) {
@@ -471,11 +495,11 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
             xF += E1[l1] * TXF[static_cast<std::size_t>(l1) * h2 + k2];
             x1 += E1[l1] * TX1[static_cast<std::size_t>(l1) * h2 + k2];
           }
-          sF = 0.25 * (selfF.real() + 2.0 * (ph * xF).real());
-          s1 = 0.25 * (self1.real() + 2.0 * (ph * x1).real());
+          sF = 0.25 * (selfF + 2.0 * (ph * xF).real());
+          s1 = 0.25 * (self1 + 2.0 * (ph * x1).real());
         } else {
-          sF = selfF.real();
-          s1 = self1.real();
+          sF = selfF;
+          s1 = self1;
         }
         const double PF = (std::norm(X) + std::norm(Y) - sF) * I.comp[m];
         const double P1 = (std::norm(G) - s1) * I.comp[m];
@@ -515,16 +539,19 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
     }
   });
 
-  // 5. Lags → shortest-image ℓ → bins (map cached per offset).
+  // 5. Lags → shortest-image ℓ → bins (map cached per offset). Each frame of a sheared run has a
+  // new offset, so the map is rebuilt per frame: the reduced-lattice image needs no search, and it
+  // is the shortest image for every |ℓ| < ℓ_max ≤ the box limit (ReducedLattice::image).
   const PairBinning pb(binning_);
   if (!(I.cached_D == D && I.cached_Lx == Lx && I.cached_Ly == Ly)) {
     I.lag_bin.assign(I.nr, -1);
     I.lag_count.assign(nb, 0.0);
+    const formats::ReducedLattice lattice = f.box.reduced_lattice();
     for (std::size_t a = 0; a < Mz; ++a) {
       const double u1 = (a < Mz / 2 ? static_cast<double>(a) : static_cast<double>(a) - M) / M;
       for (std::size_t b = 0; b < Mz; ++b) {
         const double u2 = (b < Mz / 2 ? static_cast<double>(b) : static_cast<double>(b) - M) / M;
-        const auto l = f.box.shortest_image(Lx * u1 + D * u2, Ly * u2);
+        const auto l = lattice.image(Lx * u1 + D * u2, Ly * u2);
         const double bx = l.x, by = l.y;
         const int bin = pair_bin(bx, by, pb);
         if (bin < 0) continue;

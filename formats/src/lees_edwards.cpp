@@ -6,10 +6,7 @@
 
 namespace grancorr::formats {
 
-double LeesEdwardsBox::max_unique_separation() const noexcept {
-  // Lagrange–Gauss reduction of the basis a = (Lx, 0), b = (Δ, Ly). Half the smallest lattice-plane
-  // spacing bounds |ℓ| so that no pair has two images within it (conservative: it is below half
-  // the shortest lattice vector), and it is what a cell list of the reduced lattice can cover.
+ReducedLattice LeesEdwardsBox::reduced_lattice() const noexcept {
   Vec2 a{Lx, 0.0};
   Vec2 b{offset, Ly};
   auto norm2 = [](Vec2 v) { return v.x * v.x + v.y * v.y; };
@@ -20,8 +17,24 @@ double LeesEdwardsBox::max_unique_separation() const noexcept {
     if (norm2(b) >= norm2(a)) break;
     std::swap(a, b);
   }
-  // The reduced basis has |a| <= |b|; the smallest plane spacing is area/|b|.
-  return 0.5 * area() / std::sqrt(std::max(norm2(a), norm2(b)));
+  ReducedLattice r;
+  r.a = a;
+  r.b = b;
+  const double det = a.x * b.y - b.x * a.y;  // ± area: the reduction is unimodular
+  r.inv_xx = b.y / det;
+  r.inv_xy = -b.x / det;
+  r.inv_yx = -a.y / det;
+  r.inv_yy = a.x / det;
+  return r;
+}
+
+double LeesEdwardsBox::max_unique_separation() const noexcept {
+  // Half the smallest lattice-plane spacing of the reduced lattice bounds |ℓ| so that no pair has
+  // two images within it (conservative: it is below half the shortest lattice vector), and it is
+  // what a cell list of the reduced lattice can cover. The reduced basis has |a| ≤ |b|; the
+  // smallest plane spacing is area/|b|.
+  const ReducedLattice r = reduced_lattice();
+  return 0.5 * area() / std::sqrt(std::max(r.a.x * r.a.x + r.a.y * r.a.y, r.b.x * r.b.x + r.b.y * r.b.y));
 }
 
 Vec2 LeesEdwardsBox::shortest_image(double dx, double dy) const noexcept {

@@ -13,7 +13,8 @@
 //         only): below ~0.3 the method's deviation is small against the statistical error of C.
 // Times are CPU seconds per frame (both threads: robust to other load on a shared machine).
 // Usage: bench_corr_fft [--n N] [--dl DL] [--ntheta K] [--quick] [--trajectory FILE --frames K]
-//                       [--hybrid-only] [--no-compensate]
+//                       [--hybrid-only] [--fft-only] [--no-compensate] [--window ngp|cic|tsc|pcs]
+//                       [--grids M,M,...] [--splits S,S,...]   (splits in mean diameters)
 #include <time.h>
 
 #include <chrono>
@@ -116,13 +117,35 @@ int main(int argc, char** argv) {
   bool quick = false;
   std::string trajectory;
   int traj_frames = 20;
-  bool hybrid_only = false, compensate = true;
+  bool hybrid_only = false, fft_only = false, compensate = true;
+  int only_window = 0;  // 0: all four
+  std::vector<int> grid_list;
+  std::vector<double> split_list;
+  auto numbers = [](const char* text) {
+    std::vector<double> v;
+    for (const char* p = text; *p;) {
+      char* end = nullptr;
+      v.push_back(std::strtod(p, &end));
+      if (end == p) break;
+      p = *end == ',' ? end + 1 : end;
+    }
+    return v;
+  };
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--n") && i + 1 < argc) n = static_cast<std::size_t>(std::atol(argv[++i]));
     if (!std::strcmp(argv[i], "--dl") && i + 1 < argc) dl = std::atof(argv[++i]);
     if (!std::strcmp(argv[i], "--ntheta") && i + 1 < argc) ntheta = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     if (!std::strcmp(argv[i], "--hybrid-only")) hybrid_only = true;
+    if (!std::strcmp(argv[i], "--fft-only")) fft_only = true;
+    if (!std::strcmp(argv[i], "--window") && i + 1 < argc) {
+      const std::string w = argv[++i];
+      for (int p = 1; p <= 4; ++p)
+        if (w == assignment_name(static_cast<Assignment>(p))) only_window = p;
+    }
+    if (!std::strcmp(argv[i], "--grids") && i + 1 < argc)
+      for (double g : numbers(argv[++i])) grid_list.push_back(static_cast<int>(g));
+    if (!std::strcmp(argv[i], "--splits") && i + 1 < argc) split_list = numbers(argv[++i]);
     if (!std::strcmp(argv[i], "--no-compensate")) compensate = false;
     if (!std::strcmp(argv[i], "--trajectory") && i + 1 < argc) trajectory = argv[++i];
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) traj_frames = std::atoi(argv[++i]);
@@ -178,10 +201,13 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     };
     // FFT over the whole range.
-    const std::vector<int> grids = quick ? std::vector<int>{256, 1024} : std::vector<int>{128, 256, 512, 1024};
+    const std::vector<int> grids = !grid_list.empty() ? grid_list
+                                   : quick            ? std::vector<int>{256, 1024}
+                                                      : std::vector<int>{128, 256, 512, 1024};
     for (int p = 1; p <= (hybrid_only ? 0 : 4); ++p)
       for (bool il : {false, true})
         for (int M : grids) {
+          if (only_window && p != only_window) continue;
           if (quick && il && p != 3) continue;
           FftOptions o;
           o.grid = M;
@@ -195,15 +221,19 @@ int main(int argc, char** argv) {
         }
     // Hybrid: direct below the split (in σ), FFT beyond, at the default grid for the split
     // (hybrid_grid) and at half and twice that.
-    const std::vector<double> splits = quick ? std::vector<double>{3.0, 5.0} : std::vector<double>{2.0, 3.0, 5.0, 8.0};
-    for (int p = 1; p <= 4; ++p)
+    const std::vector<double> splits = !split_list.empty() ? split_list
+                                       : quick              ? std::vector<double>{3.0, 5.0}
+                                                            : std::vector<double>{2.0, 3.0, 5.0, 8.0};
+    for (int p = 1; p <= (fft_only ? 0 : 4); ++p)
       for (bool il : {false, true})
         for (double s : splits) {
           if (il && p != 3) continue;
+          if (only_window && p != only_window) continue;
           const double split = s * c.sigma;
           const int M0 = hybrid_grid(b, c.frames[0].box, split);
-          for (int M : {M0 / 2, M0, 2 * M0}) {
-            if (quick && M != M0) continue;
+          const std::vector<int> hgrids = !grid_list.empty() ? grid_list : std::vector<int>{M0 / 2, M0, 2 * M0};
+          for (int M : hgrids) {
+            if (quick && grid_list.empty() && M != M0) continue;
             FftOptions o;
             o.grid = M;
             o.assignment = static_cast<Assignment>(p);

@@ -100,3 +100,43 @@ TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_
   CHECK(box.shortest_image(0.0, 13.0).y == 13.0);
   CHECK(box.minimum_image(0.0, 13.0).y == -11.0);
 }
+
+TEST_CASE("the reduced-lattice image is the shortest image wherever that is within the box limit",
+          "[lees_edwards]") {
+  // Against the brute-force shortest image (itself tested above). Boxes: unsheared, offsets near
+  // 0, Lx/2 and Lx, flat and tall; separations up to several box lengths, and many of them within
+  // the limit (the half of the draws scaled into it).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int inside = 0, outside = 0;
+  for (auto box : {LeesEdwardsBox{31, 24, 15.5}, LeesEdwardsBox{12, 2.5, 6}, LeesEdwardsBox{10, 10, 0},
+                   LeesEdwardsBox{10, 13, 9.9}, LeesEdwardsBox{140, 140, 1e-9}, LeesEdwardsBox{140, 140, 139.99},
+                   LeesEdwardsBox{8, 40, 3.1}}) {
+    const auto r = box.reduced_lattice();
+    const double lim = box.max_unique_separation();
+    // The basis is reduced and spans the same lattice (unimodular: same area).
+    CHECK(r.a.x * r.a.x + r.a.y * r.a.y <= r.b.x * r.b.x + r.b.y * r.b.y);
+    CHECK(std::fabs(r.a.x * r.b.x + r.a.y * r.b.y) <= 0.5 * (r.a.x * r.a.x + r.a.y * r.a.y) * (1 + 1e-12));
+    CHECK(std::fabs(r.a.x * r.b.y - r.b.x * r.a.y) == Approx(box.area()).epsilon(1e-12));
+    for (int k = 0; k < 4000; ++k) {
+      const double scale = (k % 2) ? 3.0 * std::max(box.Lx, box.Ly) : lim;
+      const double dx = scale * u(rng), dy = scale * u(rng);
+      const auto v = r.image(dx, dy);
+      // v − d is a lattice vector: integer fractional coordinates in h (to rounding of ~L·1e-15).
+      const auto f = box.to_fractional(v.x - dx, v.y - dy);
+      CHECK(std::fabs(f.x - std::nearbyint(f.x)) < 1e-9);
+      CHECK(std::fabs(f.y - std::nearbyint(f.y)) < 1e-9);
+      const auto s = box.shortest_image(dx, dy);
+      const double ls = std::hypot(s.x, s.y), lv = std::hypot(v.x, v.y);
+      if (ls < lim) {
+        ++inside;
+        CHECK(std::hypot(v.x - s.x, v.y - s.y) < 1e-9 * lim);
+      } else {
+        ++outside;
+        CHECK(lv >= lim * (1 - 1e-12));
+      }
+    }
+  }
+  CHECK(inside > 5000);
+  CHECK(outside > 5000);
+}

@@ -12,6 +12,26 @@ struct Vec2 {
   double y = 0.0;
 };
 
+// A Lagrange–Gauss-reduced basis (a, b) of a Lees–Edwards lattice (|a| ≤ |b|, |a·b| ≤ |a|²/2) and
+// the inverse of the matrix [a b].
+struct ReducedLattice {
+  Vec2 a, b;
+  double inv_xx = 0, inv_xy = 0, inv_yx = 0, inv_yy = 0;
+
+  // The image of d whose coordinates in the reduced basis lie in [−1/2, 1/2]. Why it is enough for
+  // |ℓ| < max_unique_separation() = area/(2|b|): an image v has reduced coordinates c_a = v·a*,
+  // c_b = v·b* with |a*| = |b|/area and |b*| = |a|/area ≤ |a*|, so |v| below that limit forces
+  // |c_a|, |c_b| < 1/2: the shortest image, when it is within the limit, is this one, found with
+  // no search. When this image is at or beyond the limit, so is every image.
+  [[nodiscard]] Vec2 image(double dx, double dy) const noexcept {
+    double ca = inv_xx * dx + inv_xy * dy;
+    double cb = inv_yx * dx + inv_yy * dy;
+    ca -= std::nearbyint(ca);
+    cb -= std::nearbyint(cb);
+    return {ca * a.x + cb * b.x, ca * a.y + cb * b.y};
+  }
+};
+
 struct LeesEdwardsBox {
   double Lx = 1.0;
   double Ly = 1.0;
@@ -77,6 +97,10 @@ struct LeesEdwardsBox {
   // Largest |ℓ| for which every separation has a unique minimum image: half the smallest distance
   // between lattice planes of the reduced lattice. Computed from the Lagrange-reduced basis of h.
   [[nodiscard]] double max_unique_separation() const noexcept;
+
+  // The Lagrange–Gauss reduction of h's columns, for image searches without a loop (see
+  // ReducedLattice::image).
+  [[nodiscard]] ReducedLattice reduced_lattice() const noexcept;
 };
 
 }  // namespace grancorr::formats
