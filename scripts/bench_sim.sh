@@ -4,6 +4,8 @@
 set -e
 B=${1:-build/release}
 "$B/tests/bench/bench_sim" --sizes 1000 10000 --steps 100 --warm 100 --threads
+# Two threads, each way of splitting the giant cluster side by side (10⁴ tiled 2 × 2 from 2500):
+"$B/tests/bench/bench_sim" --sizes 2500 10000 --steps 60 --warm 30 --max-pack 2500 --threads --split team alone auto
 # Cost against N side by side (10⁵ grains tiled 4 × 4 from a packing of 6250, see bench_sim.cpp):
 "$B/tests/bench/bench_sim" --sizes 1000 10000 100000 --steps 20 --warm 20
 "$B/tests/bench/bench_sim" --sizes 1000 --steps 10 --warm 10 --errors --error-nu 0.6 0.8 0.83
