@@ -1,9 +1,13 @@
 #include "grancorr/analyze/pair_correlation.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -425,11 +429,71 @@ PassFn choose_pass(const PairBinning& k) {
 
 }  // namespace
 
+// Helper threads kept for the correlator's lifetime: starting and joining a std::thread per frame
+// cost ~0.15 ms (bench_corr, 10⁴ grains at 5σ on two threads: 15 % of the frame's wall time).
+// run(job) calls job(t) for t = 1..n on the helpers and job(0) on the caller, and returns when
+// all have finished.
+class DirectCorrelator::Helpers {
+ public:
+  explicit Helpers(int n) : pending_(0) {
+    for (int t = 1; t <= n; ++t) threads_.emplace_back([this, t] { loop(t); });
+  }
+  ~Helpers() {
+    {
+      const std::lock_guard<std::mutex> lk(m_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (auto& th : threads_) th.join();
+  }
+  Helpers(const Helpers&) = delete;
+  Helpers& operator=(const Helpers&) = delete;
+  void run(const std::function<void(int)>& job) {
+    {
+      const std::lock_guard<std::mutex> lk(m_);
+      job_ = &job;
+      pending_ = static_cast<int>(threads_.size());
+      ++generation_;
+    }
+    wake_.notify_all();
+    job(0);
+    std::unique_lock<std::mutex> lk(m_);
+    done_.wait(lk, [this] { return pending_ == 0; });
+  }
+
+ private:
+  void loop(int t) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      const std::function<void(int)>* job = nullptr;
+      {
+        std::unique_lock<std::mutex> lk(m_);
+        wake_.wait(lk, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+        job = job_;
+      }
+      (*job)(t);
+      const std::lock_guard<std::mutex> lk(m_);
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+  std::mutex m_;
+  std::condition_variable wake_, done_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::uint64_t generation_ = 0;
+  int pending_;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
 DirectCorrelator::DirectCorrelator(const CorrelationBinning& binning, int threads)
     : binning_(binning), pb_(binning) {
   threads_ = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   hist_.resize(static_cast<std::size_t>(threads_));
 }
+
+DirectCorrelator::~DirectCorrelator() = default;
 
 void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   const std::size_t nb = binning_.bins();
@@ -438,6 +502,7 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   const std::size_t N = f.size();
   if (f.y.size() != N || f.fx.size() != N || f.fy.size() != N) throw std::invalid_argument("ForceFrame: ragged arrays");
   check_l_max(binning_, f.box);
+  const auto t_start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < N; ++i) h.norm += f.fx[i] * f.fx[i] + f.fy[i] * f.fy[i];
   h.grains = static_cast<double>(N);
   if (N < 2) return;
@@ -533,22 +598,26 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   stats_.threads = T;
   const PassFn pass = choose_pass(pb_);
   std::vector<std::uint64_t> cand(static_cast<std::size_t>(T), 0);
-  auto work = [&](int t) {
+  std::vector<double> busy(static_cast<std::size_t>(T), 0.0);
+  const auto t_setup = std::chrono::steady_clock::now();
+  const std::function<void(int)> work = [&](int t) {
+    if (t >= T) return;
+    const auto t0 = std::chrono::steady_clock::now();
     auto& hist = hist_[static_cast<std::size_t>(t)];
     hist.assign(2 * kCopies * (nb + 8), 0.0);
     auto batch = std::make_unique<PairBatch>();
     const std::size_t i0 = N * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
     const std::size_t i1 = N * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
     cand[static_cast<std::size_t>(t)] = pass(L, pb_, i0, i1, hist.data(), *batch);
+    busy[static_cast<std::size_t>(t)] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   if (T == 1) {
     work(0);
   } else {
-    std::vector<std::thread> pool;
-    for (int t = 1; t < T; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
+    if (!helpers_) helpers_ = std::make_unique<Helpers>(threads_ - 1);
+    helpers_->run(work);
   }
+  const auto t_joined = std::chrono::steady_clock::now();
   for (int t = 0; t < T; ++t) {
     const auto& hist = hist_[static_cast<std::size_t>(t)];
     for (std::size_t k = 0; k < nb; ++k) {
@@ -562,6 +631,12 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   double inr = 0.0;
   for (double c : h.pair_count) inr += c;
   stats_.in_range = static_cast<std::uint64_t>(inr);
+  const auto t_end = std::chrono::steady_clock::now();
+  stats_.setup_seconds = std::chrono::duration<double>(t_setup - t_start).count();
+  stats_.pass_seconds = std::chrono::duration<double>(t_joined - t_setup).count();
+  stats_.reduce_seconds = std::chrono::duration<double>(t_end - t_joined).count();
+  stats_.busy_max = *std::max_element(busy.begin(), busy.end());
+  stats_.busy_min = *std::min_element(busy.begin(), busy.end());
 }
 
 void brute_force_histogram(const ForceFrame& f, const CorrelationBinning& binning, FrameHistogram& h) {

@@ -6,7 +6,9 @@
 // Each configuration is repeated for ≥ 0.5 s: pairs/cpu_s = pairs over the mean CPU time per frame
 // of the whole process (all threads; the per-core figure, less sensitive to other load), best/s =
 // pairs over the fastest single frame's wall time, speedup = best wall time on 1 thread over that
-// on 2 (a shared machine spreads the mean wall time, the best rep shows what the code does).
+// on 2 (a shared machine spreads the mean wall time, the best rep shows what the code does). The
+// bracket splits the best rep's wall time: serial set-up, pair pass (of which the longest thread;
+// min/max its balance), reduction.
 #include <time.h>
 
 #include <algorithm>
@@ -37,6 +39,7 @@ double cpu_seconds() {
 struct Timing {
   double pairs = 0, evals = 0, cpu = 0, wall_mean = 0, wall_best = 1e300;
   int reps = 0, threads_used = 0;
+  DirectStats best;  // of the fastest rep
 };
 
 Timing time_direct(const ForceFrame& f, const CorrelationBinning& b, int threads) {
@@ -51,7 +54,11 @@ Timing time_direct(const ForceFrame& f, const CorrelationBinning& b, int threads
     const auto s = std::chrono::steady_clock::now();
     d.compute(f, h);
     const auto e = std::chrono::steady_clock::now();
-    t.wall_best = std::min(t.wall_best, std::chrono::duration<double>(e - s).count());
+    const double wall = std::chrono::duration<double>(e - s).count();
+    if (wall < t.wall_best) {
+      t.wall_best = wall;
+      t.best = d.last_stats();
+    }
     ++t.reps;
     el = std::chrono::duration<double>(e - t0).count();
   } while ((el < 0.5 || t.reps < 3) && t.reps < 200);
@@ -145,6 +152,12 @@ int main(int argc, char** argv) {
         std::printf("  %7.0f %7.1f %7.2f %2d(%d) %10.4g %10.4g %9.5f %9.5f %11.4g %11.4g", n, c.f.box.Lx, b.l_max(), T,
                     t.threads_used, t.pairs, t.evals, t.cpu, t.wall_best, t.pairs / t.cpu, t.pairs / t.wall_best);
         if (T == 2) std::printf(" %7.2f", best1 / t.wall_best);
+        // Where the fastest rep's wall time went: serial set-up, threads' pair pass (the longest
+        // thread; min/max = balance), start/join overhead (pass − longest thread), reduction.
+        const auto& st = t.best;
+        std::printf("   [setup %.0f%% pass %.0f%% (threads %.0f%%, min/max %.2f) reduce %.1f%%]",
+                    100 * st.setup_seconds / t.wall_best, 100 * st.pass_seconds / t.wall_best,
+                    100 * st.busy_max / t.wall_best, st.busy_min / st.busy_max, 100 * st.reduce_seconds / t.wall_best);
         std::printf("\n");
         std::fflush(stdout);
       }

@@ -20,6 +20,7 @@
 // Threads get contiguous ranges of cells balanced by grain count; their histograms are summed in
 // thread order (deterministic for a given thread count).
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "grancorr/analyze/correlation_result.hpp"
@@ -65,12 +66,19 @@ struct DirectStats {
   std::uint64_t in_range = 0;    // unordered pairs with |ℓ| < ℓ_max
   int cells_x = 0, cells_y = 0, stencil_x = 0, stencil_y = 0;
   int threads = 0;  // threads used (fewer than asked for small frames)
+  // Wall seconds of the last compute(), for the two-thread scaling analysis (bench_corr): the
+  // serial set-up (binning, sort), the parallel pair pass (start to join), the serial reduction,
+  // and the longest and shortest time a thread spent in its pair pass.
+  double setup_seconds = 0, pass_seconds = 0, reduce_seconds = 0, busy_max = 0, busy_min = 0;
 };
 
 class DirectCorrelator {
  public:
   // threads ≤ 0: std::thread::hardware_concurrency().
   explicit DirectCorrelator(const CorrelationBinning& binning, int threads = 0);
+  ~DirectCorrelator();
+  DirectCorrelator(const DirectCorrelator&) = delete;
+  DirectCorrelator& operator=(const DirectCorrelator&) = delete;
   // One frame's histogram (h is resized and overwritten).
   void compute(const ForceFrame& frame, FrameHistogram& h);
   [[nodiscard]] const DirectStats& last_stats() const noexcept { return stats_; }
@@ -87,6 +95,8 @@ class DirectCorrelator {
   std::vector<double> X_, Y_, FX_, FY_, s1_, s2_, row_dlo_, row_dhi_;
   std::vector<std::int32_t> cell_start_, cell_of_, order_, row_of_, col_of_, fill_;
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
+  class Helpers;                      // threads kept between frames (pair_correlation.cpp)
+  std::unique_ptr<Helpers> helpers_;  // made at the first frame that uses more than one thread
 };
 
 // The O(N²) reference: every unordered pair at its box.shortest_image() separation.
