@@ -57,6 +57,12 @@ void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Cluste
   c.permute(rows);
 }
 
+namespace {
+// Below this many contacts in the small clusters of a call, one thread solves them (a team
+// wake-up costs microseconds on a quiet machine, a time slice on a loaded one).
+constexpr std::size_t kSerialContacts = 256;
+}  // namespace
+
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
                           const SolverSettings& settings, WorkerTeam& team, bool apply_warm, std::int32_t only_round) {
   const bool fric = law.frictional();
@@ -127,8 +133,17 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
     }
   }
   const std::size_t n_alone = queue.size();
+  std::size_t queued_contacts = 0;
   for (std::size_t q = 0; q < n; ++q)
-    if (!big(q)) queue.push_back(q);
+    if (!big(q)) {
+      queue.push_back(q);
+      queued_contacts += static_cast<std::size_t>(cl.start[q + 1] - cl.start[q]);
+    }
+  // A few small clusters (dilute flows, late active-set rounds) are not worth waking the team.
+  if (n_alone == 0 && queued_contacts < kSerialContacts) {
+    for (const std::size_t q : queue) solve_one(q, total, nullptr);
+    return total;
+  }
   // Clusters are independent, so dynamic scheduling cannot change any result; the statistics
   // are maxima and integer sums, which do not depend on the order either.
   std::atomic<std::size_t> next{0};
