@@ -551,24 +551,24 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   cell_start_.assign(ncell + 1, 0);
   for (std::size_t i = 0; i < N; ++i) ++cell_start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  order_.resize(N);
+  // Grains into their cells' slots, in input order within a cell (sequential reads, scattered
+  // writes: at 10⁵ grains a gather through a permutation missed the cache on every read).
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < N; ++i) order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<std::int32_t>(i);
   // Padded by kLanes zeros: the kernel reads up to kLanes − 1 grains past a run's end.
-  X_.assign(N + kLanes, 0.0);
-  Y_.assign(N + kLanes, 0.0);
-  FX_.assign(N + kLanes, 0.0);
-  FY_.assign(N + kLanes, 0.0);
+  for (auto* v : {&X_, &Y_, &FX_, &FY_}) {
+    v->resize(N + kLanes);
+    std::fill(v->begin() + static_cast<std::ptrdiff_t>(N), v->end(), 0.0);
+  }
   row_of_.resize(N);
   col_of_.resize(N);
-  for (std::size_t k = 0; k < N; ++k) {
-    const auto i = static_cast<std::size_t>(order_[k]);
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto k = static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[i])]++);
     X_[k] = L.Lx * s1[i] + L.D * s2[i];
     Y_[k] = L.Ly * s2[i];
     FX_[k] = f.fx[i];
     FY_[k] = f.fy[i];
-    row_of_[k] = cell_of_[i] / L.M1;
-    col_of_[k] = cell_of_[i] - row_of_[k] * L.M1;
+    row_of_[k] = std::min(L.M2 - 1, static_cast<int>(s2[i] * L.M2));  // as cell_of_ above
+    col_of_[k] = std::min(L.M1 - 1, static_cast<int>(s1[i] * L.M1));
   }
   L.X = X_.data();
   L.Y = Y_.data();

@@ -93,7 +93,7 @@ class DirectCorrelator {
   // Sorted structure of arrays, cells and scratch, reused between frames (fresh large vectors
   // per frame cost page faults: ~10 % at 10⁵ grains).
   std::vector<double> X_, Y_, FX_, FY_, s1_, s2_, row_dlo_, row_dhi_;
-  std::vector<std::int32_t> cell_start_, cell_of_, order_, row_of_, col_of_, fill_;
+  std::vector<std::int32_t> cell_start_, cell_of_, row_of_, col_of_, fill_;
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
   class Helpers;                      // threads kept between frames (pair_correlation.cpp)
   std::unique_ptr<Helpers> helpers_;  // made at the first frame that uses more than one thread
