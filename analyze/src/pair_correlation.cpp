@@ -589,12 +589,13 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
 
   // Threads take equal contiguous ranges of the sorted grains (the work per grain is its
   // neighbourhood's, nearly uniform; whole rows per thread would leave a thread idle when the
-  // box has only a few rows). A thread is started only for ≥ 10⁵ expected pairs (~0.5 ms):
-  // starting and joining one costs ~0.1 ms, which made 10³ grains at 5σ (4·10⁴ pairs, 0.15 ms)
-  // slower on two threads than on one. The count depends on the frame alone, so results stay
+  // box has only a few rows). Each thread gets ≥ 5·10⁴ expected pairs (~0.2 ms): handing work
+  // to a helper and waiting for it costs tens of µs, and 10³ grains at 5σ (4·10⁴ pairs, 0.15 ms)
+  // were slower on two threads than on one; a simulated 6171-grain frame at 5σ (1.5·10⁵ pairs)
+  // gained up to 1.5× (bench_corr). The count depends on the frame alone, so results stay
   // deterministic for a given --threads.
   const double expected_pairs = 0.5 * static_cast<double>(N) * static_cast<double>(N) * std::numbers::pi * L.R * L.R / (L.Lx * L.Ly);
-  const int T = static_cast<int>(std::clamp(std::floor(expected_pairs / 1e5), 1.0, static_cast<double>(threads_)));
+  const int T = static_cast<int>(std::clamp(std::floor(expected_pairs / 5e4), 1.0, static_cast<double>(threads_)));
   stats_.threads = T;
   const PassFn pass = choose_pass(pb_);
   std::vector<std::uint64_t> cand(static_cast<std::size_t>(T), 0);

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
     std::printf("# uniform grains, density %.4f (nu = %.2f, sigma = %.1f), offset 0.3 Lx\n", density, nu, sigma);
   }
   std::printf("# ntheta %d, dl = sigma/20\n", ntheta);
-  std::printf("# T = threads asked for (used: fewer below 1e5 expected pairs per thread)\n");
+  std::printf("# T = threads asked for (used: fewer below 5e4 expected pairs per thread)\n");
   std::printf("# %7s %7s %7s %4s %10s %10s %9s %9s %11s %11s %7s\n", "N", "L", "lmax", "T", "pairs", "evals", "cpu_s",
               "best_s", "pairs/cpu_s", "best/s", "speedup");
   double rate_guess = 2e8;  // pairs per second on one thread, for skipping
