@@ -15,6 +15,8 @@
 // Usage: bench_corr_fft [--n N] [--dl DL] [--ntheta K] [--quick] [--trajectory FILE --frames K]
 //                       [--hybrid-only] [--fft-only] [--no-compensate] [--window ngp|cic|tsc|pcs]
 //                       [--grids M,M,...] [--splits S,S,...]   (splits in mean diameters)
+//                       [--tile K]   (each trajectory frame tiled K × K: K² times the grains, for
+//                                     the cost at larger N; the tiling is exact on the sheared lattice)
 #include <time.h>
 
 #include <chrono>
@@ -65,6 +67,26 @@ struct Errors {
   double l2 = 0, max = 0, xi = 0, z = std::nan("");
   int nan = 0;
 };
+
+// The frame repeated K × K on its own Lees–Edwards lattice: copies at a (Lx, 0) + b (Δ, Ly), box
+// K Lx × K Ly with offset K Δ (wrapped), so (KΔ, K Ly) = K (Δ, Ly) is a lattice vector of both.
+ForceFrame tiled(const ForceFrame& f, int K) {
+  if (K <= 1) return f;
+  ForceFrame t;
+  t.box = {K * f.box.Lx, K * f.box.Ly, 0.0};
+  t.box.offset = t.box.wrap_offset(K * f.box.offset);
+  for (int a = 0; a < K; ++a)
+    for (int b = 0; b < K; ++b)
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        double x = f.x[i] + a * f.box.Lx + b * f.box.offset, y = f.y[i] + b * f.box.Ly;
+        t.box.wrap(x, y);
+        t.x.push_back(x);
+        t.y.push_back(y);
+        t.fx.push_back(f.fx[i]);
+        t.fy.push_back(f.fy[i]);
+      }
+  return t;
+}
 
 Errors compare(const CorrelationBinning& b, const CorrelationResult& rf, const CorrelationResult& rd) {
   Errors e;
@@ -117,6 +139,7 @@ int main(int argc, char** argv) {
   bool quick = false;
   std::string trajectory;
   int traj_frames = 20;
+  int tile = 1;
   bool hybrid_only = false, fft_only = false, compensate = true;
   int only_window = 0;  // 0: all four
   std::vector<int> grid_list;
@@ -138,6 +161,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     if (!std::strcmp(argv[i], "--hybrid-only")) hybrid_only = true;
     if (!std::strcmp(argv[i], "--fft-only")) fft_only = true;
+    if (!std::strcmp(argv[i], "--tile") && i + 1 < argc) tile = std::max(1, std::atoi(argv[++i]));
     if (!std::strcmp(argv[i], "--window") && i + 1 < argc) {
       const std::string w = argv[++i];
       for (int p = 1; p <= 4; ++p)
@@ -169,7 +193,7 @@ int main(int argc, char** argv) {
     Case c{"trajectory " + trajectory, {}, 0.0};
     for (std::size_t k = 0; k < src.size(); ++k) {
       const Frame fr = src.load(k);
-      c.frames.push_back(make_force_frame(fr.box, fr.position, fr.force, fr.contacts.pair));
+      c.frames.push_back(tiled(make_force_frame(fr.box, fr.position, fr.force, fr.contacts.pair), tile));
     }
     const auto& d = src.run(0).diameter();
     for (double x : d) c.sigma += x;
