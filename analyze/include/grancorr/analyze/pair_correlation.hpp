@@ -4,21 +4,23 @@
 //
 // Cell lists. The configuration is periodic on the lattice h = [[Lx, Δ'],[0, Ly]] with Δ' the
 // offset taken in [−Lx/2, Lx/2) (the same lattice as Δ ∈ [0, Lx), less skewed). Grains are
-// binned in the fractional coordinates s = h⁻¹r ∈ [0,1)², M1 × M2 parallelogram cells. A cell
-// pair is visited as (cell, cell + o) for unwrapped offsets o ∈ [−n1, n1] × [−n2, n2], n_k =
-// ceil(M_k ℓ_max / d_k) with d_k the lattice-plane spacings, each wrapped offset carrying its
-// image shift h·m. Each (i, j, image) is visited at most once, and only half the stencil is
-// walked (o2 > 0, or o2 = 0 and o1 ≥ 0 with j > i in the own cell), so each unordered pair is
-// counted once; since ℓ_max ≤ box.max_unique_separation(), at most one image of a pair lies
-// within ℓ_max, so the stencil needs no de-duplication even when it wraps around a small box.
+// binned in the fractional coordinates s = h⁻¹r ∈ [0,1)²: M2 rows (bands of s2, height ≈ ℓ_max/2)
+// of M1 narrow columns (bands of s1, ≈ ℓ_max/8), sorted by cell, row-major. For grain i and each
+// row o2 = 0, 1, ... above its own (unwrapped; every M2 rows one image shift (Δ', Ly)) the
+// candidates are one contiguous run of cells: the columns meeting the chord of the ℓ_max circle
+// at the row's nearest edge (unwrapped too; every M1 columns one shift Lx), in the own row only
+// the grains after i. Each (i, j, image) is visited at most once and each unordered pair from
+// one side only, so each is counted once; since ℓ_max ≤ box.max_unique_separation(), at most one
+// image of a pair lies within ℓ_max, so no de-duplication is needed even when the runs wrap
+// around a small box.
 //
-// Kernel. For one grain i against a contiguous run of grains j (structure of arrays, sorted by
-// cell) a branch-free, vectorisable loop over fixed blocks of 16 lanes computes the bin index
-// (distance; the folded angle by counting the bin-boundary directions passed, or for nθ > 32 by a
-// rational arctangent accurate to ~1e-15 rad) and F^i·F^j; a scalar loop then scatters into
-// a thread-local histogram (out-of-range pairs go to 8 dummy bins, so no dependency chain).
-// Threads get contiguous ranges of cells balanced by grain count; their histograms are summed in
-// thread order (deterministic for a given thread count).
+// Kernel. Per run, eight candidates at a time (AVX-512; a scalar branch-free loop otherwise) the
+// pairs with |ℓ| < ℓ_max are packed into a per-thread batch (separation, F^i·F^j); a full batch
+// is binned in one vectorised loop (distance; the folded angle by octant reflection for nθ a
+// multiple of 4, by counting boundary directions, or for nθ > 32 by a rational arctangent
+// accurate to ~1e-15 rad) and scattered into a thread-local histogram. Threads (kept between
+// frames) take equal ranges of the sorted grains; their histograms are summed in thread order
+// (deterministic for a given thread count).
 #include <cstdint>
 #include <memory>
 #include <vector>
