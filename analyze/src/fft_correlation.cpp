@@ -607,11 +607,12 @@ double fft_cost(double grains, int grid, const FftOptions& fft, double T) {
   return (nfft * 0.5e-9 * M2 * std::log2(M2) + (2 * p + 1) * 4e-9 * M2 * (fft.interlace ? 2 : 1)) / std::min(T, 2.0) +
          10e-9 * M2 + grains * p * p * 15e-9 * (fft.interlace ? 2 : 1);
 }
-// Direct: ≈ 1.4 distance evaluations per pair within R at ~3 ns each, plus ~0.5 µs per grain
-// (sorting, stencil rows); parallel over the threads.
+// Direct: ≈ 1.55 distance evaluations per pair within R (rows of R/2, runs clipped to the circle)
+// at ~2 ns each — 2–3.5·10⁸ pairs per CPU s in bench_corr at the default binning — plus ~0.5 µs
+// per grain (sorting, stencil rows); parallel over the threads.
 double direct_cost(double grains, double R, const formats::LeesEdwardsBox& box, double T) {
   const double pairs = 0.5 * grains * grains * std::numbers::pi * R * R / box.area();
-  return (1.4 * pairs * 3.0e-9 + 0.5e-6 * grains) / T;
+  return (1.55 * pairs * 2.0e-9 + 0.5e-6 * grains) / T;
 }
 }  // namespace
 
