@@ -118,7 +118,7 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
   r->add_option("--initial-temperature", o.T0, "initial granular temperature, (length/time)^2 [default 0.1 (shear-rate sigma)^2]");
   r->add_option("--skin", o.skin, "Verlet-list skin, length [default 0.3 sigma]");
   r->add_option(run ? "-j,--threads" : "--threads", o.threads,
-                run ? "worker threads (detection, cluster solves); the output is identical for any count [default 1]"
+                run ? "worker threads (detection, the clusters, the two bands of a giant cluster when that measures faster); the output is identical for any count [default 1]"
                     : "worker threads of each run; the output is identical for any count [default 1]");
   r->add_option("--tolerance", o.tol, "solver relative tolerance (QM/16 rule) [default 1e-4]");
   r->add_option("--overlap-tolerance", o.overlap_tol,
