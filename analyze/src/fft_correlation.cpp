@@ -211,6 +211,7 @@ struct FftCorrelator::Impl {
   int S = 0;
   std::vector<double> sFh, s1h, xF12, x112;
   std::vector<double> cosw;  // [M][p]
+  std::vector<cplx> cross_phase;  // interlacing only: [M][S], e^{−2πi k (l−p)/M}
   // lag map cache
   double cached_D = std::numeric_limits<double>::quiet_NaN();
   double cached_Lx = 0, cached_Ly = 0;
@@ -283,6 +284,14 @@ FftCorrelator::FftCorrelator(const CorrelationBinning& binning, const FftOptions
     for (int l = 0; l < I.p; ++l)
       I.cosw[k * static_cast<std::size_t>(I.p) + static_cast<std::size_t>(l)] =
           l == 0 ? 1.0 : 2.0 * std::cos(2.0 * std::numbers::pi * static_cast<double>(k) * l / I.M);
+  if (I.interlace) {
+    const auto SZ = static_cast<std::size_t>(I.S);
+    I.cross_phase.resize(M * SZ);
+    for (std::size_t k = 0; k < M; ++k)
+      for (int l = 0; l < I.S; ++l)
+        I.cross_phase[k * SZ + static_cast<std::size_t>(l)] =
+            std::polar(1.0, -2.0 * std::numbers::pi * static_cast<double>(k) * (l - I.p) / I.M);
+  }
   I.skb = StructureFactorBinning{};
 }
 
@@ -406,11 +415,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
   });
 
   // 3. Spectra minus self pairs, compensated; the stencils' transforms by separable sums.
-  std::vector<cplx> E(Mz * static_cast<std::size_t>(S));  // E[k][l] = e^{−2πi k (l−p)/M}
-  for (std::size_t k = 0; k < Mz; ++k)
-    for (int l = 0; l < S; ++l)
-      E[k * static_cast<std::size_t>(S) + static_cast<std::size_t>(l)] =
-          std::polar(1.0, -2.0 * std::numbers::pi * static_cast<double>(k) * (l - p) / M);
+  const std::vector<cplx>& E = I.cross_phase;
   auto partial = [&](const std::vector<double>& st) {  // Tk[l1][k2] = Σ_l2 st[l1][l2] E[k2][l2]
     std::vector<cplx> Tk(static_cast<std::size_t>(S) * h2, cplx(0, 0));
     for (int l1 = 0; l1 < S; ++l1)
@@ -473,7 +478,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
     const std::size_t r0 = Mz * static_cast<std::size_t>(t) / static_cast<std::size_t>(TT);
     const std::size_t r1 = Mz * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(TT);
     for (std::size_t k1 = r0; k1 < r1; ++k1) {
-      const cplx* E1 = E.data() + k1 * static_cast<std::size_t>(S);
+      const cplx* E1 = I.interlace ? E.data() + k1 * static_cast<std::size_t>(S) : nullptr;
       for (std::size_t k2 = 0; k2 < h2; ++k2) {
         const std::size_t m = k1 * h2 + k2;
         auto at = [&](int fidx) { return cplx(I.spec[static_cast<std::size_t>(fidx)][m][0], I.spec[static_cast<std::size_t>(fidx)][m][1]); };

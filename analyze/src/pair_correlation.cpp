@@ -267,15 +267,13 @@ void bin_batch(PairBatch& B, double inv_dl, double nl1, int nt, const Angle& ang
   }
 }
 
-// Each bin holds kCopies interleaved {sum, count} accumulators and consecutive pairs go to
-// different copies, so that pairs falling in the same bin do not wait for each other's store.
-// With the cell runs of grains sorted by column, consecutive pairs of a batch rarely share a bin,
-// and one copy (a 4× smaller histogram, 25 KB at ℓ_max = 5σ) measured as fast as 2 or 4.
-constexpr std::size_t kCopies = 1;
-
+// One {sum, count} accumulator pair per bin. Interleaved copies (consecutive pairs to different
+// copies, against store-to-load waits) measured no faster: with the cell runs sorted by column,
+// consecutive pairs of a batch rarely share a bin, and one copy keeps the histogram 4× smaller
+// (25 KB at ℓ_max = 5σ, in L1 next to the batch).
 inline void scatter(const std::int32_t* idx, const double* w, std::size_t n, double* hist) {
   for (std::size_t j = 0; j < n; ++j) {
-    double* h = hist + 2 * (kCopies * static_cast<std::size_t>(idx[j]) + (j & (kCopies - 1)));
+    double* h = hist + 2 * static_cast<std::size_t>(idx[j]);
     h[0] += w[j];
     h[1] += 1.0;
   }
@@ -567,8 +565,8 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
     Y_[k] = L.Ly * s2[i];
     FX_[k] = f.fx[i];
     FY_[k] = f.fy[i];
-    row_of_[k] = std::min(L.M2 - 1, static_cast<int>(s2[i] * L.M2));  // as cell_of_ above
-    col_of_[k] = std::min(L.M1 - 1, static_cast<int>(s1[i] * L.M1));
+    row_of_[k] = cell_of_[i] / L.M1;
+    col_of_[k] = cell_of_[i] % L.M1;
   }
   L.X = X_.data();
   L.Y = Y_.data();
@@ -605,7 +603,7 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
     if (t >= T) return;
     const auto t0 = std::chrono::steady_clock::now();
     auto& hist = hist_[static_cast<std::size_t>(t)];
-    hist.assign(2 * kCopies * (nb + 8), 0.0);
+    hist.assign(2 * (nb + 8), 0.0);
     auto batch = std::make_unique<PairBatch>();
     const std::size_t i0 = N * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
     const std::size_t i1 = N * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
@@ -622,10 +620,8 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   for (int t = 0; t < T; ++t) {
     const auto& hist = hist_[static_cast<std::size_t>(t)];
     for (std::size_t k = 0; k < nb; ++k) {
-      for (std::size_t c = 0; c < kCopies; ++c) {
-        h.pair_sum[k] += hist[2 * (kCopies * k + c)];
-        h.pair_count[k] += hist[2 * (kCopies * k + c) + 1];
-      }
+      h.pair_sum[k] += hist[2 * k];
+      h.pair_count[k] += hist[2 * k + 1];
     }
     stats_.candidates += cand[static_cast<std::size_t>(t)];
   }
