@@ -1,6 +1,7 @@
 // Simulator benchmarks (issue 3): time per step and per grain-step against N at ν = 0.8, contact
-// updates per second in the Gauss–Seidel sweeps, the 2-thread speed-up, and run time against the
-// solver tolerance and the time step. Prints tables and the command that made them.
+// updates per second in the Gauss–Seidel sweeps, the 2-thread speed-up, and (--errors) run time
+// against error for the solver tolerance and the time step over long windows. Prints tables and
+// the command that made them.
 // Sizes above --max-pack grains are built by tiling a packed state of N/k² grains k × k times
 // (the periodic packing tiles exactly at the same ν; fresh Maxwellian velocities per grain break
 // the copies' symmetry during the warm-up): packing 10⁵ grains directly takes longer than the
@@ -8,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,9 +17,11 @@
 #include <map>
 #include <random>
 #include <stdexcept>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
+#include "grancorr/sim/block_mean.hpp"
 #include "grancorr/sim/stepper.hpp"
 
 using namespace grancorr::sim;
@@ -145,87 +149,303 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   t.team_share = total > 0 ? static_cast<double>(sp.samples(true)) / static_cast<double>(total) : 0.0;
   return t;
 }
+
+// --errors: run time against error over long windows (issue 3; REFERENCES §8: "choose dt by
+// accuracy, not stability"). Per case: the packing of the case's seed at ν (the same packing for
+// every case of a ν and seed), a warm-up strain, then a window in which T, p, τ and ⟨F⟩ are
+// averaged with block errors (block_mean.hpp); several seeds are pooled with equal weights.
+struct ErrorCase {
+  double dt_factor = 1.0;  // dt = dt_factor × dt0, dt0 the scene's default time step
+  double tol = 1e-4;
+};
+
+struct WindowSettings {
+  std::int64_t grains = 1000;
+  double warmup = 3.0, window = 10.0;  // strains
+  std::int64_t seeds = 1;
+  std::size_t blocks = 20;             // per seed and window
+  std::int64_t max_pack = 10000;
+};
+
+struct WindowFigures {
+  MeanWithError T, p, tau, F;
+  double p_error_long_blocks = 0.0;  // error of p from blocks twice as long: ≈ 1× the error if blocks suffice
+  double cpu_per_strain = 0.0, mean_sweeps = 0.0, max_overlap = 0.0;  // overlap in units of σ
+  std::int64_t capped = 0, tile = 1;
+  double dt = 0.0;
+};
+
+struct InitialState {
+  Grains grains;
+  grancorr::formats::LeesEdwardsBox box;
+};
+
+WindowFigures measure_window(const Scene& base, const ErrorCase& c, const WindowSettings& w,
+                             const std::vector<InitialState>& initial) {
+  WindowFigures f;
+  std::vector<MeanWithError> T, p, tau, F, p_long;
+  double cpu = 0.0, sweeps = 0.0, window_steps = 0.0;
+  for (std::size_t k = 0; k < initial.size(); ++k) {
+    Scene s = base;
+    s.seed = static_cast<std::uint64_t>(k + 1);
+    s.solver.tolerance = c.tol;
+    s.time_step = c.dt_factor * default_time_step(s);
+    f.dt = *s.time_step;
+    Simulation sim(s, initial[k].grains, initial[k].box);
+    sim.run(std::llround(w.warmup / (s.shear_rate * f.dt)));
+    const auto steps = static_cast<std::size_t>(std::llround(w.window / (s.shear_rate * f.dt)));
+    std::vector<double> sT(steps), sp(steps), stau(steps), sF(steps);
+    const std::clock_t c0 = std::clock();
+    for (std::size_t q = 0; q < steps; ++q) {
+      sim.step();
+      const auto& o = sim.observables();
+      sT[q] = o.temperature;
+      sp[q] = o.pressure();
+      stau[q] = o.shear_stress();
+      // ⟨F⟩ of the step: mean F_n = P_n/dt over the contacts that carry force.
+      double fs = 0.0;
+      std::size_t fn = 0;
+      for (const double pn : sim.contacts().pn)
+        if (pn > 0) {
+          fs += pn / f.dt;
+          ++fn;
+        }
+      sF[q] = fn ? fs / static_cast<double>(fn) : 0.0;
+      sweeps += static_cast<double>(o.solver_iterations);
+      f.capped += o.capped_clusters;
+      f.max_overlap = std::max(f.max_overlap, o.max_overlap / s.diameter_mean);
+    }
+    cpu += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    window_steps += static_cast<double>(steps);
+    T.push_back(block_mean(sT, w.blocks));
+    p.push_back(block_mean(sp, w.blocks));
+    tau.push_back(block_mean(stau, w.blocks));
+    F.push_back(block_mean(sF, w.blocks));
+    p_long.push_back(block_mean(sp, std::max<std::size_t>(2, w.blocks / 2)));
+  }
+  f.T = pooled_mean(T);
+  f.p = pooled_mean(p);
+  f.tau = pooled_mean(tau);
+  f.F = pooled_mean(F);
+  f.p_error_long_blocks = pooled_mean(p_long).error;
+  f.cpu_per_strain = cpu / (w.window * static_cast<double>(initial.size()));
+  f.mean_sweeps = sweeps / window_steps;
+  return f;
+}
+
+// "d ± e" in per cent: (x − ref)/ref and the combined standard error √(e_x² + e_ref²)/|ref|
+// (the windows of two cases are independent: trajectories from one packing decorrelate within
+// the warm-up, chaos), with a '*' when |d| > 2e.
+std::string relative_difference(const MeanWithError& x, const MeanWithError& ref) {
+  const double d = 100.0 * (x.mean - ref.mean) / ref.mean;
+  const double e = 100.0 * std::hypot(x.error, ref.error) / std::abs(ref.mean);
+  return fmt::format("{:+.2f} ± {:.2f}{}", d, e, std::abs(d) > 2.0 * e ? "*" : "");
+}
+
+std::string with_error(const MeanWithError& m) {
+  const double a = std::max(std::abs(m.mean), 1e-300);
+  const int digits = std::max(0, 1 - static_cast<int>(std::floor(std::log10(std::max(m.error, 1e-12 * a)))));
+  return fmt::format("{:.{}f} ± {:.{}f}", m.mean, std::min(digits, 6), m.error, std::min(digits, 6));
+}
+
+// One markdown table: the rows of `cases`, the first being the reference row of the
+// relative differences. by_dt: the cases differ in dt, so ⟨F⟩ is not compared (see the note).
+void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, bool by_dt, const WindowSettings& w,
+                       const std::vector<InitialState>& initial) {
+  fmt::print("\n| ν | dt | tol | T | ΔT % | p | Δp % | τ | Δτ % | ⟨F⟩ | Δ⟨F⟩ % | CPU s/strain | sweeps/step | capped "
+             "| max overlap/σ | e_p(B/2)/e_p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  std::vector<WindowFigures> rows;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    if (isatty(STDERR_FILENO))
+      fmt::print(stderr, "\r  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
+                 cases[i].dt_factor, cases[i].tol);
+    rows.push_back(measure_window(base, cases[i], w, initial));
+    const auto& f = rows.back();
+    const auto& r = rows.front();
+    const bool ref = i == 0;
+    fmt::print("| {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | {:.2f} |\n",
+               base.packing_fraction, f.dt, cases[i].tol, with_error(f.T), ref ? "ref" : relative_difference(f.T, r.T),
+               with_error(f.p), ref ? "ref" : relative_difference(f.p, r.p), with_error(f.tau),
+               ref ? "ref" : relative_difference(f.tau, r.tau), with_error(f.F),
+               ref ? "ref" : (by_dt ? "∝ 1/dt" : relative_difference(f.F, r.F)), f.cpu_per_strain, f.mean_sweeps,
+               f.capped, f.max_overlap, f.p_error_long_blocks / f.p.error);
+    std::fflush(stdout);
+  }
+  if (isatty(STDERR_FILENO)) fmt::print(stderr, "\r{:60}\r", "");
+}
+
+void print_error_tables(double nu, const std::vector<double>& dt_factors, const std::vector<double>& tolerances,
+                        double dt_set_tol, const WindowSettings& w) {
+  Scene base;
+  base.grains = w.grains;
+  base.packing_fraction = nu;
+  std::vector<InitialState> initial;
+  for (std::int64_t k = 1; k <= w.seeds; ++k) {
+    Scene s = base;
+    s.seed = static_cast<std::uint64_t>(k);
+    std::int64_t tile = 1;
+    const Simulation sim = make_simulation(s, w.max_pack, tile);
+    initial.push_back({sim.grains(), sim.box()});
+  }
+  const double dt0 = default_time_step(base);
+  fmt::print("\n## nu = {}: N = {}, e = 0.5, mu = 0, dt0 = {:.3g} (the default), warm-up strain {}, window strain {}, "
+             "{} seed(s) pooled, {} blocks per window\n",
+             nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.blocks);
+  if (!dt_factors.empty()) {
+    // Reference: the smallest dt.
+    std::vector<ErrorCase> cases;
+    std::vector<double> fs = dt_factors;
+    std::sort(fs.begin(), fs.end());
+    for (const double x : fs) cases.push_back({x, dt_set_tol});
+    fmt::print("\n### time step at tol {:.0e} (reference: the smallest dt)\n", dt_set_tol);
+    print_error_table(base, cases, true, w, initial);
+  }
+  if (!tolerances.empty()) {
+    std::vector<ErrorCase> cases;
+    std::vector<double> ts = tolerances;
+    std::sort(ts.begin(), ts.end());
+    for (const double t : ts) cases.push_back({1.0, t});
+    fmt::print("\n### solver tolerance at dt0 (reference: the tightest tolerance)\n");
+    print_error_table(base, cases, false, w, initial);
+  }
+}
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
-  CLI::App app{"grancorr simulator benchmarks"};
+  CLI::App app{"grancorr simulator benchmarks: time per step against N (default), and with --errors run time "
+               "against error for the time step and the solver tolerance over long windows"};
   std::vector<std::int64_t> sizes{1000, 10000};
   std::int64_t steps = 100, warm = 100, max_pack = 10000;
-  std::vector<double> error_nus{0.6, 0.8, 0.83};
-  double nu = 0.8, tol = 1e-4;
+  double nu = 0.8;
+  std::vector<double> tols{1e-4}, dts;
   bool threads = false, errors = false;
   std::vector<std::string> splits{"auto"};
   const std::map<std::string, int> split_ways{{"auto", -1}, {"team", 1}, {"alone", 0}};
-  app.add_option("--sizes", sizes, "grain counts")->capture_default_str();
-  app.add_option("--steps", steps, "timed steps per case")->capture_default_str();
+  std::vector<double> error_nus{0.6, 0.8, 0.83}, dt_factors{0.5, 1, 2, 4, 8}, error_tols{1e-2, 1e-3, 1e-4, 1e-6, 1e-8};
+  double dt_set_tol = 1e-4;
+  std::vector<std::string> error_tables{"dt", "tol"};
+  WindowSettings ws;
+  app.add_option("--sizes", sizes, "grain counts of the timing table (with --errors: only if given)")->capture_default_str();
+  app.add_option("--steps", steps, "timed steps per timing row")->capture_default_str();
   app.add_option("--warm", warm, "untimed steps before timing")->capture_default_str();
-  app.add_option("--nu", nu, "packing fraction")->capture_default_str();
-  app.add_option("--tolerance", tol, "solver tolerance")->capture_default_str();
+  app.add_option("--nu", nu, "packing fraction of the timing table")->capture_default_str();
+  app.add_option("--tolerance", tols,
+                 "solver tolerance (relative, the stopping rule of nlgs.hpp); several values: one timing row each, "
+                 "paired in order with --dt")
+      ->capture_default_str();
+  app.add_option("--dt", dts,
+                 "time step (in 1/shear rate); default: the scene's default dt (2e-3 for nu >= 0.5, e = 0.5); several "
+                 "values: one timing row each, paired in order with --tolerance (a single value serves every row)");
   app.add_flag("--threads", threads, "also time 2 threads");
   app.add_option("--split", splits,
                  "with --threads: how the giant cluster is solved on 2 threads, one row each: auto (measured "
                  "choice), team (both threads, two bands), alone (one thread, the other takes small clusters)")
       ->check(CLI::IsMember({"auto", "team", "alone"}))
       ->capture_default_str();
-  app.add_option("--max-pack", max_pack, "largest N packed directly; larger N are tiled k x k from N/k^2")
+  app.add_option("--max-pack", max_pack, "largest N packed directly; larger N are tiled k x k from N/k^2 (both modes)")
       ->capture_default_str();
-  app.add_flag("--errors", errors, "tolerance / dt against observables (N = 1000, the packing fractions of --error-nu)");
-  app.add_option("--error-nu", error_nus, "packing fractions of the --errors table")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  app.add_flag("--errors", errors,
+               "run time against error tables: per nu of --error-nu a dt table (--dt-factors at --dt-set-tolerance) "
+               "and a tolerance table (--error-tolerances at dt0), T, p, tau, <F> averaged over a window with block "
+               "errors, relative differences to the smallest dt / tightest tolerance");
+  app.add_option("--error-nu", error_nus, "packing fractions of the --errors tables")->capture_default_str();
+  app.add_option("--error-grains", ws.grains, "grains N of the --errors cases")->capture_default_str()->check(
+      CLI::Range(std::int64_t{2}, std::int64_t{10000000}));
+  app.add_option("--dt-factors", dt_factors, "time steps of the dt table, in units of dt0 (the default dt)")
+      ->capture_default_str();
+  app.add_option("--error-tables", error_tables, "which --errors tables: dt, tol or both")
+      ->check(CLI::IsMember({"dt", "tol"}))
+      ->capture_default_str();
+  app.add_option("--dt-set-tolerance", dt_set_tol, "solver tolerance of the dt table")->capture_default_str();
+  app.add_option("--error-tolerances", error_tols, "solver tolerances of the tolerance table (at dt0)")
+      ->capture_default_str();
+  app.add_option("--warmup-strain", ws.warmup, "strain run before each window (unit strain = 1/shear rate)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--window-strain", ws.window, "strain of the averaging window")->capture_default_str()->check(
+      CLI::PositiveNumber);
+  app.add_option("--seeds", ws.seeds, "seeds 1..S per case, pooled with equal weights")->capture_default_str()->check(
+      CLI::Range(std::int64_t{1}, std::int64_t{1000}));
+  app.add_option("--blocks", ws.blocks, "blocks per window for the standard errors (block length = window/blocks)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{2}, std::size_t{100000}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a bad option: its message, exit code 2
+  }
+  ws.max_pack = max_pack;
+  if (dts.size() > 1 && tols.size() > 1 && dts.size() != tols.size()) {
+    fmt::print(stderr, "--dt has {} values and --tolerance {}: give one value or as many as the other\n", dts.size(),
+               tols.size());
+    return 2;
+  }
 
   fmt::print("# {}\n", cmd);
-  fmt::print("# nu = {}, e = 0.5, mu = 0, shear rate 1, default dt (2e-3), tolerance {}\n", nu, tol);
-  fmt::print("# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
-  fmt::print("# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
-  fmt::print("# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
-             "# on 2 threads (team share: the share of its solves done by both threads)\n");
-  fmt::print("{:>8} {:>4} {:>3} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} {:>6} {:>6}\n",
-             "N", "tile", "thr", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s", "mean_it",
-             "s/strain", "cpu_s/strain", "p", "capped", "split", "team");
-  for (const auto n : sizes) {
+  const bool timing = !errors || app.count("--sizes") > 0;
+  if (timing) {
+    fmt::print("# nu = {}, e = 0.5, mu = 0, shear rate 1\n", nu);
+    fmt::print("# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
+    fmt::print("# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
+    fmt::print("# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
+               "# on 2 threads (team share: the share of its solves done by both threads); T, p, tau: means over\n"
+               "# the timed steps (a short window: chaotic scatter of several per cent)\n");
+    fmt::print("{:>8} {:>4} {:>3} {:>9} {:>8} {:>9} {:>10} {:>10} {:>12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} "
+               "{:>8} {:>8} {:>6} {:>6}\n",
+               "N", "tile", "thr", "dt", "tol", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s",
+               "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team");
+  }
+  const std::size_t timing_rows = std::max(dts.size(), tols.size());
+  for (const auto n : timing ? sizes : std::vector<std::int64_t>{}) {
     std::vector<std::pair<int, std::string>> cases{{1, "-"}};
     if (threads)
       for (const auto& w : splits) cases.emplace_back(2, w);
-    for (const auto& [th, way] : cases) {
-      Scene s;
-      s.grains = n;
-      s.packing_fraction = nu;
-      s.solver.tolerance = tol;
-      s.threads = th;
-      const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
-      const double dt = *resolved(s).time_step;
-      fmt::print(
-          "{:>8} {:>4} {:>3} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>12.3g} {:>10.3g} {:>8.1f} {:>10.2f} {:>12.2f} {:>8.1f} "
-          "{:>8} {:>6} {:>6.2f}\n",
-          n, t.tile, th, t.pack_s, t.ms_per_step, t.cpu_ms_per_step, t.us_per_grain_step, t.updates_per_s,
-          t.sweep_updates_per_s, t.mean_iterations, t.ms_per_step * 1e-3 / dt, t.cpu_ms_per_step * 1e-3 / dt, t.p,
-          t.capped, way, t.team_share);
-      std::fflush(stdout);  // long runs: each row as soon as it is measured
-    }
+    for (std::size_t r = 0; r < timing_rows; ++r)
+      for (const auto& [th, way] : cases) {
+        Scene s;
+        s.grains = n;
+        s.packing_fraction = nu;
+        s.solver.tolerance = tols[tols.size() > 1 ? r : 0];
+        if (!dts.empty()) s.time_step = dts[dts.size() > 1 ? r : 0];
+        s.threads = th;
+        const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
+        const double dt = *resolved(s).time_step;
+        fmt::print("{:>8} {:>4} {:>3} {:>9.3g} {:>8.0e} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>10.3g} {:>10.3g} "
+                   "{:>8.1f} {:>10.2f} {:>12.2f} {:>8.3f} {:>8.1f} {:>8.2f} {:>8} {:>6} {:>6.2f}\n",
+                   n, t.tile, th, dt, s.solver.tolerance, t.pack_s, t.ms_per_step, t.cpu_ms_per_step,
+                   t.us_per_grain_step, t.updates_per_s, t.sweep_updates_per_s, t.mean_iterations,
+                   t.ms_per_step * 1e-3 / dt, t.cpu_ms_per_step * 1e-3 / dt, t.T, t.p, t.tau, t.capped, way,
+                   t.team_share);
+        std::fflush(stdout);  // long runs: each row as soon as it is measured
+      }
   }
   if (errors) {
-    fmt::print("\n# run time and observables against tolerance and dt (N = 1000, same seed, strain 1 after 0.4);\n"
-               "# differences include the chaotic divergence of trajectories, not only the tolerance error\n");
-    fmt::print("{:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8}\n", "nu", "tol", "dt", "ms/step", "T",
-               "p", "tau", "<F>", "mean_it", "capped");
-    for (const double v : error_nus) {
-      for (const double tl : {1e-2, 1e-4, 1e-6, 1e-8}) {
-        for (const double dtf : {1.0, 0.5}) {
-          if (dtf != 1.0 && tl != 1e-6) continue;
-          Scene s;
-          s.grains = 1000;
-          s.packing_fraction = v;
-          s.solver.tolerance = tl;
-          s.time_step = 2e-3 * dtf;
-          const auto st = static_cast<std::int64_t>(1.0 / *s.time_step);
-          const Timing t = measure(s, st * 2 / 5, st);
-          fmt::print("{:>6} {:>8.0e} {:>8.0e} {:>10.3f} {:>10.4g} {:>10.4g} {:>10.4g} {:>10.4g} {:>8.1f} {:>8}\n", v, tl,
-                     *s.time_step, t.ms_per_step, t.T, t.p, t.tau, t.mean_force, t.mean_iterations, t.capped);
-          std::fflush(stdout);
-        }
-      }
-    }
+    fmt::print("\n# Run time against error (long windows). Per case: the packing of seed k at nu (the same for every\n"
+               "# case of a nu), warm-up, then a window; mean ± standard error from {} contiguous blocks per window\n"
+               "# (seeds pooled); differences in per cent against the reference row ± their combined error, '*' when\n"
+               "# beyond 2 errors. <F>: per step the mean F_n = P_n/dt of the contacts that carry force; in the dt\n"
+               "# table it is not an error: binary collisions have F = J/dt, so <F> grows as 1/dt by construction\n"
+               "# (the pressure is the dt-independent force measure). CPU s per unit strain of the window (1 thread),\n"
+               "# sweeps/step: mean of the step's largest sweep count, capped: cluster solves at the sweep cap in the\n"
+               "# window, e_p(B/2)/e_p: the error of p from half as many blocks over this one (~1: blocks long enough)\n",
+               ws.blocks);
+    const auto wants = [&](const char* t) { return std::find(error_tables.begin(), error_tables.end(), t) != error_tables.end(); };
+    for (const double v : error_nus)
+      print_error_tables(v, wants("dt") ? dt_factors : std::vector<double>{}, wants("tol") ? error_tols : std::vector<double>{},
+                         dt_set_tol, ws);
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // e.g. a scene parameter out of range: one line, exit code 2
+    std::fflush(stdout);
+    fmt::print(stderr, "bench_sim: {}\n", e.what());
+    return 2;
   }
 }
