@@ -1,6 +1,7 @@
 #include "grancorr/sim/block_mean.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +43,17 @@ MeanWithError pooled_mean(std::span<const MeanWithError> parts) {
   }
   const auto k = static_cast<double>(parts.size());
   return {m / k, std::sqrt(e2) / k, blocks};
+}
+
+double scatter_error(std::span<const MeanWithError> parts) {
+  const std::size_t k = parts.size();
+  if (k < 2) return std::numeric_limits<double>::quiet_NaN();
+  double m = 0.0;
+  for (const auto& p : parts) m += p.mean;
+  m /= static_cast<double>(k);
+  double s2 = 0.0;
+  for (const auto& p : parts) s2 += (p.mean - m) * (p.mean - m);
+  return std::sqrt(s2 / static_cast<double>(k * (k - 1)));
 }
 
 }  // namespace grancorr::sim

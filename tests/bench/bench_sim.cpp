@@ -163,13 +163,35 @@ struct WindowSettings {
   std::int64_t grains = 1000;
   double warmup = 3.0, window = 10.0;  // strains
   std::int64_t seeds = 1;
-  std::size_t blocks = 20;             // per seed and window
+  std::uint64_t first_seed = 1;
+  std::size_t blocks = 10;             // per seed and window: 1 strain each by default
   std::int64_t max_pack = 10000;
 };
 
+// An observable of one case over the seeds: the seeds' block means and their pooled mean. Its error
+// is the larger of the pooled block error and, with ≥ 2 seeds, the error from the scatter of the
+// seeds' means: at N = 1000 the block errors of one window were found ~1.2× (p) to ~2× (T) too
+// small (fluctuations slower than a block; sim/README-physics.md), the scatter catches them.
+struct Pooled {
+  std::vector<MeanWithError> seeds;
+  MeanWithError all;
+  double block_error = 0.0;
+};
+
+Pooled pool(std::vector<MeanWithError> seeds) {
+  Pooled o;
+  o.all = pooled_mean(seeds);
+  o.block_error = o.all.error;
+  const double scatter = scatter_error(seeds);
+  if (std::isfinite(scatter)) o.all.error = std::max(o.all.error, scatter);
+  o.seeds = std::move(seeds);
+  return o;
+}
+
 struct WindowFigures {
-  MeanWithError T, p, tau, F;
+  Pooled T, p, tau, F;
   double p_error_long_blocks = 0.0;  // error of p from blocks twice as long: ≈ 1× the error if blocks suffice
+  double p_error_seeds = 0.0;        // error of p from the scatter of the seeds' means (NaN for one seed)
   double cpu_per_strain = 0.0, mean_sweeps = 0.0, max_overlap = 0.0;  // overlap in units of σ
   std::int64_t capped = 0, tile = 1;
   double dt = 0.0;
@@ -187,7 +209,7 @@ WindowFigures measure_window(const Scene& base, const ErrorCase& c, const Window
   double cpu = 0.0, sweeps = 0.0, window_steps = 0.0;
   for (std::size_t k = 0; k < initial.size(); ++k) {
     Scene s = base;
-    s.seed = static_cast<std::uint64_t>(k + 1);
+    s.seed = w.first_seed + k;
     s.solver.tolerance = c.tol;
     s.time_step = c.dt_factor * default_time_step(s);
     f.dt = *s.time_step;
@@ -223,22 +245,30 @@ WindowFigures measure_window(const Scene& base, const ErrorCase& c, const Window
     F.push_back(block_mean(sF, w.blocks));
     p_long.push_back(block_mean(sp, std::max<std::size_t>(2, w.blocks / 2)));
   }
-  f.T = pooled_mean(T);
-  f.p = pooled_mean(p);
-  f.tau = pooled_mean(tau);
-  f.F = pooled_mean(F);
   f.p_error_long_blocks = pooled_mean(p_long).error;
+  f.p_error_seeds = scatter_error(p);
+  f.T = pool(std::move(T));
+  f.p = pool(std::move(p));
+  f.tau = pool(std::move(tau));
+  f.F = pool(std::move(F));
   f.cpu_per_strain = cpu / (w.window * static_cast<double>(initial.size()));
   f.mean_sweeps = sweeps / window_steps;
   return f;
 }
 
-// "d ± e" in per cent: (x − ref)/ref and the combined standard error √(e_x² + e_ref²)/|ref|
-// (the windows of two cases are independent: trajectories from one packing decorrelate within
-// the warm-up, chaos), with a '*' when |d| > 2e.
-std::string relative_difference(const MeanWithError& x, const MeanWithError& ref) {
-  const double d = 100.0 * (x.mean - ref.mean) / ref.mean;
-  const double e = 100.0 * std::hypot(x.error, ref.error) / std::abs(ref.mean);
+// "d ± e" in per cent: d = (x − ref)/ref; e the larger of the combined block error
+// √(e_x² + e_ref²)/|ref| (the windows of two cases are independent: trajectories from one packing
+// decorrelate within the warm-up, chaos) and, with ≥ 2 seeds, the error of d from the scatter of
+// the per-seed differences (paired: the seed's packing is common to both). '*' when |d| > 2e.
+std::string relative_difference(const Pooled& x, const Pooled& ref) {
+  const double r = ref.all.mean;
+  const double d = 100.0 * (x.all.mean - r) / r;
+  double e = 100.0 * std::hypot(x.block_error, ref.block_error) / std::abs(r);
+  std::vector<MeanWithError> paired;
+  for (std::size_t k = 0; k < x.seeds.size(); ++k)
+    paired.push_back({100.0 * (x.seeds[k].mean - ref.seeds[k].mean) / r, 0.0, 0});
+  const double scatter = scatter_error(paired);
+  if (std::isfinite(scatter)) e = std::max(e, scatter);
   return fmt::format("{:+.2f} ± {:.2f}{}", d, e, std::abs(d) > 2.0 * e ? "*" : "");
 }
 
@@ -250,26 +280,31 @@ std::string with_error(const MeanWithError& m) {
 
 // One markdown table: the rows of `cases`, the first being the reference row of the
 // relative differences. by_dt: the cases differ in dt, so ⟨F⟩ is not compared (see the note).
+// Cases already measured for this ν (the dt0 / tol row belongs to both tables): (dt factor, tol) -> figures.
+using CaseCache = std::map<std::pair<double, double>, WindowFigures>;
+
 void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, bool by_dt, const WindowSettings& w,
-                       const std::vector<InitialState>& initial) {
+                       const std::vector<InitialState>& initial, CaseCache& cache) {
   fmt::print("\n| ν | dt | tol | T | ΔT % | p | Δp % | τ | Δτ % | ⟨F⟩ | Δ⟨F⟩ % | CPU s/strain | sweeps/step | capped "
-             "| max overlap/σ | e_p(B/2)/e_p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+             "| max overlap/σ | e_p(B/2)/e_p | e_p(seeds)/e_p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::vector<WindowFigures> rows;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     if (isatty(STDERR_FILENO))
       fmt::print(stderr, "\r  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
                  cases[i].dt_factor, cases[i].tol);
-    rows.push_back(measure_window(base, cases[i], w, initial));
+    const std::pair<double, double> key{cases[i].dt_factor, cases[i].tol};
+    if (!cache.count(key)) cache[key] = measure_window(base, cases[i], w, initial);
+    rows.push_back(cache[key]);
     const auto& f = rows.back();
     const auto& r = rows.front();
     const bool ref = i == 0;
-    fmt::print("| {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | {:.2f} |\n",
-               base.packing_fraction, f.dt, cases[i].tol, with_error(f.T), ref ? "ref" : relative_difference(f.T, r.T),
-               with_error(f.p), ref ? "ref" : relative_difference(f.p, r.p), with_error(f.tau),
-               ref ? "ref" : relative_difference(f.tau, r.tau), with_error(f.F),
+    fmt::print("| {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | {:.2f} | {:.2f} |\n",
+               base.packing_fraction, f.dt, cases[i].tol, with_error(f.T.all), ref ? "ref" : relative_difference(f.T, r.T),
+               with_error(f.p.all), ref ? "ref" : relative_difference(f.p, r.p), with_error(f.tau.all),
+               ref ? "ref" : relative_difference(f.tau, r.tau), with_error(f.F.all),
                ref ? "ref" : (by_dt ? "∝ 1/dt" : relative_difference(f.F, r.F)), f.cpu_per_strain, f.mean_sweeps,
-               f.capped, f.max_overlap, f.p_error_long_blocks / f.p.error);
+               f.capped, f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
     std::fflush(stdout);
   }
   if (isatty(STDERR_FILENO)) fmt::print(stderr, "\r{:60}\r", "");
@@ -281,17 +316,18 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
   base.grains = w.grains;
   base.packing_fraction = nu;
   std::vector<InitialState> initial;
-  for (std::int64_t k = 1; k <= w.seeds; ++k) {
+  for (std::int64_t k = 0; k < w.seeds; ++k) {
     Scene s = base;
-    s.seed = static_cast<std::uint64_t>(k);
+    s.seed = w.first_seed + static_cast<std::uint64_t>(k);
     std::int64_t tile = 1;
     const Simulation sim = make_simulation(s, w.max_pack, tile);
     initial.push_back({sim.grains(), sim.box()});
   }
   const double dt0 = default_time_step(base);
+  CaseCache cache;
   fmt::print("\n## nu = {}: N = {}, e = 0.5, mu = 0, dt0 = {:.3g} (the default), warm-up strain {}, window strain {}, "
-             "{} seed(s) pooled, {} blocks per window\n",
-             nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.blocks);
+             "{} seed(s) from {} pooled, {} blocks per window\n",
+             nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.first_seed, w.blocks);
   if (!dt_factors.empty()) {
     // Reference: the smallest dt.
     std::vector<ErrorCase> cases;
@@ -299,7 +335,7 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
     std::sort(fs.begin(), fs.end());
     for (const double x : fs) cases.push_back({x, dt_set_tol});
     fmt::print("\n### time step at tol {:.0e} (reference: the smallest dt)\n", dt_set_tol);
-    print_error_table(base, cases, true, w, initial);
+    print_error_table(base, cases, true, w, initial, cache);
   }
   if (!tolerances.empty()) {
     std::vector<ErrorCase> cases;
@@ -307,7 +343,7 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
     std::sort(ts.begin(), ts.end());
     for (const double t : ts) cases.push_back({1.0, t});
     fmt::print("\n### solver tolerance at dt0 (reference: the tightest tolerance)\n");
-    print_error_table(base, cases, false, w, initial);
+    print_error_table(base, cases, false, w, initial, cache);
   }
 }
 }  // namespace
@@ -367,7 +403,8 @@ int run(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--window-strain", ws.window, "strain of the averaging window")->capture_default_str()->check(
       CLI::PositiveNumber);
-  app.add_option("--seeds", ws.seeds, "seeds 1..S per case, pooled with equal weights")->capture_default_str()->check(
+  app.add_option("--first-seed", ws.first_seed, "first seed of the --errors cases")->capture_default_str();
+  app.add_option("--seeds", ws.seeds, "seeds per case (first-seed, first-seed + 1, ...), pooled with equal weights")->capture_default_str()->check(
       CLI::Range(std::int64_t{1}, std::int64_t{1000}));
   app.add_option("--blocks", ws.blocks, "blocks per window for the standard errors (block length = window/blocks)")
       ->capture_default_str()
@@ -426,11 +463,14 @@ int run(int argc, char** argv) {
     fmt::print("\n# Run time against error (long windows). Per case: the packing of seed k at nu (the same for every\n"
                "# case of a nu), warm-up, then a window; mean ± standard error from {} contiguous blocks per window\n"
                "# (seeds pooled); differences in per cent against the reference row ± their combined error, '*' when\n"
-               "# beyond 2 errors. <F>: per step the mean F_n = P_n/dt of the contacts that carry force; in the dt\n"
+               "# beyond 2 errors; with >= 2 seeds every error is the larger of the block error and the seed-scatter\n"
+               "# error (for differences: of the per-seed differences). <F>: per step the mean F_n = P_n/dt of the contacts that carry force; in the dt\n"
                "# table it is not an error: binary collisions have F = J/dt, so <F> grows as 1/dt by construction\n"
                "# (the pressure is the dt-independent force measure). CPU s per unit strain of the window (1 thread),\n"
                "# sweeps/step: mean of the step's largest sweep count, capped: cluster solves at the sweep cap in the\n"
-               "# window, e_p(B/2)/e_p: the error of p from half as many blocks over this one (~1: blocks long enough)\n",
+               "# window, e_p(B/2)/e_p: the error of p from half as many blocks over this one (~1: blocks long enough),\n"
+               "# e_p(seeds)/e_p: the error of p from the scatter of the seeds' means over the block error (~1 on\n"
+               "# average if the block errors are right; one degree of freedom per seed less one, so noisy)\n",
                ws.blocks);
     const auto wants = [&](const char* t) { return std::find(error_tables.begin(), error_tables.end(), t) != error_tables.end(); };
     for (const double v : error_nus)

@@ -107,6 +107,25 @@ TEST_CASE("pooled_mean joins independent estimates with equal weights", "[sim][b
   CHECK(sum / 1000.0 == Approx(1.0 / 1000.0).epsilon(0.03));
 }
 
+TEST_CASE("scatter_error: the error of the pooled mean from the parts' means alone", "[sim][block_mean]") {
+  // Means 1, 2, 3, 6: m̄ = 3, Σ(m − m̄)² = 4 + 1 + 0 + 9 = 14, error √(14/12); the parts' own errors play no part.
+  const std::vector<MeanWithError> parts{{1.0, 9.0, 2}, {2.0, 0.0, 2}, {3.0, 0.1, 2}, {6.0, 0.2, 2}};
+  CHECK(scatter_error(parts) == Approx(std::sqrt(14.0 / 12.0)).epsilon(1e-15));
+  CHECK(std::isnan(scatter_error(std::vector<MeanWithError>{{1.0, 0.1, 2}})));
+  // AR(1), φ = 0.9, 8 windows of 4000: on average over replicas the same variance of the pooled
+  // mean as the exact one (the scatter estimator is unbiased for independent windows; 300
+  // replicas of 7 degrees of freedom: relative spread √(2/7)/√300 = 3.1 %, tolerance 12 %).
+  std::mt19937_64 rng(99);
+  double sum = 0.0;
+  for (int r = 0; r < 300; ++r) {
+    std::vector<MeanWithError> w;
+    for (int k = 0; k < 8; ++k) w.push_back(block_mean(ar1(rng, 4000, 0.9), 4));
+    const double e = scatter_error(w);
+    sum += e * e;
+  }
+  CHECK(sum / 300.0 == Approx(ar1_variance_of_mean(4000, 0.9) / 8.0).epsilon(0.12));
+}
+
 TEST_CASE("block_mean and pooled_mean refuse what they cannot estimate", "[sim][block_mean]") {
   const std::vector<double> x(10, 1.0);
   CHECK_THROWS_AS(block_mean(x, 1), std::invalid_argument);

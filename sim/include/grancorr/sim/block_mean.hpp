@@ -25,4 +25,9 @@ MeanWithError block_mean(std::span<const double> series, std::size_t blocks);
 // Throws std::invalid_argument for an empty list.
 MeanWithError pooled_mean(std::span<const MeanWithError> parts);
 
+// The standard error of that pooled mean from the scatter of the parts' means alone,
+// √(Σ (m_k − m̄)² / (k (k − 1))): independent of the block errors, so a check on them (blocks
+// shorter than the correlation time make the block errors too small, not this one). NaN for k < 2.
+double scatter_error(std::span<const MeanWithError> parts);
+
 }  // namespace grancorr::sim
