@@ -10,6 +10,7 @@ add_library(grancorr_analyze
   src/force_clusters.cpp
   src/correlation_result.cpp
   src/block_errors.cpp
+  src/helper_threads.cpp
   src/pair_correlation.cpp
   src/fft_correlation.cpp
   src/hybrid_correlation.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "grancorr/analyze/helper_threads.hpp"
 #include "grancorr/analyze/hybrid_correlation.hpp"
 #include "grancorr/analyze/pair_correlation.hpp"
 
@@ -171,16 +173,17 @@ inline int wrapi(int i, int M) {
 
 inline double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
 
+// Runs fn(t) for t = 0 … n−1 on the correlator's kept threads (made at the first parallel stage).
 template <class F>
-void parallel(int T, F&& fn) {
-  if (T <= 1) {
+void parallel(std::unique_ptr<HelperThreads>& pool, int T, int n, F&& fn) {
+  if (n <= 1) {
     fn(0);
     return;
   }
-  std::vector<std::thread> pool;
-  for (int t = 1; t < T; ++t) pool.emplace_back(fn, t);
-  fn(0);
-  for (auto& th : pool) th.join();
+  if (!pool) pool = std::make_unique<HelperThreads>(T);
+  pool->run([&](int t) {
+    if (t < n) fn(t);
+  });
 }
 
 std::mutex& fftw_planner_mutex() {
@@ -221,6 +224,7 @@ struct FftCorrelator::Impl {
   StructureFactorBinning skb;
   double sk_D = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::int32_t> mode_bin;
+  std::unique_ptr<HelperThreads> pool;  // ≤ T threads for the stages of compute()
 
   ~Impl() {
     for (auto* r : real) fftw_free(r);
@@ -399,7 +403,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
       }
     }
   };
-  parallel(I.interlace ? std::min(I.T, 2) : 1, [&](int t) {
+  parallel(I.pool, I.T, I.interlace ? std::min(I.T, 2) : 1, [&](int t) {
     if (I.interlace && I.T < 2) {
       deposit(0);
       deposit(1);
@@ -409,7 +413,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
   });
 
   // 2. Forward transforms.
-  parallel(std::min(I.T, I.nfields), [&](int t) {
+  parallel(I.pool, I.T, std::min(I.T, I.nfields), [&](int t) {
     for (int k = t; k < I.nfields; k += std::max(1, std::min(I.T, I.nfields)))
       fftw_execute_dft_r2c(I.r2c, I.real[static_cast<std::size_t>(k)], I.spec[static_cast<std::size_t>(k)]);
   });
@@ -470,7 +474,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
   const int TT = I.T;
   std::vector<std::vector<double>> sk_sum(static_cast<std::size_t>(TT)), sk_modes(static_cast<std::size_t>(TT));
   const double norm = h.norm;
-  parallel(TT, [&](int t) {
+  parallel(I.pool, I.T, TT, [&](int t) {
     if (want_sk) {
       sk_sum[static_cast<std::size_t>(t)].assign(I.skb.bins(), 0.0);
       sk_modes[static_cast<std::size_t>(t)].assign(I.skb.bins(), 0.0);
@@ -533,7 +537,7 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
   }
 
   // 4. Inverse transforms: ordered-pair sums per lag (× M²).
-  parallel(std::min(I.T, 2), [&](int t) {
+  parallel(I.pool, I.T, std::min(I.T, 2), [&](int t) {
     if (I.T < 2) {
       fftw_execute_dft_c2r(I.c2r, I.PF, I.RF);
       fftw_execute_dft_c2r(I.c2r, I.P1, I.R1);

@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <functional>
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -427,64 +425,6 @@ PassFn choose_pass(const PairBinning& k) {
 
 }  // namespace
 
-// Helper threads kept for the correlator's lifetime: starting and joining a std::thread per frame
-// cost ~0.15 ms (bench_corr, 10⁴ grains at 5σ on two threads: 15 % of the frame's wall time).
-// run(job) calls job(t) for t = 1..n on the helpers and job(0) on the caller, and returns when
-// all have finished.
-class DirectCorrelator::Helpers {
- public:
-  explicit Helpers(int n) : pending_(0) {
-    for (int t = 1; t <= n; ++t) threads_.emplace_back([this, t] { loop(t); });
-  }
-  ~Helpers() {
-    {
-      const std::lock_guard<std::mutex> lk(m_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    for (auto& th : threads_) th.join();
-  }
-  Helpers(const Helpers&) = delete;
-  Helpers& operator=(const Helpers&) = delete;
-  void run(const std::function<void(int)>& job) {
-    {
-      const std::lock_guard<std::mutex> lk(m_);
-      job_ = &job;
-      pending_ = static_cast<int>(threads_.size());
-      ++generation_;
-    }
-    wake_.notify_all();
-    job(0);
-    std::unique_lock<std::mutex> lk(m_);
-    done_.wait(lk, [this] { return pending_ == 0; });
-  }
-
- private:
-  void loop(int t) {
-    std::uint64_t seen = 0;
-    for (;;) {
-      const std::function<void(int)>* job = nullptr;
-      {
-        std::unique_lock<std::mutex> lk(m_);
-        wake_.wait(lk, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
-        job = job_;
-      }
-      (*job)(t);
-      const std::lock_guard<std::mutex> lk(m_);
-      if (--pending_ == 0) done_.notify_one();
-    }
-  }
-  std::mutex m_;
-  std::condition_variable wake_, done_;
-  const std::function<void(int)>* job_ = nullptr;
-  std::uint64_t generation_ = 0;
-  int pending_;
-  bool stop_ = false;
-  std::vector<std::thread> threads_;
-};
-
 DirectCorrelator::DirectCorrelator(const CorrelationBinning& binning, int threads)
     : binning_(binning), pb_(binning) {
   threads_ = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -613,7 +553,7 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   if (T == 1) {
     work(0);
   } else {
-    if (!helpers_) helpers_ = std::make_unique<Helpers>(threads_ - 1);
+    if (!helpers_) helpers_ = std::make_unique<HelperThreads>(threads_);
     helpers_->run(work);
   }
   const auto t_joined = std::chrono::steady_clock::now();

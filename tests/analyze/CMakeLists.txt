@@ -1,7 +1,7 @@
 # Tests of analyze/: one grancorr_add_test block per concept (each helper adds its own block).
 # Force–force correlation (issue 4): direct, FFT, block errors, the corr command.
 grancorr_add_test(test_corr
-  SOURCES test_pair_correlation.cpp test_block_errors.cpp test_fft_correlation.cpp test_hybrid_correlation.cpp test_frame_source.cpp
+  SOURCES test_pair_correlation.cpp test_block_errors.cpp test_fft_correlation.cpp test_hybrid_correlation.cpp test_frame_source.cpp test_helper_threads.cpp
   LIBS grancorr_analyze)
 grancorr_add_test(test_corr_command
   SOURCES test_corr_command.cpp

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "grancorr/analyze/correlation_result.hpp"
+#include "grancorr/analyze/helper_threads.hpp"
 
 namespace grancorr::analyze {
 
@@ -97,8 +98,7 @@ class DirectCorrelator {
   std::vector<double> X_, Y_, FX_, FY_, s1_, s2_, row_dlo_, row_dhi_;
   std::vector<std::int32_t> cell_start_, cell_of_, row_of_, col_of_, fill_;
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
-  class Helpers;                      // threads kept between frames (pair_correlation.cpp)
-  std::unique_ptr<Helpers> helpers_;  // made at the first frame that uses more than one thread
+  std::unique_ptr<HelperThreads> helpers_;  // made at the first frame that uses more than one thread
 };
 
 // The O(N²) reference: every unordered pair at its box.shortest_image() separation.
