@@ -80,7 +80,7 @@ bool sweep_converged(const SweepNorms& s, double n, double tol, double overlap_t
 
 // One Gauss–Seidel sweep, frictionless: only normal impulses and translations.
 SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t last, double shear_rate, double dt,
-                        bool backward) {
+                        double relax, bool backward) {
   SweepNorms s;
   double* __restrict cx = g.cx.data();
   double* __restrict cy = g.cy.data();
@@ -93,7 +93,7 @@ SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t l
     const double un = (cx[b] - cx[a] + shear_rate * c.dy[k]) * nx + (cy[b] - cy[a]) * ny;
     s.overlap = std::max(s.overlap, -(c.gap[k] + dt * un));
     const double old = c.pn[k];
-    const double pn = std::max(0.0, old + (c.target_n[k] - un) / c.wnn[k]);
+    const double pn = std::max(0.0, old + relax * (c.target_n[k] - un) / c.wnn[k]);
     const double dp = pn - old;
     if (dp != 0.0) {
       c.pn[k] = pn;
@@ -284,7 +284,7 @@ void colour_range(PackedScratch& w, std::size_t ng, std::size_t r0, std::size_t 
 thread_local PackedScratch scratch;
 
 SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
-                        const double* __restrict im, double dt) {
+                        const double* __restrict im, double dt, double relax) {
   SweepNorms s;
   for (std::size_t k = 0; k < m; ++k) {
     PackedContact& q = pc[k];
@@ -292,7 +292,7 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
     const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
     s.overlap = std::max(s.overlap, -(q.gap + dt * un));
     const double old = q.pn;
-    const double pn = std::max(0.0, old + (q.target - un) * q.inv_w);
+    const double pn = std::max(0.0, old + relax * (q.target - un) * q.inv_w);
     const double dp = pn - old;
     if (dp != 0.0) {
       q.pn = pn;
@@ -487,7 +487,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
         w, m, law, settings, tm, t,
         [&](int p) {
           const std::size_t k0 = w.part_begin[p], k1 = w.part_begin[p + 1];
-          return sweep_packed(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), dt);
+          return sweep_packed(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), dt, settings.relaxation);
         },
         [&](std::size_t k0, std::size_t k1) { return residual_packed(w.pc.data() + k0, k1 - k0, w.v.data(), dt); },
         [&] {
@@ -556,7 +556,7 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
     const bool backward = false;
     const SweepNorms s = fric ? sweep_coulomb(g, c, last - first,
                                               [=](std::size_t q) { return backward ? last - 1 - q : first + q; }, law)
-                              : sweep_normal(g, c, first, last, law.shear_rate, law.dt, backward);
+                              : sweep_normal(g, c, first, last, law.shear_rate, law.dt, settings.relaxation, backward);
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(last - first);
     if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;

@@ -194,3 +194,53 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for
     }
   }
 }
+
+TEST_CASE("over-relaxed frictionless sweeps converge to the Gauss-Seidel solution in fewer sweeps", "[sim][nlgs]") {
+  // Projected SOR has the fixed points of projected Gauss–Seidel (scene.hpp), so a dense step
+  // solved tightly with ω = 1.6 and with ω = 1 must end with the same velocities. The impulses
+  // need not be unique where the network is hyperstatic, but W·P and hence the velocities are.
+  Scene s;
+  s.grains = 1600;
+  s.packing_fraction = 0.8;
+  s.seed = 5;
+  Simulation sim(s);
+  sim.run(test::sanitized ? 5 : 30);
+  sim.free_flight();
+  sim.detect();
+  const Grains g0 = sim.grains();
+  const Contacts c0 = sim.contacts();
+  auto solve = [&](double omega, Grains& g, Contacts& c) {
+    g = g0;
+    c = c0;
+    Clusters cl;
+    WorkerTeam team(1);
+    SolverSettings set = sim.scene().solver;
+    set.tolerance = 1e-11;
+    set.max_iterations = 200000;
+    set.relaxation = omega;
+    return solve_step(g, c, cl, sim.law(), set, team);
+  };
+  Grains g1, g2;
+  Contacts c1, c2;
+  const SolveStats plain = solve(1.0, g1, c1), sor = solve(1.6, g2, c2);
+  REQUIRE(plain.capped_clusters == 0);
+  REQUIRE(sor.capped_clusters == 0);
+  REQUIRE(static_cast<std::size_t>(plain.largest_cluster) >= 200);  // a real network, not pairs
+  // Scale: the largest velocity change the solve makes.
+  double dv = 0.0, diff = 0.0;
+  for (std::size_t i = 0; i < g0.size(); ++i) {
+    dv = std::max(dv, std::hypot(g1.cx[i] - g0.cx[i], g1.cy[i] - g0.cy[i]));
+    diff = std::max(diff, std::hypot(g2.cx[i] - g1.cx[i], g2.cy[i] - g1.cy[i]));
+  }
+  REQUIRE(dv > 0.0);
+  // Both end with Jacobi residuals ≤ 16·10⁻¹¹ of the mean impulse. Measured: 2·10⁻¹¹ of the
+  // velocity change (and of Σ P_n); 10⁻⁸ leaves three decades for other seeds and compilers and is
+  // still far below any effect of the solver tolerances used in runs (≥ 10⁻⁶).
+  CHECK(diff <= 1e-8 * dv);
+  // The pressure's contact part, Σ P_n over contacts, to the same relative size.
+  double p1 = 0.0, p2 = 0.0;
+  for (double p : c1.pn) p1 += p;
+  for (double p : c2.pn) p2 += p;
+  CHECK(std::abs(p2 - p1) <= 1e-8 * p1);
+  CHECK(sor.contact_updates < plain.contact_updates);  // the point of it
+}

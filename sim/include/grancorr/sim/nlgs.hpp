@@ -2,7 +2,9 @@
 // Nonlinear Gauss–Seidel over the contacts of one cluster, with an exact local solve per contact:
 // frictionless, the 1D projection P_n = max(0, P_n + (τ_n − u_n)/W_nn); frictional, the 2D
 // problem with the 2×2 Delassus block W solved by cases (no contact / stick / slip forward / slip
-// backward) — not a cone relaxation (REFERENCES §4).
+// backward) — not a cone relaxation (REFERENCES §4). Frictionless sweeps are over-relaxed by
+// SolverSettings::relaxation ω (projected SOR, P_n ← max(0, P_n + ω (τ_n − u_n)/W_nn)): the same
+// fixed points, fewer sweeps in large clusters; ω = 1 is the plain exact-local-solve sweep.
 //
 // Stopping rule (per cluster): after a sweep, with ΔP the change of each contact's impulse vector
 // in that sweep and P̄ the mean normal impulse of the contacts with P_n > 0,

@@ -21,6 +21,13 @@ struct SolverSettings {
   // its allowed velocity error then grows with the pressure and lets overlaps grow step after step
   // (sim/README-physics.md, "dense flows"). This geometric bound caps that error independently.
   double overlap_tolerance = 1e-4;
+  // Over-relaxation ω ∈ (0, 2) of the frictionless sweeps (projected SOR):
+  // P_n ← max(0, P_n + ω (τ_n − u_n)/W_nn). Its fixed points are those of ω = 1 (P_n > 0 ⇒
+  // u_n = τ_n; P_n = 0 ⇒ u_n ≥ τ_n), so the converged impulses are the same; the stopping rule's
+  // final residual is that of the exact local solves. ω = 1.6 cut the sweeps per step 3.2× at
+  // ν = 0.8 and 3.7× at ν = 0.83 (sim/README-physics.md, "Over-relaxation"); ω = 1 is plain
+  // Gauss–Seidel, bit for bit. Frictional clusters keep the exact 2D local solve (ω unused).
+  double relaxation = 1.6;
 };
 
 struct Scene {
