@@ -311,7 +311,7 @@ void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, b
 }
 
 void print_error_tables(double nu, const std::vector<double>& dt_factors, const std::vector<double>& tolerances,
-                        double dt_set_tol, const WindowSettings& w) {
+                        double dt_set_tol, const std::vector<ErrorCase>& given, const WindowSettings& w) {
   Scene base;
   base.grains = w.grains;
   base.packing_fraction = nu;
@@ -328,6 +328,13 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
   fmt::print("\n## nu = {}: N = {}, e = 0.5, mu = 0, dt0 = {:.3g} (the default), warm-up strain {}, window strain {}, "
              "{} seed(s) from {} pooled, {} blocks per window\n",
              nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.first_seed, w.blocks);
+  if (!given.empty()) {
+    bool by_dt = false;
+    for (const auto& c : given) by_dt = by_dt || c.dt_factor != given.front().dt_factor;
+    fmt::print("\n### given cases (reference: the first)\n");
+    print_error_table(base, given, by_dt, w, initial, cache);
+    return;
+  }
   if (!dt_factors.empty()) {
     // Reference: the smallest dt.
     std::vector<ErrorCase> cases;
@@ -363,6 +370,7 @@ int run(int argc, char** argv) {
   std::vector<double> error_nus{0.6, 0.8, 0.83}, dt_factors{0.5, 1, 2, 4, 8}, error_tols{1e-2, 1e-3, 1e-4, 1e-6, 1e-8};
   double dt_set_tol = 1e-4;
   std::vector<std::string> error_tables{"dt", "tol"};
+  std::vector<double> error_cases;
   WindowSettings ws;
   app.add_option("--sizes", sizes, "grain counts of the timing table (with --errors: only if given)")->capture_default_str();
   app.add_option("--steps", steps, "timed steps per timing row")->capture_default_str();
@@ -395,6 +403,9 @@ int run(int argc, char** argv) {
   app.add_option("--error-tables", error_tables, "which --errors tables: dt, tol or both")
       ->check(CLI::IsMember({"dt", "tol"}))
       ->capture_default_str();
+  app.add_option("--error-cases", error_cases,
+                 "instead of the two tables, one table of the given cases: pairs DT_FACTOR TOL (dt in units of dt0), "
+                 "the first pair the reference, e.g. --error-cases 1 1e-4 4 1e-2");
   app.add_option("--dt-set-tolerance", dt_set_tol, "solver tolerance of the dt table")->capture_default_str();
   app.add_option("--error-tolerances", error_tols, "solver tolerances of the tolerance table (at dt0)")
       ->capture_default_str();
@@ -419,6 +430,19 @@ int run(int argc, char** argv) {
     fmt::print(stderr, "--dt has {} values and --tolerance {}: give one value or as many as the other\n", dts.size(),
                tols.size());
     return 2;
+  }
+
+  std::vector<ErrorCase> given;
+  if (error_cases.size() % 2 != 0) {
+    fmt::print(stderr, "--error-cases: {} values: give pairs DT_FACTOR TOL\n", error_cases.size());
+    return 2;
+  }
+  for (std::size_t i = 0; i < error_cases.size(); i += 2) {
+    if (!(error_cases[i] > 0.0) || !(error_cases[i + 1] > 0.0)) {
+      fmt::print(stderr, "--error-cases: {} {}: both must be > 0\n", error_cases[i], error_cases[i + 1]);
+      return 2;
+    }
+    given.push_back({error_cases[i], error_cases[i + 1]});
   }
 
   fmt::print("# {}\n", cmd);
@@ -475,7 +499,7 @@ int run(int argc, char** argv) {
     const auto wants = [&](const char* t) { return std::find(error_tables.begin(), error_tables.end(), t) != error_tables.end(); };
     for (const double v : error_nus)
       print_error_tables(v, wants("dt") ? dt_factors : std::vector<double>{}, wants("tol") ? error_tols : std::vector<double>{},
-                         dt_set_tol, ws);
+                         dt_set_tol, given, ws);
   }
   return 0;
 }
