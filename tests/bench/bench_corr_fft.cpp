@@ -11,21 +11,19 @@
 //   xi  = |ξ_m − ξ_direct| / |ξ_direct|, ξ by Eq. 3 over the full range;
 //   z   = rms over bins of (C_m − C_direct)/C_err, C_err the direct block error (several frames
 //         only): below ~0.3 the method's deviation is small against the statistical error of C.
-// Times are CPU seconds per frame (both threads: robust to other load on a shared machine).
-// Usage: bench_corr_fft [--n N] [--dl DL] [--ntheta K] [--quick] [--trajectory FILE --frames K]
-//                       [--hybrid-only] [--fft-only] [--no-compensate] [--window ngp|cic|tsc|pcs]
-//                       [--grids M,M,...] [--splits S,S,...]   (splits in mean diameters)
-//                       [--tile K]   (each trajectory frame tiled K × K: K² times the grains, for
-//                                     the cost at larger N; the tiling is exact on the sheared lattice)
+// Times are CPU seconds per frame (all threads: robust to other load on a shared machine).
+// Usage: bench_corr_fft --help (options: synthetic size, binning, trajectory and frames, windows,
+// grids, splits, tiling, threads).
 #include <time.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <numbers>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "../analyze/test_corr_support.hpp"
 #include "grancorr/analyze/fft_correlation.hpp"
@@ -144,42 +142,36 @@ int main(int argc, char** argv) {
   int only_window = 0;  // 0: all four
   std::vector<int> grid_list;
   std::vector<double> split_list;
-  auto numbers = [](const char* text) {
-    std::vector<double> v;
-    for (const char* p = text; *p;) {
-      char* end = nullptr;
-      v.push_back(std::strtod(p, &end));
-      if (end == p) break;
-      p = *end == ',' ? end + 1 : end;
-    }
-    return v;
-  };
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--n") && i + 1 < argc) n = static_cast<std::size_t>(std::atol(argv[++i]));
-    if (!std::strcmp(argv[i], "--dl") && i + 1 < argc) dl = std::atof(argv[++i]);
-    if (!std::strcmp(argv[i], "--ntheta") && i + 1 < argc) ntheta = std::atoi(argv[++i]);
-    if (!std::strcmp(argv[i], "--quick")) quick = true;
-    if (!std::strcmp(argv[i], "--hybrid-only")) hybrid_only = true;
-    if (!std::strcmp(argv[i], "--fft-only")) fft_only = true;
-    if (!std::strcmp(argv[i], "--tile") && i + 1 < argc) tile = std::max(1, std::atoi(argv[++i]));
-    if (!std::strcmp(argv[i], "--window") && i + 1 < argc) {
-      const std::string w = argv[++i];
-      for (int p = 1; p <= 4; ++p)
-        if (w == assignment_name(static_cast<Assignment>(p))) only_window = p;
-    }
-    if (!std::strcmp(argv[i], "--grids") && i + 1 < argc)
-      for (double g : numbers(argv[++i])) grid_list.push_back(static_cast<int>(g));
-    if (!std::strcmp(argv[i], "--splits") && i + 1 < argc) split_list = numbers(argv[++i]);
-    if (!std::strcmp(argv[i], "--no-compensate")) compensate = false;
-    if (!std::strcmp(argv[i], "--trajectory") && i + 1 < argc) trajectory = argv[++i];
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) traj_frames = std::atoi(argv[++i]);
-  }
+  int threads = 2;
+  std::string window;
+  CLI::App app{"FFT and hybrid against direct: error of C(l) and of xi against CPU time (issue 4; analyze/README-corr.md)"};
+  app.add_option("--n", n, "synthetic grains")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--dl", dl, "bin width in |l| (scaled by the run's mean diameter / 1.4 for --trajectory)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--ntheta", ntheta, "angle bins")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_flag("--quick", quick, "fewer grids, windows and splits");
+  app.add_option("--trajectory", trajectory, "a grancorr-sim run: its first --frames frames instead of synthetic ones")
+      ->check(CLI::ExistingFile);
+  app.add_option("--frames", traj_frames, "frames of --trajectory")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_flag("--hybrid-only", hybrid_only, "only the hybrid rows");
+  app.add_flag("--fft-only", fft_only, "only the plain FFT rows");
+  app.add_flag("!--no-compensate", compensate, "no window compensation");
+  app.add_option("--window", window, "only this assignment window")->check(CLI::IsMember({"ngp", "cic", "tsc", "pcs"}));
+  app.add_option("--grids", grid_list, "grid sizes M (comma-separated)")->delimiter(',');
+  app.add_option("--splits", split_list, "hybrid splits in mean diameters (comma-separated)")->delimiter(',');
+  app.add_option("--tile", tile, "each trajectory frame tiled K x K on its sheared lattice (cost at K^2 times the grains)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "threads of every method (times are CPU seconds of all threads)")
+      ->capture_default_str()->check(CLI::Range(1, 64));
+  CLI11_PARSE(app, argc, argv);
+  for (int p = 1; p <= 4; ++p)
+    if (window == assignment_name(static_cast<Assignment>(p))) only_window = p;
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];
   const double density = 0.8 / (std::numbers::pi * sigma * sigma / 4.0);
   const double L = std::sqrt(static_cast<double>(n) / density);
-  std::printf("# %s\n# l_max = box limit, dl = %.3g, ntheta = %d, 2 threads; CPU seconds per frame (both threads)\n",
-              cmd.c_str(), dl, ntheta);
+  std::printf("# %s\n# l_max = box limit, dl = %.3g, ntheta = %d, %d thread(s); CPU seconds per frame (all threads)\n",
+              cmd.c_str(), dl, ntheta, threads);
   std::vector<Case> cases;
   if (trajectory.empty()) {
     cases.push_back({"smooth", {grancorr::test::smooth_field_frame(n, L, 0.3 * L, sigma, 3)}, sigma});
@@ -208,7 +200,7 @@ int main(int argc, char** argv) {
     }
     const bool shift = c.frames.size() == 1;
     const auto b = CorrelationBinning::make(limit, trajectory.empty() ? dl : dl * c.sigma / sigma, ntheta);
-    DirectCorrelator d(b, 2);
+    DirectCorrelator d(b, threads);
     auto timing = c.frames;  // re-offset copy for timing; the comparisons use the frames as they are
     const auto rd = run(d, b, c.frames, false);
     const double td = time_it([&] { run(d, b, timing, shift); }, c.frames.size());
@@ -238,7 +230,7 @@ int main(int argc, char** argv) {
           o.assignment = static_cast<Assignment>(p);
           o.interlace = il;
           o.compensate = compensate;
-          o.threads = 2;
+          o.threads = threads;
           FftCorrelator fc(b, o);
           const auto rf = run(fc, b, c.frames, false);
           row("fft", o, 0.0, rf, time_it([&] { run(fc, b, timing, shift); }, c.frames.size()));
@@ -263,7 +255,7 @@ int main(int argc, char** argv) {
             o.assignment = static_cast<Assignment>(p);
             o.interlace = il;
             o.compensate = compensate;
-            o.threads = 2;
+            o.threads = threads;
             HybridCorrelator hc(b, split, o, 2);
             const auto rf = run(hc, b, c.frames, false);
             row(M == M0 ? "hybrid" : "hyb", o, split, rf, time_it([&] { run(hc, b, timing, shift); }, c.frames.size()));
