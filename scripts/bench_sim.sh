@@ -12,6 +12,8 @@ B=${1:-build/release}
 "$B/tests/bench/bench_sim" --errors --error-nu 0.6 --seeds 16 --dt-factors 0.25 0.5 1 2 4 8
 "$B/tests/bench/bench_sim" --errors --error-nu 0.8 --seeds 16
 "$B/tests/bench/bench_sim" --errors --error-nu 0.8 --seeds 16 --error-cases 0.5 1e-6 1 1e-4 2 1e-3 2 1e-2
+"$B/tests/bench/bench_sim" --errors --error-nu 0.8 --seeds 16 --error-cases 0.5 1e-6 1 1e-4 1 1e-2 2 1e-2
+"$B/tests/bench/bench_sim" --errors --error-nu 0.8 --seeds 16 --error-cases 0.5 1e-6 1 1e-3 2 1e-3
 "$B/tests/bench/bench_sim" --errors --error-nu 0.8 --error-grains 10000 --max-pack 2500 --warmup-strain 3 --window-strain 4 \
   --error-cases 1 1e-4 1 1e-2 2 1e-3 2 1e-2
 "$B/tests/bench/bench_sim" --errors --error-nu 0.83 --seeds 2 --window-strain 5
