@@ -142,20 +142,29 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/sim/worker_team.hpp"
 
+namespace {
+// A dense sheared flow (ν = 0.8) run for a while, then the next step's free flight and detection:
+// the state just before a solve, with a giant cluster of contacts.
+Simulation dense_state_before_solve(std::int64_t grains, double mu, std::uint64_t seed) {
+  Scene s;
+  s.grains = grains;
+  s.packing_fraction = 0.8;
+  s.friction = mu;
+  s.seed = seed;
+  Simulation sim(s);
+  sim.run(test::sanitized ? 5 : 30);
+  sim.free_flight();
+  sim.detect();
+  return sim;
+}
+}  // namespace
+
 TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for bit", "[sim][nlgs]") {
   // A dense flow (ν = 0.8), frictionless (packed, coloured sweep) and frictional (in place): most
   // contacts form one cluster above the team threshold.
   const double mu = GENERATE(0.0, 0.3);
   INFO("mu = " << mu);
-  Scene s;
-  s.grains = 2500;
-  s.packing_fraction = 0.8;
-  s.friction = mu;
-  s.seed = 11;
-  Simulation sim(s);
-  sim.run(test::sanitized ? 5 : 30);
-  sim.free_flight();
-  sim.detect();
+  Simulation sim = dense_state_before_solve(2500, mu, 11);
   const Grains g0 = sim.grains();
   const Contacts c0 = sim.contacts();
   auto solve = [&](int threads, int way, Grains& g, Contacts& c, std::int64_t& team_solves) {
@@ -199,14 +208,7 @@ TEST_CASE("over-relaxed frictionless sweeps converge to the Gauss-Seidel solutio
   // Projected SOR has the fixed points of projected Gauss–Seidel (scene.hpp), so a dense step
   // solved tightly with ω = 1.6 and with ω = 1 must end with the same velocities. The impulses
   // need not be unique where the network is hyperstatic, but W·P and hence the velocities are.
-  Scene s;
-  s.grains = 1600;
-  s.packing_fraction = 0.8;
-  s.seed = 5;
-  Simulation sim(s);
-  sim.run(test::sanitized ? 5 : 30);
-  sim.free_flight();
-  sim.detect();
+  Simulation sim = dense_state_before_solve(1600, 0.0, 5);
   const Grains g0 = sim.grains();
   const Contacts c0 = sim.contacts();
   auto solve = [&](double omega, Grains& g, Contacts& c) {
