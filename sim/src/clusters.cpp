@@ -86,13 +86,7 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
         apply_impulses(g, c, k, k + 1, fric);
       }
       const double un = normal_velocity(g, c, k, law.shear_rate);
-      LocalImpulse p{};
-      if (fric) {
-        const double ut = tangential_velocity(g, c, k, law.shear_rate);
-        p = local_solve_coulomb(un, ut, c.target_n[k], c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
-      } else {
-        p = local_solve_normal(un, c.target_n[k], c.wnn[k]);
-      }
+      const LocalImpulse p = local_solve(c, k, law, un, fric ? tangential_velocity(g, c, k, law.shear_rate) : 0.0);
       c.pn[k] = p.pn;
       c.pt[k] = p.pt;
       apply_impulses(g, c, k, k + 1, fric);

@@ -45,6 +45,28 @@ LocalImpulse local_solve_coulomb(double u0n, double u0t, double target_n, double
   return {pn, std::clamp(rt / wtt, -mu * pn, mu * pn)};
 }
 
+LocalImpulse local_solve_normal_compliant(double u0n, NormalTargets t, double wnn, double eta) noexcept {
+  return {std::max({0.0, (t.impact - u0n) / wnn, (t.gap - u0n) / (wnn * (1.0 + eta))}), 0.0};
+}
+
+LocalImpulse local_solve(const Contacts& c, std::size_t k, const ContactLaw& law, double u0n, double u0t) noexcept {
+  if (law.compliance == 0.0) {
+    return law.frictional() ? local_solve_coulomb(u0n, u0t, c.target_n[k], c.target_t[k], c.wnn[k], 0.0, c.wtt[k],
+                                                  law.friction)
+                            : local_solve_normal(u0n, c.target_n[k], c.wnn[k]);
+  }
+  const NormalTargets t = normal_targets(c, k, law);
+  if (!law.frictional()) return local_solve_normal_compliant(u0n, t, c.wnn[k], law.compliance);
+  LocalImpulse p = local_solve_coulomb(u0n, u0t, t.gap, c.target_t[k], c.wnn[k] * (1.0 + law.compliance), 0.0,
+                                       c.wtt[k], law.friction);
+  if (t.impact > t.gap - law.compliance * c.wnn[k] * p.pn) {  // the impact part binds at this P_n
+    const LocalImpulse q =
+        local_solve_coulomb(u0n, u0t, t.impact, c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
+    if (q.pn > p.pn) p = q;
+  }
+  return p;
+}
+
 void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t last, bool frictional) {
   for (std::size_t k = first; k < last; ++k) {
     const double pn = c.pn[k], pt = frictional ? c.pt[k] : 0.0;
@@ -78,9 +100,23 @@ bool sweep_converged(const SweepNorms& s, double n, double tol, double overlap_t
                       : s.max_dp == 0.0;
 }
 
+// The over-relaxed compliant update of one frictionless contact: rA, rB the exact local solve's
+// steps for the impact and the gap part, P ← max(0, P + ω max(rA, rB)); the violation of the
+// compliant gap condition, dt (τ_gap − u_n − η W P), is the "overlap" of the stopping rule.
+struct CompliantStep {
+  double step, violation;
+};
+inline CompliantStep compliant_step(double impact, double gap_target, double un, double old, double inv_w, double eta,
+                                    double dt) {
+  const double xb = (gap_target - un) * inv_w - eta * old;  // (τ_gap − u_n − η W P)/W
+  return {std::max((impact - un) * inv_w, xb / (1.0 + eta)), dt * xb / inv_w};
+}
+
 // One Gauss–Seidel sweep, frictionless: only normal impulses and translations.
-SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t last, double shear_rate, double dt,
+template <bool Compliant>
+SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
                         double relax, bool backward) {
+  const double shear_rate = law.shear_rate, dt = law.dt;
   SweepNorms s;
   double* __restrict cx = g.cx.data();
   double* __restrict cy = g.cy.data();
@@ -91,9 +127,17 @@ SweepNorms sweep_normal(Grains& g, Contacts& c, std::size_t first, std::size_t l
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
     const double nx = c.nx[k], ny = c.ny[k];
     const double un = (cx[b] - cx[a] + shear_rate * c.dy[k]) * nx + (cy[b] - cy[a]) * ny;
-    s.overlap = std::max(s.overlap, -(c.gap[k] + dt * un));
     const double old = c.pn[k];
-    const double pn = std::max(0.0, old + relax * (c.target_n[k] - un) / c.wnn[k]);
+    double pn;
+    if constexpr (Compliant) {
+      const NormalTargets t = normal_targets(c, k, law);
+      const CompliantStep st = compliant_step(t.impact, t.gap, un, old, 1.0 / c.wnn[k], law.compliance, dt);
+      s.overlap = std::max(s.overlap, st.violation);
+      pn = std::max(0.0, old + relax * st.step);
+    } else {
+      s.overlap = std::max(s.overlap, -(c.gap[k] + dt * un));
+      pn = std::max(0.0, old + relax * (c.target_n[k] - un) / c.wnn[k]);
+    }
     const double dp = pn - old;
     if (dp != 0.0) {
       c.pn[k] = pn;
@@ -119,10 +163,9 @@ SweepNorms sweep_coulomb(Grains& g, Contacts& c, std::size_t count, Row row, con
     const std::size_t k = row(q);
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
     const double un = normal_velocity(g, c, k, law.shear_rate), ut = tangential_velocity(g, c, k, law.shear_rate);
-    s.overlap = std::max(s.overlap, -(c.gap[k] + law.dt * un));
     const double oldn = c.pn[k], oldt = c.pt[k];
-    const LocalImpulse p = local_solve_coulomb(un - c.wnn[k] * oldn, ut - c.wtt[k] * oldt, c.target_n[k],
-                                               c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
+    s.overlap = std::max(s.overlap, -(c.gap[k] + law.dt * (un + law.compliance * c.wnn[k] * oldn)));
+    const LocalImpulse p = local_solve(c, k, law, un - c.wnn[k] * oldn, ut - c.wtt[k] * oldt);
     const double dpn = p.pn - oldn, dpt = p.pt - oldt;
     if (dpn != 0.0 || dpt != 0.0) {
       c.pn[k] = p.pn;
@@ -156,14 +199,16 @@ Residual jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, 
   const bool fric = law.frictional();
   for (std::size_t k = first; k < last; ++k) {
     const double un = normal_velocity(g, c, k, law.shear_rate);
-    ov = std::max(ov, -(c.gap[k] + law.dt * un));
+    if (law.compliance == 0.0)
+      ov = std::max(ov, -(c.gap[k] + law.dt * un));
+    else
+      ov = std::max(ov, -(c.gap[k] + law.dt * (un + law.compliance * c.wnn[k] * c.pn[k])));
     if (!fric) {
-      const double pn = local_solve_normal(un - c.wnn[k] * c.pn[k], c.target_n[k], c.wnn[k]).pn;
+      const double pn = local_solve(c, k, law, un - c.wnn[k] * c.pn[k], 0.0).pn;
       r = std::max(r, std::abs(pn - c.pn[k]));
     } else {
       const double ut = tangential_velocity(g, c, k, law.shear_rate);
-      const LocalImpulse p = local_solve_coulomb(un - c.wnn[k] * c.pn[k], ut - c.wtt[k] * c.pt[k], c.target_n[k],
-                                                 c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
+      const LocalImpulse p = local_solve(c, k, law, un - c.wnn[k] * c.pn[k], ut - c.wtt[k] * c.pt[k]);
       r = std::max(r, std::hypot(p.pn - c.pn[k], p.pt - c.pt[k]));
     }
   }
@@ -181,6 +226,7 @@ namespace {
 struct PackedContact {
   std::int32_t a, b;
   double nx, ny, bias, inv_w, target, pn, gap;  // 64 bytes: one cache line per contact
+  // With compliance (ContactLaw::compliance > 0), target holds τ_imp and gap holds τ_gap = −g/dt.
 };
 
 // Sweep order of a packed cluster. Large clusters (≥ kTeamClusterContacts contacts) are cut at a
@@ -283,16 +329,24 @@ void colour_range(PackedScratch& w, std::size_t ng, std::size_t r0, std::size_t 
 }
 thread_local PackedScratch scratch;
 
+template <bool Compliant>
 SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
-                        const double* __restrict im, double dt, double relax) {
+                        const double* __restrict im, double dt, double relax, double eta) {
   SweepNorms s;
   for (std::size_t k = 0; k < m; ++k) {
     PackedContact& q = pc[k];
     const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
     const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
-    s.overlap = std::max(s.overlap, -(q.gap + dt * un));
     const double old = q.pn;
-    const double pn = std::max(0.0, old + relax * (q.target - un) * q.inv_w);
+    double pn;
+    if constexpr (Compliant) {
+      const CompliantStep st = compliant_step(q.target, q.gap, un, old, q.inv_w, eta, dt);
+      s.overlap = std::max(s.overlap, st.violation);
+      pn = std::max(0.0, old + relax * st.step);
+    } else {
+      s.overlap = std::max(s.overlap, -(q.gap + dt * un));
+      pn = std::max(0.0, old + relax * (q.target - un) * q.inv_w);
+    }
     const double dp = pn - old;
     if (dp != 0.0) {
       q.pn = pn;
@@ -309,14 +363,21 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
   return s;
 }
 
-Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v, double dt) {
+template <bool Compliant>
+Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v, double dt, double eta) {
   double r = 0.0, ov = 0.0;
   for (std::size_t k = 0; k < m; ++k) {
     const PackedContact& q = pc[k];
     const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
     const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
-    r = std::max(r, std::abs(std::max(0.0, q.pn + (q.target - un) * q.inv_w) - q.pn));
-    ov = std::max(ov, -(q.gap + dt * un));
+    if constexpr (Compliant) {
+      const CompliantStep st = compliant_step(q.target, q.gap, un, q.pn, q.inv_w, eta, dt);
+      r = std::max(r, std::abs(std::max(0.0, q.pn + st.step) - q.pn));
+      ov = std::max(ov, st.violation);
+    } else {
+      r = std::max(r, std::abs(std::max(0.0, q.pn + (q.target - un) * q.inv_w) - q.pn));
+      ov = std::max(ov, -(q.gap + dt * un));
+    }
   }
   return {r, ov};
 }
@@ -347,9 +408,15 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
     q.ny = c.ny[k];
     q.bias = law.shear_rate * c.dy[k] * c.nx[k];
     q.inv_w = 1.0 / c.wnn[k];
-    q.target = c.target_n[k];
+    if (law.compliance == 0.0) {
+      q.target = c.target_n[k];
+      q.gap = c.gap[k];
+    } else {  // the two parts of the target (PackedContact)
+      const NormalTargets t = normal_targets(c, k, law);
+      q.target = t.impact;
+      q.gap = t.gap;
+    }
     q.pn = c.pn[k];
-    q.gap = c.gap[k];
     w.pc.push_back(q);
   }
   const std::size_t ng = w.global.size(), m = w.pc.size();
@@ -481,15 +548,22 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
   PackedScratch& w = scratch;
   pack(w, g, c, first, last, law);
   const std::size_t m = w.pc.size();
-  const double dt = law.dt;
+  const double dt = law.dt, eta = law.compliance;
+  const bool compliant = eta > 0.0;
   const SolveStats st = on_team(w, team, [&](WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
         [&](int p) {
           const std::size_t k0 = w.part_begin[p], k1 = w.part_begin[p + 1];
-          return sweep_packed(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), dt, settings.relaxation);
+          return compliant ? sweep_packed<true>(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), dt,
+                                                settings.relaxation, eta)
+                           : sweep_packed<false>(w.pc.data() + k0, k1 - k0, w.v.data(), w.im.data(), dt,
+                                                 settings.relaxation, eta);
         },
-        [&](std::size_t k0, std::size_t k1) { return residual_packed(w.pc.data() + k0, k1 - k0, w.v.data(), dt); },
+        [&](std::size_t k0, std::size_t k1) {
+          return compliant ? residual_packed<true>(w.pc.data() + k0, k1 - k0, w.v.data(), dt, eta)
+                           : residual_packed<false>(w.pc.data() + k0, k1 - k0, w.v.data(), dt, eta);
+        },
         [&] {
           double sum_p = 0.0;
           std::int64_t active = 0;
@@ -556,7 +630,8 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
     const bool backward = false;
     const SweepNorms s = fric ? sweep_coulomb(g, c, last - first,
                                               [=](std::size_t q) { return backward ? last - 1 - q : first + q; }, law)
-                              : sweep_normal(g, c, first, last, law.shear_rate, law.dt, settings.relaxation, backward);
+                              : law.compliance > 0.0 ? sweep_normal<true>(g, c, first, last, law, settings.relaxation, backward)
+                                                     : sweep_normal<false>(g, c, first, last, law, settings.relaxation, backward);
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(last - first);
     if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;

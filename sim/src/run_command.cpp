@@ -85,6 +85,7 @@ Scene build_scene(const RunOptions& o) {
   set(s.solver.tolerance, o.tol);
   set(s.solver.overlap_tolerance, o.overlap_tol);
   set(s.solver.relaxation, o.relaxation);
+  set(s.solver.compliance, o.compliance);
   set(s.solver.max_iterations, o.max_iterations);
   validate(s);
   return resolved(s);
@@ -128,6 +129,10 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
   r->add_option("--relaxation", o.relaxation,
                 "over-relaxation omega in (0, 2) of the frictionless sweeps (same converged impulses, ~3x fewer "
                 "sweeps in dense flows; 1 = plain Gauss-Seidel) [default 1.6]");
+  r->add_option("--compliance", o.compliance,
+                "contact compliance eta in [0, 1], dimensionless: a contact may end a step overlapping by "
+                "eta W dt P_n (stiffness 1/(eta W dt^2)); needed above the rigid shear-jamming point "
+                "(nu > ~0.83, or ~0.79 with friction 0.5), e.g. 0.01 [default 0: rigid]");
   r->add_option("--warmup-strain", o.warmup_strain, "strain run before recording (time if shear rate is 0)")
       ->capture_default_str();
   r->add_option("--record-every", o.record_every, "record every k-th step")->capture_default_str();
@@ -196,6 +201,7 @@ std::vector<std::string> run_arguments(const RunOptions& o) {
   opt("--overlap-tolerance", o.overlap_tol);
   opt("--max-iterations", o.max_iterations);
   opt("--relaxation", o.relaxation);
+  opt("--compliance", o.compliance);
   str("--warmup-strain", number_text(o.warmup_strain));
   str("--record-every", std::to_string(o.record_every));
   str("--frames", std::to_string(o.frames));
@@ -226,6 +232,7 @@ formats::Parameters run_parameters(const Scene& s, const RunOptions& o) {
           {"solver_max_iterations", s.solver.max_iterations},
           {"solver_overlap_tolerance", s.solver.overlap_tolerance},
           {"solver_relaxation", s.solver.relaxation},
+          {"solver_compliance", s.solver.compliance},
           {"warmup_strain", o.warmup_strain},
           {"record_every", o.record_every},
           {"frames_requested", o.frames}};

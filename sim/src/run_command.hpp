@@ -21,7 +21,7 @@ struct RunOptions {
   int compression = 0;
   // Scene overrides (unset: the config file's value or the default).
   std::optional<std::int64_t> grains, max_iterations;
-  std::optional<double> nu, sigma, delta, e, et, mu, gamma, dt, T0, skin, tol, overlap_tol, relaxation;
+  std::optional<double> nu, sigma, delta, e, et, mu, gamma, dt, T0, skin, tol, overlap_tol, relaxation, compliance;
   std::optional<std::uint64_t> seed;
   std::optional<int> threads;
 };

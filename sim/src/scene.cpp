@@ -45,6 +45,8 @@ void validate(const Scene& s) {
     bad(fmt::format("solver.overlap_tolerance = {}: must be in (0, 1) (a fraction of sigma)", s.solver.overlap_tolerance));
   if (!(s.solver.relaxation > 0.0) || !(s.solver.relaxation < 2.0))
     bad(fmt::format("solver.relaxation = {}: must be in (0, 2)", s.solver.relaxation));
+  if (!(s.solver.compliance >= 0.0) || !(s.solver.compliance <= 1.0))
+    bad(fmt::format("solver.compliance = {}: must be in [0, 1]", s.solver.compliance));
   if (s.solver.max_iterations < 1)
     bad(fmt::format("solver.max_iterations = {}: must be >= 1", s.solver.max_iterations));
 }
@@ -136,13 +138,14 @@ Scene scene_from_toml(const std::string& text, Scene s) {
   if (const toml::table* sol = t["solver"].as_table()) {
     for (const auto& [k, v] : *sol) {
       if (k.str() != "tolerance" && k.str() != "max_iterations" && k.str() != "overlap_tolerance" &&
-          k.str() != "relaxation")
+          k.str() != "relaxation" && k.str() != "compliance")
         bad(fmt::format("scene TOML: unknown key 'solver.{}'", k.str()));
     }
     take(*sol, "tolerance", s.solver.tolerance);
     take(*sol, "max_iterations", s.solver.max_iterations);
     take(*sol, "overlap_tolerance", s.solver.overlap_tolerance);
     take(*sol, "relaxation", s.solver.relaxation);
+    take(*sol, "compliance", s.solver.compliance);
   } else if (t.contains("solver")) {
     bad("scene TOML: 'solver' must be a table");
   }
@@ -167,10 +170,12 @@ std::string scene_to_toml(const Scene& in) {
       "grains = {}\npacking_fraction = {:.17g}\ndiameter_mean = {:.17g}\ndiameter_halfwidth = {:.17g}\n"
       "restitution_normal = {:.17g}\nrestitution_tangential = {:.17g}\nfriction = {:.17g}\n"
       "shear_rate = {:.17g}\ntime_step = {:.17g}\nseed = {}\ninitial_temperature = {:.17g}\nskin = {:.17g}\n"
-      "threads = {}\n[solver]\ntolerance = {:.17g}\nmax_iterations = {}\noverlap_tolerance = {:.17g}\nrelaxation = {:.17g}\n",
+      "threads = {}\n[solver]\ntolerance = {:.17g}\nmax_iterations = {}\noverlap_tolerance = {:.17g}\nrelaxation = {:.17g}\n"
+      "compliance = {:.17g}\n",
       s.grains, s.packing_fraction, s.diameter_mean, s.diameter_halfwidth, s.restitution_normal,
       s.restitution_tangential, s.friction, s.shear_rate, *s.time_step, s.seed, *s.initial_temperature, *s.skin,
-      s.threads, s.solver.tolerance, s.solver.max_iterations, s.solver.overlap_tolerance, s.solver.relaxation);
+      s.threads, s.solver.tolerance, s.solver.max_iterations, s.solver.overlap_tolerance, s.solver.relaxation,
+      s.solver.compliance);
 }
 
 }  // namespace grancorr::sim

@@ -26,6 +26,7 @@ void Simulation::init() {
   law_.shear_rate = scene_.shear_rate;
   law_.dt = *scene_.time_step;
   law_.overlap_tolerance = scene_.solver.overlap_tolerance * scene_.diameter_mean;
+  law_.compliance = scene_.solver.compliance;
   nl_.skin = *scene_.skin;
   team_ = std::make_unique<WorkerTeam>(scene_.threads);
   d_max_ = 2.0 * (g_.size() ? *std::max_element(g_.radius.begin(), g_.radius.end()) : 0.0);

@@ -44,6 +44,10 @@ struct ContactLaw {
   // Largest predicted end-of-step overlap max(0, −(g + dt u_n)) a converged solve may leave, as a
   // length (SolverSettings::overlap_tolerance × σ); infinite: no geometric criterion.
   double overlap_tolerance = std::numeric_limits<double>::infinity();
+  // Compliance η of the gap part of the normal law (SolverSettings::compliance; 0 = rigid):
+  // 0 ≤ P_n ⊥ u⁺_n − max(τ_imp, τ_gap − η W_nn P_n) ≥ 0 with τ_imp = −e u⁻_n for an impacting
+  // pair (−∞ otherwise) and τ_gap = −g/dt. At η = 0 this is the law above (τ_n = max of the two).
+  double compliance = 0.0;
   [[nodiscard]] bool frictional() const noexcept { return friction > 0.0; }
 };
 
@@ -74,6 +78,17 @@ struct Contacts {
 // largest overlap max(0, −g) among all listed pairs.
 double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
                       const NeighbourList& nl, Contacts& out);
+
+// The two parts of contact k's normal target: τ_imp = −e u⁻_n if impacting (−∞ otherwise) and
+// τ_gap = −g/dt, by the same expressions as build_contacts (so max of the two is target_n exactly).
+struct NormalTargets {
+  double impact, gap;
+};
+inline NormalTargets normal_targets(const Contacts& c, std::size_t k, const ContactLaw& law) {
+  const bool impacting = c.gap[k] + law.dt * c.un_pre[k] <= 0.0;
+  return {impacting ? -law.restitution_normal * c.un_pre[k] : -std::numeric_limits<double>::infinity(),
+          -c.gap[k] / law.dt};
+}
 
 // Relative normal and tangential velocity of contact k for the current grain velocities.
 inline double normal_velocity(const Grains& g, const Contacts& c, std::size_t k, double shear_rate) {

@@ -44,6 +44,14 @@ struct LocalImpulse {
 LocalImpulse local_solve_normal(double u0n, double target_n, double wnn) noexcept;
 LocalImpulse local_solve_coulomb(double u0n, double u0t, double target_n, double target_t, double wnn,
                                  double wnt, double wtt, double mu) noexcept;
+// With compliance η (ContactLaw::compliance): the gap part of the normal law is the rigid problem
+// with W_nn(1 + η) (u0 + W P + η W P ≥ τ_gap), the impact part keeps W_nn; the solution is the
+// branch with the larger P_n (for two discs W_nt = 0, so P_t follows P_n through the cone only):
+//     P_n = max(0, (τ_imp − u0_n)/W_nn, (τ_gap − u0_n)/(W_nn (1 + η))).
+LocalImpulse local_solve_normal_compliant(double u0n, NormalTargets t, double wnn, double eta) noexcept;
+// Contact k's exact local problem for the law (frictionless or Coulomb, rigid or compliant);
+// u0 = (u0_n, u0_t) its relative velocity without its own impulse.
+LocalImpulse local_solve(const Contacts& c, std::size_t k, const ContactLaw& law, double u0n, double u0t) noexcept;
 
 // Applies the warm-start impulses of contacts [first, last) to the grain velocities.
 void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t last, bool frictional);

@@ -28,6 +28,16 @@ struct SolverSettings {
   // ν = 0.8 and 3.7× at ν = 0.83 (sim/README-physics.md, "Over-relaxation"); ω = 1 is plain
   // Gauss–Seidel, bit for bit. Frictional clusters keep the exact 2D local solve (ω unused).
   double relaxation = 1.6;
+  // Contact compliance η ≥ 0 (dimensionless; 0 = perfectly rigid, the default). With η > 0 the
+  // non-penetration (gap) part of the normal law becomes u⁺_n + η W_nn P_n ≥ −g/dt: a contact may
+  // end the step overlapping by η W_nn dt P_n, i.e. a stiffness k = 1/(η W_nn dt²) that grows as
+  // dt shrinks (the rigid model is the limit dt → 0 at fixed η, and every trajectory keeps the
+  // Bagnold scaling bit for bit). The impact part (−e u⁻_n) stays rigid, so an isolated collision
+  // still obeys Eq. 1 exactly. Why: above the rigid model's shear-jamming point (ν ≈ 0.837 for
+  // μ = 0, ≈ 0.80 for μ = 0.5 with these grains) a constant-volume rigid step has no solution and
+  // the impulses grow without bound; η makes every step's problem strictly monotone and solvable
+  // (sim/README-physics.md, "Compliance").
+  double compliance = 0.0;
 };
 
 struct Scene {
