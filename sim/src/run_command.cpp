@@ -369,6 +369,13 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   if (sim.capped_total() > 0)
     std::printf("  WARNING: %lld cluster solves hit the iteration cap (%lld)\n",
                 static_cast<long long>(sim.capped_total()), static_cast<long long>(scene.solver.max_iterations));
+  // Near the rigid shear-jamming point (ν ≈ 0.837 for μ = 0, ≈ 0.80 for μ = 0.5) a rigid
+  // constant-volume step may have no solution; the compliance keeps such flows bounded.
+  if (sim.capped_total() > 0 && scene.solver.compliance == 0.0 &&
+      scene.packing_fraction >= (scene.friction > 0.0 ? 0.78 : 0.83))
+    std::printf("  hint: nu = %.3f is near or above the rigid shear-jamming point of these grains; "
+                "--compliance 0.01 keeps such flows bounded (README, \"Dense flows\")\n",
+                scene.packing_fraction);
   return 0;
 }
 

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "grancorr/sim/nlgs.hpp"
 #include "sim_test_util.hpp"
@@ -56,8 +58,9 @@ double angular_momentum(const Grains& g) {
 }
 
 // One step of an isolated oblique collision between two discs, unsheared, far from the boundary.
-Collision collide(double e, double et, double mu, double impact_parameter, double spin) {
+Collision collide(double e, double et, double mu, double impact_parameter, double spin, double compliance = 0.0) {
   Scene s;
+  s.solver.compliance = compliance;
   s.grains = 2;
   s.packing_fraction = 0.01;
   s.restitution_normal = e;
@@ -114,6 +117,15 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
       CHECK(c.L_after == Approx(c.L_before).margin(eps));
       if (e == 1.0) CHECK(c.E_after == Approx(c.E_before).epsilon(eps));
       if (e < 1.0) CHECK(c.E_after < c.E_before);
+    }
+  }
+  SECTION("with compliance the impact part stays rigid: Eq. 1 to rounding") {
+    // The pair is 10⁻³ apart, so τ_gap = −g/dt < 0 ≤ τ_imp: only the rigid impact part binds.
+    for (const double mu : {0.0, 0.5}) {
+      const Collision c = collide(0.6, 0.0, mu, 0.4, 0.3, 0.05);
+      CHECK(c.un_post == Approx(-0.6 * c.un_pre).margin(eps));
+      CHECK(c.p_after[0] == Approx(c.p_before[0]).margin(eps));
+      CHECK(c.L_after == Approx(c.L_before).margin(eps));
     }
   }
   SECTION("rough, sticking: the tangential velocity becomes e_t times its pre-collision value") {
@@ -245,4 +257,66 @@ TEST_CASE("over-relaxed frictionless sweeps converge to the Gauss-Seidel solutio
   for (double p : c2.pn) p2 += p;
   CHECK(std::abs(p2 - p1) <= 1e-8 * p1);
   CHECK(sor.contact_updates < plain.contact_updates);  // the point of it
+}
+
+TEST_CASE("the compliant normal local solve satisfies its law; eta = 0 is the rigid solve", "[sim][nlgs]") {
+  // 0 ≤ P ⊥ u0 + W P − max(τ_imp, τ_gap − η W P) ≥ 0, checked on random inputs (u = O(1),
+  // so 10⁻¹² is a few hundred ulp of the terms).
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-3.0, 3.0), w(0.2, 2.0), eta(0.0, 0.5), coin(0.0, 1.0);
+  for (int n = 0; n < 20000; ++n) {
+    const double u0 = u(rng), W = w(rng), h = n % 4 == 0 ? 0.0 : eta(rng);
+    const NormalTargets t{coin(rng) < 0.3 ? -std::numeric_limits<double>::infinity() : u(rng), u(rng)};
+    const double P = local_solve_normal_compliant(u0, t, W, h).pn;
+    const double phi = u0 + W * P - std::max(t.impact, t.gap - h * W * P);
+    REQUIRE(P >= 0.0);
+    REQUIRE(phi >= -1e-12);
+    if (P > 0.0) REQUIRE(std::abs(phi) <= 1e-12);
+    if (h == 0.0) REQUIRE(P == local_solve_normal(u0, std::max(t.impact, t.gap), W).pn);
+  }
+}
+
+TEST_CASE("a compliant dense step ends at the solution of the compliant law", "[sim][nlgs]") {
+  // Brute-force check of every contact after a tight solve with η = 0.05: 0 ≤ P_n ⊥ u⁺_n −
+  // max(τ_imp, τ_gap − η W_nn P_n) ≥ 0 (and |P_t| ≤ μ P_n), the law of contacts.hpp.
+  const double mu = GENERATE(0.0, 0.3);
+  INFO("mu = " << mu);
+  Simulation sim = dense_state_before_solve(1600, mu, 5);
+  Grains g = sim.grains();
+  Contacts c = sim.contacts();
+  ContactLaw law = sim.law();
+  law.compliance = 0.05;
+  SolverSettings set = sim.scene().solver;
+  set.tolerance = 1e-11;
+  set.max_iterations = 200000;
+  Clusters cl;
+  WorkerTeam team(1);
+  const SolveStats st = solve_step(g, c, cl, law, set, team);
+  REQUIRE(st.capped_clusters == 0);
+  REQUIRE(static_cast<std::size_t>(st.largest_cluster) >= 200);
+  double scale = 0.0, worst = 0.0, worst_gap_part = 0.0;
+  std::size_t compliant_binding = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) scale = std::max(scale, std::abs(c.un_pre[k]));
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const NormalTargets t = normal_targets(c, k, law);
+    const double un = normal_velocity(g, c, k, law.shear_rate);
+    const double bound = std::max(t.impact, t.gap - law.compliance * c.wnn[k] * c.pn[k]);
+    REQUIRE(c.pn[k] >= 0.0);
+    REQUIRE(std::abs(c.pt[k]) <= mu * c.pn[k] * (1.0 + 1e-12));
+    worst = std::max(worst, bound - un);                           // violation
+    if (c.pn[k] > 0.0) worst = std::max(worst, std::abs(un - bound));  // complementarity
+    if (c.pn[k] > 0.0 && t.gap - law.compliance * c.wnn[k] * c.pn[k] > t.impact) {
+      ++compliant_binding;
+      worst_gap_part = std::max(worst_gap_part, law.compliance * c.wnn[k] * c.pn[k]);
+    }
+  }
+  // The Jacobi residual is ≤ 16·10⁻¹¹ of the mean impulse; in velocity that is ~10⁻⁹ of the
+  // approach speeds (measured below 10⁻¹⁰ of them): 10⁻⁷ is a loose bound that a wrong law (the
+  // rigid or a mis-scaled compliant target) fails by orders of magnitude (the compliant part
+  // itself is worst_gap_part).
+  INFO("scale " << scale << ", worst " << worst << ", compliant contacts " << compliant_binding
+                << ", largest compliant part " << worst_gap_part);
+  REQUIRE(compliant_binding > 100);
+  CHECK(worst <= 1e-7 * scale);
+  CHECK(worst_gap_part > 1e3 * worst);
 }

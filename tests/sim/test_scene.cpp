@@ -49,6 +49,10 @@ TEST_CASE("out-of-range parameters are rejected with one line naming the paramet
   CHECK(with([](Scene& s) { s.solver.relaxation = 2.0; }).find("solver.relaxation") == 0);
   CHECK(with([](Scene& s) { s.solver.relaxation = 0.0; }).find("solver.relaxation") == 0);
   CHECK(with([](Scene& s) { s.solver.relaxation = 1.0; }).empty());
+  CHECK(with([](Scene& s) { s.solver.compliance = -1e-3; }).find("solver.compliance") == 0);
+  CHECK(with([](Scene& s) { s.solver.compliance = 1.5; }).find("solver.compliance") == 0);
+  CHECK(with([](Scene& s) { s.solver.compliance = std::nan(""); }).find("solver.compliance") == 0);
+  CHECK(with([](Scene& s) { s.solver.compliance = 0.01; }).empty());
   CHECK(with([](Scene& s) { s.packing_fraction = std::nan(""); }).find("packing_fraction") == 0);
   // One line: no newline in any message.
   CHECK(with([](Scene& s) { s.friction = -1; }).find('\n') == std::string::npos);
@@ -63,6 +67,7 @@ TEST_CASE("TOML scenes round-trip and unknown keys are errors", "[sim][scene]") 
   s.solver.tolerance = 1e-5;
   s.solver.overlap_tolerance = 3e-5;
   s.solver.relaxation = 1.25;
+  s.solver.compliance = 0.0125;
   const Scene r = scene_from_toml(scene_to_toml(s));
   CHECK(r.grains == 123);
   CHECK(r.packing_fraction == 0.71);
@@ -71,6 +76,7 @@ TEST_CASE("TOML scenes round-trip and unknown keys are errors", "[sim][scene]") 
   CHECK(r.solver.tolerance == 1e-5);
   CHECK(r.solver.overlap_tolerance == 3e-5);
   CHECK(r.solver.relaxation == 1.25);
+  CHECK(r.solver.compliance == 0.0125);
   CHECK_THROWS_WITH(scene_from_toml("grians = 3\n"), Catch::Contains("unknown key 'grians'"));
   CHECK_THROWS_WITH(scene_from_toml("[solver]\ntol = 3\n"), Catch::Contains("solver.tol"));
   CHECK_THROWS_WITH(scene_from_toml("grains = 'many'\n"), Catch::Contains("wrong type"));

@@ -84,8 +84,11 @@ TEST_CASE("unsheared dilute gas with e = 1, mu = 0 conserves kinetic energy per 
 
 TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in strain, bit for bit",
           "[sim][stepper]") {
+  // With compliance too: η is dimensionless and the allowed overlap η W dt P is a length.
+  const double eta = GENERATE(0.0, 0.01);
   for (const double mu : {0.0, 0.4}) {
     Scene s;
+    s.solver.compliance = eta;
     s.grains = test::sanitized ? 120 : 400;
     s.packing_fraction = 0.75;
     s.restitution_normal = 0.6;
@@ -109,7 +112,7 @@ TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in s
       a.step();
       b.step();
     }
-    INFO("mu = " << mu);
+    INFO("mu = " << mu << ", compliance = " << eta);
     // Every operation is homogeneous in (velocity, γ̇, 1/dt) and scaling by 2 is exact in binary
     // floating point, so the agreement is exact, not merely close.
     CHECK(a.grains().x == b.grains().x);
@@ -218,4 +221,48 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
     // A dense flow carries contacts (fewer in the short, small sanitizer run).
     CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains) / (test::sanitized ? 10 : 2));
   }
+}
+
+// ν = 0.84 is above this model's rigid shear-jamming point (≈ 0.837 for μ = 0: the test above and
+// sim/README-physics.md, "Dense flows"), so a rigid constant-volume step there may have no
+// solution. With the contact compliance η (scene.hpp) every step's problem is solvable and the
+// flow stays bounded. Rigid, the same run (N = 400, seed 7, 500 steps) reached T = 8710,
+// p = 4·10⁸, overlaps 0.42 σ with every step capped; with η = 0.01: T ≤ 57, p ≤ 8·10⁵, overlaps
+// ≤ 0.030 σ, 6 % of the steps capped (measured with grancorr-sim, see the README section).
+TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded, small overlap",
+          "[sim][stepper]") {
+  Scene s;
+  s.grains = test::sanitized ? 150 : 400;
+  s.packing_fraction = 0.84;
+  s.restitution_normal = 0.0;
+  s.seed = 7;
+  s.solver.tolerance = 1e-4;
+  s.solver.compliance = 0.01;
+  Simulation sim(s);
+  const std::int64_t steps = test::sanitized ? 50 : 250;  // strain ≈ 0.12 / 0.58
+  double max_overlap = 0.0, max_T = 0.0, max_p = 0.0, max_res = 0.0;
+  std::int64_t capped_steps = 0;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim.step();
+    const auto& o = sim.observables();
+    REQUIRE(std::isfinite(o.temperature));
+    REQUIRE(std::isfinite(o.pressure()));
+    max_overlap = std::max(max_overlap, o.max_overlap);
+    max_T = std::max(max_T, o.temperature);
+    max_p = std::max(max_p, o.pressure());
+    max_res = std::max(max_res, o.solver_residual);
+    capped_steps += o.capped_clusters > 0;
+    CHECK(o.solver_iterations >= 1);
+  }
+  INFO("max overlap " << max_overlap << ", max T " << max_T << ", max p " << max_p << ", capped steps "
+                      << capped_steps << ", max residual " << max_res);
+  // Measured over these steps: overlap 0.026 σ (0.012 σ in the short sanitizer run), T 53, p 7.6·10⁵,
+  // 13 capped steps of 250 (3 of 50). The bounds leave a factor ~2 for other compilers' rounding
+  // and still fail on the rigid run by one to three orders of magnitude.
+  CHECK(max_overlap < 0.05 * s.diameter_mean);
+  CHECK(max_T < 200.0);
+  CHECK(max_p < 1e7);
+  CHECK(capped_steps * 4 <= steps);
+  CHECK(max_res < 1.0);
+  CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains));  // a dense network
 }
