@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -44,6 +45,22 @@ double mean_estimated_variance(std::size_t replicas, std::size_t n, double phi, 
     sum += m.error * m.error;
   }
   return sum / static_cast<double>(replicas);
+}
+
+// Mean over replicas of error² of a pooled estimate: each replica draws `windows` independent
+// AR(1) windows of n values, block-averages each into `blocks`, and joins them with `error_of`.
+template <class ErrorOf>
+double mean_pooled_variance(std::uint64_t seed, int replicas, int windows, std::size_t n, double phi,
+                            std::size_t blocks, ErrorOf error_of) {
+  std::mt19937_64 rng(seed);
+  double sum = 0.0;
+  for (int r = 0; r < replicas; ++r) {
+    std::vector<MeanWithError> w;
+    for (int k = 0; k < windows; ++k) w.push_back(block_mean(ar1(rng, n, phi), blocks));
+    const double e = error_of(w);
+    sum += e * e;
+  }
+  return sum / replicas;
 }
 }  // namespace
 
@@ -94,17 +111,8 @@ TEST_CASE("pooled_mean joins independent estimates with equal weights", "[sim][b
   CHECK(p.error == Approx(0.25).epsilon(1e-15));  // √(0.09 + 0.16)/2
   CHECK(p.blocks == 40);
   // Four i.i.d. windows of 250 pooled: on average σ²/1000, the variance of the mean of all 1000.
-  std::mt19937_64 rng(7);
-  double sum = 0.0;
-  for (int r = 0; r < 1000; ++r) {
-    std::vector<MeanWithError> w;
-    for (int k = 0; k < 4; ++k) w.push_back(block_mean(ar1(rng, 250, 0.0), 10));
-    const auto q = pooled_mean(w);
-    sum += q.error * q.error;
-  }
-  // Each pooled estimate has 4 × 9 = 36 degrees of freedom: the average of 1000 has a relative
-  // spread √(2/36)/√1000 = 0.75 %; 3 % is 4 spreads.
-  CHECK(sum / 1000.0 == Approx(1.0 / 1000.0).epsilon(0.03));
+  const double v = mean_pooled_variance(7, 1000, 4, 250, 0.0, 10, [](const auto& w) { return pooled_mean(w).error; });
+  CHECK(v == Approx(1.0 / 1000.0).epsilon(0.03));
 }
 
 TEST_CASE("scatter_error: the error of the pooled mean from the parts' means alone", "[sim][block_mean]") {
@@ -115,15 +123,8 @@ TEST_CASE("scatter_error: the error of the pooled mean from the parts' means alo
   // AR(1), φ = 0.9, 8 windows of 4000: on average over replicas the same variance of the pooled
   // mean as the exact one (the scatter estimator is unbiased for independent windows; 300
   // replicas of 7 degrees of freedom: relative spread √(2/7)/√300 = 3.1 %, tolerance 12 %).
-  std::mt19937_64 rng(99);
-  double sum = 0.0;
-  for (int r = 0; r < 300; ++r) {
-    std::vector<MeanWithError> w;
-    for (int k = 0; k < 8; ++k) w.push_back(block_mean(ar1(rng, 4000, 0.9), 4));
-    const double e = scatter_error(w);
-    sum += e * e;
-  }
-  CHECK(sum / 300.0 == Approx(ar1_variance_of_mean(4000, 0.9) / 8.0).epsilon(0.12));
+  const double v = mean_pooled_variance(99, 300, 8, 4000, 0.9, 4, [](const auto& w) { return scatter_error(w); });
+  CHECK(v == Approx(ar1_variance_of_mean(4000, 0.9) / 8.0).epsilon(0.12));
 }
 
 TEST_CASE("block_mean and pooled_mean refuse what they cannot estimate", "[sim][block_mean]") {
