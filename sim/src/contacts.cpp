@@ -2,36 +2,49 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <type_traits>
 
 namespace grancorr::sim {
 
 void Contacts::clear() {
-  for (auto* v : {&i, &j, &slot, &round}) v->clear();
-  for (auto* v : {&nx, &ny, &dist, &gap, &dy, &un_pre, &ut_pre, &target_n, &target_t, &arm_i, &arm_j, &wnn, &wtt, &pn, &pt})
-    v->clear();
+  for_each_column([](auto& v) { v.clear(); });
 }
 
 void Contacts::reserve(std::size_t k) {
-  for (auto* v : {&i, &j, &slot, &round}) v->reserve(k);
-  for (auto* v : {&nx, &ny, &dist, &gap, &dy, &un_pre, &ut_pre, &target_n, &target_t, &arm_i, &arm_j, &wnn, &wtt, &pn, &pt})
-    v->reserve(k);
+  for_each_column([k](auto& v) { v.reserve(k); });
 }
 
 namespace {
 template <class T>
-void apply_order(std::vector<T>& v, const std::vector<std::int32_t>& order, std::vector<T>& tmp) {
-  tmp = v;
-  for (std::size_t r = 0; r < order.size(); ++r) tmp[r] = v[static_cast<std::size_t>(order[r])];
-  v.swap(tmp);
+std::vector<T>& buffer_of(Contacts::RowScratch& s) {
+  if constexpr (std::is_same_v<T, double>) return s.reals;
+  else return s.ints;
 }
 }  // namespace
 
-void Contacts::permute(const std::vector<std::int32_t>& order) {
-  std::vector<std::int32_t> ti;
-  for (auto* v : {&i, &j, &slot, &round}) apply_order(*v, order, ti);
-  std::vector<double> td;
-  for (auto* v : {&nx, &ny, &dist, &gap, &dy, &un_pre, &ut_pre, &target_n, &target_t, &arm_i, &arm_j, &wnn, &wtt, &pn, &pt})
-    apply_order(*v, order, td);
+void Contacts::permute(const std::vector<std::int32_t>& order, RowScratch& scratch) {
+  const std::size_t m = order.size();
+  for_each_column([&](auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    std::vector<T>& out = buffer_of<T>(scratch);
+    out.resize(v.size());
+    for (std::size_t r = 0; r < m; ++r) out[r] = v[static_cast<std::size_t>(order[r])];
+    std::copy(v.begin() + static_cast<std::ptrdiff_t>(m), v.end(), out.begin() + static_cast<std::ptrdiff_t>(m));
+    v.swap(out);  // the old column becomes the next column's buffer
+  });
+}
+
+void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src,
+                         RowScratch& scratch) {
+  const std::size_t m = dst.size();
+  for_each_column([&](auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    std::vector<T>& tmp = buffer_of<T>(scratch);
+    tmp.resize(m);
+    for (std::size_t q = 0; q < m; ++q) tmp[q] = v[static_cast<std::size_t>(src[q])];
+    for (std::size_t q = 0; q < m; ++q) v[static_cast<std::size_t>(dst[q])] = tmp[q];
+  });
 }
 
 double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,

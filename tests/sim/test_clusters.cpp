@@ -1,8 +1,14 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <numeric>
 #include <set>
+#include <type_traits>
 #include <vector>
 
 #include "grancorr/sim/clusters.hpp"
+#include "grancorr/sim/observables.hpp"
 #include "grancorr/sim/stepper.hpp"
 #include "sim_test_util.hpp"
 
@@ -94,4 +100,223 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
     CHECK(un >= c.target_n[k] - slack);
     if (c.pn[k] > 1e-6 * impulse_scale) CHECK(un == Approx(c.target_n[k]).margin(slack));
   }
+}
+
+namespace {
+// Today's algorithm before the incremental rounds, as the reference: every round regroups all
+// live contacts (stable by current position, the joined ones after) and permutes every row.
+SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
+                             WorkerTeam& team) {
+  const std::size_t n = c.size();
+  std::vector<std::int32_t> order;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (c.gap[k] + law.dt * c.un_pre[k] <= 0.0 || c.pn[k] > 0.0) {
+      c.round[k] = 0;
+      order.push_back(static_cast<std::int32_t>(k));
+    } else {
+      c.pn[k] = c.pt[k] = 0.0;
+    }
+  }
+  std::size_t n_live = order.size();
+  for (std::size_t k = 0; k < n; ++k)
+    if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
+  c.permute(order);
+  group_clusters(g.size(), c, n_live, cl);
+  SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
+  for (std::int32_t round = 1; n_live < n; ++round) {
+    order.clear();
+    for (std::size_t k = 0; k < n_live; ++k) order.push_back(static_cast<std::int32_t>(k));
+    for (std::size_t k = n_live; k < n; ++k)
+      if (normal_velocity(g, c, k, law.shear_rate) < c.target_n[k]) {
+        c.round[k] = round;
+        order.push_back(static_cast<std::int32_t>(k));
+      }
+    if (order.size() == n_live) break;
+    const std::size_t grown = order.size();
+    for (std::size_t k = n_live; k < n; ++k)
+      if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
+    n_live = grown;
+    c.permute(order);
+    group_clusters(g.size(), c, n_live, cl);
+    total.merge(solve_clusters(g, c, cl, law, settings, team, false, round));
+    total.rounds = round;
+  }
+  for (std::size_t k = n_live; k < n; ++k) cl.start.push_back(static_cast<std::int32_t>(k + 1));
+  return total;
+}
+
+// The live clusters as sequences of contact identities (slots) in row order, sorted.
+std::vector<std::vector<std::int32_t>> live_clusters(const Contacts& c, const Clusters& cl) {
+  std::vector<std::vector<std::int32_t>> out;
+  for (std::size_t q = 0; q < cl.count(); ++q) {
+    if (c.round[static_cast<std::size_t>(cl.start[q])] < 0) continue;
+    out.emplace_back();
+    for (auto k = cl.start[q]; k < cl.start[q + 1]; ++k) out.back().push_back(c.slot[static_cast<std::size_t>(k)]);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The contacts in slot order (slots are unique): the same rows whatever the layout.
+Contacts by_slot(const Contacts& c) {
+  std::vector<std::int32_t> order(c.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+    return c.slot[static_cast<std::size_t>(a)] < c.slot[static_cast<std::size_t>(b)];
+  });
+  Contacts s = c;
+  s.permute(order);
+  return s;
+}
+
+// Every column equal, row by row, once both are in slot order (for_each_column: a column added
+// later is compared too).
+void check_same_contacts(Contacts a, Contacts b) {
+  a = by_slot(a);
+  b = by_slot(b);
+  std::vector<std::vector<std::int32_t>*> ia, ib;
+  std::vector<std::vector<double>*> da, db;
+  auto collect = [](auto& ints, auto& reals) {
+    return [&](auto& v) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>) reals.push_back(&v);
+      else ints.push_back(&v);
+    };
+  };
+  a.for_each_column(collect(ia, da));
+  b.for_each_column(collect(ib, db));
+  for (std::size_t k = 0; k < ia.size(); ++k) CHECK(*ia[k] == *ib[k]);
+  for (std::size_t k = 0; k < da.size(); ++k) CHECK(*da[k] == *db[k]);
+}
+
+// Independent union–find over the live contacts' grains: each range of cl holding a live contact
+// must be exactly one component (all of its contacts), every other range a single dormant row,
+// and the ranges must tile the rows.
+void check_components(std::size_t n_grains, const Contacts& c, const Clusters& cl) {
+  std::vector<std::size_t> parent(n_grains);
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  auto root = [&](std::size_t a) {
+    while (parent[a] != a) a = parent[a];
+    return a;
+  };
+  std::size_t live = 0;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.round[k] >= 0) {
+      ++live;
+      parent[root(static_cast<std::size_t>(c.i[k]))] = root(static_cast<std::size_t>(c.j[k]));
+    }
+  REQUIRE(!cl.start.empty());
+  CHECK(cl.start.front() == 0);
+  CHECK(static_cast<std::size_t>(cl.start.back()) == c.size());
+  std::map<std::size_t, std::size_t> contacts_of_root, ranges_of_root;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.round[k] >= 0) ++contacts_of_root[root(static_cast<std::size_t>(c.i[k]))];
+  std::size_t in_ranges = 0, dormant_not_alone = 0;
+  for (std::size_t q = 0; q < cl.count(); ++q) {
+    const auto first = static_cast<std::size_t>(cl.start[q]), last = static_cast<std::size_t>(cl.start[q + 1]);
+    REQUIRE(first < last);
+    if (c.round[first] < 0) {
+      dormant_not_alone += last - first != 1;
+      continue;
+    }
+    const std::size_t r = root(static_cast<std::size_t>(c.i[first]));
+    std::size_t outside = 0;
+    for (std::size_t k = first; k < last; ++k) outside += c.round[k] < 0 || root(static_cast<std::size_t>(c.i[k])) != r;
+    CHECK(outside == 0);
+    CHECK(last - first == contacts_of_root[r]);  // the whole component, nothing else
+    ++ranges_of_root[r];
+    in_ranges += last - first;
+  }
+  CHECK(dormant_not_alone == 0);
+  CHECK(in_ranges == live);
+  std::size_t split = 0;
+  for (const auto& [r, count] : ranges_of_root) split += count != 1;
+  CHECK(split == 0);
+  CHECK(ranges_of_root.size() == contacts_of_root.size());
+}
+}  // namespace
+
+TEST_CASE("incremental active-set rounds equal a full regrouping every round, bit for bit", "[sim][clusters]") {
+  // Dense flows (several rounds per step, clusters merging into the giant one), frictionless and
+  // frictional. Each step's pre-solve state is solved by the reference and by solve_step on 1 and
+  // 2 threads, with the incremental rounds and with the full-regrouping fallback forced, each
+  // variant keeping its Clusters (and scratch) across the steps as a run does; all must agree
+  // exactly. The flow itself goes on with the simulation's own solve (2 threads).
+  const double nu = GENERATE(0.8, 0.83);
+  const double mu = GENERATE(0.0, 0.3);
+  INFO("nu = " << nu << ", mu = " << mu);
+  Scene s;
+  s.grains = test::sanitized ? 300 : (mu > 0.0 ? 600 : 1000);  // frictional dense solves are slow
+  s.packing_fraction = nu;
+  s.friction = mu;
+  s.seed = 17;
+  // The figures' tolerance, and a lower sweep cap: near jamming frictional clusters reach it (a
+  // capped solve must agree too), and 2000 sweeps per step make this test slow.
+  s.solver.tolerance = 1e-4;
+  s.solver.max_iterations = 400;
+  s.threads = 2;
+  Simulation sim(s);
+  sim.run(test::sanitized ? 3 : 15);
+  struct Variant {
+    int threads;
+    bool forced;
+    Clusters cl;
+    std::unique_ptr<WorkerTeam> team;
+  };
+  std::vector<Variant> variants;
+  for (const int threads : {1, 2})
+    for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, std::make_unique<WorkerTeam>(threads)});
+  WorkerTeam team(1);
+  std::int64_t most_rounds = 0;
+  const int steps = test::sanitized ? 2 : 6;
+  for (int step = 0; step < steps; ++step) {
+    sim.free_flight();
+    sim.detect();
+    Grains g = sim.grains();
+    Contacts c = sim.contacts();
+    Clusters cl;
+    const SolveStats ref = full_regroup_step(g, c, cl, sim.law(), sim.scene().solver, team);
+    most_rounds = std::max(most_rounds, ref.rounds);
+    const Observables b = observe(g, sim.box(), by_slot(c), sim.law().dt, ref, 0.0);
+    std::vector<double> fb;
+    grain_forces(g, c, sim.law().dt, fb);
+    for (auto& v : variants) {
+      INFO("step " << step << ", threads " << v.threads << ", full regrouping forced: " << v.forced);
+      Grains gv = sim.grains();
+      Contacts cv = sim.contacts();
+      v.cl.work.always_regroup = v.forced;
+      const SolveStats st = solve_step(gv, cv, v.cl, sim.law(), sim.scene().solver, *v.team);
+      CHECK(gv.cx == g.cx);
+      CHECK(gv.cy == g.cy);
+      CHECK(gv.omega == g.omega);
+      check_same_contacts(cv, c);
+      // Each cluster holds the same contacts in the same order as in the reference.
+      CHECK(live_clusters(cv, v.cl) == live_clusters(c, cl));
+      check_components(g.size(), cv, v.cl);
+      CHECK(st.iterations == ref.iterations);
+      CHECK(st.contact_updates == ref.contact_updates);
+      CHECK(st.capped_clusters == ref.capped_clusters);
+      CHECK(st.residual == ref.residual);
+      CHECK(st.overlap == ref.overlap);
+      CHECK(st.rounds == ref.rounds);
+      CHECK(st.largest_cluster == ref.largest_cluster);
+      // Observables: sums over all contacts taken in one order (slots) for both, since only the
+      // placement of whole clusters among the rows differs from the reference's.
+      const Observables a = observe(gv, sim.box(), by_slot(cv), sim.law().dt, st, 0.0);
+      for (int p = 0; p < 2; ++p)
+        for (int q = 0; q < 2; ++q) CHECK(a.stress[p][q] == b.stress[p][q]);
+      CHECK(a.temperature == b.temperature);
+      CHECK(a.kinetic_energy == b.kinetic_energy);
+      CHECK(a.contact_count == b.contact_count);
+      CHECK(a.coordination == b.coordination);
+      CHECK(a.max_overlap == b.max_overlap);
+      std::vector<double> fa;
+      grain_forces(gv, cv, sim.law().dt, fa);
+      CHECK(fa == fb);  // a grain's contacts are in one cluster, in the same order
+    }
+    sim.solve();
+    sim.update();
+    sim.wrap();
+    sim.observe();
+  }
+  CHECK(most_rounds >= 3);  // real active-set rounds happened
 }

@@ -5,6 +5,7 @@
 // while others iterate — and clusters can run on different threads with results that do not depend
 // on the thread count or on scheduling.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "grancorr/sim/contacts.hpp"
@@ -13,8 +14,30 @@
 
 namespace grancorr::sim {
 
+// Working memory of solve_step's active-set rounds, kept with the clusters across rounds and steps
+// so that a round allocates nothing once the sizes have been reached (clusters.cpp).
+struct ActiveSetWork {
+  struct Range {
+    std::int32_t first, last;  // rows [first, last) of the contacts
+    std::int32_t key;          // rank of the cluster in the order of a full regrouping (clusters.cpp)
+  };
+  std::vector<Range> range;             // clusters of the step so far; merged ones get last = first
+  std::vector<std::int32_t> cluster_of_grain;  // live cluster holding a grain, −1: none
+  std::vector<std::int32_t> parent;     // union–find: grains, then one node per cluster
+  std::vector<std::int32_t> comp_of_root;
+  std::vector<std::int32_t> id_of_row, row_of_id;  // contact identity = its row as built
+  std::vector<std::int32_t> dormant;    // identities of dormant contacts, ascending
+  std::vector<std::int32_t> joined, touched, nodes, layout, dst, src;  // one round's lists
+  std::vector<std::int32_t> comp_root, comp_key, comp_size, comp_order, comp_offset, comp_fill;
+  std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
+  std::vector<std::pair<std::int32_t, std::int32_t>> solve_list;
+  Contacts::RowScratch rows;
+  bool always_regroup = false;  // tests: take the full-regrouping path every round (same result)
+};
+
 struct Clusters {
   std::vector<std::int32_t> start;  // cluster c owns contacts [start[c], start[c+1]) after grouping
+  ActiveSetWork work;               // solve_step's scratch (not part of the result)
   [[nodiscard]] std::size_t count() const noexcept { return start.empty() ? 0 : start.size() - 1; }
 };
 

@@ -65,12 +65,36 @@ struct Contacts {
   std::vector<double> pn, pt;        // impulses: warm start on input, solution on output
   std::vector<std::int32_t> round;   // solve round in which the contact joined the problem (−1: dormant)
 
+  // Calls f on every column (the one list of columns: clear, reserve, permute and move_rows use
+  // it, so a new column is one edit here).
+  template <class F>
+  void for_each_column(F&& f) {
+    f(i), f(j), f(slot), f(round);
+    f(nx), f(ny), f(dist), f(gap), f(dy), f(un_pre), f(ut_pre), f(target_n), f(target_t), f(arm_i), f(arm_j), f(wnn),
+        f(wtt), f(pn), f(pt);
+  }
+
+  // Buffers of permute and move_rows; kept by the caller so that repeated calls allocate nothing.
+  struct RowScratch {
+    std::vector<std::int32_t> ints;
+    std::vector<double> reals;
+  };
+
   [[nodiscard]] std::size_t size() const noexcept { return i.size(); }
   void clear();
   void reserve(std::size_t k);
   // Reorders the first order.size() rows of every column by `order` (row r of the result is row
   // order[r] of the input, order a permutation of 0..order.size()−1); later rows are untouched.
-  void permute(const std::vector<std::int32_t>& order);
+  // One gather per column into the scratch, which then becomes the column (no copy of it first).
+  void permute(const std::vector<std::int32_t>& order, RowScratch& scratch);
+  void permute(const std::vector<std::int32_t>& order) {
+    RowScratch scratch;
+    permute(order, scratch);
+  }
+  // Moves rows within a subset: row dst[q] of the result is row src[q] of the input, for q <
+  // dst.size(), where dst and src list the same rows (a permutation of that subset); every other
+  // row is untouched. Costs O(dst.size()) per column, whatever size() is.
+  void move_rows(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src, RowScratch& scratch);
 };
 
 // Builds the step's contacts from the neighbour list: pairs with gap < alert, their frames,
