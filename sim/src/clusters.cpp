@@ -234,7 +234,7 @@ class ActiveSet {
     h_ = static_cast<std::int32_t>(n_);
   }
 
-  // Joins the contacts w_.joined (identities, ascending): merges them with the clusters they
+  // Joins the contacts w_.joined (identities, ascending; their round already set): merges them with the clusters they
   // touch, moves the rows, and leaves the new clusters in w_.solve_list, in key order.
   void join(std::int32_t stamp) {
     find_components(stamp);
@@ -330,6 +330,13 @@ class ActiveSet {
       offset += w_.comp_size[u(k)];
     }
     w_.layout.resize(u(offset));
+    // The bottom cluster heads its new cluster (the smallest key): it can grow in place, and its
+    // rows, first in the layout, need not be listed (regroup_all lists them if it runs).
+    extend_ = -1;
+    if (bottom_ >= 0 && w_.cluster_mark[u(bottom_)] == stamp) {
+      const std::int32_t k = w_.comp_of_root[u(find(cluster_node(bottom_)))];
+      if (w_.range[u(bottom_)].key == w_.comp_key[u(k)]) extend_ = k;
+    }
     auto& fill = w_.comp_fill;
     fill = w_.comp_offset;
     std::sort(w_.touched.begin(), w_.touched.end(),
@@ -337,7 +344,9 @@ class ActiveSet {
     for (const std::int32_t q : w_.touched) {
       const auto k = u(w_.comp_of_root[u(find(cluster_node(q)))]);
       Range& rq = w_.range[u(q)];
-      for (std::int32_t row = rq.first; row < rq.last; ++row) w_.layout[u(fill[k]++)] = row;
+      if (q == bottom_ && extend_ >= 0) fill[k] += rq.last - rq.first;
+      else
+        for (std::int32_t row = rq.first; row < rq.last; ++row) w_.layout[u(fill[k]++)] = row;
       rq.last = rq.first;  // merged: no longer a cluster of its own
     }
     for (const std::int32_t id : w_.joined) {
@@ -354,14 +363,8 @@ class ActiveSet {
   // larger than that one.
   void place(std::int32_t stamp) {
     const std::int32_t f = f_, h = h_;
-    std::int32_t bottom = -1, keep = 0;  // new cluster at the bottom; its rows already in place
-    if (bottom_ >= 0 && w_.cluster_mark[u(bottom_)] == stamp) {
-      const std::int32_t k = w_.comp_of_root[u(find(cluster_node(bottom_)))];
-      if (w_.range[u(bottom_)].key == w_.comp_key[u(k)]) {
-        bottom = k;
-        keep = f - bottom_first_;
-      }
-    }
+    std::int32_t bottom = extend_;  // new cluster at the bottom
+    const std::int32_t keep = extend_ >= 0 ? f - bottom_first_ : 0;  // its rows already in place
     if (bottom < 0) {
       const std::int32_t now = bottom_ >= 0 && w_.cluster_mark[u(bottom_)] != stamp ? f - bottom_first_ : 0;
       for (std::size_t k = 0; k < w_.comp_size.size(); ++k)
@@ -410,8 +413,10 @@ class ActiveSet {
       w_.src.push_back(row);
     }
     move(w_.dst, w_.src);
-    record_new_clusters();
-    if (bottom >= 0) {
+    record_new_clusters(extend_);
+    if (extend_ >= 0) {
+      f_ = f + at_bottom;  // bottom_ grew in place
+    } else if (bottom >= 0) {
       bottom_ = static_cast<std::int32_t>(w_.range.size() - w_.comp_order.size()) + position_in_order(bottom);
       bottom_first_ = first_row[u(bottom)];
       f_ = f + at_bottom;
@@ -427,9 +432,13 @@ class ActiveSet {
   }
 
   // All live clusters contiguous from row 0, the largest last (the bottom cluster, at f), the
-  // dormant rows after it by identity. Their order among the rows does not matter: only the
+  // dormant rows after it. Their order among the rows does not matter: only the
   // order inside each cluster does, and that is kept.
   void regroup_all() {
+    if (extend_ >= 0) {
+      for (std::int32_t q = 0; q < f_ - bottom_first_; ++q) w_.layout[u(w_.comp_offset[u(extend_)] + q)] = bottom_first_ + q;
+      extend_ = -1;
+    }
     auto& order = w_.src;
     order.clear();
     auto& live = w_.dst;  // live clusters before this round's: the merged ones are empty now
@@ -471,14 +480,15 @@ class ActiveSet {
     if (largest_new) emit_new(largest);
     else if (largest >= 0) emit_old(largest);
     const auto n_live = static_cast<std::int32_t>(order.size());
-    for (const std::int32_t id : w_.dormant) order.push_back(w_.row_of_id[u(id)]);
+    for (std::size_t row = 0; row < n_; ++row)
+      if (c_.round[row] < 0) order.push_back(static_cast<std::int32_t>(row));
     c_.permute(order, w_.rows);
     auto& ids = w_.rows.ints;
     ids.resize(n_);
     for (std::size_t r = 0; r < n_; ++r) ids[r] = w_.id_of_row[u(order[r])];
     w_.id_of_row.swap(ids);
     for (std::size_t r = 0; r < n_; ++r) w_.row_of_id[u(w_.id_of_row[r])] = static_cast<std::int32_t>(r);
-    record_new_clusters();
+    record_new_clusters(-1);
     bottom_ = !largest_new ? largest
                            : static_cast<std::int32_t>(w_.range.size() - w_.comp_order.size()) + position_in_order(largest);
     if (bottom_ >= 0) bottom_first_ = w_.range[u(bottom_)].first;
@@ -499,15 +509,22 @@ class ActiveSet {
   }
 
   // The new clusters (first rows in comp_fill), in key order: their records, their grains and
-  // the solve list.
-  void record_new_clusters() {
+  // the solve list. The bottom cluster grown in place (component `grown`, −1: none) keeps its
+  // record, and only its new rows from f_ on name it to their grains.
+  void record_new_clusters(std::int32_t grown) {
     w_.solve_list.clear();
     for (const std::int32_t k : w_.comp_order) {
       const std::int32_t first = w_.comp_fill[u(k)], last = first + w_.comp_size[u(k)];
-      const auto q = static_cast<std::int32_t>(w_.range.size());
-      w_.range.push_back({first, last, w_.comp_key[u(k)]});
-      w_.parent[u(cluster_node(q))] = cluster_node(q);
-      for (std::int32_t row = first; row < last; ++row) {
+      std::int32_t q = bottom_, relabel = f_;
+      if (k == grown) {
+        w_.range[u(q)] = {first, last, w_.comp_key[u(k)]};
+      } else {
+        q = static_cast<std::int32_t>(w_.range.size());
+        w_.range.push_back({first, last, w_.comp_key[u(k)]});
+        w_.parent[u(cluster_node(q))] = cluster_node(q);
+        relabel = first;
+      }
+      for (std::int32_t row = relabel; row < last; ++row) {
         w_.cluster_of_grain[u(c_.i[u(row)])] = q;
         w_.cluster_of_grain[u(c_.j[u(row)])] = q;
       }
@@ -520,6 +537,7 @@ class ActiveSet {
   std::size_t G_, n_;
   // Rows [f_, h_) are dormant; bottom_ (−1: none) is the cluster [bottom_first_, f_).
   std::int32_t f_ = 0, h_ = 0, bottom_ = -1, bottom_first_ = 0;
+  std::int32_t extend_ = -1;  // this round's component that grows bottom_ in place (−1: none)
   std::int32_t next_key_ = 0;
 };
 }  // namespace
@@ -531,7 +549,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   ActiveSet set(g, c, w);
   // Round 0: impacting contacts and those with a warm start; the others start dormant with P = 0.
   w.joined.clear();
-  w.dormant.clear();
+  std::size_t dormant = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const bool live = c.gap[k] + law.dt * c.un_pre[k] <= 0.0 || c.pn[k] > 0.0;
     if (live) {
@@ -539,26 +557,23 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
       w.joined.push_back(static_cast<std::int32_t>(k));
     } else {
       c.pn[k] = c.pt[k] = 0.0;
-      w.dormant.push_back(static_cast<std::int32_t>(k));
+      ++dormant;
     }
   }
   set.join(0);
   SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true);
-  for (std::int32_t round = 1; !w.dormant.empty(); ++round) {
-    // A dormant contact whose grains did not move keeps u_n ≥ τ_n; checking all is the rule.
+  for (std::int32_t round = 1; dormant > 0; ++round) {
+    // Every dormant contact is checked, in row order (the columns read in sequence); the joined
+    // ones are then taken by identity.
     w.joined.clear();
-    std::size_t kept = 0;
-    for (const std::int32_t id : w.dormant) {
-      const auto row = static_cast<std::size_t>(w.row_of_id[static_cast<std::size_t>(id)]);
-      if (normal_velocity(g, c, row, law.shear_rate) < c.target_n[row]) {
-        c.round[row] = round;
-        w.joined.push_back(id);
-      } else {
-        w.dormant[kept++] = id;
+    for (std::size_t k = 0; k < n; ++k)
+      if (c.round[k] < 0 && normal_velocity(g, c, k, law.shear_rate) < c.target_n[k]) {
+        c.round[k] = round;
+        w.joined.push_back(w.id_of_row[k]);
       }
-    }
     if (w.joined.empty()) break;  // no dormant contact violated: done
-    w.dormant.resize(kept);
+    std::sort(w.joined.begin(), w.joined.end());
+    dormant -= w.joined.size();
     set.join(round);
     total.merge(solve_ranges(g, c, w.solve_list, law, settings, team, false));
     total.rounds = round;

@@ -26,7 +26,6 @@ struct ActiveSetWork {
   std::vector<std::int32_t> parent;     // union–find: grains, then one node per cluster
   std::vector<std::int32_t> comp_of_root;
   std::vector<std::int32_t> id_of_row, row_of_id;  // contact identity = its row as built
-  std::vector<std::int32_t> dormant;    // identities of dormant contacts, ascending
   std::vector<std::int32_t> joined, touched, nodes, layout, dst, src;  // one round's lists
   std::vector<std::int32_t> comp_root, comp_key, comp_size, comp_order, comp_offset, comp_fill;
   std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
