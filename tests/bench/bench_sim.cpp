@@ -39,6 +39,7 @@ double thread_cpu_seconds() {
 
 struct Timing {
   double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0, mean_iterations = 0;
+  double mean_rounds = 0;  // active-set rounds per step (clusters.hpp, solve_step)
   double sweep_updates_per_s = 0;  // local solves per CPU second of the solve stage alone (1 thread)
   double T = 0, p = 0, tau = 0, mean_force = 0;
   std::int64_t capped = 0, tile = 1;
@@ -117,6 +118,7 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
     const auto& o = sim.observables();
     updates += o.contact_updates;
     its += o.solver_iterations;
+    t.mean_rounds += static_cast<double>(o.rounds);
     t.T += o.temperature;
     t.p += o.pressure();
     t.tau += o.shear_stress();
@@ -139,6 +141,7 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   // meaningful for 1 thread only.
   t.sweep_updates_per_s = s.threads == 1 ? static_cast<double>(updates) / solve_cpu : 0.0;
   t.mean_iterations = static_cast<double>(its) / n;
+  t.mean_rounds /= n;
   t.T /= n;
   t.p /= n;
   t.tau /= n;
@@ -453,11 +456,12 @@ int run(int argc, char** argv) {
     fmt::print("# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
     fmt::print("# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
                "# on 2 threads (team share: the share of its solves done by both threads); T, p, tau: means over\n"
-               "# the timed steps (a short window: chaotic scatter of several per cent)\n");
+               "# the timed steps (a short window: chaotic scatter of several per cent); rounds: active-set rounds\n"
+               "# per step\n");
     fmt::print("{:>8} {:>4} {:>3} {:>9} {:>8} {:>9} {:>10} {:>10} {:>12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} "
-               "{:>8} {:>8} {:>6} {:>6}\n",
+               "{:>8} {:>8} {:>6} {:>6} {:>6}\n",
                "N", "tile", "thr", "dt", "tol", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s",
-               "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team");
+               "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team", "rounds");
   }
   const std::size_t timing_rows = std::max(dts.size(), tols.size());
   for (const auto n : timing ? sizes : std::vector<std::int64_t>{}) {
@@ -475,11 +479,11 @@ int run(int argc, char** argv) {
         const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
         const double dt = *resolved(s).time_step;
         fmt::print("{:>8} {:>4} {:>3} {:>9.3g} {:>8.0e} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>10.3g} {:>10.3g} "
-                   "{:>8.1f} {:>10.2f} {:>12.2f} {:>8.3f} {:>8.1f} {:>8.2f} {:>8} {:>6} {:>6.2f}\n",
+                   "{:>8.1f} {:>10.2f} {:>12.2f} {:>8.3f} {:>8.1f} {:>8.2f} {:>8} {:>6} {:>6.2f} {:>6.2f}\n",
                    n, t.tile, th, dt, s.solver.tolerance, t.pack_s, t.ms_per_step, t.cpu_ms_per_step,
                    t.us_per_grain_step, t.updates_per_s, t.sweep_updates_per_s, t.mean_iterations,
                    t.ms_per_step * 1e-3 / dt, t.cpu_ms_per_step * 1e-3 / dt, t.T, t.p, t.tau, t.capped, way,
-                   t.team_share);
+                   t.team_share, t.mean_rounds);
         std::fflush(stdout);  // long runs: each row as soon as it is measured
       }
   }
