@@ -67,6 +67,11 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
 // checked against its target, the violated ones join, and only the clusters they touch are
 // solved again, until no dormant contact is violated. Dormant contacts never link clusters, which
 // keeps clusters small; the check guarantees the result is the same law on all candidates.
+// A round regroups only the clusters it touches and moves only their rows (clusters.cpp,
+// ActiveSet); each cluster's rows and their order are those of a full regrouping each round, so
+// the result is that of one bit for bit. On return cl.start lists the ranges in row order: the
+// clusters, and each dormant contact as a range of its own (dormant rows may lie between
+// clusters). The scratch in cl.work is kept for the next step.
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
                       WorkerTeam& team);
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
