@@ -386,6 +386,10 @@ int run(int argc, char** argv) {
   app.add_option("--dt", dts,
                  "time step (in 1/shear rate); default: the scene's default dt (2e-3 for nu >= 0.5, e = 0.5); several "
                  "values: one timing row each, paired in order with --tolerance (a single value serves every row)");
+  double compliance = 0.0;
+  app.add_option("--compliance", compliance,
+                 "contact compliance eta of the timing rows (scene.hpp; 0 = rigid, 0.01 for flows near nu = 0.84)")
+      ->capture_default_str();
   app.add_flag("--threads", threads, "also time 2 threads");
   app.add_option("--split", splits,
                  "with --threads: how the giant cluster is solved on 2 threads, one row each: auto (measured "
@@ -474,6 +478,7 @@ int run(int argc, char** argv) {
         s.grains = n;
         s.packing_fraction = nu;
         s.solver.tolerance = tols[tols.size() > 1 ? r : 0];
+        s.solver.compliance = compliance;
         if (!dts.empty()) s.time_step = dts[dts.size() > 1 ? r : 0];
         s.threads = th;
         const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
