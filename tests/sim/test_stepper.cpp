@@ -179,12 +179,39 @@ TEST_CASE("a dense frictionless run with a giant cluster is the same on 1, 2 and
   }
 }
 
-// KNOWN LIMITATION: at ν = 0.84 (reachable by the packing, test_packing.cpp) the flows of a few
+namespace {
+// The largest per-step values of a dense flow's run, and its count of capped steps.
+struct DenseRun {
+  double max_overlap = 0.0, max_T = 0.0, max_p = 0.0, max_res = 0.0;
+  std::int64_t max_it = 0, capped_steps = 0, contacts = 0;
+};
+DenseRun run_dense(Simulation& sim, std::int64_t steps) {
+  DenseRun r;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim.step();
+    const auto& o = sim.observables();
+    REQUIRE(std::isfinite(o.temperature));
+    REQUIRE(std::isfinite(o.pressure()));
+    CHECK(o.solver_iterations >= 1);
+    r.max_overlap = std::max(r.max_overlap, o.max_overlap);
+    r.max_T = std::max(r.max_T, o.temperature);
+    r.max_p = std::max(r.max_p, o.pressure());
+    r.max_it = std::max(r.max_it, o.solver_iterations);
+    r.max_res = std::max(r.max_res, o.solver_residual);
+    r.capped_steps += o.capped_clusters > 0;
+  }
+  r.contacts = sim.observables().contact_count;
+  return r;
+}
+}  // namespace
+
+// KNOWN LIMITATION (rigid): at ν = 0.84 (reachable by the packing, test_packing.cpp) the flows of a few
 // hundred grains hit the iteration cap and blow up (overlaps ~0.03 σ, T ~ 10³): the flow jams
 // intermittently there (z > 4, pressure ×1.1–1.5 per step; measurements and what was tried in
-// sim/README-physics.md, "Dense flows at ν = 0.84"). The dense test therefore runs at ν = 0.82,
-// where it must hold for μ = 0. Frictional discs jam at a lower ν (≈ 0.77–0.80 for μ = 0.5 in
-// 2D), and at ν = 0.82 the μ = 0.5 run also blows up; it is tested at ν = 0.76.
+// sim/README-physics.md, "Dense flows at ν = 0.84"). The rigid dense test therefore runs at ν = 0.82,
+// where it must hold for μ = 0; ν = 0.84 is tested with the contact compliance below. Frictional
+// discs jam at a lower ν (≈ 0.77–0.80 for μ = 0.5 in 2D), and at ν = 0.82 the μ = 0.5 run also
+// blows up (with compliance too); it is tested at ν = 0.76.
 TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-up, small overlap",
           "[sim][stepper]") {
   for (const double mu : {0.0, 0.5}) {
@@ -196,30 +223,17 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
     s.seed = 7;
     s.solver.tolerance = 1e-4;
     Simulation sim(s);
-    const std::int64_t steps = test::sanitized ? 50 : 250;  // strain ≈ 0.12 / 0.6
-    double max_overlap = 0.0, max_T = 0.0, max_res = 0.0;
-    std::int64_t max_it = 0;
-    for (std::int64_t k = 0; k < steps; ++k) {
-      sim.step();
-      const auto& o = sim.observables();
-      REQUIRE(std::isfinite(o.temperature));
-      REQUIRE(std::isfinite(o.pressure()));
-      max_overlap = std::max(max_overlap, o.max_overlap);
-      max_T = std::max(max_T, o.temperature);
-      max_it = std::max(max_it, o.solver_iterations);
-      max_res = std::max(max_res, o.solver_residual);
-      CHECK(o.solver_iterations >= 1);
-    }
-    INFO("mu = " << mu << ": max overlap " << max_overlap << ", max T " << max_T << ", max iterations " << max_it
-                 << ", max residual " << max_res << ", capped " << sim.capped_total());
+    const DenseRun r = run_dense(sim, test::sanitized ? 50 : 250);  // strain ≈ 0.12 / 0.6
+    INFO("mu = " << mu << ": max overlap " << r.max_overlap << ", max T " << r.max_T << ", max iterations "
+                 << r.max_it << ", max residual " << r.max_res << ", capped " << sim.capped_total());
     // Overlaps come only from unconverged solves (tolerance 1e-4: the velocity error is ~1e-4 of
     // the impulse scale, times dt) and are removed the next step: bound 1e-3 σ.
-    CHECK(max_overlap < 1e-3 * s.diameter_mean);
+    CHECK(r.max_overlap < 1e-3 * s.diameter_mean);
     // The shear heats at most to (γ̇ σ)²-ish temperatures; a blow-up would be orders above.
-    CHECK(max_T < 100.0);
-    CHECK(max_res < 1.0);
+    CHECK(r.max_T < 100.0);
+    CHECK(r.max_res < 1.0);
     // A dense flow carries contacts (fewer in the short, small sanitizer run).
-    CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains) / (test::sanitized ? 10 : 2));
+    CHECK(r.contacts > static_cast<std::int64_t>(s.grains) / (test::sanitized ? 10 : 2));
   }
 }
 
@@ -240,29 +254,16 @@ TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded,
   s.solver.compliance = 0.01;
   Simulation sim(s);
   const std::int64_t steps = test::sanitized ? 50 : 250;  // strain ≈ 0.12 / 0.58
-  double max_overlap = 0.0, max_T = 0.0, max_p = 0.0, max_res = 0.0;
-  std::int64_t capped_steps = 0;
-  for (std::int64_t k = 0; k < steps; ++k) {
-    sim.step();
-    const auto& o = sim.observables();
-    REQUIRE(std::isfinite(o.temperature));
-    REQUIRE(std::isfinite(o.pressure()));
-    max_overlap = std::max(max_overlap, o.max_overlap);
-    max_T = std::max(max_T, o.temperature);
-    max_p = std::max(max_p, o.pressure());
-    max_res = std::max(max_res, o.solver_residual);
-    capped_steps += o.capped_clusters > 0;
-    CHECK(o.solver_iterations >= 1);
-  }
-  INFO("max overlap " << max_overlap << ", max T " << max_T << ", max p " << max_p << ", capped steps "
-                      << capped_steps << ", max residual " << max_res);
+  const DenseRun r = run_dense(sim, steps);
+  INFO("max overlap " << r.max_overlap << ", max T " << r.max_T << ", max p " << r.max_p << ", capped steps "
+                      << r.capped_steps << ", max residual " << r.max_res);
   // Measured over these steps: overlap 0.026 σ (0.012 σ in the short sanitizer run), T 53, p 7.6·10⁵,
   // 13 capped steps of 250 (3 of 50). The bounds leave a factor ~2 for other compilers' rounding
   // and still fail on the rigid run by one to three orders of magnitude.
-  CHECK(max_overlap < 0.05 * s.diameter_mean);
-  CHECK(max_T < 200.0);
-  CHECK(max_p < 1e7);
-  CHECK(capped_steps * 4 <= steps);
-  CHECK(max_res < 1.0);
-  CHECK(sim.observables().contact_count > static_cast<std::int64_t>(s.grains));  // a dense network
+  CHECK(r.max_overlap < 0.05 * s.diameter_mean);
+  CHECK(r.max_T < 200.0);
+  CHECK(r.max_p < 1e7);
+  CHECK(r.capped_steps * 4 <= steps);
+  CHECK(r.max_res < 1.0);
+  CHECK(r.contacts > static_cast<std::int64_t>(s.grains));  // a dense network
 }
