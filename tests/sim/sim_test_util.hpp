@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the simulator tests: hand-made states and the sanitizer switch.
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -7,6 +8,17 @@
 #include "grancorr/sim/stepper.hpp"
 
 namespace grancorr::sim::test {
+
+// The solve figures of two solves that must be the same computation, bit for bit.
+inline void check_same_solve_stats(const SolveStats& a, const SolveStats& b) {
+  CHECK(a.iterations == b.iterations);
+  CHECK(a.contact_updates == b.contact_updates);
+  CHECK(a.capped_clusters == b.capped_clusters);
+  CHECK(a.residual == b.residual);
+  CHECK(a.overlap == b.overlap);
+  CHECK(a.rounds == b.rounds);
+  CHECK(a.largest_cluster == b.largest_cluster);
+}
 
 // Under ASan+UBSan (CI) the long physics runs are shortened: the checks stay, the statistics are
 // looser there and the tolerances say so where it matters.

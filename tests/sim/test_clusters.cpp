@@ -292,13 +292,7 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
       // Each cluster holds the same contacts in the same order as in the reference.
       CHECK(live_clusters(cv, v.cl) == live_clusters(c, cl));
       check_components(g.size(), cv, v.cl);
-      CHECK(st.iterations == ref.iterations);
-      CHECK(st.contact_updates == ref.contact_updates);
-      CHECK(st.capped_clusters == ref.capped_clusters);
-      CHECK(st.residual == ref.residual);
-      CHECK(st.overlap == ref.overlap);
-      CHECK(st.rounds == ref.rounds);
-      CHECK(st.largest_cluster == ref.largest_cluster);
+      test::check_same_solve_stats(st, ref);
       // Observables: sums over all contacts taken in one order (slots) for both, since only the
       // placement of whole clusters among the rows differs from the reference's.
       const Observables a = observe(gv, sim.box(), by_slot(cv), sim.law().dt, st, 0.0);

@@ -207,11 +207,7 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for
       CHECK(g.cy == g1.cy);
       CHECK(c.pt == c1.pt);
       CHECK(g.omega == g1.omega);
-      CHECK(st.iterations == ref.iterations);
-      CHECK(st.contact_updates == ref.contact_updates);
-      CHECK(st.residual == ref.residual);
-      CHECK(st.overlap == ref.overlap);
-      CHECK(st.rounds == ref.rounds);
+      test::check_same_solve_stats(st, ref);
     }
   }
 }
