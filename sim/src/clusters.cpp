@@ -175,22 +175,6 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
   return solve_ranges(g, c, ranges, law, settings, team, apply_warm);
 }
 
-SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, int threads, bool apply_warm, std::int32_t only_round) {
-  WorkerTeam team(threads);
-  return solve_clusters(g, c, cl, law, settings, team, apply_warm, only_round);
-}
-
-}  // namespace grancorr::sim
-
-namespace grancorr::sim {
-
-SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                      int threads) {
-  WorkerTeam team(threads);
-  return solve_step(g, c, cl, law, settings, team);
-}
-
 namespace {
 // The active-set rounds without regrouping every contact each round.
 //

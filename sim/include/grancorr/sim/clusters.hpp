@@ -57,10 +57,6 @@ inline void group_clusters(std::size_t n_grains, Contacts& c, Clusters& out) {
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
                           const SolverSettings& settings, WorkerTeam& team, bool apply_warm = true,
                           std::int32_t only_round = -1);
-// The same on a team of `threads` threads made for this call.
-SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, int threads, bool apply_warm = true,
-                          std::int32_t only_round = -1);
 
 // The step's whole solve with an active set: contacts that can act on their own (impacting, or
 // carrying a warm-start impulse) are clustered and solved first; then every dormant contact is
@@ -74,7 +70,5 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
 // clusters). The scratch in cl.work is kept for the next step.
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
                       WorkerTeam& team);
-SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                      int threads);
 
 }  // namespace grancorr::sim
