@@ -227,6 +227,18 @@ class ActiveSet {
     for (const std::int32_t nd : w_.nodes) w_.parent[u(nd)] = nd;
   }
 
+  // Every live cluster, in key order.
+  void live_list(std::vector<std::pair<std::int32_t, std::int32_t>>& out) const {
+    auto& keyed = w_.keyed;
+    keyed.clear();
+    for (std::size_t q = 0; q < w_.range.size(); ++q)
+      if (w_.range[q].last > w_.range[q].first) keyed.push_back(static_cast<std::int32_t>(q));
+    std::sort(keyed.begin(), keyed.end(),
+              [&](std::int32_t a, std::int32_t b) { return w_.range[u(a)].key < w_.range[u(b)].key; });
+    out.clear();
+    for (const std::int32_t q : keyed) out.emplace_back(w_.range[u(q)].first, w_.range[u(q)].last);
+  }
+
   // cl.start: the clusters in row order, each dormant row a range of its own.
   void write_ranges(Clusters& cl) const {
     auto& live = w_.solve_list;
@@ -527,7 +539,7 @@ class ActiveSet {
 }  // namespace
 
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                      WorkerTeam& team) {
+                      WorkerTeam& team, double live_gap) {
   const std::size_t n = c.size();
   ActiveSetWork& w = cl.work;
   ActiveSet set(g, c, w);
@@ -535,8 +547,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   w.joined.clear();
   std::size_t dormant = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const bool live = c.gap[k] + law.dt * c.un_pre[k] <= 0.0 || c.pn[k] > 0.0;
-    if (live) {
+    if (starts_live(c, k, law, 0.0)) {
       c.round[k] = 0;
       w.joined.push_back(static_cast<std::int32_t>(k));
     } else {
@@ -545,6 +556,24 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     }
   }
   set.join(0);
+  std::int32_t stamp = 1;  // of each join (the marks of a join must differ from the earlier ones')
+  std::int32_t largest = 0;
+  for (const auto& [first, last] : w.solve_list) largest = std::max(largest, last - first);
+  if (live_gap > 0.0 && dormant > 0 && largest >= kNetworkContacts) {
+    // A network: the contacts closing within live_gap join the first round (clusters.hpp).
+    w.joined.clear();
+    for (std::size_t k = 0; k < n; ++k)
+      if (c.round[k] < 0 && starts_live(c, k, law, live_gap)) {
+        c.round[k] = 0;
+        w.joined.push_back(w.id_of_row[k]);
+      }
+    if (!w.joined.empty()) {
+      std::sort(w.joined.begin(), w.joined.end());
+      dormant -= w.joined.size();
+      set.join(stamp++);
+      set.live_list(w.solve_list);  // every cluster is new to this step's solve
+    }
+  }
   SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true);
   for (std::int32_t round = 1; dormant > 0; ++round) {
     // Every dormant contact is checked, in row order (the columns read in sequence); the joined
@@ -558,7 +587,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     if (w.joined.empty()) break;  // no dormant contact violated: done
     std::sort(w.joined.begin(), w.joined.end());
     dormant -= w.joined.size();
-    set.join(round);
+    set.join(stamp++);
     total.merge(solve_ranges(g, c, w.solve_list, law, settings, team, false));
     total.rounds = round;
   }

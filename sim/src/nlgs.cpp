@@ -348,13 +348,14 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
       pn = std::max(0.0, old + relax * (q.target - un) * q.inv_w);
     }
     const double dp = pn - old;
-    if (dp != 0.0) {
-      q.pn = pn;
-      v[2 * b] += dp * q.nx * im[b];
-      v[2 * b + 1] += dp * q.ny * im[b];
-      v[2 * a] -= dp * q.nx * im[a];
-      v[2 * a + 1] -= dp * q.ny * im[a];
-    }
+    // Branch-free: about half the candidates of a dense step stay open (dp = 0), in no
+    // predictable pattern, and a mispredicted branch cost more than the four updates (adding a
+    // zero leaves a velocity unchanged).
+    q.pn = pn;
+    v[2 * b] += dp * q.nx * im[b];
+    v[2 * b + 1] += dp * q.ny * im[b];
+    v[2 * a] -= dp * q.nx * im[a];
+    v[2 * a + 1] -= dp * q.ny * im[a];
     s.sum_dp2 += dp * dp;
     s.max_dp = std::max(s.max_dp, std::abs(dp));
     s.sum_p += pn;

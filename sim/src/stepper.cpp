@@ -59,7 +59,9 @@ void Simulation::detect() {
 }
 
 void Simulation::solve() {
-  stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, *team_);
+  // Near contacts join a network's first round from half the alert distance (clusters.hpp,
+  // solve_step; measured: 0.25 left ~1 round per step at 10⁴ grains, ν = 0.8, 0.5 none).
+  stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, *team_, 0.5 * alert_);
   capped_total_ += stats_.capped_clusters;
   capped_since_record_ += stats_.capped_clusters > 0;
   // Warm start of the next step: this step's impulses, per listed pair (0 for pairs not in contact).

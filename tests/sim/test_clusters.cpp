@@ -39,17 +39,27 @@ TEST_CASE("clusters are the connected components, contiguous, sharing no grain",
 
 TEST_CASE("clusters of a dense flow share no grain and are each connected; the law holds on every candidate",
           "[sim][clusters]") {
+  // ν = 0.78: clusters and isolated pairs; ν = 0.82: a network, so that near contacts join the
+  // first round (clusters.hpp, solve_step).
+  const double nu = GENERATE(0.78, 0.82);
+  INFO("nu = " << nu);
   Scene s;
   s.grains = test::sanitized ? 200 : 600;
-  s.packing_fraction = 0.78;
+  s.packing_fraction = nu;
   s.seed = 5;
   s.solver.tolerance = 1e-8;
   Simulation sim(s);
   sim.run(20);
   sim.free_flight();
   sim.detect();
+  std::map<std::int32_t, bool> warm;  // slot → carried a warm-start impulse
+  for (std::size_t k = 0; k < sim.contacts().size(); ++k) warm[sim.contacts().slot[k]] = sim.contacts().pn[k] > 0.0;
   sim.solve();
   const Contacts& c = sim.contacts();
+  std::size_t near_joined = 0;  // first-round contacts neither impacting nor warm: the network rule
+  for (std::size_t k = 0; k < c.size(); ++k)
+    near_joined += c.round[k] == 0 && !warm[c.slot[k]] && c.gap[k] + sim.law().dt * c.un_pre[k] > 0.0;
+  if (nu > 0.8) CHECK(near_joined > 0);
   const Clusters& cl = sim.clusters();
   std::vector<int> owner(sim.grains().size(), -1);
   std::size_t pairs = 0, live_clusters = 0, impulse_scale_n = 0;
@@ -89,8 +99,12 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
     }
     pairs += last - first == 1;
   }
-  CHECK(live_clusters > 1);
-  CHECK(pairs > 0);  // isolated pairs exist and take the closed-form path
+  if (nu < 0.8) {  // with the network rule at 0.82 the near contacts link every cluster into one
+    CHECK(live_clusters > 1);
+    CHECK(pairs > 0);  // isolated pairs exist and take the closed-form path
+  } else {
+    CHECK(live_clusters >= 1);
+  }
   // Signorini on every candidate, dormant ones included: u_n ≥ τ_n, P_n ≥ 0, P_n (u_n − τ_n) = 0,
   // to the solver tolerance (1e-8 of the mean impulse, in velocity units via W_nn).
   for (std::size_t k = 0; k < c.size(); ++k) {
@@ -104,9 +118,11 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
 
 namespace {
 // Today's algorithm before the incremental rounds, as the reference: every round regroups all
-// live contacts (stable by current position, the joined ones after) and permutes every row.
+// live contacts (stable by current position, the joined ones after) and permutes every row. The
+// network rule of solve_step (clusters.hpp) is a join before the first solve. `extended` tells
+// whether it applied.
 SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                             WorkerTeam& team) {
+                             WorkerTeam& team, double live_gap, bool& extended) {
   const std::size_t n = c.size();
   std::vector<std::int32_t> order;
   for (std::size_t k = 0; k < n; ++k) {
@@ -122,6 +138,24 @@ SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const Contact
     if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
   c.permute(order);
   group_clusters(g.size(), c, n_live, cl);
+  std::int32_t largest = 0;
+  for (std::size_t q = 0; q < cl.count(); ++q) largest = std::max(largest, cl.start[q + 1] - cl.start[q]);
+  extended = live_gap > 0.0 && n_live < n && largest >= kNetworkContacts;
+  if (extended) {
+    order.clear();
+    for (std::size_t k = 0; k < n_live; ++k) order.push_back(static_cast<std::int32_t>(k));
+    for (std::size_t k = n_live; k < n; ++k)
+      if (c.gap[k] + law.dt * c.un_pre[k] <= live_gap) {
+        c.round[k] = 0;
+        order.push_back(static_cast<std::int32_t>(k));
+      }
+    const std::size_t grown = order.size();
+    for (std::size_t k = n_live; k < n; ++k)
+      if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
+    n_live = grown;
+    c.permute(order);
+    group_clusters(g.size(), c, n_live, cl);
+  }
   SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
   for (std::int32_t round = 1; n_live < n; ++round) {
     order.clear();
@@ -243,7 +277,9 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   // exactly. The flow itself goes on with the simulation's own solve (2 threads).
   const double nu = GENERATE(0.8, 0.83);
   const double mu = GENERATE(0.0, 0.3);
-  INFO("nu = " << nu << ", mu = " << mu);
+  // 0: without the network rule (clusters.hpp, solve_step); 0.5: the stepper's near distance.
+  const double live_alert = GENERATE(0.0, 0.5);
+  INFO("nu = " << nu << ", mu = " << mu << ", live gap " << live_alert << " x alert");
   Scene s;
   s.grains = test::sanitized ? 300 : (mu > 0.0 ? 600 : 1000);  // frictional dense solves are slow
   s.packing_fraction = nu;
@@ -267,6 +303,7 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, std::make_unique<WorkerTeam>(threads)});
   WorkerTeam team(1);
   std::int64_t most_rounds = 0;
+  int extended_steps = 0;
   const int steps = test::sanitized ? 2 : 6;
   for (int step = 0; step < steps; ++step) {
     sim.free_flight();
@@ -274,8 +311,11 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     Grains g = sim.grains();
     Contacts c = sim.contacts();
     Clusters cl;
-    const SolveStats ref = full_regroup_step(g, c, cl, sim.law(), sim.scene().solver, team);
+    const double live_gap = live_alert * sim.alert();
+    bool extended = false;
+    const SolveStats ref = full_regroup_step(g, c, cl, sim.law(), sim.scene().solver, team, live_gap, extended);
     most_rounds = std::max(most_rounds, ref.rounds);
+    extended_steps += extended;
     const Observables b = observe(g, sim.box(), by_slot(c), sim.law().dt, ref, 0.0);
     std::vector<double> fb;
     grain_forces(g, c, sim.law().dt, fb);
@@ -284,7 +324,7 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
       Grains gv = sim.grains();
       Contacts cv = sim.contacts();
       v.cl.work.always_regroup = v.forced;
-      const SolveStats st = solve_step(gv, cv, v.cl, sim.law(), sim.scene().solver, *v.team);
+      const SolveStats st = solve_step(gv, cv, v.cl, sim.law(), sim.scene().solver, *v.team, live_gap);
       CHECK(gv.cx == g.cx);
       CHECK(gv.cy == g.cy);
       CHECK(gv.omega == g.omega);
@@ -312,5 +352,6 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     sim.wrap();
     sim.observe();
   }
-  CHECK(most_rounds >= 3);  // real active-set rounds happened
+  if (live_alert == 0.0) CHECK(most_rounds >= 3);  // real active-set rounds happened
+  else CHECK(extended_steps >= 1);                  // the network rule was taken
 }

@@ -29,6 +29,7 @@ struct ActiveSetWork {
   std::vector<std::int32_t> joined, touched, nodes, layout, dst, src;  // one round's lists
   std::vector<std::int32_t> comp_root, comp_key, comp_size, comp_order, comp_offset, comp_fill;
   std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
+  std::vector<std::int32_t> keyed;  // live clusters in key order (ActiveSet::live_list)
   std::vector<std::pair<std::int32_t, std::int32_t>> solve_list;
   Contacts::RowScratch rows;
   bool always_regroup = false;  // tests: take the full-regrouping path every round (same result)
@@ -59,16 +60,34 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
                           std::int32_t only_round = -1);
 
 // The step's whole solve with an active set: contacts that can act on their own (impacting, or
-// carrying a warm-start impulse) are clustered and solved first; then every dormant contact is
-// checked against its target, the violated ones join, and only the clusters they touch are
-// solved again, until no dormant contact is violated. Dormant contacts never link clusters, which
-// keeps clusters small; the check guarantees the result is the same law on all candidates.
+// carrying a warm-start impulse) are clustered first. When that makes a network (a cluster of
+// ≥ kNetworkContacts contacts), every contact within live_gap of closing by its free velocity
+// joins before the first solve (starts_live; see below). These are solved; then every dormant
+// contact is checked against its target, the violated ones join, and only the clusters they touch
+// are solved again, until no dormant contact is violated. Dormant contacts never link clusters,
+// which keeps clusters small; the check guarantees the result is the same law on all candidates.
+//
+// Why the network rule: in a dense flow the contacts that the first solve pushes shut join the
+// giant cluster a few at a time, and each of those rounds solved the whole giant cluster again
+// (10⁴ grains at ν = 0.8: ~6 rounds, three quarters of the sweeps). Joining the near ones at
+// once costs their sweeps (most stay open) and saves the rounds. In dilute flows, where no
+// network forms, it would only merge isolated pairs (solved in closed form) into clusters, so it
+// is not done there. Either way the result is the law on all candidates.
 // A round regroups only the clusters it touches and moves only their rows (clusters.cpp,
 // ActiveSet); each cluster's rows and their order are those of a full regrouping each round, so
 // the result is that of one bit for bit. On return cl.start lists the ranges in row order: the
 // clusters, and each dormant contact as a range of its own (dormant rows may lie between
 // clusters). The scratch in cl.work is kept for the next step.
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                      WorkerTeam& team);
+                      WorkerTeam& team, double live_gap = 0.0);
+
+// Contacts of a first-round cluster from which solve_step treats the flow as a network (above).
+inline constexpr std::int32_t kNetworkContacts = 256;
+
+// Whether contact k is live in the first round: closing within live_gap by its free velocity
+// (gap + dt u⁻_n ≤ live_gap; 0: impacting within the step) or carrying a warm-start impulse.
+inline bool starts_live(const Contacts& c, std::size_t k, const ContactLaw& law, double live_gap) {
+  return c.gap[k] + law.dt * c.un_pre[k] <= live_gap || c.pn[k] > 0.0;
+}
 
 }  // namespace grancorr::sim
