@@ -220,13 +220,16 @@ Residual jacobi_residual(const Grains& g, const Contacts& c, std::size_t first, 
 namespace {
 
 // Frictionless clusters of some size are solved on a packed copy: one contiguous record per
-// contact (grain slots, normal, affine bias γ̇ d_y n_x, 1/W_nn, target, impulse) and the cluster's
+// contact (grain slots, normal, 1/W_nn, target and gap with the affine part γ̇ d_y n_x of u_n
+// folded in, impulse: 56 bytes; a separate bias field cost ~5 % at 10⁴ grains) and the cluster's
 // grain velocities gathered into one interleaved array, so a sweep streams one array and touches
 // one cache line per grain instead of two. The arithmetic is the same local solve.
 struct PackedContact {
   std::int32_t a, b;
-  double nx, ny, bias, inv_w, target, pn, gap;  // 64 bytes: one cache line per contact
-  // With compliance (ContactLaw::compliance > 0), target holds τ_imp and gap holds τ_gap = −g/dt.
+  double nx, ny, inv_w, target, pn, gap;  // 56 bytes
+  // target is τ_n − b and gap is g + dt b, with b = γ̇ d_y n_x the affine part of u_n, so that a
+  // sweep compares them with u_n − b = (c_j − c_i)·n, from the velocities alone. With compliance (ContactLaw::compliance > 0), target holds τ_imp − b and
+  // gap holds τ_gap − b (τ_gap = −g/dt).
 };
 
 // Sweep order of a packed cluster. Large clusters (≥ kTeamClusterContacts contacts) are cut at a
@@ -336,7 +339,7 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
   for (std::size_t k = 0; k < m; ++k) {
     PackedContact& q = pc[k];
     const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
-    const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
+    const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny;
     const double old = q.pn;
     double pn;
     if constexpr (Compliant) {
@@ -370,7 +373,7 @@ Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v
   for (std::size_t k = 0; k < m; ++k) {
     const PackedContact& q = pc[k];
     const auto a = static_cast<std::size_t>(q.a), b = static_cast<std::size_t>(q.b);
-    const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny + q.bias;
+    const double un = (v[2 * b] - v[2 * a]) * q.nx + (v[2 * b + 1] - v[2 * a + 1]) * q.ny;
     if constexpr (Compliant) {
       const CompliantStep st = compliant_step(q.target, q.gap, un, q.pn, q.inv_w, eta, dt);
       r = std::max(r, std::abs(std::max(0.0, q.pn + st.step) - q.pn));
@@ -407,15 +410,15 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
     q.b = slot(c.j[k]);
     q.nx = c.nx[k];
     q.ny = c.ny[k];
-    q.bias = law.shear_rate * c.dy[k] * c.nx[k];
+    const double bias = law.shear_rate * c.dy[k] * c.nx[k];
     q.inv_w = 1.0 / c.wnn[k];
     if (law.compliance == 0.0) {
-      q.target = c.target_n[k];
-      q.gap = c.gap[k];
+      q.target = c.target_n[k] - bias;
+      q.gap = c.gap[k] + law.dt * bias;
     } else {  // the two parts of the target (PackedContact)
       const NormalTargets t = normal_targets(c, k, law);
-      q.target = t.impact;
-      q.gap = t.gap;
+      q.target = t.impact - bias;
+      q.gap = t.gap - bias;
     }
     q.pn = c.pn[k];
     w.pc.push_back(q);
