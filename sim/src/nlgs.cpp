@@ -228,8 +228,8 @@ struct PackedContact {
   std::int32_t a, b;
   double nx, ny, inv_w, target, pn, gap;  // 56 bytes
   // target is τ_n − b and gap is g + dt b, with b = γ̇ d_y n_x the affine part of u_n, so that a
-  // sweep compares them with u_n − b = (c_j − c_i)·n, from the velocities alone. With compliance (ContactLaw::compliance > 0), target holds τ_imp − b and
-  // gap holds τ_gap − b (τ_gap = −g/dt).
+  // sweep compares them with u_n − b = (c_j − c_i)·n, from the velocities alone. With compliance
+  // (ContactLaw::compliance > 0), target holds τ_imp − b and gap holds τ_gap − b (τ_gap = −g/dt).
 };
 
 // Sweep order of a packed cluster. Large clusters (≥ kTeamClusterContacts contacts) are cut at a
