@@ -150,7 +150,10 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
                     : "each run writes a checkpoint every this many steps (0: only on SIGINT/SIGTERM)")
       ->capture_default_str();
   if (run) {
-    r->add_flag("--resume", o.resume, "continue from the checkpoint (same options as the interrupted run)");
+    r->add_flag("--resume", o.resume,
+                "continue from the checkpoint (same options as the interrupted run; --threads may differ: the "
+                "trajectory is the same for any count, and /parameters keeps the count of the session that "
+                "began the file)");
     r->add_flag("-q,--quiet", o.quiet, "no progress line");
     r->add_option("--stop-after", o.stop_after, "act as if interrupted after this step (for testing resume)")
         ->group("");
@@ -265,8 +268,13 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   std::unique_ptr<Recorder> rec;
   if (o.resume) {
     sim_holder.emplace(read_checkpoint(ckpt, prog));
-    if (scene_to_toml(sim_holder->scene()) != scene_to_toml(scene))
-      bad_input(fmt::format("{}: the checkpoint's scene differs from this command's", ckpt));
+    // Any thread count may continue a run (the trajectory does not depend on it); every other
+    // parameter must be the checkpoint's.
+    Scene saved = sim_holder->scene();
+    saved.threads = scene.threads;
+    if (scene_to_toml(saved) != scene_to_toml(scene))
+      bad_input(fmt::format("{}: the checkpoint's scene differs from this command's (only --threads may change)", ckpt));
+    sim_holder->set_threads(scene.threads);
     if (prog.frames_recorded > 0 || std::filesystem::exists(part))
       rec = std::make_unique<Recorder>(part, wo, prog.frames_recorded);
   } else {

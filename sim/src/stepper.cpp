@@ -32,6 +32,14 @@ void Simulation::init() {
   d_max_ = 2.0 * (g_.size() ? *std::max_element(g_.radius.begin(), g_.radius.end()) : 0.0);
 }
 
+void Simulation::set_threads(int threads) {
+  Scene s = scene_;
+  s.threads = threads;
+  validate(s);
+  scene_.threads = threads;
+  team_ = std::make_unique<WorkerTeam>(threads);
+}
+
 void Simulation::step() {
   free_flight();
   detect();

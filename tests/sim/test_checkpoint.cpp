@@ -80,7 +80,14 @@ TEST_CASE("grancorr-sim: an interrupted run resumed with --resume gives the same
   // Interrupted after step 157 (inside the recorded window, between periodic checkpoints).
   CHECK(run(common + " -o " + dir + "/cut.h5 --stop-after 157") == 128 + 2);
   CHECK(!std::filesystem::exists(dir + "/cut.h5"));
-  REQUIRE(run(common + " -o " + dir + "/cut.h5 --resume") == 0);
+  // Another scene is refused (exit 2, checkpoint and partial file kept); another thread count is
+  // not, and gives the same file (the trajectory is the same for any count).
+  CHECK(run(common + " -o " + dir + "/cut.h5 --seed 6 --resume") == 2);
+  CHECK(std::filesystem::exists(dir + "/cut.h5.ckpt"));
+  CHECK(!std::filesystem::exists(dir + "/cut.h5"));
+  const std::string threads = GENERATE(std::string(""), std::string(" --threads 2"));
+  INFO("resumed with '" << threads << "'");
+  REQUIRE(run(common + threads + " -o " + dir + "/cut.h5 --resume") == 0);
   grancorr::formats::TrajectoryReader a(dir + "/full.h5"), b(dir + "/cut.h5");
   REQUIRE(a.frames() == 30);
   REQUIRE(b.frames() == 30);

@@ -64,6 +64,9 @@ class Simulation {
   [[nodiscard]] double alert() const noexcept { return alert_; }
   // The run's worker threads (scene.threads) and their measured split choice.
   [[nodiscard]] WorkerTeam& team() noexcept { return *team_; }
+  // Another worker count from here on (a resumed run on another machine): the trajectory is the
+  // same for any count (tested), so only the speed changes.
+  void set_threads(int threads);
 
   // For checkpoints: restores the counters that are not part of the grains or the box.
   void restore_counters(std::int64_t step, std::int64_t capped_total, std::int64_t capped_since_record) noexcept {
