@@ -60,6 +60,9 @@ void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Cluste
 }
 
 namespace {
+// Clusters of at least this many contacts get rooms in the active-set rounds (ActiveSet).
+constexpr std::int32_t kRoomRows = 16;
+
 // Below this many contacts in the small clusters of a call, one thread solves them (a team
 // wake-up costs microseconds on a quiet machine, a time slice on a loaded one).
 constexpr std::size_t kSerialContacts = 256;
@@ -179,15 +182,19 @@ namespace {
 // The active-set rounds without regrouping every contact each round.
 //
 // Contact identity: the row as built (build_contacts' order), kept in id_of_row/row_of_id as
-// rows move. Every cluster is a contiguous range of rows. Rows [f, h) are dormant; below f and
-// from h on lie clusters and dormant rows filling places that clusters left. A round joins a set
-// of dormant contacts: with the clusters their grains belong to (found through cluster_of_grain)
-// they form new clusters (union–find over the joined contacts' grains and the touched clusters
-// only). One new cluster is written at f (the bottom: the cluster ending at f extended in place
-// when it comes first in the new one, as the giant cluster of a dense flow does), the others
-// below h; the dormant rows found there move into the places the touched clusters and joined
-// contacts left. A round thus moves the rows of the touched clusters and joined contacts only,
-// less the bottom cluster's; a full regrouping is left for when f and h meet.
+// rows move. Every cluster is a contiguous range of rows [first, last); a cluster of at least
+// kRoomRows contacts also has rooms: the rows [lo, first) and [last, hi) hold dormant contacts
+// only. Rows [f, n) are dormant (the free rows); below f lie clusters, their rooms and dormant
+// rows filling places that clusters left. A round joins a set of dormant contacts: with the
+// clusters their grains belong to (found through cluster_of_grain) they form new clusters
+// (union–find over the joined contacts' grains and the touched clusters only). A new cluster
+// grows in place when one of its constituents has room for the rows that go before it and
+// after it (the largest such one stays; in a dense flow the giant cluster, and every other large
+// cluster it or the joined contacts merge into); the others are written at f, with rooms when
+// large. The dormant rows found where rows are written move into the places the touched clusters
+// and joined contacts left. A round thus moves the rows of the joined contacts and of the
+// constituents that do not stay; a full regrouping (which lays out the rooms anew) is left for
+// when the free rows run out.
 //
 // Bit for bit the step of a full regrouping each round (stable by current position, joined
 // contacts after, clusters in the order of their first row): that regrouping keeps the clusters
@@ -275,8 +282,10 @@ class ActiveSet {
   std::int32_t comp_of_row(std::int32_t row) { return w_.comp_of_root[u(find(grain_node(c_.i[u(row)])))]; }
 
   // The components of the round (comp_root, in the order of their first joined contact), their
-  // keys and sizes, and w_.layout: the rows of the new clusters in key order, each cluster its
-  // constituents' rows in key order, then its joined contacts by identity.
+  // keys and sizes, the constituent that stays in place (comp_stay), and w_.layout: the rows of
+  // the new clusters in key order, each cluster its constituents' rows in key order, then its
+  // joined contacts by identity; the staying constituent's rows are not listed (regroup_all lists
+  // them if it runs).
   void find_components(std::int32_t stamp) {
     w_.nodes.clear();
     w_.touched.clear();
@@ -315,35 +324,53 @@ class ActiveSet {
     }
     for (auto& key : w_.comp_key)
       if (key < 0) key = next_key_++;  // joined contacts only: after every earlier cluster
+    const std::size_t m = w_.comp_root.size();
     auto& order = w_.comp_order;
-    order.resize(w_.comp_root.size());
+    order.resize(m);
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return w_.comp_key[u(a)] < w_.comp_key[u(b)]; });
-    w_.comp_offset.resize(order.size());
+    w_.comp_offset.resize(m);
     std::int32_t offset = 0;
     for (const std::int32_t k : order) {
       w_.comp_offset[u(k)] = offset;
       offset += w_.comp_size[u(k)];
     }
     w_.layout.resize(u(offset));
-    // The bottom cluster heads its new cluster (the smallest key): it can grow in place, and its
-    // rows, first in the layout, need not be listed (regroup_all lists them if it runs).
-    extend_ = -1;
-    if (bottom_ >= 0 && w_.cluster_mark[u(bottom_)] == stamp) {
-      const std::int32_t k = w_.comp_of_root[u(find(cluster_node(bottom_)))];
-      if (w_.range[u(bottom_)].key == w_.comp_key[u(k)]) extend_ = k;
-    }
-    auto& fill = w_.comp_fill;
-    fill = w_.comp_offset;
     std::sort(w_.touched.begin(), w_.touched.end(),
               [&](std::int32_t a, std::int32_t b) { return w_.range[u(a)].key < w_.range[u(b)].key; });
+    // The constituent that stays: the largest whose rooms take the rows before it (constituents
+    // of smaller key) and after it (the others and the joined contacts).
+    auto& fill = w_.comp_fill;
+    fill.assign(m, 0);  // rows of the component's constituents so far, in key order
+    w_.comp_stay.assign(m, -1);
+    w_.comp_stay_pre.assign(m, 0);
+    for (const std::int32_t q : w_.touched) {
+      const auto k = u(w_.comp_of_root[u(find(cluster_node(q)))]);
+      const Range& rq = w_.range[u(q)];
+      const std::int32_t size = rq.last - rq.first, pre = fill[k], post = w_.comp_size[k] - pre - size;
+      fill[k] += size;
+      const std::int32_t hi = q == bottom_ ? h_ : rq.hi;  // the bottom cluster's room: the free rows
+      if (pre > rq.first - rq.lo || post > hi - rq.last) continue;
+      const std::int32_t s = w_.comp_stay[k];
+      if (s < 0 || size > w_.range[u(s)].last - w_.range[u(s)].first) {
+        w_.comp_stay[k] = q;
+        w_.comp_stay_pre[k] = pre;
+      }
+    }
+    fill = w_.comp_offset;
+    w_.comp_stay_first.resize(m);
+    w_.comp_stay_size.resize(m);
     for (const std::int32_t q : w_.touched) {
       const auto k = u(w_.comp_of_root[u(find(cluster_node(q)))]);
       Range& rq = w_.range[u(q)];
-      if (q == bottom_ && extend_ >= 0) fill[k] += rq.last - rq.first;
-      else
+      if (q == w_.comp_stay[k]) {
+        w_.comp_stay_first[k] = rq.first;
+        w_.comp_stay_size[k] = rq.last - rq.first;
+        fill[k] += rq.last - rq.first;
+      } else {
         for (std::int32_t row = rq.first; row < rq.last; ++row) w_.layout[u(fill[k]++)] = row;
-      rq.last = rq.first;  // merged: no longer a cluster of its own
+      }
+      rq.last = rq.first;  // merged: no longer a cluster of its own (a staying one gets its record back)
     }
     for (const std::int32_t id : w_.joined) {
       const std::int32_t row = w_.row_of_id[u(id)];
@@ -351,50 +378,85 @@ class ActiveSet {
     }
   }
 
-  // Writes the new clusters into the dormant rows [f, h): the one that goes on growing at the
-  // bottom (from f up), the others at the top (from h down); the dormant rows found there move to
-  // the places the clusters and joined contacts left. The bottom one is the cluster that ends at
-  // f, extended in place when it heads its new cluster (its rows first in key order: the giant
-  // cluster of a dense flow, whose rows then never move), else the largest new cluster when it is
-  // larger than that one.
+  // Rooms of a cluster of `size` rows written at the free rows: before it and after it (the
+  // giant cluster of a dense flow mostly absorbs clusters and contacts of larger key, after it).
+  static std::int32_t front_room(std::int32_t size) { return size >= kRoomRows ? size / 4 : 0; }
+  static std::int32_t back_room(std::int32_t size) { return size >= kRoomRows ? size / 2 : 0; }
+
+  // Writes the rows of the new clusters: a component with a staying constituent into that one's
+  // rooms, the others into the free rows [f, h), each with its rooms: the largest one at f as
+  // the new bottom cluster (whose back room is all the free rows: in a dense flow the giant
+  // cluster, which grows through the whole step) when it is larger than the bottom one, the
+  // others from h down. The dormant rows found there move to the places the clusters and joined
+  // contacts left.
   void place(std::int32_t stamp) {
-    const std::int32_t f = f_, h = h_;
-    std::int32_t bottom = extend_;  // new cluster at the bottom
-    const std::int32_t keep = extend_ >= 0 ? f - bottom_first_ : 0;  // its rows already in place
-    if (bottom < 0) {
-      const std::int32_t now = bottom_ >= 0 && w_.cluster_mark[u(bottom_)] != stamp ? f - bottom_first_ : 0;
-      for (std::size_t k = 0; k < w_.comp_size.size(); ++k)
-        if (w_.comp_size[k] > now && (bottom < 0 || w_.comp_size[k] > w_.comp_size[u(bottom)]))
-          bottom = static_cast<std::int32_t>(k);
+    const std::size_t m = w_.comp_size.size();
+    std::int32_t bottom_k = -1;  // component that holds the bottom cluster after this round
+    const bool bottom_touched = bottom_ >= 0 && w_.cluster_mark[u(bottom_)] == stamp;
+    for (std::size_t k = 0; k < m; ++k)
+      if (w_.comp_stay[k] >= 0 && w_.comp_stay[k] == bottom_) bottom_k = static_cast<std::int32_t>(k);
+    const bool bottom_stays = bottom_k >= 0;
+    if (!bottom_stays) {
+      const std::int32_t now =
+          bottom_ >= 0 && !bottom_touched ? w_.range[u(bottom_)].last - w_.range[u(bottom_)].first : 0;
+      for (std::size_t k = 0; k < m; ++k)
+        if (w_.comp_stay[k] < 0 && w_.comp_size[k] > now &&
+            (bottom_k < 0 || w_.comp_size[k] > w_.comp_size[u(bottom_k)]))
+          bottom_k = static_cast<std::int32_t>(k);
     }
-    const std::int32_t R = static_cast<std::int32_t>(w_.layout.size());
-    const std::int32_t at_bottom = bottom >= 0 ? w_.comp_size[u(bottom)] - keep : 0;
-    const std::int32_t at_top = R - (bottom >= 0 ? w_.comp_size[u(bottom)] : 0);
-    if (w_.always_regroup || f + at_bottom > h - at_top) {
-      regroup_all();  // no room left between the frontiers: one full regrouping
+    std::int32_t at_top = 0, bottom_end = f_;  // rows taken from h down; the bottom cluster's new end
+    for (std::size_t k = 0; k < m; ++k)
+      if (w_.comp_stay[k] < 0 && static_cast<std::int32_t>(k) != bottom_k)
+        at_top += front_room(w_.comp_size[k]) + w_.comp_size[k] + back_room(w_.comp_size[k]);
+    if (bottom_stays) {
+      const auto k = u(bottom_k);
+      bottom_end = w_.comp_stay_first[k] + w_.comp_size[k] - w_.comp_stay_pre[k];
+    } else if (bottom_k >= 0) {
+      bottom_end = f_ + front_room(w_.comp_size[u(bottom_k)]) + w_.comp_size[u(bottom_k)];
+    }
+    if (w_.always_regroup || bottom_end > h_ - at_top) {
+      regroup_all();  // no free rows left: one full regrouping
       return;
     }
     w_.dst.clear();
     w_.src.clear();
-    auto put = [&](std::int32_t k, std::int32_t skip, std::int32_t to) {
-      const std::int32_t first = w_.comp_offset[u(k)];
-      for (std::int32_t q = first + skip; q < first + w_.comp_size[u(k)]; ++q) {
+    auto put = [&](std::size_t k, std::int32_t from, std::int32_t count, std::int32_t to) {
+      const std::int32_t first = w_.comp_offset[k] + from;
+      for (std::int32_t q = first; q < first + count; ++q) {
         w_.dst.push_back(to++);
         w_.src.push_back(w_.layout[u(q)]);
       }
     };
-    auto& first_row = w_.comp_fill;  // each new cluster's first row
-    first_row.resize(w_.comp_size.size());
-    if (bottom >= 0) {
-      first_row[u(bottom)] = keep > 0 ? bottom_first_ : f;
-      put(bottom, keep, f);
-    }
-    std::int32_t to = h - at_top;
-    for (const std::int32_t k : w_.comp_order) {
-      if (k == bottom) continue;
-      first_row[u(k)] = to;
-      put(k, 0, to);
-      to += w_.comp_size[u(k)];
+    auto& first_row = w_.comp_fill;  // each new cluster's first row, and its rooms
+    first_row.resize(m);
+    w_.comp_lo.resize(m);
+    w_.comp_hi.resize(m);
+    std::int32_t to = h_ - at_top;
+    for (const std::int32_t kk : w_.comp_order) {
+      const auto k = u(kk);
+      const std::int32_t size = w_.comp_size[k];
+      const std::int32_t s = w_.comp_stay[k];
+      if (s >= 0) {
+        const Range& rs = w_.range[u(s)];
+        const std::int32_t pre = w_.comp_stay_pre[k], first = w_.comp_stay_first[k], kept = w_.comp_stay_size[k];
+        first_row[k] = first - pre;
+        w_.comp_lo[k] = rs.lo;
+        w_.comp_hi[k] = s == bottom_ ? bottom_end : rs.hi;
+        put(k, 0, pre, first - pre);
+        put(k, pre + kept, size - pre - kept, first + kept);
+      } else if (kk == bottom_k) {
+        w_.comp_lo[k] = f_;
+        first_row[k] = bottom_end - size;
+        w_.comp_hi[k] = bottom_end;
+        put(k, 0, size, first_row[k]);
+      } else {
+        w_.comp_lo[k] = to;
+        to += front_room(size);
+        first_row[k] = to;
+        put(k, 0, size, to);
+        to += size + back_room(size);
+        w_.comp_hi[k] = to;
+      }
     }
     // Rows written but not read held dormant contacts: they go to the rows read but not written.
     const std::size_t moved = w_.dst.size();
@@ -409,39 +471,58 @@ class ActiveSet {
       w_.src.push_back(row);
     }
     move(w_.dst, w_.src);
-    record_new_clusters(extend_);
-    if (extend_ >= 0) {
-      f_ = f + at_bottom;  // bottom_ grew in place
-    } else if (bottom >= 0) {
-      bottom_ = static_cast<std::int32_t>(w_.range.size() - w_.comp_order.size()) + position_in_order(bottom);
-      bottom_first_ = first_row[u(bottom)];
-      f_ = f + at_bottom;
-    } else if (bottom_ >= 0 && w_.cluster_mark[u(bottom_)] == stamp) {
+    // An untouched bottom cluster that gives up its place keeps no back room (the free rows
+    // after it are the new one's front room).
+    if (!bottom_stays && bottom_k >= 0 && bottom_ >= 0 && !bottom_touched) {
+      Range& r = w_.range[u(bottom_)];
+      r.hi = r.last;
+    }
+    record_new_clusters();
+    h_ -= at_top;
+    if (bottom_k >= 0) {
+      bottom_ = w_.comp_cluster[u(bottom_k)];
+      f_ = bottom_end;
+    } else if (bottom_touched) {
       bottom_ = -1;  // merged into a cluster placed at the top
     }
-    h_ = h - at_top;
   }
 
-  std::int32_t position_in_order(std::int32_t k) const {
-    const auto it = std::find(w_.comp_order.begin(), w_.comp_order.end(), k);
-    return static_cast<std::int32_t>(it - w_.comp_order.begin());
-  }
-
-  // All live clusters contiguous from row 0, the largest last (the bottom cluster, at f), the
-  // dormant rows after it. Their order among the rows does not matter: only the
-  // order inside each cluster does, and that is kept.
+  // All live clusters contiguous from row 0, each large one with its rooms, the dormant rows
+  // after them. Their order among the rows does not matter: only the order inside each cluster
+  // does, and that is kept.
   void regroup_all() {
-    if (extend_ >= 0) {
-      for (std::int32_t q = 0; q < f_ - bottom_first_; ++q) w_.layout[u(w_.comp_offset[u(extend_)] + q)] = bottom_first_ + q;
-      extend_ = -1;
-    }
+    const std::size_t m = w_.comp_size.size();
+    for (std::size_t k = 0; k < m; ++k)
+      if (w_.comp_stay[k] >= 0) {  // list the staying constituent's rows after all
+        const std::int32_t first = w_.comp_stay_first[k], kept = w_.comp_stay_size[k];
+        for (std::int32_t q = 0; q < kept; ++q) w_.layout[u(w_.comp_offset[k] + w_.comp_stay_pre[k] + q)] = first + q;
+        w_.comp_stay[k] = -1;
+      }
     auto& order = w_.src;
     order.clear();
     auto& live = w_.dst;  // live clusters before this round's: the merged ones are empty now
     live.clear();
     for (std::size_t q = 0; q < w_.range.size(); ++q)
       if (w_.range[q].last > w_.range[q].first) live.push_back(static_cast<std::int32_t>(q));
-    // The largest cluster: an old one (largest_new false) or a new one (index into the components).
+    // Rooms are dormant rows, taken in row order; at most half of the dormant rows go to rooms.
+    std::size_t n_live = w_.layout.size();
+    for (const std::int32_t q : live) n_live += u(w_.range[u(q)].last - w_.range[u(q)].first);
+    std::int32_t spare = static_cast<std::int32_t>((n_ - n_live) / 2);
+    std::size_t dormant_row = 0;
+    auto take_dormant = [&](std::int32_t want) {
+      want = std::min(want, spare);
+      spare -= want;
+      for (; want > 0; ++dormant_row)
+        if (c_.round[dormant_row] < 0) {
+          order.push_back(static_cast<std::int32_t>(dormant_row));
+          --want;
+        }
+    };
+    auto& first_row = w_.comp_fill;
+    first_row.resize(m);
+    w_.comp_lo.resize(m);
+    w_.comp_hi.resize(m);
+    // The largest cluster goes last, as the bottom cluster (its back room: the free rows).
     std::int32_t largest = -1, largest_size = 0;
     bool largest_new = false;
     for (const std::int32_t q : live)
@@ -449,47 +530,52 @@ class ActiveSet {
         largest = q;
         largest_size = w_.range[u(q)].last - w_.range[u(q)].first;
       }
-    for (std::size_t k = 0; k < w_.comp_size.size(); ++k)
+    for (std::size_t k = 0; k < m; ++k)
       if (w_.comp_size[k] > largest_size) {
         largest = static_cast<std::int32_t>(k);
         largest_new = true;
         largest_size = w_.comp_size[k];
       }
-    auto& first_row = w_.comp_fill;
-    first_row.resize(w_.comp_size.size());
-    auto emit_old = [&](std::int32_t q) {
+    auto emit_old = [&](std::int32_t q, bool last) {
       Range& r = w_.range[u(q)];
+      const std::int32_t size = r.last - r.first;
+      r.lo = static_cast<std::int32_t>(order.size());
+      take_dormant(front_room(size));
       const auto first = static_cast<std::int32_t>(order.size());
       for (std::int32_t row = r.first; row < r.last; ++row) order.push_back(row);
       r.first = first;
-      r.last = static_cast<std::int32_t>(order.size());
+      r.last = first + size;
+      if (!last) take_dormant(back_room(size));
+      r.hi = static_cast<std::int32_t>(order.size());
     };
-    auto emit_new = [&](std::int32_t k) {
-      first_row[u(k)] = static_cast<std::int32_t>(order.size());
-      const auto begin = w_.layout.begin() + w_.comp_offset[u(k)];
-      order.insert(order.end(), begin, begin + w_.comp_size[u(k)]);
+    auto emit_new = [&](std::size_t k, bool last) {
+      const std::int32_t size = w_.comp_size[k];
+      w_.comp_lo[k] = static_cast<std::int32_t>(order.size());
+      take_dormant(front_room(size));
+      first_row[k] = static_cast<std::int32_t>(order.size());
+      const auto begin = w_.layout.begin() + w_.comp_offset[k];
+      order.insert(order.end(), begin, begin + size);
+      if (!last) take_dormant(back_room(size));
+      w_.comp_hi[k] = static_cast<std::int32_t>(order.size());
     };
     for (const std::int32_t q : live)
-      if (largest_new || q != largest) emit_old(q);
-    for (std::size_t k = 0; k < w_.comp_size.size(); ++k)
-      if (!largest_new || static_cast<std::int32_t>(k) != largest) emit_new(static_cast<std::int32_t>(k));
-    if (largest_new) emit_new(largest);
-    else if (largest >= 0) emit_old(largest);
-    const auto n_live = static_cast<std::int32_t>(order.size());
-    for (std::size_t row = 0; row < n_; ++row)
-      if (c_.round[row] < 0) order.push_back(static_cast<std::int32_t>(row));
+      if (largest_new || q != largest) emit_old(q, false);
+    for (const std::int32_t kk : w_.comp_order)
+      if (!largest_new || kk != largest) emit_new(u(kk), false);
+    if (largest_new) emit_new(u(largest), true);
+    else if (largest >= 0) emit_old(largest, true);
+    f_ = static_cast<std::int32_t>(order.size());
+    h_ = static_cast<std::int32_t>(n_);
+    for (; dormant_row < n_; ++dormant_row)
+      if (c_.round[dormant_row] < 0) order.push_back(static_cast<std::int32_t>(dormant_row));
     c_.permute(order, w_.rows);
     auto& ids = w_.rows.ints;
     ids.resize(n_);
     for (std::size_t r = 0; r < n_; ++r) ids[r] = w_.id_of_row[u(order[r])];
     w_.id_of_row.swap(ids);
     for (std::size_t r = 0; r < n_; ++r) w_.row_of_id[u(w_.id_of_row[r])] = static_cast<std::int32_t>(r);
-    record_new_clusters(-1);
-    bottom_ = !largest_new ? largest
-                           : static_cast<std::int32_t>(w_.range.size() - w_.comp_order.size()) + position_in_order(largest);
-    if (bottom_ >= 0) bottom_first_ = w_.range[u(bottom_)].first;
-    f_ = n_live;
-    h_ = static_cast<std::int32_t>(n_);
+    record_new_clusters();
+    bottom_ = largest < 0 ? -1 : largest_new ? w_.comp_cluster[u(largest)] : largest;
   }
 
   // Rows dst[q] ← src[q] in every column and in the identity map.
@@ -504,36 +590,45 @@ class ActiveSet {
     }
   }
 
-  // The new clusters (first rows in comp_fill), in key order: their records, their grains and
-  // the solve list. The bottom cluster grown in place (component `grown`, −1: none) keeps its
-  // record, and only its new rows from f_ on name it to their grains.
-  void record_new_clusters(std::int32_t grown) {
+  // The new clusters (first rows in comp_fill, rooms in comp_lo/comp_hi), in key order: their
+  // records, their grains and the solve list. A cluster grown in place keeps its constituent's
+  // record, and only its new rows name it to their grains.
+  void record_new_clusters() {
     w_.solve_list.clear();
-    for (const std::int32_t k : w_.comp_order) {
-      const std::int32_t first = w_.comp_fill[u(k)], last = first + w_.comp_size[u(k)];
-      std::int32_t q = bottom_, relabel = f_;
-      if (k == grown) {
-        w_.range[u(q)] = {first, last, w_.comp_key[u(k)]};
+    w_.comp_cluster.resize(w_.comp_size.size());
+    for (const std::int32_t kk : w_.comp_order) {
+      const auto k = u(kk);
+      const std::int32_t first = w_.comp_fill[k], last = first + w_.comp_size[k];
+      std::int32_t q = w_.comp_stay[k];
+      Range r{first, last, w_.comp_key[k], w_.comp_lo[k], w_.comp_hi[k]};
+      if (q >= 0) {
+        const std::int32_t kept_first = w_.comp_stay_first[k], kept_last = kept_first + w_.comp_stay_size[k];
+        w_.range[u(q)] = r;
+        relabel(q, first, kept_first);
+        relabel(q, kept_last, last);
       } else {
         q = static_cast<std::int32_t>(w_.range.size());
-        w_.range.push_back({first, last, w_.comp_key[u(k)]});
+        w_.range.push_back(r);
         w_.parent[u(cluster_node(q))] = cluster_node(q);
-        relabel = first;
+        relabel(q, first, last);
       }
-      for (std::int32_t row = relabel; row < last; ++row) {
-        w_.cluster_of_grain[u(c_.i[u(row)])] = q;
-        w_.cluster_of_grain[u(c_.j[u(row)])] = q;
-      }
+      w_.comp_cluster[k] = q;
       w_.solve_list.emplace_back(first, last);
+    }
+  }
+  void relabel(std::int32_t q, std::int32_t first, std::int32_t last) {
+    for (std::int32_t row = first; row < last; ++row) {
+      w_.cluster_of_grain[u(c_.i[u(row)])] = q;
+      w_.cluster_of_grain[u(c_.j[u(row)])] = q;
     }
   }
 
   Contacts& c_;
   ActiveSetWork& w_;
   std::size_t G_, n_;
-  // Rows [f_, h_) are dormant; bottom_ (−1: none) is the cluster [bottom_first_, f_).
-  std::int32_t f_ = 0, h_ = 0, bottom_ = -1, bottom_first_ = 0;
-  std::int32_t extend_ = -1;  // this round's component that grows bottom_ in place (−1: none)
+  // Rows [f_, h_) are dormant (the free rows); bottom_ (−1: none) ends at f_, and its back room
+  // is the free rows.
+  std::int32_t f_ = 0, h_ = 0, bottom_ = -1;
   std::int32_t next_key_ = 0;
 };
 }  // namespace

@@ -20,6 +20,7 @@ struct ActiveSetWork {
   struct Range {
     std::int32_t first, last;  // rows [first, last) of the contacts
     std::int32_t key;          // rank of the cluster in the order of a full regrouping (clusters.cpp)
+    std::int32_t lo, hi;       // its rooms: rows [lo, first) and [last, hi) hold dormant contacts only
   };
   std::vector<Range> range;             // clusters of the step so far; merged ones get last = first
   std::vector<std::int32_t> cluster_of_grain;  // live cluster holding a grain, −1: none
@@ -27,7 +28,9 @@ struct ActiveSetWork {
   std::vector<std::int32_t> comp_of_root;
   std::vector<std::int32_t> id_of_row, row_of_id;  // contact identity = its row as built
   std::vector<std::int32_t> joined, touched, nodes, layout, dst, src;  // one round's lists
-  std::vector<std::int32_t> comp_root, comp_key, comp_size, comp_order, comp_offset, comp_fill;
+  std::vector<std::int32_t> comp_root, comp_key, comp_size, comp_order, comp_offset, comp_fill, comp_lo, comp_hi,
+      comp_cluster;
+  std::vector<std::int32_t> comp_stay, comp_stay_pre, comp_stay_first, comp_stay_size;  // the constituent kept in place
   std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
   std::vector<std::int32_t> keyed;  // live clusters in key order (ActiveSet::live_list)
   std::vector<std::pair<std::int32_t, std::int32_t>> solve_list;
