@@ -25,7 +25,7 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
 // rows[0, count) so that each cluster is contiguous (clusters in the order of their first row,
 // rows in their order within a cluster), so that the caller permutes the contacts only once.
 void cluster_rows(std::size_t n_grains, const Contacts& c, std::vector<std::int32_t>& rows, std::size_t count,
-                  Clusters& out) {
+                  std::vector<std::int32_t>& start) {
   const std::size_t k = count;
   std::vector<std::int32_t> parent(n_grains);
   std::iota(parent.begin(), parent.end(), 0);
@@ -42,10 +42,10 @@ void cluster_rows(std::size_t n_grains, const Contacts& c, std::vector<std::int3
     if (id_of_root[r] < 0) id_of_root[r] = n_clusters++;
     label[q] = id_of_root[r];
   }
-  out.start.assign(static_cast<std::size_t>(n_clusters) + 1, 0);
-  for (std::size_t q = 0; q < k; ++q) ++out.start[static_cast<std::size_t>(label[q]) + 1];
-  std::partial_sum(out.start.begin(), out.start.end(), out.start.begin());
-  std::vector<std::int32_t> fill(out.start.begin(), out.start.end() - 1), grouped(k);
+  start.assign(static_cast<std::size_t>(n_clusters) + 1, 0);
+  for (std::size_t q = 0; q < k; ++q) ++start[static_cast<std::size_t>(label[q]) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<std::int32_t> fill(start.begin(), start.end() - 1), grouped(k);
   for (std::size_t q = 0; q < k; ++q) grouped[static_cast<std::size_t>(fill[label[q]]++)] = rows[q];
   std::copy(grouped.begin(), grouped.end(), rows.begin());
 }
@@ -55,7 +55,7 @@ void cluster_rows(std::size_t n_grains, const Contacts& c, std::vector<std::int3
 void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Clusters& out) {
   std::vector<std::int32_t> rows(count);
   std::iota(rows.begin(), rows.end(), 0);
-  cluster_rows(n_grains, c, rows, count, out);
+  cluster_rows(n_grains, c, rows, count, out.start);
   c.permute(rows);
 }
 
@@ -234,16 +234,23 @@ class ActiveSet {
     for (const std::int32_t nd : w_.nodes) w_.parent[u(nd)] = nd;
   }
 
-  // Every live cluster, in key order.
-  void live_list(std::vector<std::pair<std::int32_t, std::int32_t>>& out) const {
-    auto& keyed = w_.keyed;
-    keyed.clear();
-    for (std::size_t q = 0; q < w_.range.size(); ++q)
-      if (w_.range[q].last > w_.range[q].first) keyed.push_back(static_cast<std::int32_t>(q));
-    std::sort(keyed.begin(), keyed.end(),
-              [&](std::int32_t a, std::int32_t b) { return w_.range[u(a)].key < w_.range[u(b)].key; });
-    out.clear();
-    for (const std::int32_t q : keyed) out.emplace_back(w_.range[u(q)].first, w_.range[u(q)].last);
+  // The step's first clusters at once, from a grouping of the live contacts (identities =
+  // rows, nothing moved yet): cluster q holds w_.layout[start[q], start[q+1]) and has key q.
+  // When at least half the rows are live (a network), laid out by one permutation of all rows
+  // (regroup_all: rooms, the largest last); else written into the free rows as a round writes
+  // new clusters (place), which moves only the live rows and the dormant ones they displace.
+  void install(const std::vector<std::int32_t>& start) {
+    const std::size_t m = start.size() - 1;
+    w_.comp_size.resize(m);
+    w_.comp_offset.assign(start.begin(), start.end() - 1);
+    w_.comp_order.resize(m);
+    std::iota(w_.comp_order.begin(), w_.comp_order.end(), 0);
+    w_.comp_key = w_.comp_order;
+    for (std::size_t q = 0; q < m; ++q) w_.comp_size[q] = start[q + 1] - start[q];
+    w_.comp_stay.assign(m, -1);
+    next_key_ = static_cast<std::int32_t>(m);
+    if (2 * w_.layout.size() >= n_) regroup_all();
+    else place(0);
   }
 
   // cl.start: the clusters in row order, each dormant row a range of its own.
@@ -639,36 +646,42 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   ActiveSetWork& w = cl.work;
   ActiveSet set(g, c, w);
   // Round 0: impacting contacts and those with a warm start; the others start dormant with P = 0.
-  w.joined.clear();
+  // Its clusters are grouped as group_clusters does (the rows are still as built: row =
+  // identity), and with the network rule grouped again with the near contacts after them, as
+  // two full regroupings would do; then the rows are permuted once into that layout (install).
+  // Why: the incremental join of round 0 moved the live third of the rows, and the network
+  // rule's join (another third) then ran out of free rows, so most steps permuted all rows again.
+  auto& grouped = w.layout;
+  grouped.clear();
   std::size_t dormant = 0;
   for (std::size_t k = 0; k < n; ++k) {
     if (starts_live(c, k, law, 0.0)) {
       c.round[k] = 0;
-      w.joined.push_back(static_cast<std::int32_t>(k));
+      grouped.push_back(static_cast<std::int32_t>(k));
     } else {
       c.pn[k] = c.pt[k] = 0.0;
       ++dormant;
     }
   }
-  set.join(0);
-  std::int32_t stamp = 1;  // of each join (the marks of a join must differ from the earlier ones')
+  auto& start = w.group_start;
+  cluster_rows(g.size(), c, grouped, grouped.size(), start);
   std::int32_t largest = 0;
-  for (const auto& [first, last] : w.solve_list) largest = std::max(largest, last - first);
+  for (std::size_t q = 0; q + 1 < start.size(); ++q) largest = std::max(largest, start[q + 1] - start[q]);
   if (live_gap > 0.0 && dormant > 0 && largest >= kNetworkContacts) {
     // A network: the contacts closing within live_gap join the first round (clusters.hpp).
-    w.joined.clear();
+    const std::size_t live = grouped.size();
     for (std::size_t k = 0; k < n; ++k)
       if (c.round[k] < 0 && starts_live(c, k, law, live_gap)) {
         c.round[k] = 0;
-        w.joined.push_back(w.id_of_row[k]);
+        grouped.push_back(static_cast<std::int32_t>(k));
       }
-    if (!w.joined.empty()) {
-      std::sort(w.joined.begin(), w.joined.end());
-      dormant -= w.joined.size();
-      set.join(stamp++);
-      set.live_list(w.solve_list);  // every cluster is new to this step's solve
+    if (grouped.size() > live) {
+      dormant -= grouped.size() - live;
+      cluster_rows(g.size(), c, grouped, grouped.size(), start);
     }
   }
+  set.install(start);  // the solve list: every cluster, in key order
+  std::int32_t stamp = 1;  // of each join (the marks of a join must differ from the earlier ones')
   SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true);
   for (std::int32_t round = 1; dormant > 0; ++round) {
     // Every dormant contact is checked, in row order (the columns read in sequence); the joined

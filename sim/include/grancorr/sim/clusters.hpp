@@ -32,8 +32,8 @@ struct ActiveSetWork {
       comp_cluster;
   std::vector<std::int32_t> comp_stay, comp_stay_pre, comp_stay_first, comp_stay_size;  // the constituent kept in place
   std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
-  std::vector<std::int32_t> keyed;  // live clusters in key order (ActiveSet::live_list)
   std::vector<std::pair<std::int32_t, std::int32_t>> solve_list;
+  std::vector<std::int32_t> group_start;  // the first round's grouping (solve_step)
   Contacts::RowScratch rows;
   bool always_regroup = false;  // tests: take the full-regrouping path every round (same result)
 };
@@ -76,9 +76,10 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
 // once costs their sweeps (most stay open) and saves the rounds. In dilute flows, where no
 // network forms, it would only merge isolated pairs (solved in closed form) into clusters, so it
 // is not done there. Either way the result is the law on all candidates.
-// A round regroups only the clusters it touches and moves only their rows (clusters.cpp,
-// ActiveSet); each cluster's rows and their order are those of a full regrouping each round, so
-// the result is that of one bit for bit. On return cl.start lists the ranges in row order: the
+// The first round (with the network rule's join) is grouped as a full regrouping groups it and
+// the rows permuted once; a later round regroups only the clusters it touches and moves only
+// their rows (clusters.cpp, ActiveSet); each cluster's rows and their order are those of a full
+// regrouping each round, so the result is that of one bit for bit. On return cl.start lists the ranges in row order: the
 // clusters, and each dormant contact as a range of its own (dormant rows may lie between
 // clusters). The scratch in cl.work is kept for the next step.
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
