@@ -138,40 +138,33 @@ SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const Contact
     if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
   c.permute(order);
   group_clusters(g.size(), c, n_live, cl);
-  std::int32_t largest = 0;
-  for (std::size_t q = 0; q < cl.count(); ++q) largest = std::max(largest, cl.start[q + 1] - cl.start[q]);
-  extended = live_gap > 0.0 && n_live < n && largest >= kNetworkContacts;
-  if (extended) {
+  // One join: the dormant rows [n_live, n) that `joins` selects go after the live ones (their
+  // round set), the other dormant rows after them, and all live rows are regrouped. False if
+  // none joined.
+  auto join = [&](std::int32_t round, auto joins) {
     order.clear();
     for (std::size_t k = 0; k < n_live; ++k) order.push_back(static_cast<std::int32_t>(k));
     for (std::size_t k = n_live; k < n; ++k)
-      if (c.gap[k] + law.dt * c.un_pre[k] <= live_gap) {
-        c.round[k] = 0;
-        order.push_back(static_cast<std::int32_t>(k));
-      }
-    const std::size_t grown = order.size();
-    for (std::size_t k = n_live; k < n; ++k)
-      if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
-    n_live = grown;
-    c.permute(order);
-    group_clusters(g.size(), c, n_live, cl);
-  }
-  SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
-  for (std::int32_t round = 1; n_live < n; ++round) {
-    order.clear();
-    for (std::size_t k = 0; k < n_live; ++k) order.push_back(static_cast<std::int32_t>(k));
-    for (std::size_t k = n_live; k < n; ++k)
-      if (normal_velocity(g, c, k, law.shear_rate) < c.target_n[k]) {
+      if (joins(k)) {
         c.round[k] = round;
         order.push_back(static_cast<std::int32_t>(k));
       }
-    if (order.size() == n_live) break;
+    if (order.size() == n_live) return false;
     const std::size_t grown = order.size();
     for (std::size_t k = n_live; k < n; ++k)
       if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
     n_live = grown;
     c.permute(order);
     group_clusters(g.size(), c, n_live, cl);
+    return true;
+  };
+  std::int32_t largest = 0;
+  for (std::size_t q = 0; q < cl.count(); ++q) largest = std::max(largest, cl.start[q + 1] - cl.start[q]);
+  extended = live_gap > 0.0 && n_live < n && largest >= kNetworkContacts;
+  if (extended) join(0, [&](std::size_t k) { return c.gap[k] + law.dt * c.un_pre[k] <= live_gap; });
+  SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
+  for (std::int32_t round = 1; n_live < n; ++round) {
+    if (!join(round, [&](std::size_t k) { return normal_velocity(g, c, k, law.shear_rate) < c.target_n[k]; })) break;
     total.merge(solve_clusters(g, c, cl, law, settings, team, false, round));
     total.rounds = round;
   }
