@@ -681,7 +681,6 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     }
   }
   set.install(start);  // the solve list: every cluster, in key order
-  std::int32_t stamp = 1;  // of each join (the marks of a join must differ from the earlier ones')
   SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true);
   for (std::int32_t round = 1; dormant > 0; ++round) {
     // Every dormant contact is checked, in row order (the columns read in sequence); the joined
@@ -695,7 +694,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     if (w.joined.empty()) break;  // no dormant contact violated: done
     std::sort(w.joined.begin(), w.joined.end());
     dormant -= w.joined.size();
-    set.join(stamp++);
+    set.join(round);  // the round is the join's stamp (install's place used 0)
     total.merge(solve_ranges(g, c, w.solve_list, law, settings, team, false));
     total.rounds = round;
   }
