@@ -6,7 +6,7 @@
 namespace grancorr::sim {
 
 Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const Contacts& c, double dt,
-                    const SolveStats& solve, double max_overlap_start) {
+                    const SolveStats& solve, double max_overlap_start, std::vector<unsigned char>& touched) {
   Observables o;
   const double inv_area = 1.0 / box.area();
   double m_total = 0.0, mc2 = 0.0, ke = 0.0;
@@ -24,7 +24,7 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
   }
   kin[1][0] = kin[0][1];
   double con[2][2] = {{0, 0}, {0, 0}};
-  std::vector<unsigned char> touched(g.size(), 0);
+  touched.assign(g.size(), 0);
   double overlap = max_overlap_start;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);

@@ -46,7 +46,6 @@ void Simulation::step() {
   solve();
   update();
   wrap();
-  observe();
 }
 
 void Simulation::free_flight() {
@@ -98,6 +97,11 @@ void Simulation::wrap() {
   ++step_;
 }
 
-void Simulation::observe() { obs_ = sim::observe(g_, box_, c_, law_.dt, stats_, overlap_start_); }
+void Simulation::observe() { observe_now(); }
+
+void Simulation::observe_now() const {
+  obs_ = sim::observe(g_, box_, c_, law_.dt, stats_, overlap_start_, touched_);
+  obs_step_ = step_;
+}
 
 }  // namespace grancorr::sim

@@ -145,6 +145,42 @@ TEST_CASE("results do not depend on the thread count", "[sim][stepper]") {
   CHECK(a.grains().omega == b.grains().omega);
 }
 
+TEST_CASE("observables asked for every third step equal those computed at every step", "[sim][stepper]") {
+  // observables() is computed on demand (stepper.hpp): a stale or missed recomputation would show
+  // here as a frame equal to an earlier step's, or as a different value.
+  Scene s;
+  s.grains = test::sanitized ? 150 : 400;
+  s.packing_fraction = 0.8;
+  s.friction = 0.3;
+  s.seed = 5;
+  Simulation lazy(s), eager(s);
+  int compared = 0;
+  for (int k = 1; k <= 60; ++k) {
+    lazy.step();
+    eager.step();
+    eager.observe();
+    if (k % 3 != 0) continue;
+    const Observables& a = lazy.observables();
+    const Observables& b = eager.observables();
+    CHECK(a.temperature == b.temperature);
+    CHECK(a.stress[0][1] == b.stress[0][1]);
+    CHECK(a.contact_count == b.contact_count);
+    CHECK(a.max_overlap == b.max_overlap);
+    CHECK(a.solver_iterations == b.solver_iterations);
+    ++compared;
+  }
+  CHECK(compared == 20);
+  // Two steps in a row after asking: the value then belongs to the last step, not the one asked.
+  const double before = lazy.observables().temperature;
+  for (int k = 0; k < 2; ++k) {
+    lazy.step();
+    eager.step();
+    eager.observe();
+  }
+  CHECK(lazy.observables().temperature == eager.observables().temperature);
+  CHECK(lazy.observables().temperature != before);
+}
+
 TEST_CASE("a dense frictionless run with a giant cluster is the same on 1, 2 and 3 threads, bit for bit",
           "[sim][stepper]") {
   // ν = 0.8, 2500 grains: the giant cluster is above the team threshold, so with 2 and 3 threads

@@ -8,6 +8,7 @@
 // Kinetic energy = Σ ½ m c² + ½ I ω² (peculiar). Coordination = 2 × contacts / grains with at
 // least one contact (the paper's z: 1 in a binary-collision gas), contacts = pairs with P_n > 0.
 #include <cstdint>
+#include <vector>
 
 #include "grancorr/formats/lees_edwards.hpp"
 #include "grancorr/sim/contacts.hpp"
@@ -36,8 +37,14 @@ struct Observables {
   [[nodiscard]] double shear_stress() const noexcept { return -stress[0][1]; }
 };
 
+// touched: scratch of N flags (reused across calls).
 Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const Contacts& c, double dt,
-                    const SolveStats& solve, double max_overlap_start);
+                    const SolveStats& solve, double max_overlap_start, std::vector<unsigned char>& touched);
+inline Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const Contacts& c, double dt,
+                           const SolveStats& solve, double max_overlap_start) {
+  std::vector<unsigned char> touched;
+  return observe(g, box, c, dt, solve, max_overlap_start, touched);
+}
 
 // Total contact force on each grain during the step, 2N values (x, y), F = P/dt.
 void grain_forces(const Grains& g, const Contacts& c, double dt, std::vector<double>& out);

@@ -10,6 +10,7 @@
 // trajectory in strain, bit for bit (tests/sim/test_stepper.cpp).
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "grancorr/formats/lees_edwards.hpp"
 #include "grancorr/sim/cell_list.hpp"
@@ -35,7 +36,9 @@ class Simulation {
     for (std::int64_t s = 0; s < steps; ++s) step();
   }
 
-  // The stages, in order (step() calls exactly these).
+  // The stages, in order (step() calls exactly the first five). The observables of a step are
+  // computed when first asked for (observables()), so steps that are neither recorded nor shown
+  // (warm-up, record_every > 1) do not pay for them; observe() computes them at once.
   void free_flight();
   void detect();
   void solve();
@@ -50,7 +53,11 @@ class Simulation {
   [[nodiscard]] const formats::LeesEdwardsBox& box() const noexcept { return box_; }
   [[nodiscard]] const Contacts& contacts() const noexcept { return c_; }
   [[nodiscard]] const Clusters& clusters() const noexcept { return cl_; }
-  [[nodiscard]] const Observables& observables() const noexcept { return obs_; }
+  // The observables at the end of the last step (computed on the first call after a step).
+  [[nodiscard]] const Observables& observables() const {
+    if (obs_step_ != step_) observe_now();
+    return obs_;
+  }
   [[nodiscard]] const NeighbourList& neighbours() const noexcept { return nl_; }
   [[nodiscard]] NeighbourList& neighbours() noexcept { return nl_; }
   [[nodiscard]] std::int64_t step_count() const noexcept { return step_; }
@@ -78,6 +85,7 @@ class Simulation {
 
  private:
   void init();
+  void observe_now() const;
   Scene scene_;
   ContactLaw law_;
   formats::LeesEdwardsBox box_;
@@ -86,7 +94,9 @@ class Simulation {
   Contacts c_;
   Clusters cl_;
   SolveStats stats_;
-  Observables obs_;
+  mutable Observables obs_;
+  mutable std::int64_t obs_step_ = -1;        // the step obs_ belongs to
+  mutable std::vector<unsigned char> touched_;  // observe's scratch
   PackingStats packing_;
   double d_max_ = 0.0;
   double alert_ = 0.0;
