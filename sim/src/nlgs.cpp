@@ -3,9 +3,15 @@
 #include "grancorr/sim/worker_team.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <utility>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace grancorr::sim {
 
@@ -332,6 +338,19 @@ void colour_range(PackedScratch& w, std::size_t ng, std::size_t r0, std::size_t 
 }
 thread_local PackedScratch scratch;
 
+// max(0, x) as one instruction. For std::max(0.0, x) the compiler emitted a compare and branch
+// (taken for the about half of the contacts that stay open, unpredictably): at 10⁵ grains the
+// re-steers after that branch drew most of the sweep's samples (perf annotate). The result is the
+// same bits: maxsd(x, 0) returns x if x > 0, else its second operand +0.0 (also for x = −0.0 and
+// for a NaN), as std::max(0.0, x) does.
+inline double max0(double x) noexcept {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(x), _mm_setzero_pd()));
+#else
+  return std::max(0.0, x);
+#endif
+}
+
 template <bool Compliant>
 SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
                         const double* __restrict im, double dt, double relax, double eta) {
@@ -345,10 +364,10 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
     if constexpr (Compliant) {
       const CompliantStep st = compliant_step(q.target, q.gap, un, old, q.inv_w, eta, dt);
       s.overlap = std::max(s.overlap, st.violation);
-      pn = std::max(0.0, old + relax * st.step);
+      pn = max0(old + relax * st.step);
     } else {
       s.overlap = std::max(s.overlap, -(q.gap + dt * un));
-      pn = std::max(0.0, old + relax * (q.target - un) * q.inv_w);
+      pn = max0(old + relax * (q.target - un) * q.inv_w);
     }
     const double dp = pn - old;
     // Branch-free: about half the candidates of a dense step stay open (dp = 0), in no
@@ -362,7 +381,9 @@ SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __r
     s.sum_dp2 += dp * dp;
     s.max_dp = std::max(s.max_dp, std::abs(dp));
     s.sum_p += pn;
-    s.active += pn > 0.0;
+    // pn is +0.0 or positive (max0), so pn > 0 iff its bits are not all zero: a test the compiler
+    // does not turn back into a branch.
+    s.active += std::bit_cast<std::uint64_t>(pn) != 0;
   }
   return s;
 }
