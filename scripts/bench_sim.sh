@@ -7,7 +7,7 @@ B=${1:-build/release}
 # Two threads, each way of splitting the giant cluster side by side (10⁴ tiled 2 × 2 from 2500):
 "$B/tests/bench/bench_sim" --sizes 2500 10000 --steps 60 --warm 30 --max-pack 2500 --threads --split team alone auto
 # Cost against N side by side (10⁵ grains tiled 4 × 4 from a packing of 6250, see bench_sim.cpp):
-"$B/tests/bench/bench_sim" --sizes 1000 10000 100000 --steps 20 --warm 20
+"$B/tests/bench/bench_sim" --sizes 1000 10000 100000 --steps 20 --warm 20 --stages
 # Dense flow at ν = 0.84 with the contact compliance (sim/README-physics.md, "Compliance"):
 "$B/tests/bench/bench_sim" --sizes 10000 --nu 0.84 --max-pack 2500 --steps 100 --warm 100 --compliance 0.01
 # Run time against error over long windows, N = 1000 (sim/README-physics.md, "Run time against error"):

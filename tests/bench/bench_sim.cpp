@@ -44,7 +44,11 @@ struct Timing {
   double T = 0, p = 0, tau = 0, mean_force = 0;
   std::int64_t capped = 0, tile = 1;
   double team_share = 0;  // share of the giant-cluster solves done by the whole team (≥ 2 threads)
+  // CPU ns per grain-step of each stage of Simulation::step(), on the calling thread (--stages).
+  static constexpr int kStages = 6;
+  double stage_ns[kStages] = {};
 };
+constexpr const char* kStageNames[Timing::kStages] = {"free_flight", "detect", "solve", "update", "wrap", "observe"};
 
 // The initial state of scene s: packed directly when N ≤ max_pack, else tiled k × k from a packing
 // of N/k² grains (k the smallest integer with k² | N and N/k² ≤ max_pack).
@@ -100,21 +104,27 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   t.pack_s = seconds_since(t0);
   sim.run(warm);
   std::int64_t updates = 0, its = 0;
-  double solve_s = 0, force_sum = 0;
+  double force_sum = 0;
   std::int64_t force_n = 0;
   t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
-  double solve_cpu = 0.0;
+  double stage_cpu[Timing::kStages] = {};
   for (std::int64_t k = 0; k < steps; ++k) {
-    // The stages of Simulation::step(), with the solve timed on its own.
-    sim.free_flight();
-    sim.detect();
-    const double c_solve = thread_cpu_seconds();
-    sim.solve();
-    solve_cpu += thread_cpu_seconds() - c_solve;
-    sim.update();
-    sim.wrap();
-    sim.observe();
+    // The stages of Simulation::step(), each timed on its own (thread CPU clock, ~0.1 µs a read
+    // against ≥ 10 µs a stage at 1000 grains).
+    double c_prev = thread_cpu_seconds();
+    const auto stage = [&](int q, auto&& run_stage) {
+      run_stage();
+      const double c_now = thread_cpu_seconds();
+      stage_cpu[q] += c_now - c_prev;
+      c_prev = c_now;
+    };
+    stage(0, [&] { sim.free_flight(); });
+    stage(1, [&] { sim.detect(); });
+    stage(2, [&] { sim.solve(); });
+    stage(3, [&] { sim.update(); });
+    stage(4, [&] { sim.wrap(); });
+    stage(5, [&] { sim.observe(); });
     const auto& o = sim.observables();
     updates += o.contact_updates;
     its += o.solver_iterations;
@@ -130,7 +140,6 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   }
   const double wall = seconds_since(t0);
   t.cpu_ms_per_step = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / static_cast<double>(steps);
-  (void)solve_s;
   const auto n = static_cast<double>(steps);
   t.ms_per_step = 1e3 * wall / n;
   t.us_per_grain_step = 1e6 * wall / (n * static_cast<double>(s.grains));
@@ -139,7 +148,8 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   t.updates_per_s = static_cast<double>(updates) / (t.cpu_ms_per_step * 1e-3 * static_cast<double>(steps));
   // The solve stage alone (clustering, active-set checks and sweeps), on the calling thread:
   // meaningful for 1 thread only.
-  t.sweep_updates_per_s = s.threads == 1 ? static_cast<double>(updates) / solve_cpu : 0.0;
+  t.sweep_updates_per_s = s.threads == 1 ? static_cast<double>(updates) / stage_cpu[2] : 0.0;
+  for (int q = 0; q < Timing::kStages; ++q) t.stage_ns[q] = 1e9 * stage_cpu[q] / (n * static_cast<double>(s.grains));
   t.mean_iterations = static_cast<double>(its) / n;
   t.mean_rounds /= n;
   t.T /= n;
@@ -367,7 +377,7 @@ int run(int argc, char** argv) {
   std::int64_t steps = 100, warm = 100, max_pack = 10000;
   double nu = 0.8;
   std::vector<double> tols{1e-4}, dts;
-  bool threads = false, errors = false;
+  bool threads = false, errors = false, stages = false;
   std::vector<std::string> splits{"auto"};
   const std::map<std::string, int> split_ways{{"auto", -1}, {"team", 1}, {"alone", 0}};
   std::vector<double> error_nus{0.6, 0.8, 0.83}, dt_factors{0.5, 1, 2, 4, 8}, error_tols{1e-2, 1e-3, 1e-4, 1e-6, 1e-8};
@@ -391,6 +401,9 @@ int run(int argc, char** argv) {
                  "contact compliance eta of the timing rows (scene.hpp; 0 = rigid, 0.01 for flows near nu = 0.84)")
       ->capture_default_str();
   app.add_flag("--threads", threads, "also time 2 threads");
+  app.add_flag("--stages", stages,
+               "after the timing table, a table of the CPU time per grain-step of each stage of a step (free flight, "
+               "detection, solve, update, wrap, observe; on the calling thread)");
   app.add_option("--split", splits,
                  "with --threads: how the giant cluster is solved on 2 threads, one row each: auto (measured "
                  "choice), team (both threads, two bands), alone (one thread, the other takes small clusters)")
@@ -468,6 +481,7 @@ int run(int argc, char** argv) {
                "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team", "rounds");
   }
   const std::size_t timing_rows = std::max(dts.size(), tols.size());
+  std::vector<std::string> stage_rows;
   for (const auto n : timing ? sizes : std::vector<std::int64_t>{}) {
     std::vector<std::pair<int, std::string>> cases{{1, "-"}};
     if (threads)
@@ -490,7 +504,22 @@ int run(int argc, char** argv) {
                    t.ms_per_step * 1e-3 / dt, t.cpu_ms_per_step * 1e-3 / dt, t.T, t.p, t.tau, t.capped, way,
                    t.team_share, t.mean_rounds);
         std::fflush(stdout);  // long runs: each row as soon as it is measured
+        std::string row = fmt::format("{:>8} {:>3} {:>6} {:>9.3g} {:>8.0e}", n, th, way, dt, s.solver.tolerance);
+        double total = 0.0;
+        for (const double ns : t.stage_ns) {
+          row += fmt::format(" {:>11.1f}", ns);
+          total += ns;
+        }
+        stage_rows.push_back(row + fmt::format(" {:>11.1f}", total));
       }
+  }
+  if (stages && !stage_rows.empty()) {
+    fmt::print("\n# CPU ns per grain-step of each stage of Simulation::step() (stepper.hpp), on the calling thread\n"
+               "# (with 2 threads the other thread's share of the solve is not in these)\n");
+    fmt::print("{:>8} {:>3} {:>6} {:>9} {:>8}", "N", "thr", "split", "dt", "tol");
+    for (const char* name : kStageNames) fmt::print(" {:>11}", name);
+    fmt::print(" {:>11}\n", "total");
+    for (const auto& row : stage_rows) fmt::print("{}\n", row);
   }
   if (errors) {
     fmt::print("\n# Run time against error (long windows). Per case: the packing of seed k at nu (the same for every\n"
