@@ -105,12 +105,20 @@ PackingStats make_initial_state(const Scene& scene, Grains& g, formats::LeesEdwa
     }
     return -1;
   };
-  constexpr double stage_goal = 1e-3;
+  // Growth stages up to a radius scale with λ²ν ≤ kLooseUpTo stop at a largest overlap of
+  // loose_goal, above it at stage_goal. Why: the intermediate states are not the result, only the
+  // last stages and the final projection are, and Gauss–Seidel projection converges more slowly
+  // the larger the box: with 10⁻³ everywhere, 10⁴ grains at ν = 0.8 needed 111 growth stages
+  // (most at the 400-sweep cap, each failure halving the growth) and 15.8 CPU s, with 10⁻² below
+  // 0.83 18 stages and 5.3 s. Near jamming (the shaking regime above ~0.835) a loose stage left
+  // deeper jams that the shaking could not always undo (measured at 0.84, loose everywhere: 2 of
+  // 8 packings failed), so there the goal stays 10⁻³ (sim/README-physics.md, "Initial state").
+  constexpr double stage_goal = 1e-3, loose_goal = 1e-2, kLooseUpTo = 0.83;
   if (relax(lambda, 0.0, stage_goal, 100000) < 0) throw std::runtime_error("packing: initial relaxation failed");
   while (lambda < 1.0) {
     const double next = std::min(1.0, lambda * (1.0 + growth));
     const Grains saved = g;
-    const std::int64_t used = relax(next, 0.0, stage_goal, 400);
+    const std::int64_t used = relax(next, 0.0, next * next * nu_p <= kLooseUpTo ? loose_goal : stage_goal, 400);
     if (used < 0) {
       g = saved;  // too large a step near jamming: retry smaller
       growth *= 0.5;

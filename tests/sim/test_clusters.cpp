@@ -346,7 +346,10 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     sim.observe();
   }
   if (live_alert == 0.0) CHECK(most_rounds >= 3);  // real active-set rounds happened
-  // The network rule was taken (the 300-grain sanitizer flow at ν = 0.8 forms no first-round
-  // cluster of kNetworkContacts contacts).
-  else if (!test::sanitized || nu > 0.82) CHECK(extended_steps >= 1);
+  // The network rule was taken where the flow surely forms a first-round cluster of
+  // kNetworkContacts contacts: at ν = 0.83. At ν = 0.8 with 300–1000 grains the largest first-round
+  // cluster fluctuates around that size, and whether it crosses it in these 6 steps depends on
+  // the initial state (after the packing change of 19 Dec: not for μ = 0 with seed 17, while
+  // μ = 0.3 did); both paths are checked bit for bit above whichever is taken.
+  else if (nu > 0.82) CHECK(extended_steps >= 1);
 }

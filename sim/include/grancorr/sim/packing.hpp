@@ -7,7 +7,9 @@
 // are scaled by λ with λ²ν = min(ν, 0.3) and grown step by step to λ = 1. After each growth the
 // overlaps are removed without events by Gauss–Seidel position projection (each overlapping
 // pair is pushed apart along its normal by its overlap, shared in inverse proportion to the
-// masses) until the largest overlap is below 10⁻³ d; the growth factor adapts to the sweep count.
+// masses) until the largest overlap is below 10⁻² d while λ²ν ≤ 0.83 and 10⁻³ d above (the
+// intermediate states are not the result; a loose goal saves most of the sweeps in large boxes);
+// the growth factor adapts to the sweep count.
 // Near jamming the growth stalls (projection alone jams at ν ≈ 0.837 for Δ = 0.26σ): when the
 // growth factor falls below 10⁻⁵ the grains are shaken (Gaussian displacements of 0.05 σ), relaxed
 // at λ·0.999 and grown again — an annealing that lets the packing reach ν = 0.84. Finally
