@@ -50,6 +50,116 @@ void cluster_rows(std::size_t n_grains, const Contacts& c, std::vector<std::int3
   std::copy(grouped.begin(), grouped.end(), rows.begin());
 }
 
+// solve_step's first-round grouping in one labelling: what cluster_rows gives on the live rows
+// (row order), and with the network rule what a second cluster_rows gives on those rows as
+// grouped followed by the near rows (row order). That second grouping keeps each first-pass
+// cluster's rows together and in their order (they are contiguous there), puts a merged cluster
+// where its first constituent was and clusters of near rows only after all others, by their first
+// near row. So the live rows are united once, the near rows into the same forest, and each row
+// is written once, into scratch kept in the work struct. Why: the two cluster_rows calls united
+// and labelled the live rows twice, sorted and copied them twice, and allocated their arrays
+// (sized by the grains and the rows) on every call: ~7 % of a step at 10⁴ grains, ν = 0.8.
+class FirstRound {
+ public:
+  FirstRound(std::size_t n_grains, const Contacts& c, ActiveSetWork& w) : c_(c), w_(w), G_(n_grains) {}
+
+  // Unites the live rows w_.layout (row order) and numbers their clusters by first row; returns
+  // the largest one's size.
+  std::int32_t live_clusters() {
+    auto& uf = w_.uf;
+    uf.resize(G_);
+    std::iota(uf.begin(), uf.end(), 0);
+    if (w_.id_of_root.size() < G_) w_.id_of_root.assign(G_, -1);  // −1 between calls
+    const auto& live = w_.layout;
+    for (const std::int32_t row : live) unite(row);
+    auto& label = w_.live_label;
+    label.resize(live.size());
+    w_.pass_root.clear();
+    w_.pass_size.clear();
+    for (std::size_t q = 0; q < live.size(); ++q) {
+      const std::int32_t r = find_root(uf, c_.i[u(live[q])]);
+      std::int32_t id = w_.id_of_root[u(r)];
+      if (id < 0) {
+        id = static_cast<std::int32_t>(w_.pass_root.size());
+        w_.id_of_root[u(r)] = id;
+        w_.pass_root.push_back(r);
+        w_.pass_size.push_back(0);
+      }
+      label[q] = id;
+      ++w_.pass_size[u(id)];
+    }
+    for (const std::int32_t r : w_.pass_root) w_.id_of_root[u(r)] = -1;
+    std::int32_t largest = 0;
+    for (const std::int32_t size : w_.pass_size) largest = std::max(largest, size);
+    return largest;
+  }
+
+  // With with_near, unites the near rows w_.near into the forest; then writes w_.layout (the
+  // rows grouped) and w_.group_start (the clusters' boundaries).
+  void finish(bool with_near) {
+    auto& uf = w_.uf;
+    auto& start = w_.group_start;
+    auto& roots = w_.final_root;
+    start.assign(1, 0);
+    roots.clear();
+    auto cluster_of_root = [&](std::int32_t r) {
+      std::int32_t id = w_.id_of_root[u(r)];
+      if (id < 0) {
+        id = static_cast<std::int32_t>(roots.size());
+        w_.id_of_root[u(r)] = id;
+        roots.push_back(r);
+        start.push_back(0);
+      }
+      return id;
+    };
+    const auto& near = w_.near;
+    if (with_near)
+      for (const std::int32_t row : near) unite(row);
+    const std::size_t n_pass = w_.pass_root.size();
+    auto& pass_label = w_.pass_label;
+    pass_label.resize(n_pass);
+    for (std::size_t t = 0; t < n_pass; ++t) {  // the first-pass clusters in order: a merged one at its first
+      pass_label[t] = cluster_of_root(find_root(uf, w_.pass_root[t]));
+      start[u(pass_label[t]) + 1] += w_.pass_size[t];
+    }
+    auto& near_label = w_.near_label;
+    near_label.resize(with_near ? near.size() : 0);
+    for (std::size_t q = 0; q < near_label.size(); ++q) {
+      near_label[q] = cluster_of_root(find_root(uf, c_.i[u(near[q])]));
+      ++start[u(near_label[q]) + 1];
+    }
+    for (const std::int32_t r : roots) w_.id_of_root[u(r)] = -1;
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    // Each first-pass cluster's first row within its cluster, constituents in order; the near
+    // rows then follow the constituents (roots becomes the fill of each cluster).
+    auto& fill = roots;
+    fill.assign(start.begin(), start.end() - 1);
+    auto& pass_first = w_.pass_first;
+    pass_first.resize(n_pass);
+    for (std::size_t t = 0; t < n_pass; ++t) {
+      pass_first[t] = fill[u(pass_label[t])];
+      fill[u(pass_label[t])] += w_.pass_size[t];
+    }
+    const auto& live = w_.layout;
+    auto& out = w_.grouped;
+    out.resize(live.size() + near_label.size());
+    for (std::size_t q = 0; q < live.size(); ++q) out[u(pass_first[u(w_.live_label[q])]++)] = live[q];
+    for (std::size_t q = 0; q < near_label.size(); ++q) out[u(fill[u(near_label[q])]++)] = near[q];
+    w_.layout.swap(out);
+  }
+
+ private:
+  static std::size_t u(std::int32_t k) { return static_cast<std::size_t>(k); }
+  void unite(std::int32_t row) {  // as cluster_rows: the smaller root wins
+    const std::int32_t ra = find_root(w_.uf, c_.i[u(row)]), rb = find_root(w_.uf, c_.j[u(row)]);
+    if (ra != rb) w_.uf[u(std::max(ra, rb))] = std::min(ra, rb);
+  }
+
+  const Contacts& c_;
+  ActiveSetWork& w_;
+  std::size_t G_;
+};
+
 }  // namespace
 
 void group_clusters(std::size_t n_grains, Contacts& c, std::size_t count, Clusters& out) {
@@ -651,35 +761,33 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   // two full regroupings would do; then the rows are permuted once into that layout (install).
   // Why: the incremental join of round 0 moved the live third of the rows, and the network
   // rule's join (another third) then ran out of free rows, so most steps permuted all rows again.
+  // One pass classifies the rows: live, near (dormant, closing within live_gap: the network
+  // rule's candidates, joined below if the rule fires) or dormant.
   auto& grouped = w.layout;
   grouped.clear();
+  w.near.clear();
   std::size_t dormant = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    if (starts_live(c, k, law, 0.0)) {
+    const double closing = c.gap[k] + law.dt * c.un_pre[k];  // starts_live's test
+    if (closing <= 0.0 || c.pn[k] > 0.0) {
       c.round[k] = 0;
       grouped.push_back(static_cast<std::int32_t>(k));
     } else {
       c.pn[k] = c.pt[k] = 0.0;
       ++dormant;
+      if (live_gap > 0.0 && closing <= live_gap) w.near.push_back(static_cast<std::int32_t>(k));
     }
   }
-  auto& start = w.group_start;
-  cluster_rows(g.size(), c, grouped, grouped.size(), start);
-  std::int32_t largest = 0;
-  for (std::size_t q = 0; q + 1 < start.size(); ++q) largest = std::max(largest, start[q + 1] - start[q]);
-  if (live_gap > 0.0 && dormant > 0 && largest >= kNetworkContacts) {
-    // A network: the contacts closing within live_gap join the first round (clusters.hpp).
-    const std::size_t live = grouped.size();
-    for (std::size_t k = 0; k < n; ++k)
-      if (c.round[k] < 0 && starts_live(c, k, law, live_gap)) {
-        c.round[k] = 0;
-        grouped.push_back(static_cast<std::int32_t>(k));
-      }
-    if (grouped.size() > live) {
-      dormant -= grouped.size() - live;
-      cluster_rows(g.size(), c, grouped, grouped.size(), start);
-    }
+  FirstRound first_round(g.size(), c, w);
+  const std::int32_t largest = first_round.live_clusters();
+  // A network: the contacts closing within live_gap join the first round (clusters.hpp).
+  const bool network = live_gap > 0.0 && largest >= kNetworkContacts && !w.near.empty();
+  if (network) {
+    for (const std::int32_t k : w.near) c.round[static_cast<std::size_t>(k)] = 0;
+    dormant -= w.near.size();
   }
+  first_round.finish(network);
+  const auto& start = w.group_start;
   set.install(start);  // the solve list: every cluster, in key order
   SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true);
   for (std::int32_t round = 1; dormant > 0; ++round) {

@@ -34,6 +34,11 @@ struct ActiveSetWork {
   std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
   std::vector<std::pair<std::int32_t, std::int32_t>> solve_list;
   std::vector<std::int32_t> group_start;  // the first round's grouping (solve_step)
+  // The first round's grouping (solve_step, group_first_round): the near rows of the network
+  // rule, a union–find over the grains, a cluster id per root (−1 between calls), and per
+  // live row / first-pass cluster / near row their labels.
+  std::vector<std::int32_t> near, uf, id_of_root, live_label, pass_root, pass_size, pass_label, pass_first,
+      near_label, final_root, grouped;
   Contacts::RowScratch rows;
   bool always_regroup = false;  // tests: take the full-regrouping path every round (same result)
 };
