@@ -256,10 +256,11 @@ constexpr int kParts = 3;
 struct PackedScratch {
   std::vector<std::int32_t> local_of, global;
   std::vector<double> v, im;
-  std::vector<PackedContact> pc, sorted;
+  std::vector<PackedContact> pc;
   std::vector<std::int32_t> order, tmp;  // pc[r] is the cluster's contact first + order[r]
   std::vector<std::uint64_t> used;       // per local grain: colours of its contacts so far
   std::vector<std::int32_t> colour, count, part_of;
+  std::vector<std::int32_t> la, lb, dest;  // pack: in band order, the local grains and the record's place
   std::size_t part_begin[kParts + 1] = {};  // part p holds the contacts [part_begin[p], part_begin[p+1])
   SweepNorms norms[2][kParts];     // per part, of the sweeps of odd/even parity
   std::vector<Residual> res_part;  // per thread
@@ -306,35 +307,28 @@ void band_order(PackedScratch& w, const Grains& g, const Contacts& c, std::size_
   w.part_of.swap(w.tmp);
 }
 
-// Greedy edge colouring of the contacts [r0, r1) of w.pc and their stable grouping by colour
-// (w.order follows).
-void colour_range(PackedScratch& w, std::size_t ng, std::size_t r0, std::size_t r1) {
-  w.used.assign(ng, 0);
-  w.colour.resize(r1 - r0);
+// Greedy edge colouring of the contacts [r0, r1) in band order (local grains w.la, w.lb) and
+// their stable grouping by colour: w.dest[r] is contact r's place. Only the part's grains are
+// cleared in w.used (not all of the cluster's, once per part).
+void colour_range(PackedScratch& w, std::size_t r0, std::size_t r1) {
+  for (std::size_t k = r0; k < r1; ++k) w.used[static_cast<std::size_t>(w.la[k])] = w.used[static_cast<std::size_t>(w.lb[k])] = 0;
   int n_colours = 0;
   for (std::size_t k = r0; k < r1; ++k) {
-    const auto a = static_cast<std::size_t>(w.pc[k].a), b = static_cast<std::size_t>(w.pc[k].b);
+    const auto a = static_cast<std::size_t>(w.la[k]), b = static_cast<std::size_t>(w.lb[k]);
     const std::uint64_t free = ~(w.used[a] | w.used[b]);
     // A grain with > 63 contacts cannot occur for discs; the last colour then takes the rest
     // (only the order of a sequential sweep, so sharing a grain there is harmless).
     const int col = free == 0 ? 63 : std::min(63, __builtin_ctzll(free));
     w.used[a] |= std::uint64_t{1} << col;
     w.used[b] |= std::uint64_t{1} << col;
-    w.colour[k - r0] = col;
+    w.colour[k] = col;
     n_colours = std::max(n_colours, col + 1);
   }
   w.count.assign(static_cast<std::size_t>(n_colours) + 1, 0);
-  for (std::size_t k = 0; k < r1 - r0; ++k) ++w.count[static_cast<std::size_t>(w.colour[k]) + 1];
+  for (std::size_t k = r0; k < r1; ++k) ++w.count[static_cast<std::size_t>(w.colour[k]) + 1];
   for (int c = 0; c < n_colours; ++c) w.count[static_cast<std::size_t>(c) + 1] += w.count[static_cast<std::size_t>(c)];
-  w.sorted.resize(r1 - r0);
-  w.tmp.resize(r1 - r0);
-  for (std::size_t k = r0; k < r1; ++k) {
-    const auto r = static_cast<std::size_t>(w.count[static_cast<std::size_t>(w.colour[k - r0])]++);
-    w.tmp[r] = w.order[k];
-    w.sorted[r] = w.pc[k];
-  }
-  std::copy(w.sorted.begin(), w.sorted.end(), w.pc.begin() + static_cast<std::ptrdiff_t>(r0));
-  std::copy(w.tmp.begin(), w.tmp.end(), w.order.begin() + static_cast<std::ptrdiff_t>(r0));
+  for (std::size_t k = r0; k < r1; ++k)
+    w.dest[k] = static_cast<std::int32_t>(r0) + w.count[static_cast<std::size_t>(w.colour[k])]++;
 }
 thread_local PackedScratch scratch;
 
@@ -414,7 +408,6 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
           const ContactLaw& law) {
   if (w.local_of.size() < g.size()) w.local_of.assign(g.size(), -1);
   w.global.clear();
-  w.pc.clear();
   auto slot = [&](std::int32_t gi) {
     std::int32_t& l = w.local_of[static_cast<std::size_t>(gi)];
     if (l < 0) {
@@ -424,11 +417,37 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
     return l;
   };
   band_order(w, g, c, first, last);
-  for (const std::int32_t r : w.order) {
-    const std::size_t k = first + static_cast<std::size_t>(r);
-    PackedContact q{};
-    q.a = slot(c.i[k]);
-    q.b = slot(c.j[k]);
+  // The local grains in band order, the colours per part, then each record written once, at its
+  // place among the colours (was: written in band order, then sorted into a copy and copied back).
+  const std::size_t m = last - first;
+  w.la.resize(m);
+  w.lb.resize(m);
+  for (std::size_t r = 0; r < m; ++r) {
+    const std::size_t k = first + static_cast<std::size_t>(w.order[r]);
+    w.la[r] = slot(c.i[k]);
+    w.lb[r] = slot(c.j[k]);
+  }
+  const std::size_t ng = w.global.size();
+  w.used.resize(ng);
+  w.colour.resize(m);
+  w.dest.resize(m);
+  std::size_t r0 = 0;
+  for (int p = 0; p < kParts; ++p) {
+    std::size_t r1 = r0;
+    while (r1 < m && w.part_of[r1] == p) ++r1;
+    w.part_begin[p] = r0;
+    if (r1 > r0) colour_range(w, r0, r1);
+    r0 = r1;
+  }
+  w.part_begin[kParts] = m;
+  w.pc.resize(m);
+  w.tmp.resize(m);
+  for (std::size_t r = 0; r < m; ++r) {
+    const auto d = static_cast<std::size_t>(w.dest[r]);
+    const std::size_t k = first + static_cast<std::size_t>(w.order[r]);
+    PackedContact& q = w.pc[d];
+    q.a = w.la[r];
+    q.b = w.lb[r];
     q.nx = c.nx[k];
     q.ny = c.ny[k];
     const double bias = law.shear_rate * c.dy[k] * c.nx[k];
@@ -442,18 +461,9 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
       q.gap = t.gap - bias;
     }
     q.pn = c.pn[k];
-    w.pc.push_back(q);
+    w.tmp[d] = w.order[r];
   }
-  const std::size_t ng = w.global.size(), m = w.pc.size();
-  std::size_t r0 = 0;
-  for (int p = 0; p < kParts; ++p) {
-    std::size_t r1 = r0;
-    while (r1 < m && w.part_of[r1] == p) ++r1;
-    w.part_begin[p] = r0;
-    if (r1 > r0) colour_range(w, ng, r0, r1);
-    r0 = r1;
-  }
-  w.part_begin[kParts] = m;
+  w.order.swap(w.tmp);
   w.v.resize(2 * ng);
   w.im.resize(ng);
   for (std::size_t l = 0; l < ng; ++l) {
