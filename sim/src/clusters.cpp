@@ -327,17 +327,27 @@ class ActiveSet {
     w_.cluster_of_grain.assign(G_, -1);
     w_.parent.resize(G_ + n_);
     std::iota(w_.parent.begin(), w_.parent.begin() + static_cast<std::ptrdiff_t>(G_), 0);
-    w_.comp_of_root.assign(G_ + n_, -1);
-    w_.row_mark.assign(n_, -1);
-    w_.cluster_mark.assign(n_, -1);
-    w_.row_dst_mark.assign(n_, -1);
+    w_.comp_of_root.resize(G_ + n_, -1);  // −1 between joins (join clears what it set)
+    // The marks keep the stamps of earlier steps, all below stamp_base: not cleared each step.
+    if (w_.stamp_base > (std::numeric_limits<std::int32_t>::max() >> 1)) {
+      w_.row_mark.clear();
+      w_.cluster_mark.clear();
+      w_.row_dst_mark.clear();
+      w_.stamp_base = 0;
+    }
+    w_.row_mark.resize(n_, -1);
+    w_.cluster_mark.resize(n_, -1);
+    w_.row_dst_mark.resize(n_, -1);
+    base_ = w_.stamp_base;
     w_.range.clear();
     h_ = static_cast<std::int32_t>(n_);
   }
 
   // Joins the contacts w_.joined (identities, ascending; their round already set): merges them with the clusters they
   // touch, moves the rows, and leaves the new clusters in w_.solve_list, in key order.
-  void join(std::int32_t stamp) {
+  void join(std::int32_t round) {
+    const std::int32_t stamp = base_ + round;
+    w_.stamp_base = stamp + 1;
     find_components(stamp);
     place(stamp);
     for (const std::int32_t r : w_.comp_root) w_.comp_of_root[u(r)] = -1;
@@ -359,8 +369,9 @@ class ActiveSet {
     for (std::size_t q = 0; q < m; ++q) w_.comp_size[q] = start[q + 1] - start[q];
     w_.comp_stay.assign(m, -1);
     next_key_ = static_cast<std::int32_t>(m);
+    w_.stamp_base = base_ + 1;
     if (2 * w_.layout.size() >= n_) regroup_all();
-    else place(0);
+    else place(base_);
   }
 
   // cl.start: the clusters in row order, each dormant row a range of its own.
@@ -747,6 +758,7 @@ class ActiveSet {
   // is the free rows.
   std::int32_t f_ = 0, h_ = 0, bottom_ = -1;
   std::int32_t next_key_ = 0;
+  std::int32_t base_ = 0;  // this step's stamps: base_ (install), base_ + round (a round's join)
 };
 }  // namespace
 
@@ -802,7 +814,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     if (w.joined.empty()) break;  // no dormant contact violated: done
     std::sort(w.joined.begin(), w.joined.end());
     dormant -= w.joined.size();
-    set.join(round);  // the round is the join's stamp (install's place used 0)
+    set.join(round);
     total.merge(solve_ranges(g, c, w.solve_list, law, settings, team, false));
     total.rounds = round;
   }

@@ -261,6 +261,7 @@ struct PackedScratch {
   std::vector<std::uint64_t> used;       // per local grain: colours of its contacts so far
   std::vector<std::int32_t> colour, count, part_of;
   std::vector<std::int32_t> la, lb, dest;  // pack: in band order, the local grains and the record's place
+  std::vector<double> yi;                  // band_order: grain i's height per contact
   std::size_t part_begin[kParts + 1] = {};  // part p holds the contacts [part_begin[p], part_begin[p+1])
   SweepNorms norms[2][kParts];     // per part, of the sweeps of odd/even parity
   std::vector<Residual> res_part;  // per thread
@@ -274,61 +275,76 @@ constexpr std::size_t kStrips = 64;
 void band_order(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t first, std::size_t last) {
   const std::size_t m = last - first;
   w.order.resize(m);
-  w.part_of.assign(m, 2);
   if (m < kTeamClusterContacts) {
+    w.part_of.assign(m, 2);
     for (std::size_t k = 0; k < m; ++k) w.order[k] = static_cast<std::int32_t>(k);
     return;
   }
-  double lo = g.y[static_cast<std::size_t>(c.i[first])], hi = lo;
-  for (std::size_t k = first; k < last; ++k) {
-    lo = std::min(lo, g.y[static_cast<std::size_t>(c.i[k])]);
-    hi = std::max(hi, g.y[static_cast<std::size_t>(c.i[k])]);
+  // Grain i's height gathered once (was: three times, for the range, the strips and the parts).
+  w.yi.resize(m);
+  double* __restrict yi = w.yi.data();
+  const double* __restrict y = g.y.data();
+  const std::int32_t* __restrict ci = c.i.data() + first;
+  const std::int32_t* __restrict cj = c.j.data() + first;
+  for (std::size_t k = 0; k < m; ++k) yi[k] = y[ci[k]];
+  double lo = yi[0], hi = lo;
+  for (std::size_t k = 0; k < m; ++k) {
+    lo = std::min(lo, yi[k]);
+    hi = std::max(hi, yi[k]);
   }
   // The cut: the strip boundary where the contacts (by grain i's height) reach half.
   const double scale = hi > lo ? static_cast<double>(kStrips) / (hi - lo) : 0.0;
   w.count.assign(kStrips, 0);
-  for (std::size_t k = first; k < last; ++k)
-    ++w.count[std::min<std::size_t>(kStrips - 1, static_cast<std::size_t>((g.y[static_cast<std::size_t>(c.i[k])] - lo) * scale))];
+  for (std::size_t k = 0; k < m; ++k)
+    ++w.count[std::min<std::size_t>(kStrips - 1, static_cast<std::size_t>((yi[k] - lo) * scale))];
   std::size_t cut = 0, below = 0;
   while (cut < kStrips && 2 * below < m) below += static_cast<std::size_t>(w.count[cut++]);
   const double ys = scale > 0.0 ? lo + static_cast<double>(cut) / scale : hi;
+  w.tmp.resize(m);
+  std::int32_t* __restrict part = w.tmp.data();
   std::size_t fill[kParts + 1] = {};
   for (std::size_t k = 0; k < m; ++k) {
-    const bool a_up = g.y[static_cast<std::size_t>(c.i[first + k])] >= ys;
-    const bool b_up = g.y[static_cast<std::size_t>(c.j[first + k])] >= ys;
-    w.part_of[k] = a_up != b_up ? 2 : (a_up ? 1 : 0);
-    ++fill[w.part_of[k] + 1];
+    const bool a_up = yi[k] >= ys;
+    const bool b_up = y[cj[k]] >= ys;
+    part[k] = a_up != b_up ? 2 : (a_up ? 1 : 0);
+    ++fill[part[k] + 1];
   }
   for (int p = 0; p < kParts; ++p) fill[p + 1] += fill[p];
-  w.tmp.resize(m);
-  for (std::size_t k = 0; k < m; ++k) w.tmp[fill[w.part_of[k]]++] = static_cast<std::int32_t>(k);
-  w.order.swap(w.tmp);
-  for (std::size_t r = 0; r < m; ++r) w.tmp[r] = w.part_of[static_cast<std::size_t>(w.order[r])];
-  w.part_of.swap(w.tmp);
+  // Stable by part; part_of in that order is then the parts' runs.
+  w.part_of.resize(m);
+  for (int p = 0; p < kParts; ++p)
+    std::fill(w.part_of.begin() + static_cast<std::ptrdiff_t>(fill[p]), w.part_of.begin() + static_cast<std::ptrdiff_t>(fill[p + 1]), p);
+  std::int32_t* __restrict order = w.order.data();
+  for (std::size_t k = 0; k < m; ++k) order[fill[part[k]]++] = static_cast<std::int32_t>(k);
 }
 
 // Greedy edge colouring of the contacts [r0, r1) in band order (local grains w.la, w.lb) and
 // their stable grouping by colour: w.dest[r] is contact r's place. Only the part's grains are
 // cleared in w.used (not all of the cluster's, once per part).
 void colour_range(PackedScratch& w, std::size_t r0, std::size_t r1) {
-  for (std::size_t k = r0; k < r1; ++k) w.used[static_cast<std::size_t>(w.la[k])] = w.used[static_cast<std::size_t>(w.lb[k])] = 0;
+  const std::int32_t* __restrict la = w.la.data();
+  const std::int32_t* __restrict lb = w.lb.data();
+  std::uint64_t* __restrict used = w.used.data();
+  std::int32_t* __restrict colour = w.colour.data();
+  for (std::size_t k = r0; k < r1; ++k) used[la[k]] = used[lb[k]] = 0;
   int n_colours = 0;
   for (std::size_t k = r0; k < r1; ++k) {
-    const auto a = static_cast<std::size_t>(w.la[k]), b = static_cast<std::size_t>(w.lb[k]);
-    const std::uint64_t free = ~(w.used[a] | w.used[b]);
+    const std::int32_t a = la[k], b = lb[k];
+    const std::uint64_t free = ~(used[a] | used[b]);
     // A grain with > 63 contacts cannot occur for discs; the last colour then takes the rest
     // (only the order of a sequential sweep, so sharing a grain there is harmless).
     const int col = free == 0 ? 63 : std::min(63, __builtin_ctzll(free));
-    w.used[a] |= std::uint64_t{1} << col;
-    w.used[b] |= std::uint64_t{1} << col;
-    w.colour[k] = col;
+    used[a] |= std::uint64_t{1} << col;
+    used[b] |= std::uint64_t{1} << col;
+    colour[k] = col;
     n_colours = std::max(n_colours, col + 1);
   }
   w.count.assign(static_cast<std::size_t>(n_colours) + 1, 0);
-  for (std::size_t k = r0; k < r1; ++k) ++w.count[static_cast<std::size_t>(w.colour[k]) + 1];
-  for (int c = 0; c < n_colours; ++c) w.count[static_cast<std::size_t>(c) + 1] += w.count[static_cast<std::size_t>(c)];
-  for (std::size_t k = r0; k < r1; ++k)
-    w.dest[k] = static_cast<std::int32_t>(r0) + w.count[static_cast<std::size_t>(w.colour[k])]++;
+  std::int32_t* __restrict count = w.count.data();
+  for (std::size_t k = r0; k < r1; ++k) ++count[colour[k] + 1];
+  for (int c = 0; c < n_colours; ++c) count[c + 1] += count[c];
+  std::int32_t* __restrict dest = w.dest.data();
+  for (std::size_t k = r0; k < r1; ++k) dest[k] = static_cast<std::int32_t>(r0) + count[colour[k]]++;
 }
 thread_local PackedScratch scratch;
 
@@ -407,25 +423,39 @@ Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v
 void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t first, std::size_t last,
           const ContactLaw& law) {
   if (w.local_of.size() < g.size()) w.local_of.assign(g.size(), -1);
-  w.global.clear();
-  auto slot = [&](std::int32_t gi) {
-    std::int32_t& l = w.local_of[static_cast<std::size_t>(gi)];
-    if (l < 0) {
-      l = static_cast<std::int32_t>(w.global.size());
-      w.global.push_back(gi);
-    }
-    return l;
-  };
   band_order(w, g, c, first, last);
   // The local grains in band order, the colours per part, then each record written once, at its
   // place among the colours (was: written in band order, then sorted into a copy and copied back).
+  // The first-touch numbering is branch-free (whether a grain is new follows no pattern) and
+  // through local pointers (the scratch is thread_local: its vectors were reloaded at each use).
   const std::size_t m = last - first;
   w.la.resize(m);
   w.lb.resize(m);
-  for (std::size_t r = 0; r < m; ++r) {
-    const std::size_t k = first + static_cast<std::size_t>(w.order[r]);
-    w.la[r] = slot(c.i[k]);
-    w.lb[r] = slot(c.j[k]);
+  w.global.resize(2 * m);
+  {
+    std::int32_t* __restrict local_of = w.local_of.data();
+    std::int32_t* __restrict global = w.global.data();
+    std::int32_t* __restrict la = w.la.data();
+    std::int32_t* __restrict lb = w.lb.data();
+    const std::int32_t* __restrict order = w.order.data();
+    const std::int32_t* __restrict ci = c.i.data() + first;
+    const std::int32_t* __restrict cj = c.j.data() + first;
+    std::int32_t ng = 0;
+    auto slot = [&](std::int32_t gi) {
+      const std::int32_t l = local_of[gi];
+      const bool fresh = l < 0;
+      global[ng] = gi;  // kept only when fresh
+      const std::int32_t s = fresh ? ng : l;
+      local_of[gi] = s;
+      ng += fresh;
+      return s;
+    };
+    for (std::size_t r = 0; r < m; ++r) {
+      const auto k = static_cast<std::size_t>(order[r]);
+      la[r] = slot(ci[k]);
+      lb[r] = slot(cj[k]);
+    }
+    w.global.resize(static_cast<std::size_t>(ng));
   }
   const std::size_t ng = w.global.size();
   w.used.resize(ng);

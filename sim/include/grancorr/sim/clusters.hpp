@@ -32,6 +32,7 @@ struct ActiveSetWork {
       comp_cluster;
   std::vector<std::int32_t> comp_stay, comp_stay_pre, comp_stay_first, comp_stay_size;  // the constituent kept in place
   std::vector<std::int32_t> row_mark, row_dst_mark, cluster_mark;
+  std::int32_t stamp_base = 0;  // the marks of earlier steps are below it (so they need no clearing)
   std::vector<std::pair<std::int32_t, std::int32_t>> solve_list;
   std::vector<std::int32_t> group_start;  // the first round's grouping (solve_step)
   // The first round's grouping (solve_step, group_first_round): the near rows of the network
