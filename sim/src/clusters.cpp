@@ -774,22 +774,38 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   // Why: the incremental join of round 0 moved the live third of the rows, and the network
   // rule's join (another third) then ran out of free rows, so most steps permuted all rows again.
   // One pass classifies the rows: live, near (dormant, closing within live_gap: the network
-  // rule's candidates, joined below if the rule fires) or dormant.
+  // rule's candidates, joined below if the rule fires) or dormant. Branch-free: which rows are
+  // live follows no pattern, and the mispredicted branches were half of solve_step's own time.
   auto& grouped = w.layout;
-  grouped.clear();
-  w.near.clear();
-  std::size_t dormant = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double closing = c.gap[k] + law.dt * c.un_pre[k];  // starts_live's test
-    if (closing <= 0.0 || c.pn[k] > 0.0) {
-      c.round[k] = 0;
-      grouped.push_back(static_cast<std::int32_t>(k));
-    } else {
-      c.pn[k] = c.pt[k] = 0.0;
-      ++dormant;
-      if (live_gap > 0.0 && closing <= live_gap) w.near.push_back(static_cast<std::int32_t>(k));
+  grouped.resize(n);
+  w.near.resize(n);
+  std::size_t n_live = 0, n_near = 0;
+  {
+    const double* __restrict gap = c.gap.data();
+    const double* __restrict un_pre = c.un_pre.data();
+    double* __restrict pn = c.pn.data();
+    double* __restrict pt = c.pt.data();
+    std::int32_t* __restrict round = c.round.data();
+    std::int32_t* __restrict live_rows = grouped.data();
+    std::int32_t* __restrict near_rows = w.near.data();
+    const double dt = law.dt;
+    const bool with_near = live_gap > 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double closing = gap[k] + dt * un_pre[k];  // starts_live's test
+      const bool live = closing <= 0.0 || pn[k] > 0.0;
+      const bool near = !live && with_near && closing <= live_gap;
+      round[k] = live ? 0 : round[k];
+      pn[k] = live ? pn[k] : 0.0;  // a dormant contact starts with P = 0
+      pt[k] = live ? pt[k] : 0.0;
+      live_rows[n_live] = static_cast<std::int32_t>(k);
+      near_rows[n_near] = static_cast<std::int32_t>(k);
+      n_live += live;
+      n_near += near;
     }
   }
+  grouped.resize(n_live);
+  w.near.resize(n_near);
+  std::size_t dormant = n - n_live;
   FirstRound first_round(g.size(), c, w);
   const std::int32_t largest = first_round.live_clusters();
   // A network: the contacts closing within live_gap join the first round (clusters.hpp).

@@ -441,13 +441,13 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
     const std::int32_t* __restrict ci = c.i.data() + first;
     const std::int32_t* __restrict cj = c.j.data() + first;
     std::int32_t ng = 0;
-    auto slot = [&](std::int32_t gi) {
+    auto slot = [&](std::int32_t gi) {  // in integer arithmetic, as the compiler kept a branch
       const std::int32_t l = local_of[gi];
-      const bool fresh = l < 0;
-      global[ng] = gi;  // kept only when fresh
-      const std::int32_t s = fresh ? ng : l;
+      const std::int32_t fresh = l >> 31;  // −1 for a grain not yet numbered, else 0
+      global[ng] = gi;                     // kept only when fresh
+      const std::int32_t s = l + (fresh & (ng - l));
       local_of[gi] = s;
-      ng += fresh;
+      ng -= fresh;
       return s;
     };
     for (std::size_t r = 0; r < m; ++r) {
