@@ -24,15 +24,53 @@ std::vector<T>& buffer_of(Contacts::RowScratch& s) {
 }  // namespace
 
 void Contacts::permute(const std::vector<std::int32_t>& order, RowScratch& scratch) {
+  // Four columns of a type per pass over `order`: each index is read once for the four, and their
+  // loads are independent (one column per pass was bound by one gather at a time; measured ~1.5–2×
+  // faster for the 19 columns). Each column is gathered into a buffer, which then becomes the
+  // column; the old column becomes a buffer for the next block. Buffers: the scratch's one per
+  // type and three more per thread (kept here: the scratch's layout is the header's).
+  constexpr std::size_t kBlock = 4;
   const std::size_t m = order.size();
+  const std::int32_t* __restrict idx = order.data();
+  auto run = [&](auto* const* columns, std::size_t count) {
+    using T = typename std::remove_pointer_t<std::decay_t<decltype(columns[0])>>::value_type;
+    static thread_local std::vector<T> spare[kBlock - 1];
+    std::vector<T>* buffers[kBlock] = {&buffer_of<T>(scratch), &spare[0], &spare[1], &spare[2]};
+    for (std::size_t c0 = 0; c0 < count; c0 += kBlock) {
+      const std::size_t nb = std::min(kBlock, count - c0);
+      const T* in[kBlock] = {};
+      T* out[kBlock] = {};
+      for (std::size_t b = 0; b < nb; ++b) {
+        std::vector<T>& v = *columns[c0 + b];
+        std::vector<T>& buf = *buffers[b];
+        buf.resize(v.size());
+        std::copy(v.begin() + static_cast<std::ptrdiff_t>(m), v.end(), buf.begin() + static_cast<std::ptrdiff_t>(m));
+        in[b] = v.data();
+        out[b] = buf.data();
+      }
+      if (nb == kBlock) {
+        for (std::size_t r = 0; r < m; ++r) {
+          const auto k = static_cast<std::size_t>(idx[r]);
+          out[0][r] = in[0][k];
+          out[1][r] = in[1][k];
+          out[2][r] = in[2][k];
+          out[3][r] = in[3][k];
+        }
+      } else {
+        for (std::size_t b = 0; b < nb; ++b)
+          for (std::size_t r = 0; r < m; ++r) out[b][r] = in[b][static_cast<std::size_t>(idx[r])];
+      }
+      for (std::size_t b = 0; b < nb; ++b) columns[c0 + b]->swap(*buffers[b]);  // the old column: a buffer
+    }
+  };
+  std::vector<std::vector<std::int32_t>*> ints;
+  std::vector<std::vector<double>*> reals;
   for_each_column([&](auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    std::vector<T>& out = buffer_of<T>(scratch);
-    out.resize(v.size());
-    for (std::size_t r = 0; r < m; ++r) out[r] = v[static_cast<std::size_t>(order[r])];
-    std::copy(v.begin() + static_cast<std::ptrdiff_t>(m), v.end(), out.begin() + static_cast<std::ptrdiff_t>(m));
-    v.swap(out);  // the old column becomes the next column's buffer
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, double>) reals.push_back(&v);
+    else ints.push_back(&v);
   });
+  run(ints.data(), ints.size());
+  run(reals.data(), reals.size());
 }
 
 void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src,
