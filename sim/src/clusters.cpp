@@ -207,8 +207,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
       st.merge(one);
       return;
     }
-    if (apply_warm) apply_impulses(g, c, first, last, fric);
-    st.merge(solve_cluster(g, c, first, last, law, settings, whole));
+    st.merge(solve_cluster(g, c, first, last, law, settings, whole, apply_warm));
   };
   const std::size_t n = ranges.size();
   SolveStats total;

@@ -421,7 +421,7 @@ Residual residual_packed(const PackedContact* pc, std::size_t m, const double* v
 // follow the first touch in part order, so the bands' velocities sit in separate ranges of w.v
 // (two threads then rarely write the same cache line).
 void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t first, std::size_t last,
-          const ContactLaw& law) {
+          const ContactLaw& law, bool apply_warm) {
   if (w.local_of.size() < g.size()) w.local_of.assign(g.size(), -1);
   band_order(w, g, c, first, last);
   // The local grains in band order, the colours per part, then each record written once, at its
@@ -501,6 +501,26 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
     w.v[2 * l] = g.cx[gi];
     w.v[2 * l + 1] = g.cy[gi];
     w.im[l] = g.inv_mass[gi];
+  }
+  if (!apply_warm) return;
+  // The warm start added to the packed velocities, as apply_impulses adds it to the grains' (row
+  // order, the same expressions; frictionless: P_t = 0): the same sums, one pass less over the
+  // grains' arrays.
+  const double* __restrict pn = c.pn.data();
+  const double* __restrict nx = c.nx.data();
+  const double* __restrict ny = c.ny.data();
+  const std::int32_t* __restrict local_of = w.local_of.data();
+  double* __restrict v = w.v.data();
+  const double* __restrict im = w.im.data();
+  for (std::size_t k = first; k < last; ++k) {
+    const double p = pn[k], pt = 0.0;
+    if (p == 0.0 && pt == 0.0) continue;
+    const auto a = static_cast<std::size_t>(local_of[c.i[k]]), b = static_cast<std::size_t>(local_of[c.j[k]]);
+    const double px = p * nx[k] - pt * ny[k], py = p * ny[k] + pt * nx[k];
+    v[2 * b] += px * im[b];
+    v[2 * b + 1] += py * im[b];
+    v[2 * a] -= px * im[a];
+    v[2 * a + 1] -= py * im[a];
   }
 }
 
@@ -609,9 +629,9 @@ SolveStats on_team(PackedScratch& w, WorkerTeam* team, Iterate iterate) {
 }
 
 SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                        const SolverSettings& settings, WorkerTeam* team) {
+                        const SolverSettings& settings, WorkerTeam* team, bool apply_warm) {
   PackedScratch& w = scratch;
-  pack(w, g, c, first, last, law);
+  pack(w, g, c, first, last, law, apply_warm);
   const std::size_t m = w.pc.size();
   const double dt = law.dt, eta = law.compliance;
   const bool compliant = eta > 0.0;
@@ -680,9 +700,11 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
 }  // namespace
 
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, WorkerTeam* team) {
+                         const SolverSettings& settings, WorkerTeam* team, bool apply_warm) {
   const bool large = last - first >= kTeamClusterContacts;
-  if (!law.frictional() && last - first >= 16) return solve_packed(g, c, first, last, law, settings, large ? team : nullptr);
+  if (!law.frictional() && last - first >= 16)
+    return solve_packed(g, c, first, last, law, settings, large ? team : nullptr, apply_warm);
+  if (apply_warm) apply_impulses(g, c, first, last, law.frictional());
   if (law.frictional() && large) return solve_banded_coulomb(g, c, first, last, law, settings, team);
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(last - first);

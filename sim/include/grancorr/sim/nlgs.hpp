@@ -63,12 +63,14 @@ class WorkerTeam;
 // (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
 inline constexpr std::size_t kTeamClusterContacts = 1024;
 
-// Solves contacts [first, last) (one connected cluster, warm start already applied) to the
-// stopping rule; updates impulses and grain velocities. With a team (used for clusters of
+// Solves contacts [first, last) (one connected cluster) to the stopping rule; updates impulses
+// and grain velocities. With apply_warm, the contacts' impulses are first added to the velocities
+// (as apply_impulses; a packed cluster adds them to its packed copy, the same sums), otherwise
+// they are assumed to be in the velocities already. With a team (used for clusters of
 // ≥ kTeamClusterContacts contacts), its threads work on the cluster together; the result is bit
 // for bit the same as without: the bands share no grain, and the norms are summed per band and
 // seam, combined in a fixed order, whatever the team size.
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, WorkerTeam* team = nullptr);
+                         const SolverSettings& settings, WorkerTeam* team = nullptr, bool apply_warm = false);
 
 }  // namespace grancorr::sim
