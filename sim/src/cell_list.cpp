@@ -15,13 +15,42 @@ struct Candidate {
   std::int32_t i, j;
 };
 
-void sort_pairs(std::vector<Candidate>& c) {
-  std::sort(c.begin(), c.end(), [](Candidate a, Candidate b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+// Candidates are found cell by cell, so they come in no index order. The list must be sorted by
+// (i, j); a counting sort by i, then an insertion sort of each i's few j's (≈ 3 at ν = 0.8),
+// gives the same list as a comparison sort of all pairs at a fraction of its cost.
+void sort_into(const std::vector<std::vector<Candidate>>& parts, std::int32_t n, PairList& out) {
+  std::vector<std::int32_t> first(static_cast<std::size_t>(n) + 1, 0);
+  for (const auto& part : parts)
+    for (const Candidate c : part) ++first[static_cast<std::size_t>(c.i) + 1];
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  const auto total = static_cast<std::size_t>(first.back());
+  out.i.resize(total);
+  out.j.resize(total);
+  {
+    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+    for (const auto& part : parts)
+      for (const Candidate c : part) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(c.i)]++)] = c.j;
+  }
+  for (std::int32_t a = 0; a < n; ++a) {
+    const auto lo = static_cast<std::size_t>(first[static_cast<std::size_t>(a)]);
+    const auto hi = static_cast<std::size_t>(first[static_cast<std::size_t>(a) + 1]);
+    for (std::size_t k = lo; k < hi; ++k) {
+      out.i[k] = a;
+      const std::int32_t v = out.j[k];
+      std::size_t q = k;
+      for (; q > lo && out.j[q - 1] > v; --q) out.j[q] = out.j[q - 1];
+      out.j[q] = v;
+    }
+  }
 }
 
 void add_if_close(const Grains& g, const LeesEdwardsBox& box, double extra, double scale, std::int32_t a,
                   std::int32_t b, std::vector<Candidate>& out) {
-  const auto d = box.minimum_image(g.x[b] - g.x[a], g.y[b] - g.y[a]);
+  const double dx = g.x[b] - g.x[a], dy = g.y[b] - g.y[a];
+  // Within a quarter of the box, minimum_image returns (dx, dy) itself, exactly (its image indices
+  // round to 0, and x − 0 = x): skip its two divisions for the pairs of interior cells.
+  const auto d = std::abs(dx) < 0.25 * box.Lx && std::abs(dy) < 0.25 * box.Ly ? formats::Vec2{dx, dy}
+                                                                             : box.minimum_image(dx, dy);
   const double cut = scale * (g.radius[a] + g.radius[b]) + extra;
   if (d.x * d.x + d.y * d.y < cut * cut) out.push_back(a < b ? Candidate{a, b} : Candidate{b, a});
 }
@@ -35,12 +64,13 @@ void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairLi
   const double w_min = 2.0 * scale * r_max + extra;
   const int ncx = static_cast<int>(std::floor(box.Lx / w_min));
   const int ncy = static_cast<int>(std::floor(box.Ly / w_min));
-  std::vector<Candidate> found;
+  // Candidates per thread (one part unless the rows are split), sorted into `out` at the end.
+  std::vector<std::vector<Candidate>> parts(1);
 
   if (ncx < 4 || ncy < 3) {
     // Too few cells for a duplicate-free stencil: all pairs (small systems only).
     for (std::int32_t a = 0; a < n; ++a)
-      for (std::int32_t b = a + 1; b < n; ++b) add_if_close(g, box, extra, scale, a, b, found);
+      for (std::int32_t b = a + 1; b < n; ++b) add_if_close(g, box, extra, scale, a, b, parts[0]);
   } else {
     const double wx = box.Lx / ncx, wy = box.Ly / ncy;
     // Counting sort of grains into cells; within a cell grains stay in index order.
@@ -87,28 +117,13 @@ void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairLi
       }
     };
     const int nt = std::max(1, std::min(threads, ncy / 2));
-    if (nt == 1) {
-      do_rows(0, ncy, found);
-    } else {
-      std::vector<std::vector<Candidate>> part(static_cast<std::size_t>(nt));
-      std::vector<std::thread> pool;
-      for (int t = 1; t < nt; ++t)
-        pool.emplace_back([&, t] { do_rows(ncy * t / nt, ncy * (t + 1) / nt, part[t]); });
-      do_rows(0, ncy / nt, part[0]);
-      for (auto& th : pool) th.join();
-      std::size_t total = 0;
-      for (const auto& p : part) total += p.size();
-      found.reserve(total);
-      for (const auto& p : part) found.insert(found.end(), p.begin(), p.end());
-    }
+    parts.resize(static_cast<std::size_t>(nt));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < nt; ++t) pool.emplace_back([&, t] { do_rows(ncy * t / nt, ncy * (t + 1) / nt, parts[t]); });
+    do_rows(0, ncy / nt, parts[0]);
+    for (auto& th : pool) th.join();
   }
-  sort_pairs(found);
-  out.i.resize(found.size());
-  out.j.resize(found.size());
-  for (std::size_t k = 0; k < found.size(); ++k) {
-    out.i[k] = found[k].i;
-    out.j[k] = found[k].j;
-  }
+  sort_into(parts, n, out);
 }
 
 bool NeighbourList::needs_rebuild(const Grains& g, double d_max, double alert) const {

@@ -85,50 +85,98 @@ void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector
   });
 }
 
+namespace {
+// Pass 1 of build_contacts, per listed pair: the minimum-image separation, |d| and the gap.
+struct PairGeometry {
+  std::vector<double> dx, dy, dist, gap;
+  std::vector<std::int32_t> close;  // slots of the pairs with gap < alert, in list order
+};
+
+// The geometry of every listed pair: separation, |d| and gap (pass 1 of build_contacts).
+void pair_geometry(const Grains& g, const formats::LeesEdwardsBox& box, const PairList& pairs, PairGeometry& pg) {
+  const std::size_t np = pairs.size();
+  pg.dx.resize(np), pg.dy.resize(np), pg.dist.resize(np), pg.gap.resize(np), pg.close.resize(np);
+  const std::int32_t* pi = pairs.i.data();
+  const std::int32_t* pj = pairs.j.data();
+  const double *x = g.x.data(), *y = g.y.data(), *rad = g.radius.data();
+  double *gx = pg.dx.data(), *gy = pg.dy.data(), *gd = pg.dist.data(), *gg = pg.gap.data();
+  for (std::size_t s = 0; s < np; ++s) {
+    const auto a = static_cast<std::size_t>(pi[s]), b = static_cast<std::size_t>(pj[s]);
+    const auto d = box.minimum_image(x[b] - x[a], y[b] - y[a]);
+    const double dist = std::sqrt(d.x * d.x + d.y * d.y);
+    gx[s] = d.x;
+    gy[s] = d.y;
+    gd[s] = dist;
+    gg[s] = dist - rad[a] - rad[b];
+  }
+}
+
+// One scratch per thread, kept between calls so that the steps allocate nothing.
+PairGeometry& pair_scratch() {
+  thread_local PairGeometry pg;
+  return pg;
+}
+}  // namespace
+
 double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
                       const NeighbourList& nl, Contacts& out) {
-  out.clear();
-  double max_overlap = 0.0;
+  // Two passes giving the rows and values of a one-pass loop (same expressions, same order): the
+  // geometry of every listed pair, then the law of the pairs within the alert distance (~70 % of
+  // the listed ones at ν = 0.8), each column written once into rows sized once (a push_back per
+  // column and contact, 19 capacity checks, cost more than the law itself).
+  PairGeometry& pg = pair_scratch();
+  const std::size_t np = nl.pairs.size();
+  pair_geometry(g, box, nl.pairs, pg);
+  // The largest overlap and the pairs within the alert distance (branch-free compaction). −min g
+  // is max(−g) exactly: max and min are exact in any order.
+  double min_gap = 0.0;
+  std::size_t m = 0;
+  for (std::size_t s = 0; s < np; ++s) {
+    const double gap = pg.gap[s];
+    min_gap = std::min(min_gap, gap);
+    pg.close[m] = static_cast<std::int32_t>(s);
+    m += gap < alert ? 1 : 0;
+  }
+  // Resizing without a clear keeps the rows of the last step: only rows beyond its size are
+  // value-initialised, and every row below m is overwritten.
+  out.for_each_column([m](auto& v) { v.resize(m); });
   const double dt = law.dt, e = law.restitution_normal, et = law.restitution_tangential;
   const bool fric = law.frictional();
-  for (std::size_t s = 0; s < nl.pairs.size(); ++s) {
+  for (std::size_t r = 0; r < m; ++r) {
+    const auto s = static_cast<std::size_t>(pg.close[r]);
     const auto a = static_cast<std::size_t>(nl.pairs.i[s]), b = static_cast<std::size_t>(nl.pairs.j[s]);
-    const auto d = box.minimum_image(g.x[b] - g.x[a], g.y[b] - g.y[a]);
-    const double dist = std::sqrt(d.x * d.x + d.y * d.y);
-    const double gap = dist - g.radius[a] - g.radius[b];
-    max_overlap = std::max(max_overlap, -gap);
-    if (!(gap < alert)) continue;
-    const double nx = d.x / dist, ny = d.y / dist;
+    const double dx = pg.dx[s], dy = pg.dy[s], dist = pg.dist[s], gap = pg.gap[s];
+    const double nx = dx / dist, ny = dy / dist;
     // Relative lab velocity of j's image w.r.t. i: Δc + γ̇ d_y x̂ (REFERENCES §2: the image across
     // the boundary gains −kγ̇Ly x̂, and y_j − kLy − y_i = d_y).
-    const double ux = g.cx[b] - g.cx[a] + law.shear_rate * d.y, uy = g.cy[b] - g.cy[a];
+    const double ux = g.cx[b] - g.cx[a] + law.shear_rate * dy, uy = g.cy[b] - g.cy[a];
     const double un = ux * nx + uy * ny;
     const double arm_a = g.radius[a] * dist / (g.radius[a] + g.radius[b]), arm_b = dist - arm_a;
     const double ut = -ux * ny + uy * nx - g.omega[a] * arm_a - g.omega[b] * arm_b;
     const bool impacting = gap + dt * un <= 0.0;
     const double tn = impacting ? std::max(-e * un, -gap / dt) : -gap / dt;
     const double wn = g.inv_mass[a] + g.inv_mass[b];
-    out.i.push_back(static_cast<std::int32_t>(a));
-    out.j.push_back(static_cast<std::int32_t>(b));
-    out.slot.push_back(static_cast<std::int32_t>(s));
-    out.nx.push_back(nx);
-    out.ny.push_back(ny);
-    out.dist.push_back(dist);
-    out.gap.push_back(gap);
-    out.dy.push_back(d.y);
-    out.un_pre.push_back(un);
-    out.ut_pre.push_back(ut);
-    out.target_n.push_back(tn);
-    out.target_t.push_back(et * ut);
-    out.wnn.push_back(wn);
-    out.arm_i.push_back(arm_a);
-    out.arm_j.push_back(arm_b);
-    out.wtt.push_back(wn + arm_a * arm_a * g.inv_inertia[a] + arm_b * arm_b * g.inv_inertia[b]);
-    out.pn.push_back(nl.warm_n[s]);
-    out.pt.push_back(fric ? nl.warm_t[s] : 0.0);
-    out.round.push_back(-1);
+    out.i[r] = static_cast<std::int32_t>(a);
+    out.j[r] = static_cast<std::int32_t>(b);
+    out.slot[r] = static_cast<std::int32_t>(s);
+    out.nx[r] = nx;
+    out.ny[r] = ny;
+    out.dist[r] = dist;
+    out.gap[r] = gap;
+    out.dy[r] = dy;
+    out.un_pre[r] = un;
+    out.ut_pre[r] = ut;
+    out.target_n[r] = tn;
+    out.target_t[r] = et * ut;
+    out.wnn[r] = wn;
+    out.arm_i[r] = arm_a;
+    out.arm_j[r] = arm_b;
+    out.wtt[r] = wn + arm_a * arm_a * g.inv_inertia[a] + arm_b * arm_b * g.inv_inertia[b];
+    out.pn[r] = nl.warm_n[s];
+    out.pt[r] = fric ? nl.warm_t[s] : 0.0;
+    out.round[r] = -1;
   }
-  return std::max(max_overlap, 0.0);
+  return std::max(0.0, -min_gap);  // +0 when nothing overlaps, as the one-pass max from +0 gave
 }
 
 }  // namespace grancorr::sim

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <set>
 #include <utility>
@@ -118,4 +119,53 @@ TEST_CASE("the Lees-Edwards offset stays exact over very many steps", "[sim][cel
   // Each wrapped addition rounds at the ulp of Lx (≈ 4e-15): a random walk of 2·10⁶ of them
   // stays far below 1e-9·Lx; an unwrapped offset of ~8·10⁴ Lx would carry errors ~1e-11 per step.
   CHECK(std::abs(static_cast<long double>(box.offset) - exact) < 1e-9L * box.Lx);
+}
+
+TEST_CASE("build_contacts into a used Contacts gives exactly the rows of a fresh one", "[sim][cell_list][contacts]") {
+  // build_contacts resizes the columns of the last step instead of clearing them (contacts.cpp):
+  // every row must still be rewritten, whatever the last step left (more rows, fewer, permuted).
+  LeesEdwardsBox box{37.3, 29.1, 0.0};
+  box.offset = box.wrap_offset(0.37 * box.Lx);
+  Grains g = random_grains(700, box, 11u);
+  std::mt19937_64 rng(5);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  for (std::size_t a = 0; a < g.size(); ++a) {
+    g.cx[a] = u() - 0.5;
+    g.cy[a] = u() - 0.5;
+    g.omega[a] = u() - 0.5;
+  }
+  ContactLaw law;
+  law.restitution_normal = 0.5;
+  law.restitution_tangential = 0.2;
+  law.friction = 0.3;
+  law.shear_rate = 1.0;
+  law.dt = 1e-3;
+  NeighbourList nl;
+  find_pairs(g, box, 0.5, nl.pairs);
+  nl.warm_n.resize(nl.pairs.size());
+  nl.warm_t.resize(nl.pairs.size());
+  for (std::size_t s = 0; s < nl.pairs.size(); ++s) nl.warm_n[s] = u(), nl.warm_t[s] = u() - 0.5;
+  Contacts fresh;
+  const double overlap = build_contacts(g, box, law, 0.3, nl, fresh);
+  REQUIRE(fresh.size() > 200);
+  REQUIRE(fresh.size() < nl.pairs.size());  // some listed pairs are beyond the alert distance
+  for (const double last_alert : {0.05, 0.5}) {  // fewer rows, then more rows than this step
+    Contacts used;
+    build_contacts(g, box, law, last_alert, nl, used);
+    std::vector<std::int32_t> order(used.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::int32_t>(order.size() - 1 - k);
+    used.permute(order);
+    used.round.assign(used.size(), 7);
+    CHECK(build_contacts(g, box, law, 0.3, nl, used) == overlap);
+    INFO("last alert " << last_alert);
+    REQUIRE(used.size() == fresh.size());
+    std::size_t mismatched = 0;
+    // Compares column by column, in for_each_column's order (both objects walked in step).
+    std::vector<const void*> cols_a, cols_b;
+    std::vector<std::size_t> bytes;
+    fresh.for_each_column([&](auto& v) { cols_a.push_back(v.data()), bytes.push_back(v.size() * sizeof(v[0])); });
+    used.for_each_column([&](auto& v) { cols_b.push_back(v.data()); });
+    for (std::size_t k = 0; k < cols_a.size(); ++k) mismatched += std::memcmp(cols_a[k], cols_b[k], bytes[k]) != 0;
+    CHECK(mismatched == 0);
+  }
 }
