@@ -46,11 +46,7 @@ void sort_into(const std::vector<std::vector<Candidate>>& parts, std::int32_t n,
 
 void add_if_close(const Grains& g, const LeesEdwardsBox& box, double extra, double scale, std::int32_t a,
                   std::int32_t b, std::vector<Candidate>& out) {
-  const double dx = g.x[b] - g.x[a], dy = g.y[b] - g.y[a];
-  // Within a quarter of the box, minimum_image returns (dx, dy) itself, exactly (its image indices
-  // round to 0, and x − 0 = x): skip its two divisions for the pairs of interior cells.
-  const auto d = std::abs(dx) < 0.25 * box.Lx && std::abs(dy) < 0.25 * box.Ly ? formats::Vec2{dx, dy}
-                                                                             : box.minimum_image(dx, dy);
+  const auto d = near_image(box, g.x[b] - g.x[a], g.y[b] - g.y[a]);
   const double cut = scale * (g.radius[a] + g.radius[b]) + extra;
   if (d.x * d.x + d.y * d.y < cut * cut) out.push_back(a < b ? Candidate{a, b} : Candidate{b, a});
 }

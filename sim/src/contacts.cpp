@@ -102,7 +102,7 @@ void pair_geometry(const Grains& g, const formats::LeesEdwardsBox& box, const Pa
   double *gx = pg.dx.data(), *gy = pg.dy.data(), *gd = pg.dist.data(), *gg = pg.gap.data();
   for (std::size_t s = 0; s < np; ++s) {
     const auto a = static_cast<std::size_t>(pi[s]), b = static_cast<std::size_t>(pj[s]);
-    const auto d = box.minimum_image(x[b] - x[a], y[b] - y[a]);
+    const auto d = near_image(box, x[b] - x[a], y[b] - y[a]);
     const double dist = std::sqrt(d.x * d.x + d.y * d.y);
     gx[s] = d.x;
     gy[s] = d.y;

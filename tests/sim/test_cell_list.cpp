@@ -169,3 +169,27 @@ TEST_CASE("build_contacts into a used Contacts gives exactly the rows of a fresh
     CHECK(mismatched == 0);
   }
 }
+
+TEST_CASE("near_image is minimum_image bit for bit, signed zeros included", "[sim][cell_list]") {
+  std::mt19937_64 rng(17);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  auto same_bits = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::size_t checked = 0, mismatched = 0;
+  for (const double frac : {0.0, 0.3, 0.5, 1.0 - 1e-12}) {
+    LeesEdwardsBox box{37.3, 29.1, 0.0};
+    box.offset = box.wrap_offset(frac * box.Lx);
+    std::vector<double> xs = {0.0, -0.0, 1e-300, -1e-300, 0.25 * box.Lx, -0.25 * box.Lx,
+                              std::nextafter(0.25 * box.Lx, 0.0), 0.5 * box.Lx, -0.99 * box.Lx};
+    std::vector<double> ys = {0.0, -0.0, 1e-300, -1e-300, 0.25 * box.Ly, -0.25 * box.Ly,
+                              std::nextafter(-0.25 * box.Ly, 0.0), 0.5 * box.Ly, 0.99 * box.Ly};
+    for (int k = 0; k < 2000; ++k) xs.push_back((2 * u() - 1) * box.Lx), ys.push_back((2 * u() - 1) * box.Ly);
+    for (const double dx : xs)
+      for (const double dy : {ys[0], ys[1], ys[2], ys[3], ys[4], ys[5], ys[6], ys[7], ys[8], ys[9 + checked % 2000]}) {
+        const auto a = near_image(box, dx, dy), b = box.minimum_image(dx, dy);
+        mismatched += !(same_bits(a.x, b.x) && same_bits(a.y, b.y));
+        ++checked;
+      }
+  }
+  CHECK(checked > 80000);
+  CHECK(mismatched == 0);
+}

@@ -8,6 +8,7 @@
 // images overlap [x_lo − w, x_hi + w): with ≥ 4 columns and ≥ 3 rows every pair of cells is
 // distinct, so no pair is found twice and none is missed (tests/sim/test_cell_list.cpp checks
 // against brute force at offsets 0, Lx/2 and just below Lx). Smaller boxes fall back to all pairs.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -15,6 +16,15 @@
 #include "grancorr/sim/grains.hpp"
 
 namespace grancorr::sim {
+
+// box.minimum_image(dx, dy) bit for bit, without its two divisions when |dx| < Lx/4 and |dy| < Ly/4.
+// There its image indices round to ±0, and subtracting those zeros leaves a nonzero value as it
+// is and makes a zero +0: exactly what + 0.0 does. Most pairs of the cell and Verlet lists are
+// such (only pairs across the box's edges are not), and the divisions were the bulk of their cost.
+[[nodiscard]] inline formats::Vec2 near_image(const formats::LeesEdwardsBox& box, double dx, double dy) noexcept {
+  if (std::abs(dx) < 0.25 * box.Lx && std::abs(dy) < 0.25 * box.Ly) return {dx + 0.0, dy + 0.0};
+  return box.minimum_image(dx, dy);
+}
 
 struct PairList {
   std::vector<std::int32_t> i, j;  // i < j, sorted by (i, j): independent of threads and cells
