@@ -44,11 +44,15 @@ void sort_into(const std::vector<std::vector<Candidate>>& parts, std::int32_t n,
   }
 }
 
-void add_if_close(const Grains& g, const LeesEdwardsBox& box, double extra, double scale, std::int32_t a,
-                  std::int32_t b, std::vector<Candidate>& out) {
+// The pair test: writes the candidate (i < j) at out and says whether it is one, so that the
+// callers append without a branch (the test is true for ~1 in 4 pairs of a stencil: a branch on it
+// was mispredicted often).
+[[gnu::always_inline]] inline bool close_pair(const Grains& g, const LeesEdwardsBox& box, double extra, double scale,
+                                              std::int32_t a, std::int32_t b, Candidate& out) {
   const auto d = near_image(box, g.x[b] - g.x[a], g.y[b] - g.y[a]);
   const double cut = scale * (g.radius[a] + g.radius[b]) + extra;
-  if (d.x * d.x + d.y * d.y < cut * cut) out.push_back(a < b ? Candidate{a, b} : Candidate{b, a});
+  out = a < b ? Candidate{a, b} : Candidate{b, a};
+  return d.x * d.x + d.y * d.y < cut * cut;
 }
 
 }  // namespace
@@ -66,7 +70,10 @@ void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairLi
   if (ncx < 4 || ncy < 3) {
     // Too few cells for a duplicate-free stencil: all pairs (small systems only).
     for (std::int32_t a = 0; a < n; ++a)
-      for (std::int32_t b = a + 1; b < n; ++b) add_if_close(g, box, extra, scale, a, b, parts[0]);
+      for (std::int32_t b = a + 1; b < n; ++b) {
+        Candidate c{};
+        if (close_pair(g, box, extra, scale, a, b, c)) parts[0].push_back(c);
+      }
   } else {
     const double wx = box.Lx / ncx, wy = box.Ly / ncy;
     // Counting sort of grains into cells; within a cell grains stay in index order.
@@ -89,11 +96,17 @@ void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairLi
     const double shift = box.offset / wx;  // Δ in cell widths, in [0, ncx)
 
     auto cell_pairs = [&](int c0, int c1, std::vector<Candidate>& acc) {
+      // Room for every pair of the two cells, then cut back to the candidates found.
+      std::size_t m = acc.size();
+      acc.resize(m + static_cast<std::size_t>(start[c0 + 1] - start[c0]) *
+                         static_cast<std::size_t>(start[c1 + 1] - start[c1]));
+      Candidate* to = acc.data();
       for (std::int32_t p = start[c0]; p < start[c0 + 1]; ++p) {
         const std::int32_t a = item[p];
         for (std::int32_t q = (c0 == c1 ? p + 1 : start[c1]); q < start[c1 + 1]; ++q)
-          add_if_close(g, box, extra, scale, a, item[q], acc);
+          m += close_pair(g, box, extra, scale, a, item[q], to[m]) ? 1 : 0;
       }
+      acc.resize(m);
     };
     auto do_rows = [&](int row0, int row1, std::vector<Candidate>& acc) {
       for (int iy = row0; iy < row1; ++iy) {
