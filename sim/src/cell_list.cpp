@@ -135,11 +135,23 @@ void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairLi
   sort_into(parts, n, out);
 }
 
+double max_norm2(const std::vector<double>& x, const std::vector<double>& y) noexcept {
+  const std::size_t n = x.size();
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  std::size_t a = 0;
+  for (; a + 4 <= n; a += 4) {
+    m0 = std::max(m0, x[a] * x[a] + y[a] * y[a]);
+    m1 = std::max(m1, x[a + 1] * x[a + 1] + y[a + 1] * y[a + 1]);
+    m2 = std::max(m2, x[a + 2] * x[a + 2] + y[a + 2] * y[a + 2]);
+    m3 = std::max(m3, x[a + 3] * x[a + 3] + y[a + 3] * y[a + 3]);
+  }
+  for (; a < n; ++a) m0 = std::max(m0, x[a] * x[a] + y[a] * y[a]);
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+
 bool NeighbourList::needs_rebuild(const Grains& g, double d_max, double alert) const {
   if (builds == 0) return true;
-  double p2 = 0.0;
-  for (std::size_t a = 0; a < g.size(); ++a) p2 = std::max(p2, g.px[a] * g.px[a] + g.py[a] * g.py[a]);
-  const double p = std::sqrt(p2);
+  const double p = std::sqrt(max_norm2(g.px, g.py));
   const double moved = 2.0 * p + strain_since_build * (d_max + alert + 2.0 * p);
   return moved >= built_skin - alert;
 }

@@ -57,9 +57,7 @@ void Simulation::free_flight() {
 void Simulation::detect() {
   // Alert distance: 1.5 × the largest possible approach in one step with the free velocities,
   // dt (2 max|c| + γ̇ (d_max + skin)); the margin covers velocity gains within a solve.
-  double c2 = 0.0;
-  for (std::size_t a = 0; a < g_.size(); ++a) c2 = std::max(c2, g_.cx[a] * g_.cx[a] + g_.cy[a] * g_.cy[a]);
-  alert_ = 1.5 * law_.dt * (2.0 * std::sqrt(c2) + scene_.shear_rate * (d_max_ + nl_.skin));
+  alert_ = 1.5 * law_.dt * (2.0 * std::sqrt(max_norm2(g_.cx, g_.cy)) + scene_.shear_rate * (d_max_ + nl_.skin));
   if (alert_ > 0.5 * nl_.skin) nl_.skin = 2.0 * alert_;  // keep the Verlet list meaningful
   if (nl_.needs_rebuild(g_, d_max_, alert_)) nl_.rebuild(g_, box_, scene_.threads);
   overlap_start_ = build_contacts(g_, box_, law_, alert_, nl_, c_);

@@ -193,3 +193,18 @@ TEST_CASE("near_image is minimum_image bit for bit, signed zeros included", "[si
   CHECK(checked > 80000);
   CHECK(mismatched == 0);
 }
+
+TEST_CASE("max_norm2 is the running max of x^2 + y^2 in index order, for any length", "[sim][cell_list]") {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> nd;
+  for (std::size_t n = 0; n < 40; ++n) {
+    std::vector<double> x(n), y(n);
+    for (std::size_t a = 0; a < n; ++a) x[a] = nd(rng), y[a] = nd(rng);
+    if (n == 7) x.assign(n, -0.0), y.assign(n, 0.0);  // all zero: +0 as from the running max
+    double want = 0.0;
+    for (std::size_t a = 0; a < n; ++a) want = std::max(want, x[a] * x[a] + y[a] * y[a]);
+    const double got = max_norm2(x, y);
+    INFO("n = " << n);
+    CHECK(std::memcmp(&got, &want, sizeof got) == 0);
+  }
+}

@@ -26,6 +26,11 @@ namespace grancorr::sim {
   return box.minimum_image(dx, dy);
 }
 
+// max over a of x_a² + y_a², 0 for none (the largest speed or displacement, squared), as
+// max(0, x_0² + y_0², x_1² + y_1², …) in index order gives it: max is exact in any order, so four
+// interleaved running maxima give the same bits without one chain of dependent max instructions.
+[[nodiscard]] double max_norm2(const std::vector<double>& x, const std::vector<double>& y) noexcept;
+
 struct PairList {
   std::vector<std::int32_t> i, j;  // i < j, sorted by (i, j): independent of threads and cells
   [[nodiscard]] std::size_t size() const noexcept { return i.size(); }
