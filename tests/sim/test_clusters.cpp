@@ -44,7 +44,9 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
   const double nu = GENERATE(0.78, 0.82);
   INFO("nu = " << nu);
   Scene s;
-  s.grains = test::sanitized ? 200 : 600;
+  // 400 under the sanitizers: at 200 grains the flow at 0.82 may form no first-round cluster of
+  // kNetworkContacts contacts (it did not with the initial states of the packing since 19 Dec).
+  s.grains = test::sanitized ? 400 : 600;
   s.packing_fraction = nu;
   s.seed = 5;
   s.solver.tolerance = 1e-8;
@@ -297,7 +299,9 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   WorkerTeam team(1);
   std::int64_t most_rounds = 0;
   int extended_steps = 0;
-  const int steps = test::sanitized ? 2 : 6;
+  // 4 under the sanitizers: 2 steps of the 300-grain flow at 0.83 had at most 2 rounds (after the
+  // packing change of 19 Dec), so the rounds' path was not exercised there.
+  const int steps = test::sanitized ? 4 : 6;
   for (int step = 0; step < steps; ++step) {
     sim.free_flight();
     sim.detect();
