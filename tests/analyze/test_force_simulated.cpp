@@ -211,7 +211,10 @@ TEST_CASE("grancorr-sim runs analysed by grancorr-analyze forces: dilute vs dens
                              " --record-every 1 --frames " + (sanitized ? "1000" : "3000") + " -o " + dilute);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  r = test::run_command(sim_exe + " run" + common + " -N " + (sanitized ? "100" : "200") +
+  // 200 grains under the sanitizers too: a 100-grain box (~12 σ) at 0.82 gave KS 0.04–0.05 with
+  // the initial states of 19 Dec's packing (P(f) close to P(f_bc) in that small box), 200 grains
+  // 0.13–0.14 in the sanitizer build, as in the release build (< 1 s there).
+  r = test::run_command(sim_exe + " run" + common + " -N 200" +
                         " --packing-fraction 0.82 --warmup-strain 1 --record-every 5 --frames " +
                         (sanitized ? "20" : "60") + " -o " + dense);
   REQUIRE(r.exit_code == 0);
