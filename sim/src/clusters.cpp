@@ -790,9 +790,9 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     const double dt = law.dt;
     const bool with_near = live_gap > 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      const double closing = gap[k] + dt * un_pre[k];  // starts_live's test
-      const bool live = closing <= 0.0 || pn[k] > 0.0;
-      const bool near = !live && with_near && closing <= live_gap;
+      const bool live = starts_live(gap[k], un_pre[k], pn[k], dt, 0.0);
+      // Not live, so pn ≤ 0 and starts_live at live_gap is the closing test alone.
+      const bool near = !live & with_near & starts_live(gap[k], un_pre[k], pn[k], dt, live_gap);
       round[k] = live ? 0 : round[k];
       pn[k] = live ? pn[k] : 0.0;  // a dormant contact starts with P = 0
       pt[k] = live ? pt[k] : 0.0;

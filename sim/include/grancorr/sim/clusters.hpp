@@ -94,10 +94,12 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
 // Contacts of a first-round cluster from which solve_step treats the flow as a network (above).
 inline constexpr std::int32_t kNetworkContacts = 256;
 
-// Whether contact k is live in the first round: closing within live_gap by its free velocity
-// (gap + dt u⁻_n ≤ live_gap; 0: impacting within the step) or carrying a warm-start impulse.
-inline bool starts_live(const Contacts& c, std::size_t k, const ContactLaw& law, double live_gap) {
-  return c.gap[k] + law.dt * c.un_pre[k] <= live_gap || c.pn[k] > 0.0;
+// Whether a contact (gap g, free normal velocity u⁻_n, warm-start impulse P_n) is live in the
+// first round: closing within live_gap by its free velocity (g + dt u⁻_n ≤ live_gap; 0:
+// impacting within the step) or carrying a warm-start impulse. Of plain values and with `|`, so
+// that solve_step's classifying pass stays branch-free (which rows are live follows no pattern).
+inline bool starts_live(double gap, double un_pre, double pn, double dt, double live_gap) noexcept {
+  return (gap + dt * un_pre <= live_gap) | (pn > 0.0);
 }
 
 }  // namespace grancorr::sim
