@@ -1,5 +1,7 @@
 #include "grancorr/sim/observables.hpp"
 
+#include "grancorr/sim/cell_list.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -12,10 +14,13 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
   double m_total = 0.0, mc2 = 0.0, ke = 0.0;
   double kin[2][2] = {{0, 0}, {0, 0}};
   for (std::size_t a = 0; a < g.size(); ++a) {
-    const double m = g.mass[a], vx = g.cx[a], vy = g.cy[a];
+    const double m = g.mass[a], vx = g.cx[a], vy = g.cy[a], w = g.omega[a];
     m_total += m;
     mc2 += m * (vx * vx + vy * vy);
-    ke += 0.5 * m * (vx * vx + vy * vy) + 0.5 * g.omega[a] * g.omega[a] / g.inv_inertia[a];
+    // The rotational term only where ω ≠ 0 (never when μ = 0): for ω = 0 it is +0, and adding +0
+    // leaves the sum as it is, so the bits are those of the unconditional sum without a division.
+    const double trans = 0.5 * m * (vx * vx + vy * vy);
+    ke += w != 0.0 ? trans + 0.5 * w * w / g.inv_inertia[a] : trans;
     kin[0][0] += m * vx * vx;
     kin[0][1] += m * vx * vy;
     kin[1][1] += m * vy * vy;
@@ -26,26 +31,52 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
   double con[2][2] = {{0, 0}, {0, 0}};
   touched.assign(g.size(), 0);
   double overlap = max_overlap_start;
+  // Over the candidates without a branch on the impulse (about half carry none, in no
+  // predictable pattern): an open contact (P_n = P_t = +0) adds d·(±0) to each sum, which leaves
+  // it as it is. The sums are of d·P, divided by dt once at the end (a division per candidate
+  // and component was the loop's cost). Local pointers: the byte stores into `touched` may alias
+  // anything, and the columns' data pointers were reloaded at every candidate.
+  const std::int32_t* __restrict ci = c.i.data();
+  const std::int32_t* __restrict cj = c.j.data();
+  const double* __restrict pn = c.pn.data();
+  const double* __restrict pt = c.pt.data();
+  const double* __restrict cnx = c.nx.data();
+  const double* __restrict cny = c.ny.data();
+  const double* __restrict cdist = c.dist.data();
+  const double* __restrict x = g.x.data();
+  const double* __restrict y = g.y.data();
+  const double* __restrict rad = g.radius.data();
+  unsigned char* __restrict tch = touched.data();
+  std::int64_t carrying = 0;
   for (std::size_t k = 0; k < c.size(); ++k) {
-    const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
-    const auto d = box.minimum_image(g.x[b] - g.x[a], g.y[b] - g.y[a]);
-    overlap = std::max(overlap, g.radius[a] + g.radius[b] - std::sqrt(d.x * d.x + d.y * d.y));
-    if (!(c.pn[k] > 0.0)) continue;
-    ++o.contact_count;
-    touched[a] = touched[b] = 1;
-    const double nx = c.nx[k], ny = c.ny[k];
-    const double fx = (c.pn[k] * nx - c.pt[k] * ny) / dt, fy = (c.pn[k] * ny + c.pt[k] * nx) / dt;
-    const double dx = c.dist[k] * nx, dy = c.dist[k] * ny;
-    con[0][0] += dx * fx;
-    con[0][1] += dx * fy;
-    con[1][0] += dy * fx;
-    con[1][1] += dy * fy;
+    const auto a = static_cast<std::size_t>(ci[k]), b = static_cast<std::size_t>(cj[k]);
+    const auto d = near_image(box, x[b] - x[a], y[b] - y[a]);
+    // The end-of-step overlap r_a + r_b − |d| can raise the running maximum only if |d| <
+    // r_a + r_b − overlap; the square root is taken where |d|² is not clearly above that bound
+    // squared (a relative margin of 10⁻⁹, far above rounding), so the maximum is exactly the one
+    // over every candidate, without a square root for the (almost all) candidates that cannot
+    // change it.
+    const double d2 = d.x * d.x + d.y * d.y, bound = rad[a] + rad[b] - overlap;
+    if (bound > 0.0 && d2 <= bound * bound * (1.0 + 1e-9))
+      overlap = std::max(overlap, rad[a] + rad[b] - std::sqrt(d2));
+    const unsigned char on = pn[k] > 0.0;
+    carrying += on;
+    tch[a] |= on;
+    tch[b] |= on;
+    const double nx = cnx[k], ny = cny[k];
+    const double px = pn[k] * nx - pt[k] * ny, py = pn[k] * ny + pt[k] * nx;
+    const double dx = cdist[k] * nx, dy = cdist[k] * ny;
+    con[0][0] += dx * px;
+    con[0][1] += dx * py;
+    con[1][0] += dy * px;
+    con[1][1] += dy * py;
   }
+  o.contact_count = carrying;
   const auto with_contact = std::count(touched.begin(), touched.end(), 1);
   for (int p = 0; p < 2; ++p)
     for (int q = 0; q < 2; ++q) {
       o.stress_kinetic[p][q] = kin[p][q] * inv_area;
-      o.stress_contact[p][q] = con[p][q] * inv_area;
+      o.stress_contact[p][q] = con[p][q] / dt * inv_area;
       o.stress[p][q] = o.stress_kinetic[p][q] + o.stress_contact[p][q];
     }
   o.temperature = m_total > 0.0 ? 0.5 * mc2 / m_total : 0.0;
