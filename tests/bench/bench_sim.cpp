@@ -400,6 +400,12 @@ int run(int argc, char** argv) {
   app.add_option("--compliance", compliance,
                  "contact compliance eta of the timing rows (scene.hpp; 0 = rigid, 0.01 for flows near nu = 0.84)")
       ->capture_default_str();
+  double relaxation = Scene{}.solver.relaxation;
+  app.add_option("--relaxation", relaxation,
+                 "over-relaxation omega of the frictionless sweeps of the timing rows (scene.hpp; 1 = plain "
+                 "Gauss-Seidel)")
+      ->check(CLI::Range(0.0, 2.0).description("in (0, 2)"))
+      ->capture_default_str();
   app.add_flag("--threads", threads, "also time 2 threads");
   app.add_flag("--stages", stages,
                "after the timing table, a table of the CPU time per grain-step of each stage of a step (free flight, "
@@ -493,6 +499,7 @@ int run(int argc, char** argv) {
         s.packing_fraction = nu;
         s.solver.tolerance = tols[tols.size() > 1 ? r : 0];
         s.solver.compliance = compliance;
+        s.solver.relaxation = relaxation;
         if (!dts.empty()) s.time_step = dts[dts.size() > 1 ? r : 0];
         s.threads = th;
         const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
