@@ -696,7 +696,7 @@ class ActiveSet {
     for (; dormant_row < n_; ++dormant_row)
       if (c_.round[dormant_row] < 0) order.push_back(static_cast<std::int32_t>(dormant_row));
     c_.permute(order, w_.rows);
-    auto& ids = w_.rows.ints;
+    auto& ids = w_.rows.ints[0];
     ids.resize(n_);
     for (std::size_t r = 0; r < n_; ++r) ids[r] = w_.id_of_row[u(order[r])];
     w_.id_of_row.swap(ids);
@@ -708,7 +708,7 @@ class ActiveSet {
   // Rows dst[q] ← src[q] in every column and in the identity map.
   void move(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src) {
     c_.move_rows(dst, src, w_.rows);
-    auto& tmp = w_.rows.ints;
+    auto& tmp = w_.rows.ints[0];
     tmp.resize(dst.size());
     for (std::size_t q = 0; q < dst.size(); ++q) tmp[q] = w_.id_of_row[u(src[q])];
     for (std::size_t q = 0; q < dst.size(); ++q) {

@@ -1,6 +1,7 @@
 #include "grancorr/sim/contacts.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
@@ -17,60 +18,71 @@ void Contacts::reserve(std::size_t k) {
 
 namespace {
 template <class T>
-std::vector<T>& buffer_of(Contacts::RowScratch& s) {
+std::array<std::vector<T>, Contacts::kGatherBlock>& buffers_of(Contacts::RowScratch& s) {
   if constexpr (std::is_same_v<T, double>) return s.reals;
   else return s.ints;
+}
+
+// Gathers rows [0, m) of the nb ≤ kGatherBlock columns by idx into the buffers (later rows
+// copied), then swaps each column with its buffer: the old column becomes a buffer for the next
+// block.
+template <class T>
+void gather_block(std::vector<T>* const* columns, std::size_t nb,
+                  std::array<std::vector<T>, Contacts::kGatherBlock>& buffers, const std::int32_t* __restrict idx,
+                  std::size_t m) {
+  constexpr std::size_t kBlock = Contacts::kGatherBlock;
+  static_assert(kBlock == 4, "the full-block loop below gathers four columns");
+  const T* in[kBlock] = {};
+  T* out[kBlock] = {};
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::vector<T>& v = *columns[b];
+    std::vector<T>& buf = buffers[b];
+    buf.resize(v.size());
+    std::copy(v.begin() + static_cast<std::ptrdiff_t>(m), v.end(), buf.begin() + static_cast<std::ptrdiff_t>(m));
+    in[b] = v.data();
+    out[b] = buf.data();
+  }
+  if (nb == kBlock) {
+    for (std::size_t r = 0; r < m; ++r) {
+      const auto k = static_cast<std::size_t>(idx[r]);
+      out[0][r] = in[0][k];
+      out[1][r] = in[1][k];
+      out[2][r] = in[2][k];
+      out[3][r] = in[3][k];
+    }
+  } else {
+    for (std::size_t b = 0; b < nb; ++b)
+      for (std::size_t r = 0; r < m; ++r) out[b][r] = in[b][static_cast<std::size_t>(idx[r])];
+  }
+  for (std::size_t b = 0; b < nb; ++b) columns[b]->swap(buffers[b]);
 }
 }  // namespace
 
 void Contacts::permute(const std::vector<std::int32_t>& order, RowScratch& scratch) {
   // Four columns of a type per pass over `order`: each index is read once for the four, and their
   // loads are independent (one column per pass was bound by one gather at a time; measured ~1.5–2×
-  // faster for the 19 columns). Each column is gathered into a buffer, which then becomes the
-  // column; the old column becomes a buffer for the next block. Buffers: the scratch's one per
-  // type and three more per thread (kept here: the scratch's layout is the header's).
-  constexpr std::size_t kBlock = 4;
+  // faster for the 19 columns). Each column is gathered into one of the scratch's buffers of its
+  // type, which then becomes the column. The columns are collected per type in for_each_column's
+  // order into fixed arrays, a block gathered as soon as it is full and the rest at the end (the
+  // same blocks as collecting all columns first, without building lists per call).
   const std::size_t m = order.size();
-  const std::int32_t* __restrict idx = order.data();
-  auto run = [&](auto* const* columns, std::size_t count) {
-    using T = typename std::remove_pointer_t<std::decay_t<decltype(columns[0])>>::value_type;
-    static thread_local std::vector<T> spare[kBlock - 1];
-    std::vector<T>* buffers[kBlock] = {&buffer_of<T>(scratch), &spare[0], &spare[1], &spare[2]};
-    for (std::size_t c0 = 0; c0 < count; c0 += kBlock) {
-      const std::size_t nb = std::min(kBlock, count - c0);
-      const T* in[kBlock] = {};
-      T* out[kBlock] = {};
-      for (std::size_t b = 0; b < nb; ++b) {
-        std::vector<T>& v = *columns[c0 + b];
-        std::vector<T>& buf = *buffers[b];
-        buf.resize(v.size());
-        std::copy(v.begin() + static_cast<std::ptrdiff_t>(m), v.end(), buf.begin() + static_cast<std::ptrdiff_t>(m));
-        in[b] = v.data();
-        out[b] = buf.data();
-      }
-      if (nb == kBlock) {
-        for (std::size_t r = 0; r < m; ++r) {
-          const auto k = static_cast<std::size_t>(idx[r]);
-          out[0][r] = in[0][k];
-          out[1][r] = in[1][k];
-          out[2][r] = in[2][k];
-          out[3][r] = in[3][k];
-        }
-      } else {
-        for (std::size_t b = 0; b < nb; ++b)
-          for (std::size_t r = 0; r < m; ++r) out[b][r] = in[b][static_cast<std::size_t>(idx[r])];
-      }
-      for (std::size_t b = 0; b < nb; ++b) columns[c0 + b]->swap(*buffers[b]);  // the old column: a buffer
+  const std::int32_t* idx = order.data();
+  std::array<std::vector<std::int32_t>*, kGatherBlock> ints{};
+  std::array<std::vector<double>*, kGatherBlock> reals{};
+  std::size_t n_ints = 0, n_reals = 0;
+  auto add = [&](auto& pending, std::size_t& n, auto& v) {
+    pending[n++] = &v;
+    if (n == kGatherBlock) {
+      gather_block(pending.data(), n, buffers_of<typename std::decay_t<decltype(v)>::value_type>(scratch), idx, m);
+      n = 0;
     }
   };
-  std::vector<std::vector<std::int32_t>*> ints;
-  std::vector<std::vector<double>*> reals;
   for_each_column([&](auto& v) {
-    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, double>) reals.push_back(&v);
-    else ints.push_back(&v);
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, double>) add(reals, n_reals, v);
+    else add(ints, n_ints, v);
   });
-  run(ints.data(), ints.size());
-  run(reals.data(), reals.size());
+  if (n_ints > 0) gather_block(ints.data(), n_ints, scratch.ints, idx, m);
+  if (n_reals > 0) gather_block(reals.data(), n_reals, scratch.reals, idx, m);
 }
 
 void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src,
@@ -78,7 +90,7 @@ void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector
   const std::size_t m = dst.size();
   for_each_column([&](auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
-    std::vector<T>& tmp = buffer_of<T>(scratch);
+    std::vector<T>& tmp = buffers_of<T>(scratch)[0];
     tmp.resize(m);
     for (std::size_t q = 0; q < m; ++q) tmp[q] = v[static_cast<std::size_t>(src[q])];
     for (std::size_t q = 0; q < m; ++q) v[static_cast<std::size_t>(dst[q])] = tmp[q];
@@ -86,14 +98,8 @@ void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector
 }
 
 namespace {
-// Pass 1 of build_contacts, per listed pair: the minimum-image separation, |d| and the gap.
-struct PairGeometry {
-  std::vector<double> dx, dy, dist, gap;
-  std::vector<std::int32_t> close;  // slots of the pairs with gap < alert, in list order
-};
-
 // The geometry of every listed pair: separation, |d| and gap (pass 1 of build_contacts).
-void pair_geometry(const Grains& g, const formats::LeesEdwardsBox& box, const PairList& pairs, PairGeometry& pg) {
+void pair_geometry(const Grains& g, const formats::LeesEdwardsBox& box, const PairList& pairs, ContactScratch& pg) {
   const std::size_t np = pairs.size();
   pg.dx.resize(np), pg.dy.resize(np), pg.dist.resize(np), pg.gap.resize(np), pg.close.resize(np);
   const std::int32_t* pi = pairs.i.data();
@@ -110,21 +116,14 @@ void pair_geometry(const Grains& g, const formats::LeesEdwardsBox& box, const Pa
     gg[s] = dist - rad[a] - rad[b];
   }
 }
-
-// One scratch per thread, kept between calls so that the steps allocate nothing.
-PairGeometry& pair_scratch() {
-  thread_local PairGeometry pg;
-  return pg;
-}
 }  // namespace
 
 double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
-                      const NeighbourList& nl, Contacts& out) {
+                      const NeighbourList& nl, Contacts& out, ContactScratch& pg) {
   // Two passes giving the rows and values of a one-pass loop (same expressions, same order): the
   // geometry of every listed pair, then the law of the pairs within the alert distance (~70 % of
   // the listed ones at ν = 0.8), each column written once into rows sized once (a push_back per
   // column and contact, 19 capacity checks, cost more than the law itself).
-  PairGeometry& pg = pair_scratch();
   const std::size_t np = nl.pairs.size();
   pair_geometry(g, box, nl.pairs, pg);
   // The largest overlap and the pairs within the alert distance (branch-free compaction). −min g

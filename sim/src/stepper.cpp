@@ -60,7 +60,7 @@ void Simulation::detect() {
   alert_ = 1.5 * law_.dt * (2.0 * std::sqrt(max_norm2(g_.cx, g_.cy)) + scene_.shear_rate * (d_max_ + nl_.skin));
   if (alert_ > 0.5 * nl_.skin) nl_.skin = 2.0 * alert_;  // keep the Verlet list meaningful
   if (nl_.needs_rebuild(g_, d_max_, alert_)) nl_.rebuild(g_, box_, scene_.threads);
-  overlap_start_ = build_contacts(g_, box_, law_, alert_, nl_, c_);
+  overlap_start_ = build_contacts(g_, box_, law_, alert_, nl_, c_, contact_scratch_);
 }
 
 void Simulation::solve() {

@@ -25,6 +25,8 @@
 // acts on j and −P on i; the force reported is P/dt. The contact point divides d in the ratio
 // r_i : r_j (lever arms ℓ_i = r_i|d|/(r_i + r_j), ℓ_j = r_j|d|/(r_i + r_j)): the arms then sum to
 // |d| even when the pair is resolved at a small gap, so angular momentum is conserved exactly.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -74,10 +76,14 @@ struct Contacts {
         f(wtt), f(pn), f(pt);
   }
 
-  // Buffers of permute and move_rows; kept by the caller so that repeated calls allocate nothing.
+  // Columns of a type that permute gathers in one pass over the order (contacts.cpp).
+  static constexpr std::size_t kGatherBlock = 4;
+  // Buffers of permute and move_rows, kGatherBlock per column type (permute gathers that many
+  // columns at once; move_rows uses the first); kept by the caller so that repeated calls
+  // allocate nothing.
   struct RowScratch {
-    std::vector<std::int32_t> ints;
-    std::vector<double> reals;
+    std::array<std::vector<std::int32_t>, kGatherBlock> ints;
+    std::array<std::vector<double>, kGatherBlock> reals;
   };
 
   [[nodiscard]] std::size_t size() const noexcept { return i.size(); }
@@ -97,11 +103,25 @@ struct Contacts {
   void move_rows(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src, RowScratch& scratch);
 };
 
+// Working memory of build_contacts: the geometry of every listed pair (minimum-image separation,
+// |d|, gap) and the slots of those within the alert distance. Kept by the caller (the Simulation
+// owns one) so that the steps allocate nothing; its contents carry nothing from call to call.
+struct ContactScratch {
+  std::vector<double> dx, dy, dist, gap;
+  std::vector<std::int32_t> close;
+};
+
 // Builds the step's contacts from the neighbour list: pairs with gap < alert, their frames,
 // effective masses, pre-solve velocities, targets and warm-start impulses. Also returns the
 // largest overlap max(0, −g) among all listed pairs.
 double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
-                      const NeighbourList& nl, Contacts& out);
+                      const NeighbourList& nl, Contacts& out, ContactScratch& scratch);
+// The same with a scratch of its own (allocates on every call: tests, one-off uses).
+inline double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const ContactLaw& law, double alert,
+                             const NeighbourList& nl, Contacts& out) {
+  ContactScratch scratch;
+  return build_contacts(g, box, law, alert, nl, out, scratch);
+}
 
 // The two parts of contact k's normal target: τ_imp = −e u⁻_n if impacting (−∞ otherwise) and
 // τ_gap = −g/dt, by the same expressions as build_contacts (so max of the two is target_n exactly).

@@ -92,6 +92,7 @@ class Simulation {
   Grains g_;
   NeighbourList nl_;
   Contacts c_;
+  ContactScratch contact_scratch_;  // build_contacts' working memory
   Clusters cl_;
   SolveStats stats_;
   mutable Observables obs_;
