@@ -179,14 +179,18 @@ constexpr std::size_t kSerialContacts = 256;
 
 // Solves the clusters ranges[q] = rows [first, last) (each one connected component), in this order
 // for what is order-dependent (the measured split choice; results are not).
+// scratch[t] is thread t's solve scratch (grown here to the team's size).
 SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std::int32_t, std::int32_t>>& ranges,
-                        const ContactLaw& law, const SolverSettings& settings, WorkerTeam& team, bool apply_warm) {
+                        const ContactLaw& law, const SolverSettings& settings, WorkerTeam& team, bool apply_warm,
+                        std::vector<SolveScratch>& scratch) {
+  if (scratch.size() < static_cast<std::size_t>(team.size())) scratch.resize(static_cast<std::size_t>(team.size()));
   const bool fric = law.frictional();
   const bool teamwork = team.size() > 1;
   auto big = [&](std::size_t q) {
     return teamwork && static_cast<std::size_t>(ranges[q].second - ranges[q].first) >= kTeamClusterContacts;
   };
-  auto solve_one = [&](std::size_t q, SolveStats& st, WorkerTeam* whole) {
+  // On thread t (0: the caller; a whole team shares the caller's scratch).
+  auto solve_one = [&](std::size_t q, SolveStats& st, int t, WorkerTeam* whole) {
     const auto first = static_cast<std::size_t>(ranges[q].first), last = static_cast<std::size_t>(ranges[q].second);
     if (last - first == 1 && (apply_warm || c.pn[first] == 0.0)) {
       // Isolated pair: the local solve is the exact solution of the cluster (closed form).
@@ -207,12 +211,12 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
       st.merge(one);
       return;
     }
-    st.merge(solve_cluster(g, c, first, last, law, settings, whole, apply_warm));
+    st.merge(solve_cluster(g, c, first, last, law, settings, scratch[static_cast<std::size_t>(t)], whole, apply_warm));
   };
   const std::size_t n = ranges.size();
   SolveStats total;
   if (team.size() <= 1) {
-    for (std::size_t q = 0; q < n; ++q) solve_one(q, total, nullptr);
+    for (std::size_t q = 0; q < n; ++q) solve_one(q, total, 0, nullptr);
     return total;
   }
   // A large cluster (the giant cluster of a dense flow) goes either to the whole team, before the
@@ -228,7 +232,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
     if (team.split.team_next()) {
       const auto t0 = clock::now();
       SolveStats one;
-      solve_one(q, one, &team);
+      solve_one(q, one, 0, &team);
       if (one.contact_updates > 0)
         team.split.record(true, std::chrono::duration<double>(clock::now() - t0).count(), one.contact_updates);
       total.merge(one);
@@ -245,7 +249,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
     }
   // A few small clusters (dilute flows, late active-set rounds) are not worth waking the team.
   if (n_alone == 0 && queued_contacts < kSerialContacts) {
-    for (const std::size_t q : queue) solve_one(q, total, nullptr);
+    for (const std::size_t q : queue) solve_one(q, total, 0, nullptr);
     return total;
   }
   // Clusters are independent, so dynamic scheduling cannot change any result; the statistics
@@ -256,12 +260,12 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
     const auto tt = static_cast<std::size_t>(t);
     for (std::size_t r = next.fetch_add(1); r < queue.size(); r = next.fetch_add(1)) {
       if (r >= n_alone) {
-        solve_one(queue[r], part[tt], nullptr);
+        solve_one(queue[r], part[tt], t, nullptr);
         continue;
       }
       const auto t0 = clock::now();
       const std::int64_t before = part[tt].contact_updates;
-      solve_one(queue[r], part[tt], nullptr);
+      solve_one(queue[r], part[tt], t, nullptr);
       alone_s[tt] += std::chrono::duration<double>(clock::now() - t0).count();
       alone_updates[tt] += part[tt].contact_updates - before;
     }
@@ -275,7 +279,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
 
 }  // namespace
 
-SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
+SolveStats solve_clusters(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law,
                           const SolverSettings& settings, WorkerTeam& team, bool apply_warm, std::int32_t only_round) {
   std::vector<std::pair<std::int32_t, std::int32_t>> ranges;
   for (std::size_t q = 0; q < cl.count(); ++q) {
@@ -284,7 +288,7 @@ SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const Cont
     for (auto k = first; k < last && !dirty; ++k) dirty = c.round[static_cast<std::size_t>(k)] == only_round;
     if (dirty) ranges.emplace_back(first, last);  // the others converged earlier, untouched since: left alone
   }
-  return solve_ranges(g, c, ranges, law, settings, team, apply_warm);
+  return solve_ranges(g, c, ranges, law, settings, team, apply_warm, cl.work.solve);
 }
 
 namespace {
@@ -816,7 +820,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
   first_round.finish(network);
   const auto& start = w.group_start;
   set.install(start);  // the solve list: every cluster, in key order
-  SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true);
+  SolveStats total = solve_ranges(g, c, w.solve_list, law, settings, team, true, w.solve);
   for (std::int32_t round = 1; dormant > 0; ++round) {
     // Every dormant contact is checked, in row order (the columns read in sequence); the joined
     // ones are then taken by identity.
@@ -830,7 +834,7 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
     std::sort(w.joined.begin(), w.joined.end());
     dormant -= w.joined.size();
     set.join(round);
-    total.merge(solve_ranges(g, c, w.solve_list, law, settings, team, false));
+    total.merge(solve_ranges(g, c, w.solve_list, law, settings, team, false, w.solve));
     total.rounds = round;
   }
   // cl spans every contact for the observers: the clusters, and each dormant row on its own.

@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstdint>
 #include <cmath>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -253,7 +254,10 @@ struct PackedContact {
 // Deterministic: depends only on the cluster's contacts and positions, not on the thread count.
 constexpr int kParts = 3;
 
-struct PackedScratch {
+}  // namespace
+
+// The scratch of a packed or banded solve (solve_packed, solve_banded_coulomb).
+struct SolveScratch::Impl {
   std::vector<std::int32_t> local_of, global;
   std::vector<double> v, im;
   std::vector<PackedContact> pc;
@@ -266,6 +270,18 @@ struct PackedScratch {
   SweepNorms norms[2][kParts];     // per part, of the sweeps of odd/even parity
   std::vector<Residual> res_part;  // per thread
 };
+
+SolveScratch::SolveScratch() noexcept = default;
+SolveScratch::~SolveScratch() = default;
+SolveScratch::SolveScratch(SolveScratch&&) noexcept = default;
+SolveScratch& SolveScratch::operator=(SolveScratch&&) noexcept = default;
+SolveScratch::Impl& SolveScratch::impl() {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  return *impl_;
+}
+
+namespace {
+using PackedScratch = SolveScratch::Impl;
 
 // Height strips of the band cut.
 constexpr std::size_t kStrips = 64;
@@ -346,7 +362,6 @@ void colour_range(PackedScratch& w, std::size_t r0, std::size_t r1) {
   std::int32_t* __restrict dest = w.dest.data();
   for (std::size_t k = r0; k < r1; ++k) dest[k] = static_cast<std::int32_t>(r0) + count[colour[k]]++;
 }
-thread_local PackedScratch scratch;
 
 // max(0, x) as one instruction. For std::max(0.0, x) the compiler emitted a compare and branch
 // (taken for the about half of the contacts that stay open, unpredictably): at 10⁵ grains the
@@ -427,7 +442,7 @@ void pack(PackedScratch& w, const Grains& g, const Contacts& c, std::size_t firs
   // The local grains in band order, the colours per part, then each record written once, at its
   // place among the colours (was: written in band order, then sorted into a copy and copied back).
   // The first-touch numbering is branch-free (whether a grain is new follows no pattern) and
-  // through local pointers (the scratch is thread_local: its vectors were reloaded at each use).
+  // through local pointers (through the scratch's vectors, their data was reloaded at each use).
   const std::size_t m = last - first;
   w.la.resize(m);
   w.lb.resize(m);
@@ -629,8 +644,7 @@ SolveStats on_team(PackedScratch& w, WorkerTeam* team, Iterate iterate) {
 }
 
 SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                        const SolverSettings& settings, WorkerTeam* team, bool apply_warm) {
-  PackedScratch& w = scratch;
+                        const SolverSettings& settings, PackedScratch& w, WorkerTeam* team, bool apply_warm) {
   pack(w, g, c, first, last, law, apply_warm);
   const std::size_t m = w.pc.size();
   const double dt = law.dt, eta = law.compliance;
@@ -666,8 +680,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
 // Frictional clusters of ≥ kTeamClusterContacts contacts: the same bands and seam (band_order),
 // swept in place over the contact rows (no packed copy; within a part, contact order).
 SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                                const SolverSettings& settings, WorkerTeam* team) {
-  PackedScratch& w = scratch;
+                                const SolverSettings& settings, PackedScratch& w, WorkerTeam* team) {
   band_order(w, g, c, first, last);
   const std::size_t m = last - first;
   for (int p = 0, r = 0; p <= kParts; ++p) {
@@ -700,12 +713,14 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
 }  // namespace
 
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, WorkerTeam* team, bool apply_warm) {
+                         const SolverSettings& settings, SolveScratch& scratch, WorkerTeam* team,
+                         bool apply_warm) {
   const bool large = last - first >= kTeamClusterContacts;
   if (!law.frictional() && last - first >= 16)
-    return solve_packed(g, c, first, last, law, settings, large ? team : nullptr, apply_warm);
+    return solve_packed(g, c, first, last, law, settings, scratch.impl(), large ? team : nullptr, apply_warm);
   if (apply_warm) apply_impulses(g, c, first, last, law.frictional());
-  if (law.frictional() && large) return solve_banded_coulomb(g, c, first, last, law, settings, team);
+  if (law.frictional() && large)
+    return solve_banded_coulomb(g, c, first, last, law, settings, scratch.impl(), team);
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(last - first);
   const bool fric = law.frictional();

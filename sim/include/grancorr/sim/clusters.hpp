@@ -41,6 +41,9 @@ struct ActiveSetWork {
   std::vector<std::int32_t> near, uf, id_of_root, live_label, pass_root, pass_size, pass_label, pass_first,
       near_label, final_root, grouped;
   Contacts::RowScratch rows;
+  // solve_cluster's, one per thread that solves at once: solve[t] for thread t inside team.run,
+  // solve[0] on the calling thread outside it (grown to the team's size when first needed).
+  std::vector<SolveScratch> solve;
   bool always_regroup = false;  // tests: take the full-regrouping path every round (same result)
 };
 
@@ -64,7 +67,8 @@ inline void group_clusters(std::size_t n_grains, Contacts& c, Clusters& out) {
 // others one per thread. With
 // apply_warm, the contacts' impulses are first added to the velocities (warm start); otherwise
 // they are assumed to be in the velocities already. The result is the same for any team size.
-SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
+// Only the solve scratch in cl.work is changed.
+SolveStats solve_clusters(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law,
                           const SolverSettings& settings, WorkerTeam& team, bool apply_warm = true,
                           std::int32_t only_round = -1);
 

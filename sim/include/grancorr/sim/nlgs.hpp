@@ -18,6 +18,7 @@
 // A cluster that reaches max_iterations sweeps is reported as capped.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/grains.hpp"
@@ -63,6 +64,24 @@ class WorkerTeam;
 // (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
 inline constexpr std::size_t kTeamClusterContacts = 1024;
 
+// Working memory of solve_cluster (a cluster's packed copy, its band and colour order, the
+// norms its threads share), kept by the caller so that the solves allocate nothing once the sizes
+// have been reached: one per thread that solves at once (a team solving one cluster together
+// shares its caller's). Its contents carry nothing from one solve to the next. Opaque (the layout
+// is nlgs.cpp's); made empty, filled at the first solve; movable, not copyable.
+class SolveScratch {
+ public:
+  SolveScratch() noexcept;
+  ~SolveScratch();
+  SolveScratch(SolveScratch&&) noexcept;
+  SolveScratch& operator=(SolveScratch&&) noexcept;
+  struct Impl;
+  Impl& impl();  // made at the first use (also after a move from this one)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // Solves contacts [first, last) (one connected cluster) to the stopping rule; updates impulses
 // and grain velocities. With apply_warm, the contacts' impulses are first added to the velocities
 // (as apply_impulses; a packed cluster adds them to its packed copy, the same sums), otherwise
@@ -71,6 +90,7 @@ inline constexpr std::size_t kTeamClusterContacts = 1024;
 // for bit the same as without: the bands share no grain, and the norms are summed per band and
 // seam, combined in a fixed order, whatever the team size.
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, WorkerTeam* team = nullptr, bool apply_warm = false);
+                         const SolverSettings& settings, SolveScratch& scratch, WorkerTeam* team = nullptr,
+                         bool apply_warm = false);
 
 }  // namespace grancorr::sim
