@@ -137,44 +137,59 @@ double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const
     m += gap < alert ? 1 : 0;
   }
   // Resizing without a clear keeps the rows of the last step: only rows beyond its size are
-  // value-initialised, and every row below m is overwritten.
+  // value-initialised, and every row below m is overwritten. A frictionless law has no
+  // tangential columns (Contacts::tangential): they are emptied, not filled.
+  const bool fric = law.frictional();
+  if (!fric) out.tangential_columns([](auto& v) { v.clear(); });
+  out.tangential = fric;
   out.for_each_column([m](auto& v) { v.resize(m); });
   const double dt = law.dt, e = law.restitution_normal, et = law.restitution_tangential;
-  const bool fric = law.frictional();
-  for (std::size_t r = 0; r < m; ++r) {
-    const auto s = static_cast<std::size_t>(pg.close[r]);
-    const auto a = static_cast<std::size_t>(nl.pairs.i[s]), b = static_cast<std::size_t>(nl.pairs.j[s]);
-    const double dx = pg.dx[s], dy = pg.dy[s], dist = pg.dist[s], gap = pg.gap[s];
-    const double nx = dx / dist, ny = dy / dist;
-    // Relative lab velocity of j's image w.r.t. i: Δc + γ̇ d_y x̂ (REFERENCES §2: the image across
-    // the boundary gains −kγ̇Ly x̂, and y_j − kLy − y_i = d_y).
-    const double ux = g.cx[b] - g.cx[a] + law.shear_rate * dy, uy = g.cy[b] - g.cy[a];
-    const double un = ux * nx + uy * ny;
-    const double arm_a = g.radius[a] * dist / (g.radius[a] + g.radius[b]), arm_b = dist - arm_a;
-    const double ut = -ux * ny + uy * nx - g.omega[a] * arm_a - g.omega[b] * arm_b;
-    const bool impacting = gap + dt * un <= 0.0;
-    const double tn = impacting ? std::max(-e * un, -gap / dt) : -gap / dt;
-    const double wn = g.inv_mass[a] + g.inv_mass[b];
-    out.i[r] = static_cast<std::int32_t>(a);
-    out.j[r] = static_cast<std::int32_t>(b);
-    out.slot[r] = static_cast<std::int32_t>(s);
-    out.nx[r] = nx;
-    out.ny[r] = ny;
-    out.dist[r] = dist;
-    out.gap[r] = gap;
-    out.dy[r] = dy;
-    out.un_pre[r] = un;
-    out.ut_pre[r] = ut;
-    out.target_n[r] = tn;
-    out.target_t[r] = et * ut;
-    out.wnn[r] = wn;
-    out.arm_i[r] = arm_a;
-    out.arm_j[r] = arm_b;
-    out.wtt[r] = wn + arm_a * arm_a * g.inv_inertia[a] + arm_b * arm_b * g.inv_inertia[b];
-    out.pn[r] = nl.warm_n[s];
-    out.pt[r] = fric ? nl.warm_t[s] : 0.0;
-    out.round[r] = -1;
-  }
+  auto fill = [&](auto frictional) {
+    constexpr bool Fric = decltype(frictional)::value;
+    for (std::size_t r = 0; r < m; ++r) {
+      const auto s = static_cast<std::size_t>(pg.close[r]);
+      const auto a = static_cast<std::size_t>(nl.pairs.i[s]), b = static_cast<std::size_t>(nl.pairs.j[s]);
+      const double dx = pg.dx[s], dy = pg.dy[s], dist = pg.dist[s], gap = pg.gap[s];
+      const double nx = dx / dist, ny = dy / dist;
+      // Relative lab velocity of j's image w.r.t. i: Δc + γ̇ d_y x̂ (REFERENCES §2: the image
+      // across the boundary gains −kγ̇Ly x̂, and y_j − kLy − y_i = d_y).
+      const double ux = g.cx[b] - g.cx[a] + law.shear_rate * dy, uy = g.cy[b] - g.cy[a];
+      const double un = ux * nx + uy * ny;
+      const bool impacting = gap + dt * un <= 0.0;
+      const double tn = impacting ? std::max(-e * un, -gap / dt) : -gap / dt;
+      const double wn = g.inv_mass[a] + g.inv_mass[b];
+      out.i[r] = static_cast<std::int32_t>(a);
+      out.j[r] = static_cast<std::int32_t>(b);
+      out.slot[r] = static_cast<std::int32_t>(s);
+      out.nx[r] = nx;
+      out.ny[r] = ny;
+      out.dist[r] = dist;
+      out.gap[r] = gap;
+      out.dy[r] = dy;
+      out.un_pre[r] = un;
+      out.target_n[r] = tn;
+      out.wnn[r] = wn;
+      out.pn[r] = nl.warm_n[s];
+      out.round[r] = -1;
+      if constexpr (Fric) {
+        const double arm_a = g.radius[a] * dist / (g.radius[a] + g.radius[b]), arm_b = dist - arm_a;
+        const double ut = -ux * ny + uy * nx - g.omega[a] * arm_a - g.omega[b] * arm_b;
+        out.ut_pre[r] = ut;
+        out.target_t[r] = et * ut;
+        out.arm_i[r] = arm_a;
+        out.arm_j[r] = arm_b;
+        out.wtt[r] = wn + arm_a * arm_a * g.inv_inertia[a] + arm_b * arm_b * g.inv_inertia[b];
+        out.pt[r] = nl.warm_t[s];
+      } else {
+        // Without friction no grain spins (no torque acts), so u_t is Δc·t alone; it is kept
+        // for the recorded pre-solve velocities. No tangential impulse, so no warm start.
+        out.ut_pre[r] = -ux * ny + uy * nx;
+        out.pt[r] = 0.0;
+      }
+    }
+  };
+  if (fric) fill(std::true_type{});
+  else fill(std::false_type{});
   return std::max(0.0, -min_gap);  // +0 when nothing overlaps, as the one-pass max from +0 gave
 }
 

@@ -114,7 +114,8 @@ TEST_CASE("frame, lever arms, Delassus diagonal, tangential target and warm star
     p.law.restitution_tangential = 0.4;
     p.g.cx[0] += 0.2;  // tangential motion: relative (−0.2, 0.35) besides the normal part
     p.g.cy[1] += 0.35;
-    p.g.omega = {1.5, -2.5};
+    // Spin only with friction: without it no torque acts, and a frictionless run's ω stays 0.
+    if (mu > 0.0) p.g.omega = {1.5, -2.5};
     p.nl.warm_n = {0.8};
     p.nl.warm_t = {-0.3};
     build(p);
@@ -123,21 +124,32 @@ TEST_CASE("frame, lever arms, Delassus diagonal, tangential target and warm star
     CHECK(p.c.nx[0] == Approx(nx).margin(tol));
     CHECK(p.c.ny[0] == Approx(ny).margin(tol));
     CHECK(p.c.dist[0] == Approx(dist).margin(tol));
+    const double mi = 3.14159265358979323846 * 0.49, mj = 3.14159265358979323846 * 0.25;
+    CHECK(p.c.wnn[0] == Approx(1.0 / mi + 1.0 / mj).epsilon(1e-14));
+    CHECK(p.c.un_pre[0] == Approx(-1.5 + (-0.2) * nx + 0.35 * ny).margin(tol));
+    CHECK(p.c.pn[0] == 0.8);
+    if (mu == 0.0) {
+      // Without friction: u_t = Δc·t (recorded), no tangential columns, no tangential warm start.
+      CHECK(!p.c.tangential);
+      CHECK(p.c.target_t.empty());
+      CHECK(p.c.arm_i.empty());
+      CHECK(p.c.arm_j.empty());
+      CHECK(p.c.wtt.empty());
+      CHECK(p.c.ut_pre[0] == Approx(-(-0.2) * ny + 0.35 * nx).margin(tol));
+      CHECK(p.c.pt[0] == 0.0);
+      continue;
+    }
+    CHECK(p.c.tangential);
     // Contact point divides d in the ratio r_i : r_j, so the arms sum to |d| (angular momentum).
     CHECK(p.c.arm_i[0] == Approx(0.7 * dist / 1.2).margin(tol));
     CHECK(p.c.arm_i[0] + p.c.arm_j[0] == Approx(dist).margin(tol));
-    const double mi = 3.14159265358979323846 * 0.49, mj = 3.14159265358979323846 * 0.25;
     const double Ii = 0.5 * mi * 0.49, Ij = 0.5 * mj * 0.25;
-    CHECK(p.c.wnn[0] == Approx(1.0 / mi + 1.0 / mj).epsilon(1e-14));
     const double ai = p.c.arm_i[0], aj = p.c.arm_j[0];
     CHECK(p.c.wtt[0] == Approx(1.0 / mi + 1.0 / mj + ai * ai / Ii + aj * aj / Ij).epsilon(1e-14));
     // u_t = Δc·t − ω_i ℓ_i − ω_j ℓ_j with t = (−n_y, n_x); the normal part of Δc has no t component.
     const double ut = -(-0.2) * ny + 0.35 * nx - 1.5 * ai - (-2.5) * aj;
     CHECK(p.c.ut_pre[0] == Approx(ut).margin(tol));
-    CHECK(p.c.un_pre[0] == Approx(-1.5 + (-0.2) * nx + 0.35 * ny).margin(tol));
     CHECK(p.c.target_t[0] == Approx(0.4 * ut).margin(tol));
-    CHECK(p.c.pn[0] == 0.8);
-    // Without friction no tangential impulse exists, so no tangential warm start either.
-    CHECK(p.c.pt[0] == (mu > 0.0 ? -0.3 : 0.0));
+    CHECK(p.c.pt[0] == -0.3);
   }
 }

@@ -66,14 +66,23 @@ struct Contacts {
   std::vector<double> wnn, wtt;      // Delassus diagonal (W_nt = 0 exactly for two discs)
   std::vector<double> pn, pt;        // impulses: warm start on input, solution on output
   std::vector<std::int32_t> round;   // solve round in which the contact joined the problem (−1: dormant)
+  // Whether the tangential columns (target_t, arm_i, arm_j, wtt) are in use. build_contacts fills
+  // them for a frictional law only and leaves them empty otherwise (no rotational or tangential
+  // work when μ = 0: ~a fifth fewer columns to write and move per step); pt (all zeros) and
+  // ut_pre (recorded) are kept in both cases.
+  bool tangential = true;
 
-  // Calls f on every column (the one list of columns: clear, reserve, permute and move_rows use
-  // it, so a new column is one edit here).
+  // Calls f on every column in use (the one list of columns: clear, reserve, resize, permute and
+  // move_rows use it, so a new column is one edit here).
   template <class F>
   void for_each_column(F&& f) {
     f(i), f(j), f(slot), f(round);
-    f(nx), f(ny), f(dist), f(gap), f(dy), f(un_pre), f(ut_pre), f(target_n), f(target_t), f(arm_i), f(arm_j), f(wnn),
-        f(wtt), f(pn), f(pt);
+    f(nx), f(ny), f(dist), f(gap), f(dy), f(un_pre), f(ut_pre), f(target_n), f(wnn), f(pn), f(pt);
+    if (tangential) tangential_columns(f);
+  }
+  template <class F>
+  void tangential_columns(F&& f) {
+    f(target_t), f(arm_i), f(arm_j), f(wtt);
   }
 
   // Columns of a type that permute gathers in one pass over the order (contacts.cpp).
