@@ -148,10 +148,11 @@ inline double normal_velocity(const Grains& g, const Contacts& c, std::size_t k,
   const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
   return (g.cx[b] - g.cx[a] + shear_rate * c.dy[k]) * c.nx[k] + (g.cy[b] - g.cy[a]) * c.ny[k];
 }
+// Without the tangential columns (a frictionless law) no grain spins: u_t is Δu·t alone.
 inline double tangential_velocity(const Grains& g, const Contacts& c, std::size_t k, double shear_rate) {
   const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
-  return -(g.cx[b] - g.cx[a] + shear_rate * c.dy[k]) * c.ny[k] + (g.cy[b] - g.cy[a]) * c.nx[k] -
-         g.omega[a] * c.arm_i[k] - g.omega[b] * c.arm_j[k];
+  const double slide = -(g.cx[b] - g.cx[a] + shear_rate * c.dy[k]) * c.ny[k] + (g.cy[b] - g.cy[a]) * c.nx[k];
+  return c.tangential ? slide - g.omega[a] * c.arm_i[k] - g.omega[b] * c.arm_j[k] : slide;
 }
 
 }  // namespace grancorr::sim
