@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <bit>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "grancorr/sim/worker_team.hpp"
+#include "branch_free.hpp"
 
 namespace grancorr::sim {
 
@@ -800,12 +800,10 @@ SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& la
       // Not live, so pn ≤ 0 and starts_live at live_gap is the closing test alone.
       const bool near = !live & with_near & starts_live(gap[k], un_pre[k], pn[k], dt, live_gap);
       // A live row joins round 0 and keeps its impulses; a dormant one keeps its round and starts
-      // with P = +0. As bit masks: the compiler had turned the selects back into a branch on
-      // live (perf annotate: a fifth of solve_step's samples right after it). The same values.
-      const std::uint64_t keep = 0 - static_cast<std::uint64_t>(live);  // all ones if live
-      round[k] &= static_cast<std::int32_t>(live) - 1;                  // 0 if live, else as it was
-      pn[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(pn[k]) & keep);  // dormant: P = +0
-      pt[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(pt[k]) & keep);
+      // with P = +0. Without a branch on live (branch_free.hpp).
+      round[k] = select(live, 0, round[k]);
+      pn[k] = select(live, pn[k], 0.0);
+      pt[k] = select(live, pt[k], 0.0);
       live_rows[n_live] = static_cast<std::int32_t>(k);
       near_rows[n_near] = static_cast<std::int32_t>(k);
       n_live += live;

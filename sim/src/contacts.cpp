@@ -1,8 +1,9 @@
 #include "grancorr/sim/contacts.hpp"
 
+#include "branch_free.hpp"
+
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -100,14 +101,6 @@ void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector
 }
 
 namespace {
-// c ? a : b through bit masks, both operands computed: whether a pair is impacting follows no
-// pattern, and the compiler had made the select a branch (perf annotate: a fifth of
-// build_contacts' samples right after it). The same value for any a and b, NaN included.
-inline double select(bool c, double a, double b) noexcept {
-  const std::uint64_t m = 0 - static_cast<std::uint64_t>(c);
-  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & m) | (std::bit_cast<std::uint64_t>(b) & ~m));
-}
-
 // The geometry of every listed pair: separation, |d| and gap (pass 1 of build_contacts).
 void pair_geometry(const Grains& g, const formats::LeesEdwardsBox& box, const PairList& pairs, ContactScratch& pg) {
   const std::size_t np = pairs.size();
@@ -166,6 +159,7 @@ double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const
       const double ux = g.cx[b] - g.cx[a] + law.shear_rate * dy, uy = g.cy[b] - g.cy[a];
       const double un = ux * nx + uy * ny;
       const bool impacting = gap + dt * un <= 0.0;
+      // Impacting or not follows no pattern: without a branch (branch_free.hpp).
       const double tn = select(impacting, std::max(-e * un, -gap / dt), -gap / dt);
       const double wn = g.inv_mass[a] + g.inv_mass[b];
       out.i[r] = static_cast<std::int32_t>(a);

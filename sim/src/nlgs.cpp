@@ -1,6 +1,7 @@
 #include "grancorr/sim/nlgs.hpp"
 
 #include "grancorr/sim/worker_team.hpp"
+#include "branch_free.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -10,9 +11,6 @@
 #include <utility>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <immintrin.h>
-#endif
 
 namespace grancorr::sim {
 
@@ -361,19 +359,6 @@ void colour_range(PackedScratch& w, std::size_t r0, std::size_t r1) {
   for (int c = 0; c < n_colours; ++c) count[c + 1] += count[c];
   std::int32_t* __restrict dest = w.dest.data();
   for (std::size_t k = r0; k < r1; ++k) dest[k] = static_cast<std::int32_t>(r0) + count[colour[k]]++;
-}
-
-// max(0, x) as one instruction. For std::max(0.0, x) the compiler emitted a compare and branch
-// (taken for the about half of the contacts that stay open, unpredictably): at 10⁵ grains the
-// re-steers after that branch drew most of the sweep's samples (perf annotate). The result is the
-// same bits: maxsd(x, 0) returns x if x > 0, else its second operand +0.0 (also for x = −0.0 and
-// for a NaN), as std::max(0.0, x) does.
-inline double max0(double x) noexcept {
-#if defined(__SSE2__)
-  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(x), _mm_setzero_pd()));
-#else
-  return std::max(0.0, x);
-#endif
 }
 
 template <bool Compliant>
