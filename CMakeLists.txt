@@ -21,6 +21,7 @@ include(cmake/Warnings.cmake)
 include(cmake/Revision.cmake)
 
 add_subdirectory(formats)
+add_subdirectory(support)
 add_subdirectory(sim)
 add_subdirectory(analyze)
 
