@@ -1,31 +1,41 @@
 # grancorr_analyze: the analysis library, and grancorr-analyze. Uses formats only.
-# Library: one concept per file (see README, architecture). Add sources to the list of their issue.
+# Library: one concept per file, in concept folders (src/<concept>/, public headers in
+# include/grancorr/analyze/<concept>/); the command line is src/cli/.
 add_library(grancorr_analyze
-  src/frame_source.cpp
-  src/snapshot.cpp
-  src/figure.cpp
-  src/binary_collision.cpp
-  src/kde.cpp
-  src/force_statistics.cpp
-  src/force_clusters.cpp
-  src/correlation_result.cpp
-  src/block_errors.cpp
-  src/helper_threads.cpp
-  src/pair_correlation.cpp
-  src/fft_correlation.cpp
-  src/hybrid_correlation.cpp
-  src/bootstrap.cpp
-  src/linear_fit.cpp
-  src/xi_estimators.cpp
-  src/anisotropy.cpp
-  src/mpi_world.cpp
-  src/state_diagram.cpp
-  src/frame_block_reduction.cpp
-  src/batch_plots.cpp
-  src/batch_row.cpp
-  src/batch_table.cpp
-  src/manifest.cpp
-  src/command_support.cpp
+  # frames/: which frames of which runs an analysis reads, and only the datasets it needs
+  src/frames/frame_source.cpp
+  # correlation/: C(ℓ), C(ℓ,θ) by direct pair sums, FFT and both (hybrid); results and block reduction
+  src/correlation/correlation_result.cpp
+  src/correlation/pair_correlation.cpp
+  src/correlation/fft_correlation.cpp
+  src/correlation/hybrid_correlation.cpp
+  src/correlation/frame_block_reduction.cpp
+  # xi/: correlation-length estimators and the anisotropy ξ(θ)
+  src/xi/xi_estimators.cpp
+  src/xi/anisotropy.cpp
+  # forces/: binary-collision forces, P(f) and f_max, force clusters
+  src/forces/binary_collision.cpp
+  src/forces/force_statistics.cpp
+  src/forces/force_clusters.cpp
+  # stats/: block errors, bootstrap, linear fits, kernel density estimates
+  src/stats/block_errors.cpp
+  src/stats/bootstrap.cpp
+  src/stats/linear_fit.cpp
+  src/stats/kde.cpp
+  # batch/: one row per run, the table across runs, the state diagram, the sweep manifest
+  src/batch/batch_row.cpp
+  src/batch/batch_table.cpp
+  src/batch/state_diagram.cpp
+  src/batch/manifest.cpp
+  # pictures/: figures (PLplot), frame snapshots (cairo), batch-table plots
+  src/pictures/figure.cpp
+  src/pictures/snapshot.cpp
+  src/pictures/batch_plots.cpp
+  # parallel/: helper threads and the MPI world
+  src/parallel/helper_threads.cpp
+  src/parallel/mpi_world.cpp
+  # interim: read by batch/ until the results contract lives in formats/
+  src/cli/command_support.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
@@ -38,22 +48,22 @@ set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_I
 
 # The executable: main.cpp dispatches to one NAME_command.cpp per subcommand.
 add_executable(grancorr-analyze
-  src/main.cpp
-  src/info_command.cpp
-  src/snapshot_command.cpp
-  src/plot_command.cpp
-  src/corr_command.cpp
-  src/forces_command.cpp
-  src/xi_command.cpp
-  src/aniso_command.cpp
-  src/run_subcommand.cpp
-  src/batch_run.cpp
-  src/batch_command.cpp
+  src/cli/main.cpp
+  src/cli/info_command.cpp
+  src/cli/snapshot_command.cpp
+  src/cli/plot_command.cpp
+  src/cli/corr_command.cpp
+  src/cli/forces_command.cpp
+  src/cli/xi_command.cpp
+  src/cli/aniso_command.cpp
+  src/cli/run_subcommand.cpp
+  src/cli/batch_run.cpp
+  src/cli/batch_command.cpp
 )
 target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr-analyze)
 
 install(TARGETS grancorr_analyze grancorr-analyze EXPORT grancorrTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-# The direct pair kernel needs sqrt without errno to vectorise (corr, issue 4).
-set_source_files_properties(src/pair_correlation.cpp src/fft_correlation.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The direct pair kernel needs sqrt without errno to vectorise.
+set_source_files_properties(src/correlation/pair_correlation.cpp src/correlation/fft_correlation.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -8,6 +8,8 @@ function(grancorr_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE grancorr_catch_main ${T_LIBS})
+  # Tests include their shared helpers from the tests root: "common/temp_dir.hpp", "formats/random_run.hpp".
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE GRANCORR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              GRANCORR_BINARY_DIR="${CMAKE_BINARY_DIR}")
   grancorr_warnings(${name})

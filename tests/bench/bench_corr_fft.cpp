@@ -26,10 +26,10 @@
 #include <CLI/CLI.hpp>
 
 #include "../analyze/test_corr_support.hpp"
-#include "grancorr/analyze/fft_correlation.hpp"
-#include "grancorr/analyze/frame_source.hpp"
-#include "grancorr/analyze/hybrid_correlation.hpp"
-#include "grancorr/analyze/pair_correlation.hpp"
+#include "grancorr/analyze/correlation/fft_correlation.hpp"
+#include "grancorr/analyze/frames/frame_source.hpp"
+#include "grancorr/analyze/correlation/hybrid_correlation.hpp"
+#include "grancorr/analyze/correlation/pair_correlation.hpp"
 
 using namespace grancorr::analyze;
 

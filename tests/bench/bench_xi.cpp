@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "../analyze/test_xi_synthetic.hpp"
-#include "grancorr/analyze/xi_estimators.hpp"
+#include "grancorr/analyze/xi/xi_estimators.hpp"
 
 using namespace grancorr::analyze;
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../support/temp_dir.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
-#include "random_run.hpp"
+#include "formats/random_run.hpp"
 
 using namespace grancorr;
 

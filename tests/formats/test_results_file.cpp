@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../support/temp_dir.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/formats/error.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/version.hpp"

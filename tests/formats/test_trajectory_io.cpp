@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "../support/temp_dir.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
-#include "random_run.hpp"
+#include "formats/random_run.hpp"
 
 using namespace grancorr;
 using formats::Element;

@@ -11,9 +11,9 @@
 #include <sstream>
 #include <thread>
 
-#include "../support/mpirun.hpp"
-#include "../support/run_command.hpp"
-#include "../support/temp_dir.hpp"
+#include "common/mpirun.hpp"
+#include "common/run_command.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 

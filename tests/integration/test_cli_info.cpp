@@ -3,9 +3,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../formats/random_run.hpp"
-#include "../support/run_command.hpp"
-#include "../support/temp_dir.hpp"
+#include "formats/random_run.hpp"
+#include "common/run_command.hpp"
+#include "common/temp_dir.hpp"
 
 using namespace grancorr;
 

@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../formats/random_run.hpp"
-#include "../support/batch_table.hpp"
-#include "../support/run_command.hpp"
-#include "../support/temp_dir.hpp"
+#include "formats/random_run.hpp"
+#include "common/batch_table.hpp"
+#include "common/run_command.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 using namespace grancorr;

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "../support/run_command.hpp"
-#include "../support/temp_dir.hpp"
+#include "common/run_command.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/sim/sweep.hpp"
 #include "test_cli_sweep_support.hpp"
 

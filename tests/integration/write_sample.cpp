@@ -6,7 +6,7 @@
 #include <exception>
 #include <string>
 
-#include "../formats/random_run.hpp"
+#include "formats/random_run.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
 
 int main(int argc, char** argv) {

@@ -8,8 +8,8 @@
 #include <random>
 #include <set>
 
-#include "../formats/random_run.hpp"
-#include "../support/temp_dir.hpp"
+#include "formats/random_run.hpp"
+#include "common/temp_dir.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
 
 using namespace grancorr;

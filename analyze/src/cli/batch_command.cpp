@@ -1,0 +1,472 @@
+// grancorr-analyze batch RUNS...|--manifest FILE: the per-run analyses (corr, xi, aniso, forces, by
+// the subcommands themselves) over many runs, one results file per run, skipped when up to date,
+// in parallel (forked children, or MPI ranks under mpirun), and one table with the quantities
+// derived across runs (ν_bc, ν_c). Usage, columns and rules: analyze/README-batch.md.
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "batch_run.hpp"
+#include "command_support.hpp"
+#include "commands.hpp"
+#include "grancorr/analyze/batch/batch_table.hpp"
+#include "grancorr/analyze/batch/manifest.hpp"
+#include "grancorr/analyze/parallel/mpi_world.hpp"
+#include "grancorr/formats/results_file.hpp"
+#include "run_subcommand.hpp"
+
+namespace grancorr::analyze {
+
+namespace {
+
+struct BatchOptions {
+  std::vector<std::string> runs;
+  std::string manifest;
+  std::string analyses = "corr,xi,aniso,forces";
+  std::string output = "batch.h5";
+  std::string results_dir;
+  std::string xi_el;
+  int jobs = 0;
+  std::string corr_args, xi_args, aniso_args, forces_args;
+  bool json = false;
+  bool quiet = false;
+};
+
+// What happened to one run.
+struct Outcome {
+  enum class Kind { pending, computed, skipped, failed } kind = Kind::pending;
+  std::string error;
+};
+
+const char* kind_name(Outcome::Kind k) {
+  switch (k) {
+    case Outcome::Kind::computed: return "computed";
+    case Outcome::Kind::skipped: return "skipped";
+    case Outcome::Kind::failed: return "failed";
+    case Outcome::Kind::pending: break;
+  }
+  return "pending";
+}
+
+Outcome::Kind kind_of(const std::string& s) {
+  if (s == "computed") return Outcome::Kind::computed;
+  if (s == "skipped") return Outcome::Kind::skipped;
+  return Outcome::Kind::failed;
+}
+
+std::vector<std::string> parse_analyses(const std::string& list) {
+  static const std::vector<std::string> known = {"corr", "xi", "aniso", "forces"};
+  std::set<std::string> asked;
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', pos), list.size());
+    const std::string a = list.substr(pos, comma - pos);
+    if (std::find(known.begin(), known.end(), a) == known.end())
+      throw std::runtime_error("--analyses " + list + ": unknown analysis '" + a + "' (corr, xi, aniso, forces)");
+    asked.insert(a);
+    pos = comma + 1;
+  }
+  if (asked.count("xi") || asked.count("aniso")) asked.insert("corr");  // both read /corr
+  std::vector<std::string> out;
+  for (const auto& k : known)
+    if (asked.count(k)) out.push_back(k);
+  return out;
+}
+
+void check_xi_el(const std::string& x) {
+  if (x.empty()) return;
+  try {
+    std::size_t pos = 0;
+    const double v = std::stod(x, &pos);
+    if (pos == x.size()) {
+      if (!(v > 0) || !std::isfinite(v)) throw std::runtime_error("--xi-el " + x + ": must be a positive length");
+      return;
+    }
+  } catch (const std::invalid_argument&) {
+  } catch (const std::out_of_range&) {
+  }
+  if (!std::filesystem::exists(x)) throw std::runtime_error("--xi-el " + x + ": neither a number nor an existing file");
+  const formats::ResultsReader r(x);
+  if (!r.exists("/corr") && !r.exists("/xi"))
+    throw std::runtime_error("--xi-el " + x + ": neither /xi nor /corr: not a grancorr results file");
+}
+
+std::string results_path(const std::string& run, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(run);
+  std::string stem = p.filename().string();
+  if (stem.size() > 3 && stem.ends_with(".h5")) stem.resize(stem.size() - 3);
+  const fs::path d = dir.empty() ? p.parent_path() : fs::path(dir);
+  return (d / (stem + ".results.h5")).string();
+}
+
+std::string duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto t = static_cast<long>(std::lround(s));
+  return t >= 3600 ? fmt::format("{}h{:02}m", t / 3600, t / 60 % 60) : fmt::format("{}m{:02}s", t / 60, t % 60);
+}
+
+// Runs done/total, the run last started, ETA; on stderr, only on a terminal.
+class Progress {
+ public:
+  Progress(std::size_t total, bool on) : total_(total), on_(on && ::isatty(STDERR_FILENO)), start_(clock::now()) {}
+  void update(std::size_t done, std::size_t failed, const std::string& current) {
+    if (!on_) return;
+    const double el = std::chrono::duration<double>(clock::now() - start_).count();
+    const double eta = done ? el / static_cast<double>(done) * static_cast<double>(total_ - done) : std::numeric_limits<double>::quiet_NaN();
+    std::fprintf(stderr, "\r\033[Kbatch: %zu/%zu runs done (%zu failed), ETA %s, now: %s", done, total_, failed,
+                 duration(eta).c_str(), current.c_str());
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (on_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  std::size_t total_;
+  bool on_;
+  clock::time_point start_;
+};
+
+Outcome run_in_process(const BatchRunSpec& spec) {
+  try {
+    return {process_run(spec) == RunOutcome::skipped ? Outcome::Kind::skipped : Outcome::Kind::computed, ""};
+  } catch (const std::exception& e) {
+    const std::string what = e.what();  // most messages already start with the file's name
+    return {Outcome::Kind::failed, what.rfind(spec.run, 0) == 0 ? what : spec.run + ": " + what};
+  }
+}
+
+// Up to `jobs` runs at a time, each in a forked child (HDF5 here is not thread-safe; a child also
+// isolates a crash on a corrupt file). A child reports "KIND\tmessage" through a pipe.
+void run_forked(const std::vector<BatchRunSpec>& specs, const std::vector<std::size_t>& todo, int jobs,
+                std::vector<Outcome>& out, Progress& progress, std::size_t& done, std::size_t& failed) {
+  struct Child {
+    std::size_t index;
+    int fd;
+  };
+  std::map<pid_t, Child> running;
+  std::size_t next = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
+      const std::size_t i = todo[next++];
+      int fds[2];
+      if (::pipe(fds) != 0) throw std::runtime_error(std::string("cannot create a pipe: ") + std::strerror(errno));
+      std::fflush(stdout);
+      std::fflush(stderr);
+      const pid_t pid = ::fork();
+      if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
+      if (pid == 0) {
+        // A child ends with the batch (e.g. killed): no orphan keeps writing while a rerun redoes its run.
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() == 1) ::_exit(4);  // the parent died before prctl took effect
+        ::close(fds[0]);
+        const Outcome o = run_in_process(specs[i]);
+        std::string msg = std::string(kind_name(o.kind)) + "\t" + o.error.substr(0, 3500);
+        for (char& c : msg)
+          if (c == '\n') c = ' ';
+        const ssize_t w = ::write(fds[1], msg.data(), msg.size());
+        ::close(fds[1]);
+        ::_exit(w == static_cast<ssize_t>(msg.size()) ? 0 : 3);
+      }
+      ::close(fds[1]);
+      running[pid] = {i, fds[0]};
+      progress.update(done, failed, specs[i].run);
+    }
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const Child c = it->second;
+    running.erase(it);
+    std::string msg;
+    char buf[4096];
+    ssize_t n = 0;
+    while ((n = ::read(c.fd, buf, sizeof buf)) > 0) msg.append(buf, static_cast<std::size_t>(n));
+    ::close(c.fd);
+    Outcome& o = out[c.index];
+    if (WIFSIGNALED(status)) {
+      o = {Outcome::Kind::failed, fmt::format("{}: the analysis crashed (signal {}: {})", specs[c.index].run,
+                                              WTERMSIG(status), ::strsignal(WTERMSIG(status)))};
+    } else if (const auto tab = msg.find('\t'); tab == std::string::npos || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      o = {Outcome::Kind::failed, specs[c.index].run + ": the analysis process ended without a result"};
+    } else {
+      o = {kind_of(msg.substr(0, tab)), msg.substr(tab + 1)};
+    }
+    ++done;
+    if (o.kind == Outcome::Kind::failed) ++failed;
+    progress.update(done, failed, specs[c.index].run);
+  }
+}
+
+// Under mpirun: rank r takes runs r, r + R, r + 2R, ... (deterministic), in-process (no fork under
+// MPI); rank 0 gathers the outcomes.
+void run_mpi(const MpiWorld& mpi, const std::vector<BatchRunSpec>& specs, const std::vector<std::size_t>& todo,
+             std::vector<Outcome>& out) {
+  std::vector<std::string> mine;
+  for (std::size_t k = static_cast<std::size_t>(mpi.rank()); k < todo.size(); k += static_cast<std::size_t>(mpi.size())) {
+    const Outcome o = run_in_process(specs[todo[k]]);
+    mine.push_back(fmt::format("{}\t{}\t{}", todo[k], kind_name(o.kind), o.error));
+  }
+  const auto all = mpi.gather(mine);
+  mpi.barrier();
+  for (const auto& s : all) {
+    const auto a = s.find('\t'), b = s.find('\t', a + 1);
+    out.at(std::stoul(s.substr(0, a))) = {kind_of(s.substr(a + 1, b - a - 1)), s.substr(b + 1)};
+  }
+}
+
+nlohmann::json options_json(const BatchOptions& o, const std::vector<std::string>& analyses) {
+  return {{"runs", o.runs},          {"manifest", o.manifest},     {"analyses", analyses},
+          {"output", o.output},      {"results_dir", o.results_dir}, {"xi_el", o.xi_el},
+          {"corr_args", o.corr_args}, {"xi_args", o.xi_args},      {"aniso_args", o.aniso_args},
+          {"forces_args", o.forces_args}};
+}
+
+void run_batch(BatchOptions o, CommandContext& ctx) {
+  const MpiWorld* mpi = ctx.mpi && ctx.mpi->parallel() ? ctx.mpi : nullptr;
+  // --- Everything checked before any work: a bad option writes nothing (exit 2).
+  if (!o.runs.empty() && !o.manifest.empty()) throw std::runtime_error("give runs or --manifest, not both");
+  std::vector<ManifestEntry> entries;
+  if (!o.manifest.empty())
+    entries = read_manifest(o.manifest);
+  else
+    for (const auto& r : o.runs) entries.push_back(ManifestEntry{r, "", std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()});
+  if (entries.empty()) throw std::runtime_error(o.manifest.empty() ? "no runs given" : "--manifest " + o.manifest + ": no runs");
+  const auto analyses = parse_analyses(o.analyses);
+  if (o.jobs < 0) throw std::runtime_error("-j " + std::to_string(o.jobs) + ": must be >= 1");
+  // The cores this process may use (e.g. a batch allocation), not all of the node's.
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  const int cores = ::sched_getaffinity(0, sizeof cpus, &cpus) == 0
+                        ? std::max(1, CPU_COUNT(&cpus))
+                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = o.jobs > 0 ? o.jobs : cores;
+  check_xi_el(o.xi_el);
+  if (!o.results_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.results_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.results_dir))
+      throw std::runtime_error("--results-dir " + o.results_dir + ": cannot create the directory");
+  }
+  const TablePaths table = table_paths(o.output);
+  {
+    const auto parent = std::filesystem::path(table.h5).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw std::runtime_error("-o " + o.output + ": the directory " + parent.string() + " does not exist");
+  }
+  const std::string probe_run = entries.front().path, probe_out = "batch-options-check.results.h5";
+  auto with = [](std::vector<std::string> a, const std::string& extra) {
+    for (auto& s : split_arguments(extra)) a.push_back(std::move(s));
+    return a;
+  };
+  auto uses = [&](const char* a) { return std::find(analyses.begin(), analyses.end(), a) != analyses.end(); };
+  if (!o.corr_args.empty() && uses("corr"))
+    check_subcommand_args(add_corr_command, with({"corr", probe_run, "-o", probe_out}, o.corr_args), "--corr-args '" + o.corr_args + "'");
+  if (!o.xi_args.empty() && uses("xi"))
+    check_subcommand_args(add_xi_command, with({"xi", probe_out}, o.xi_args), "--xi-args '" + o.xi_args + "'");
+  if (!o.aniso_args.empty() && uses("aniso"))
+    check_subcommand_args(add_aniso_command, with({"aniso", probe_out}, o.aniso_args), "--aniso-args '" + o.aniso_args + "'");
+  if (!o.forces_args.empty() && uses("forces"))
+    check_subcommand_args(add_forces_command, with({"forces", probe_run, "-o", probe_out}, o.forces_args),
+                          "--forces-args '" + o.forces_args + "'");
+  // Several runs at once: one thread each; a single run at a time (-j 1, or one run) keeps corr's default.
+  const bool children_single_threaded = mpi ? false : std::min<std::size_t>(static_cast<std::size_t>(jobs), entries.size()) > 1;
+  const int threads = mpi ? std::max(1, cores / std::max(1, mpi->node_size())) : (children_single_threaded ? 1 : 0);
+  std::vector<BatchRunSpec> specs;
+  std::map<std::string, std::string> result_owner;
+  for (const auto& e : entries) {
+    BatchRunSpec s;
+    s.run = e.path;
+    s.results = results_path(e.path, o.results_dir);
+    s.analyses = analyses;
+    s.corr_args = o.corr_args;
+    s.xi_args = o.xi_args;
+    s.aniso_args = o.aniso_args;
+    s.forces_args = o.forces_args;
+    s.xi_el = o.xi_el;
+    s.threads = threads;
+    s.command_line = ctx.command_line;
+    const auto [it, fresh] = result_owner.emplace(s.results, s.run);
+    if (!fresh)
+      throw std::runtime_error("runs " + it->second + " and " + s.run + " would share the results file " + s.results +
+                               " (use distinct file names, or list a run once)");
+    specs.push_back(s);
+  }
+
+  // --- The runs.
+  std::vector<Outcome> outcomes(specs.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const auto& st = entries[i].sweep_status;
+    if (!st.empty() && st != "done")
+      outcomes[i] = {Outcome::Kind::failed, specs[i].run + ": the sweep lists this run as " + st + ", not done"};
+    else
+      todo.push_back(i);
+  }
+  const bool root = !mpi || mpi->rank() == 0;
+  if (mpi) {
+    run_mpi(*mpi, specs, todo, outcomes);
+  } else {
+    Progress progress(specs.size(), !o.quiet);
+    std::size_t done = specs.size() - todo.size(), failed = done;
+    run_forked(specs, todo, std::max(1, std::min<int>(jobs, static_cast<int>(todo.size()))), outcomes, progress, done, failed);
+    progress.finish();
+  }
+
+  // --- The table, by rank 0 alone, from the results files.
+  int code = 0;
+  std::string table_error;
+  if (root) {
+    try {
+      std::vector<BatchRow> rows(specs.size());
+      std::size_t computed = 0, skipped = 0, failed = 0;
+      for (std::size_t i = 0; i < specs.size(); ++i) {
+        BatchRow& row = rows[i];
+        row.path = specs[i].run;
+        Outcome oc = outcomes[i];
+        if (oc.kind != Outcome::Kind::failed) {
+          try {
+            read_run_parameters(specs[i].run, row);
+            read_run_results(specs[i].results, analyses, row);
+          } catch (const std::exception& e) {
+            oc = {Outcome::Kind::failed, specs[i].run + ": reading back the results: " + e.what()};
+          }
+        }
+        if (oc.kind == Outcome::Kind::failed) {
+          row = BatchRow{};
+          row.path = specs[i].run;
+          try {
+            read_run_parameters(specs[i].run, row);  // what can still be said about it
+          } catch (const std::exception&) {
+            row.values = BatchRow{}.values;
+          }
+          if (std::isnan(row.get("nu"))) row.set("nu", entries[i].nu);
+          if (std::isnan(row.get("e"))) row.set("e", entries[i].e);
+          if (std::isnan(row.get("mu"))) row.set("mu", entries[i].mu);
+          row.status = "failed";
+          row.error = oc.error;
+          ++failed;
+        } else {
+          row.status = "ok";
+          (oc.kind == Outcome::Kind::skipped ? skipped : computed)++;
+        }
+      }
+      const BatchDerived derived = derive_across_runs(rows);
+      std::vector<std::string> inputs;
+      for (const auto& s : specs)
+        if (std::filesystem::exists(s.run)) inputs.push_back(s.run);
+      if (!o.manifest.empty()) inputs.push_back(o.manifest);
+      const formats::Provenance p = make_provenance("batch", ctx.command_line, options_json(o, analyses), inputs);
+      const std::string xi_el_source =
+          o.xi_el.empty() ? fmt::format("default: {} x the run's mean diameter (binary-collision estimate for "
+                                        "Delta = 0.26 sigma, REFERENCES 1; pass --xi-el for another size distribution)",
+                                        default_xi_el_over_sigma)
+                          : "--xi-el " + o.xi_el;
+      write_batch_table(table, rows, derived, p,
+                        {{"xi_el_source", xi_el_source},
+                         {"nu_bc_method", "first upward crossing of xi/xi_el = 1.25 along nu of the linear interpolant "
+                                          "(per e, mu); error propagated from the two bracketing points"},
+                         {"nu_c_method", "weighted fit xi = A (nu_c - nu)^-alpha (GSL multifit_nlinear) over the network points "
+                                         "(xi/xi_el >= 1.25), >= 4 of them; errors from the covariance, not rescaled "
+                                         "(chi2_dof reported); NaN with a note when nu_c - max nu <= 2x its error or "
+                                         "alpha < 2 sigma"}});
+      code = failed > 0 ? 1 : 0;
+      if (o.json) {
+        std::FILE* f = std::fopen(table.json.c_str(), "rb");
+        if (f) {
+          char buf[65536];
+          std::size_t n = 0;
+          while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) std::fwrite(buf, 1, n, stdout);
+          std::fclose(f);
+        }
+      } else {
+        std::printf("batch: %zu runs: %zu computed, %zu up to date (skipped), %zu failed\n", specs.size(), computed,
+                    skipped, failed);
+        for (const auto& r : rows)
+          if (r.status == "failed") std::printf("  failed: %s\n", r.error.c_str());
+        for (const auto& t : derived.nu_bc)
+          std::printf("  e = %g, mu = %g: nu_bc = %s (%zu points)\n", t.e, t.mu,
+                      std::isfinite(t.nu_bc) ? fmt::format("{:.4f} ± {:.4f}", t.nu_bc, t.nu_bc_err).c_str() : "none",
+                      t.points);
+        for (const auto& d : derived.nu_c)
+          std::printf("  e = %g, mu = %g: nu_c = %s\n", d.e, d.mu,
+                      std::isfinite(d.nu_c)
+                          ? fmt::format("{:.4f} ± {:.4f}, alpha = {:.3f} ± {:.3f}, chi2/dof = {:.3g} ({} network points)", d.nu_c,
+                                        d.nu_c_err, d.alpha, d.alpha_err, d.chi2_dof, d.points).c_str()
+                          : ("none (" + d.note + ")").c_str());
+        std::printf("table: %s, %s, %s\n", table.h5.c_str(), table.csv.c_str(), table.json.c_str());
+      }
+    } catch (const std::exception& e) {
+      table_error = e.what();
+      code = 2;
+    }
+  }
+  if (mpi) code = mpi->all_max(code);  // every rank ends with rank 0's code
+  if (!table_error.empty()) throw std::runtime_error(table_error);
+  if (code == 2) throw std::runtime_error("the table was not written (see rank 0)");
+  ctx.exit_code = code;
+}
+
+}  // namespace
+
+void add_batch_command(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<BatchOptions>();
+  auto* sub = app.add_subcommand(
+      "batch",
+      "The per-run analyses over many runs: for each run the subcommands corr, xi, aniso, forces exactly as\n"
+      "a user calls them, into DIR/<run-stem>.results.h5 (skipped when up to date), then one table (HDF5, CSV,\n"
+      "JSON) with a row per run and nu_bc, nu_c per (e, mu). Parallel: -j children, or the ranks of mpirun.\n"
+      "Exit code 0: all runs ok; 1: some failed (their rows say why); 2: bad options, nothing done.\n"
+      "See analyze/README-batch.md.");
+  sub->add_option("runs", o->runs, "Trajectory files (H5MD, grancorr layout)");
+  sub->add_option("--manifest", o->manifest,
+                  "The runs from a file: sweep.json of `grancorr-sim sweep` (paths relative to it), or text, one path "
+                  "per line, # comments");
+  sub->add_option("--analyses", o->analyses, "Comma-separated subset of corr,xi,aniso,forces (xi and aniso imply corr)")
+      ->capture_default_str();
+  sub->add_option("-o,--output", o->output, "Table TABLE.h5; TABLE.csv and TABLE.json are written beside it")
+      ->capture_default_str();
+  sub->add_option("--results-dir", o->results_dir,
+                  "Directory of the per-run results files <run-stem>.results.h5 (default: beside each run)");
+  sub->add_option("--xi-el", o->xi_el,
+                  "Elastic reference length for xi/xi_el, as `xi --xi-el`: a length (the run's length unit), or the results file of a dilute "
+                  "reference run (default: 1.013 x the run's mean diameter, flagged in the table)");
+  sub->add_option("-j,--jobs", o->jobs,
+                  "Runs at once, each in a child process with --threads 1 when > 1 (default: the cores this process may use); ignored under "
+                  "mpirun (one run at a time per rank)");
+  sub->add_option("--corr-args", o->corr_args, "Extra options of the corr step, e.g. \"--method fft --dl 0.05\"");
+  sub->add_option("--xi-args", o->xi_args, "Extra options of the xi step, e.g. \"--bootstrap 200\"");
+  sub->add_option("--aniso-args", o->aniso_args, "Extra options of the aniso step");
+  sub->add_option("--forces-args", o->forces_args, "Extra options of the forces step, e.g. \"--frames 10::\"");
+  sub->add_flag("--json", o->json, "Print the table as JSON on stdout instead of the summary");
+  sub->add_flag("-q,--quiet", o->quiet, "No progress line on stderr");
+  sub->callback([o, &ctx] { run_batch(*o, ctx); });
+}
+
+}  // namespace grancorr::analyze

@@ -1,0 +1,472 @@
+// grancorr-analyze xi RESULTS.h5: the correlation-length estimators of issue 5 side by side, from
+// the /corr group that `grancorr-analyze corr` stored (analyze/README-corr.md), without
+// recomputing C. Writes the group /xi (analyze/README-xi.md) and prints a comparison table.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "command_support.hpp"
+#include "commands.hpp"
+#include "run_subcommand.hpp"
+#include "grancorr/analyze/xi/xi_estimators.hpp"
+#include "grancorr/formats/results_file.hpp"
+
+namespace grancorr::analyze {
+
+namespace {
+
+struct XiCommandOptions {
+  std::string input;
+  std::string estimators = "all";
+  std::string xi_el;  // VALUE or REF.h5
+  std::string normalisation = "eq2";
+  double lmin = std::numeric_limits<double>::quiet_NaN();
+  double lmax = std::numeric_limits<double>::quiet_NaN();
+  std::string lmax_rule = "all";
+  double kmin = std::numeric_limits<double>::quiet_NaN();
+  double kmax = std::numeric_limits<double>::quiet_NaN();
+  double noise_sigma = 3.0;
+  std::size_t noise_run = 10;
+  double max_cutoff_change = 0.5;
+  bool oz_no_background = false;
+  std::size_t bootstrap = 400;
+  std::uint64_t seed = 20261214;
+  std::string output;
+  std::string corr_args;  // extra options for the corr step when the input is a trajectory
+  bool json = false;
+};
+
+nlohmann::json options_json(const XiCommandOptions& o) {
+  return {{"input", o.input},         {"estimators", o.estimators},   {"xi_el", o.xi_el},
+          {"normalisation", o.normalisation}, {"lmin", num(o.lmin)},   {"lmax", num(o.lmax)},
+          {"lmax_rule", o.lmax_rule}, {"kmin", num(o.kmin)},          {"kmax", num(o.kmax)},
+          {"noise_sigma", o.noise_sigma}, {"noise_run", o.noise_run}, {"max_cutoff_change", o.max_cutoff_change}, {"oz_background", !o.oz_no_background},
+          {"bootstrap", o.bootstrap}, {"seed", o.seed},               {"output", o.output}};
+}
+
+// The isotropic C(ℓ) (or C_pair) of a results file, with its block samples when stored.
+Curve read_c_of_l(const formats::ResultsReader& r, const std::string& file, bool pair) {
+  if (!r.exists("/corr")) bad(file, "/corr", "no correlation results in this file (run `grancorr-analyze corr`)");
+  Curve c;
+  c.x = read_vector(r, file, "/corr/l_centers", 0);
+  const std::size_t n = c.x.size();
+  c.edges = read_vector(r, file, "/corr/l_edges", n + 1);
+  const std::string name = pair ? "C_pair" : "C";
+  c.y = read_vector(r, file, "/corr/" + name, n);
+  c.se = read_vector(r, file, "/corr/" + name + "_err", n);
+  const std::string bl = "/corr/blocks/" + name;
+  if (r.exists(bl)) {
+    auto b = r.read(bl);
+    if (b.shape.size() != 2 || b.shape[1] != n)
+      bad(file, bl, fmt::format("expected shape [blocks, {}], found {} values", n, b.data.size()));
+    c.blocks.assign(b.shape[0], std::vector<double>(n));
+    for (std::size_t k = 0; k < b.shape[0]; ++k)
+      for (std::size_t i = 0; i < n; ++i) c.blocks[k][i] = b.data[k * n + i];
+    if (r.exists("/corr/blocks/frames")) c.block_weights = read_vector(r, file, "/corr/blocks/frames", b.shape[0]);
+  }
+  try {
+    c.validate(file + ": /corr/" + name);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  return c;
+}
+
+std::optional<Curve> read_s_of_k(const formats::ResultsReader& r, const std::string& file) {
+  if (!r.exists("/corr/sk/S")) return std::nullopt;
+  Curve s;
+  s.x = read_vector(r, file, "/corr/sk/k_centers", 0);
+  const std::size_t n = s.x.size();
+  s.edges = read_vector(r, file, "/corr/sk/k_edges", n + 1);
+  s.y = read_vector(r, file, "/corr/sk/S", n);
+  s.se = read_vector(r, file, "/corr/sk/S_err", n);
+  if (r.exists("/corr/blocks/S")) {
+    auto b = r.read("/corr/blocks/S");
+    if (b.shape.size() == 2 && b.shape[1] == n) {
+      s.blocks.assign(b.shape[0], std::vector<double>(n));
+      for (std::size_t k = 0; k < b.shape[0]; ++k)
+        for (std::size_t i = 0; i < n; ++i) s.blocks[k][i] = b.data[k * n + i];
+      if (r.exists("/corr/blocks/frames")) s.block_weights = read_vector(r, file, "/corr/blocks/frames", b.shape[0]);
+    }
+  }
+  try {
+    s.validate(file + ": /corr/sk/S");
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  return s;
+}
+
+struct Row {
+  XiEstimate est;
+  std::optional<XiRatio> ratio;
+  double xi_el = std::numeric_limits<double>::quiet_NaN(), xi_el_se = std::numeric_limits<double>::quiet_NaN();
+};
+
+XiOptions xi_options(const XiCommandOptions& o, Estimator e) {
+  XiOptions x;
+  const bool k = uses_structure_factor(e);
+  x.x_min = k ? o.kmin : o.lmin;
+  x.x_max = k ? o.kmax : o.lmax;
+  x.lmax_rule = parse_lmax_rule(o.lmax_rule);
+  x.noise_sigma = o.noise_sigma;
+  x.noise_run = o.noise_run;
+  x.max_cutoff_change = o.max_cutoff_change;
+  x.oz_background = !o.oz_no_background;
+  x.bootstrap = o.bootstrap > 0;
+  x.bootstrap_options.replicates = o.bootstrap;
+  x.bootstrap_options.seed = o.seed;
+  return x;
+}
+
+// Runs the estimators on one results file.
+std::vector<XiEstimate> estimate_all(const std::string& file, const XiCommandOptions& o,
+                                     const std::vector<Estimator>& list, CutoffScan* scan, std::size_t* blocks) {
+  formats::ResultsReader r(file);
+  const Curve c = read_c_of_l(r, file, o.normalisation == "pair");
+  if (blocks) *blocks = c.blocks.size();
+  const std::optional<Curve> s = read_s_of_k(r, file);
+  std::vector<XiEstimate> out;
+  for (Estimator e : list) {
+    if (uses_structure_factor(e) && !s) {
+      XiEstimate na;
+      na.estimator = e;
+      na.not_applicable = "no S(k) in /corr/sk (the FFT method stores it: corr --method fft)";
+      out.push_back(na);
+      continue;
+    }
+    out.push_back(estimate_xi(e, uses_structure_factor(e) ? *s : c, xi_options(o, e)));
+  }
+  if (scan) *scan = integral_ratio_cutoff_scan(c, xi_options(o, Estimator::integral_ratio));
+  return out;
+}
+
+double attr_double(const formats::ResultsReader& r, const std::string& obj, const std::string& name) {
+  return number_attribute(r, obj, name).value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
+// ξ_el per estimator: a number (the same for all), or from a reference results file (its stored
+// /xi when present, else computed from its /corr with the same options).
+struct XiEl {
+  std::string source;
+  std::string warning;  // e.g. a reference binned differently
+  std::vector<std::pair<double, double>> per_estimator;  // value, se (NaN: not available)
+};
+
+XiEl resolve_xi_el(const XiCommandOptions& o, const std::vector<Estimator>& list) {
+  XiEl el;
+  if (o.xi_el.empty()) return el;
+  std::size_t pos = 0;
+  double v = 0;
+  bool is_number = false;
+  try {
+    v = std::stod(o.xi_el, &pos);
+    is_number = pos == o.xi_el.size();
+  } catch (const std::exception&) {
+    is_number = false;
+  }
+  if (is_number) {
+    if (!(v > 0) || !std::isfinite(v)) throw std::runtime_error("--xi-el " + o.xi_el + ": must be a positive length");
+    el.source = "value " + o.xi_el;
+    el.per_estimator.assign(list.size(), {v, 0.0});
+    return el;
+  }
+  el.source = o.xi_el;
+  const auto nan = std::numeric_limits<double>::quiet_NaN();
+  {
+    formats::ResultsReader r(o.xi_el);
+    if (!r.exists("/corr") && !r.exists("/xi")) {
+      if (r.exists("/h5md"))
+        throw std::runtime_error(o.xi_el +
+                                 ": a trajectory; run `grancorr-analyze corr` on it first and pass its results file");
+      throw std::runtime_error(o.xi_el + ": neither /xi nor /corr: not a grancorr results file");
+    }
+    if (!r.exists("/corr")) {
+      for (Estimator e : list) {
+        const std::string g = "/xi/" + std::string(estimator_name(e));
+        if (r.exists(g) && attr_double(r, g, "applicable") == 1.0)
+          el.per_estimator.emplace_back(attr_double(r, g, "value"), attr_double(r, g, "standard_error"));
+        else
+          el.per_estimator.emplace_back(nan, nan);
+      }
+      el.source += " (/xi)";
+      return el;
+    }
+  }
+  {
+    // ξ_el depends on the binning (the paper's 0.785σ is a binning convention): compare dℓ.
+    formats::ResultsReader ri(o.input), rr(o.xi_el);
+    if (ri.exists("/corr") && rr.exists("/corr")) {
+      const double a = attr_double(ri, "/corr", "dl"), b = attr_double(rr, "/corr", "dl");
+      if (std::isfinite(a) && std::isfinite(b) && std::abs(a - b) > 1e-9 * std::max(std::abs(a), std::abs(b)))
+        el.warning = fmt::format("warning: the reference was binned with dl = {:g}, the input with dl = {:g}; "
+                                 "xi_el should come from the same binning",
+                                 b, a);
+    }
+  }
+  const auto ref = estimate_all(o.xi_el, o, list, nullptr, nullptr);
+  for (const auto& e : ref)
+    el.per_estimator.emplace_back(e.value.value_or(nan), e.applicable() ? e.standard_error : nan);
+  el.source += " (/corr, same options)";
+  return el;
+}
+
+std::string fmt_num(double v, int prec = 4) { return std::isfinite(v) ? fmt::format("{:.{}g}", v, prec) : "-"; }
+
+void print_table(const std::vector<Row>& rows, const XiCommandOptions& o, const XiEl& el, const CutoffScan& scan,
+                 std::size_t blocks) {
+  std::printf("%s: correlation lengths from /corr/%s (%s), %zu block samples\n", o.input.c_str(),
+              o.normalisation == "pair" ? "C_pair" : "C",
+              o.normalisation == "pair" ? "per-pair normalisation" : "Eq. 2, area-normalised", blocks);
+  std::printf("%-19s %10s %10s %10s %8s %8s %19s %5s", "estimator", "xi", "se(boot)", "se(fit)", "chi2/dof", "p",
+              "range", "pts");
+  if (!el.source.empty()) std::printf(" %14s  %s", "xi/xi_el", "regime");
+  std::printf("\n");
+  for (const auto& r : rows) {
+    const auto& e = r.est;
+    if (!e.applicable()) {
+      std::printf("%-19s %10s  not applicable: %s\n", std::string(estimator_name(e.estimator)).c_str(), "-",
+                  e.not_applicable.c_str());
+      continue;
+    }
+    const double rc = e.dof > 0 ? e.chi2 / e.dof : std::numeric_limits<double>::quiet_NaN();
+    std::printf("%-19s %10s %10s %10s %8s %8s %19s %5zu", std::string(estimator_name(e.estimator)).c_str(),
+                fmt_num(*e.value, 5).c_str(), fmt_num(e.standard_error, 3).c_str(),
+                fmt_num(e.fit_standard_error, 3).c_str(), fmt_num(rc, 3).c_str(), fmt_num(e.p_value, 2).c_str(),
+                fmt::format("[{}, {}]", fmt_num(e.range_min), fmt_num(e.range_max)).c_str(), e.points);
+    if (r.ratio)
+      std::printf(" %14s  %s%s", fmt::format("{} ± {}", fmt_num(r.ratio->ratio, 4), fmt_num(r.ratio->standard_error, 2)).c_str(),
+                  r.ratio->regime.c_str(), r.ratio->near_threshold ? " (within 2 se of 1.25)" : "");
+    std::printf("\n");
+  }
+  for (const auto& r : rows) {
+    if (r.est.estimator != Estimator::integral_ratio || !r.est.applicable()) continue;
+    std::printf("integral ratio cutoff sensitivity: xi(lmax/2) = %s, xi(3 lmax/4) = %s, xi(lmax = %s) = %s "
+                "(change over the last quarter %s %%)\n",
+                fmt_num(r.est.detail("xi_at_half_lmax")).c_str(), fmt_num(r.est.detail("xi_at_three_quarter_lmax")).c_str(),
+                fmt_num(r.est.range_max).c_str(), fmt_num(*r.est.value).c_str(),
+                fmt_num(100 * r.est.detail("relative_change_three_quarter_to_full"), 3).c_str());
+  }
+  if (!el.source.empty()) std::printf("xi_el from %s; regime threshold xi/xi_el = 1.25 (seed paper, Eq. 3 ratio)\n", el.source.c_str());
+  if (!el.warning.empty()) std::printf("%s\n", el.warning.c_str());
+  (void)scan;
+  std::string method = "-";
+  for (const auto& r : rows)
+    if (r.est.applicable()) {
+      method = r.est.error_method;
+      break;
+    }
+  std::printf("errors: %s\n", method.c_str());
+}
+
+nlohmann::json row_json(const Row& r) {
+  const auto& e = r.est;
+  nlohmann::json j = {{"estimator", std::string(estimator_name(e.estimator))}, {"applicable", e.applicable()}};
+  if (!e.applicable()) {
+    j["not_applicable"] = e.not_applicable;
+    j["rule"] = e.rule;
+    return j;
+  }
+  j["xi"] = *e.value;
+  j["standard_error"] = num(e.standard_error);
+  j["error_method"] = e.error_method;
+  j["fit_standard_error"] = num(e.fit_standard_error);
+  j["chi2"] = num(e.chi2);
+  j["dof"] = num(e.dof);
+  j["p_value"] = num(e.p_value);
+  j["range"] = {num(e.range_min), num(e.range_max)};
+  j["points"] = e.points;
+  j["rule"] = e.rule;
+  nlohmann::json d = nlohmann::json::object();
+  for (const auto& [k, v] : e.details) d[k] = num(v);
+  j["details"] = d;
+  if (r.ratio) {
+    j["xi_el"] = num(r.xi_el);
+    j["xi_el_standard_error"] = num(r.xi_el_se);
+    j["ratio_to_xi_el"] = num(r.ratio->ratio);
+    j["ratio_standard_error"] = num(r.ratio->standard_error);
+    j["regime"] = r.ratio->regime;
+    j["near_threshold"] = r.ratio->near_threshold;
+  }
+  return j;
+}
+
+void write_results(const std::string& out, const XiCommandOptions& o, const CommandContext& ctx,
+                   const std::vector<Row>& rows, const XiEl& el, const CutoffScan& scan) {
+  std::vector<std::string> inputs{o.input};
+  if (!el.source.empty() && el.source.rfind("value ", 0) != 0) inputs.push_back(o.xi_el);
+  const formats::Provenance p = make_provenance("xi", ctx.command_line, options_json(o), inputs);
+  formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+  w.begin_group("xi", p);
+  const std::string g = "/xi";
+  w.attribute(g, "source", std::string(o.normalisation == "pair" ? "/corr/C_pair" : "/corr/C"));
+  w.attribute(g, "xi_el_source", el.source);
+  w.attribute(g, "regime_threshold", network_threshold);
+  std::vector<std::string> names;
+  std::vector<double> values, errors;
+  for (const auto& r : rows) {
+    const auto& e = r.est;
+    const std::string n(estimator_name(e.estimator));
+    names.push_back(n);
+    values.push_back(e.value.value_or(std::numeric_limits<double>::quiet_NaN()));
+    errors.push_back(e.applicable() ? e.standard_error : std::numeric_limits<double>::quiet_NaN());
+    const std::string s = g + "/" + n;
+    w.write(s + "/value", std::vector<double>{values.back()}, {1});
+    // Text goes into string datasets, numbers into attributes: HDF5 1.10.8 crashes when it copies
+    // (ResultsWriter update, h5copy) a group holding more than 8 attributes (dense storage) of which
+    // some are variable-length strings.
+    w.write_strings(s + "/not_applicable", {e.not_applicable});
+    w.write_strings(s + "/rule", {e.rule});
+    w.write_strings(s + "/error_method", {e.error_method});
+    w.attribute(s, "applicable", static_cast<std::int64_t>(e.applicable() ? 1 : 0));
+    w.attribute(s, "value", values.back());
+    w.attribute(s, "standard_error", errors.back());
+    w.attribute(s, "replicates", static_cast<std::int64_t>(e.replicates));
+    w.attribute(s, "replicates_applicable", static_cast<std::int64_t>(e.replicates_applicable));
+    w.attribute(s, "fit_standard_error", e.fit_standard_error);
+    w.attribute(s, "chi2", e.chi2);
+    w.attribute(s, "dof", e.dof);
+    w.attribute(s, "p_value", e.p_value);
+    w.attribute(s, "range_min", e.range_min);
+    w.attribute(s, "range_max", e.range_max);
+    w.attribute(s, "points", static_cast<std::int64_t>(e.points));
+    for (const auto& [k, v] : e.details) w.attribute(s, k, v);
+    if (r.ratio) {
+      w.attribute(s, "xi_el", r.xi_el);
+      w.attribute(s, "xi_el_standard_error", r.xi_el_se);
+      w.attribute(s, "ratio_to_xi_el", r.ratio->ratio);
+      w.attribute(s, "ratio_standard_error", r.ratio->standard_error);
+      w.write_strings(s + "/regime", {r.ratio->regime});
+    }
+  }
+  w.write_strings(g + "/estimators", names);
+  w.write(g + "/values", values, {values.size()});
+  w.write(g + "/standard_errors", errors, {errors.size()});
+  if (!scan.lmax.empty()) {
+    w.write(g + "/integral_ratio_cutoff_scan/lmax", scan.lmax, {scan.lmax.size()});
+    w.write(g + "/integral_ratio_cutoff_scan/xi", scan.xi, {scan.xi.size()});
+  }
+  w.commit();
+}
+
+// A trajectory as input: C is computed first by the corr subcommand itself (same library, same
+// defaults, same /corr layout), into the output results file.
+void compute_corr(const std::string& run, const std::string& out, const std::string& extra, CommandContext& ctx) {
+  std::vector<std::string> args{"corr", run, "-o", out, "-q"};
+  for (auto& a : split_arguments(extra)) args.push_back(std::move(a));
+  const std::string line =
+      ctx.command_line + "  [corr step: corr " + run + " -o " + out + (extra.empty() ? "" : " " + extra) + "]";
+  if (run_subcommand(add_corr_command, args, line, "--corr-args '" + extra + "'") != 0)
+    throw std::runtime_error(run + ": the corr step failed");
+}
+
+void run_xi(XiCommandOptions o, CommandContext& ctx) {
+  const std::vector<Estimator> list = parse_estimator_list(o.estimators);
+  (void)parse_lmax_rule(o.lmax_rule);
+  if (o.normalisation != "eq2" && o.normalisation != "pair")
+    throw std::runtime_error("--normalisation " + o.normalisation + ": eq2 or pair");
+  bool trajectory = false;
+  {
+    formats::ResultsReader r(o.input);
+    if (!r.exists("/corr")) {
+      if (!r.exists("/h5md")) bad(o.input, "/corr", "no correlation results in this file (run `grancorr-analyze corr`)");
+      trajectory = true;
+    }
+  }
+  if (!trajectory && !o.corr_args.empty())
+    throw std::runtime_error("--corr-args: only for a trajectory input (" + o.input + " already holds /corr)");
+  const XiEl el = resolve_xi_el(o, list);  // before any output: a bad reference writes nothing
+  if (trajectory) {
+    if (o.output.empty()) {
+      std::string stem = o.input;
+      if (stem.size() > 3 && stem.ends_with(".h5")) stem.resize(stem.size() - 3);
+      o.output = stem + ".results.h5";
+    }
+    compute_corr(o.input, o.output, o.corr_args, ctx);
+    if (!o.json) std::printf("C(l) computed from the trajectory %s into %s /corr\n", o.input.c_str(), o.output.c_str());
+    o.input = o.output;
+  }
+  CutoffScan scan;
+  std::size_t blocks = 0;
+  const auto ests = estimate_all(o.input, o, list, &scan, &blocks);
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < ests.size(); ++i) {
+    Row r;
+    r.est = ests[i];
+    if (!el.per_estimator.empty() && r.est.applicable()) {
+      r.xi_el = el.per_estimator[i].first;
+      r.xi_el_se = el.per_estimator[i].second;
+      if (std::isfinite(r.xi_el)) r.ratio = xi_ratio(*r.est.value, r.est.standard_error, r.xi_el, r.xi_el_se);
+    }
+    rows.push_back(r);
+  }
+  const std::string out = o.output.empty() ? o.input : o.output;
+  write_results(out, o, ctx, rows, el, scan);
+  if (o.json) {
+    nlohmann::json j = {{"input", o.input}, {"output", out}, {"source", o.normalisation == "pair" ? "/corr/C_pair" : "/corr/C"},
+                        {"blocks", blocks}, {"xi_el_source", el.source}, {"xi_el_warning", el.warning}};
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& r : rows) a.push_back(row_json(r));
+    j["estimators"] = a;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    print_table(rows, o, el, scan, blocks);
+    std::printf("written: %s /xi\n", out.c_str());
+  }
+}
+
+}  // namespace
+
+void add_xi_command(CLI::App& app, CommandContext& ctx) {
+  auto opt = std::make_shared<XiCommandOptions>();
+  auto* sub = app.add_subcommand(
+      "xi",
+      "Correlation length xi from stored C(l) (the /corr group of `corr`), by five estimators side by side:\n"
+      "integral_ratio (Eq. 3), envelope, damped_oscillation, ornstein_zernike (S(k), fft only), second_moment;\n"
+      "each with a block-bootstrap error, fit quality and the range used. --xi-el adds xi/xi_el and the regime\n"
+      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See analyze/README-xi.md.");
+  sub->add_option("input", opt->input,
+                  "Results file with a /corr group (from `grancorr-analyze corr`), or a trajectory: then C is computed "
+                  "first (as `corr` does) and stored with /xi in -o (default: RUN.results.h5)")
+      ->required();
+  sub->add_option("--corr-args", opt->corr_args, "Options for the corr step of a trajectory input, e.g. \"--method fft --dl 0.05\"");
+  sub->add_option("--estimators", opt->estimators,
+                  "Comma-separated list (integral_ratio|ratio, envelope|env, damped_oscillation|osc, "
+                  "ornstein_zernike|oz, second_moment|m2) or all");
+  sub->add_option("--xi-el", opt->xi_el,
+                  "Elastic reference: a length, or the results file of a dilute reference run (e.g. nu=0.05, e=0.9) "
+                  "analysed with the same binning");
+  sub->add_option("--normalisation", opt->normalisation, "eq2 (C, Eq. 2 area-normalised; default) or pair (C_pair)");
+  sub->add_option("--lmin", opt->lmin, "Lower end of the l range (default per estimator: 0 for the integrals, the "
+                                        "largest |C| for the fits)");
+  sub->add_option("--lmax", opt->lmax, "Upper end of the l range (default: --lmax-rule)");
+  sub->add_option("--lmax-rule", opt->lmax_rule,
+                  "all: up to the last bin; noise: up to the last bin above --noise-sigma before --noise-run quiet bins");
+  sub->add_option("--kmin", opt->kmin, "Lower end of the k range of the Ornstein-Zernike fit");
+  sub->add_option("--kmax", opt->kmax, "Upper end of the k range (default: k <= 3/xi, self-consistent)");
+  sub->add_option("--noise-sigma", opt->noise_sigma, "Noise floor of |C| in standard errors")->check(CLI::PositiveNumber);
+  sub->add_option("--noise-run", opt->noise_run, "Quiet bins in a row that end the signal")->check(CLI::PositiveNumber);
+  sub->add_option("--max-cutoff-change", opt->max_cutoff_change,
+                  "integral ratio and second moment decline when their value changes by more than this fraction between "
+                  "the cutoffs 3 lmax/4 and lmax (not converged: correlations longer than the box measures)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_flag("--oz-no-background", opt->oz_no_background, "Fit S0/(1+k^2 xi^2) without a constant background");
+  sub->add_option("--bootstrap", opt->bootstrap, "Block-bootstrap replicates (0: none)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");
+  sub->add_option("-o,--output", opt->output, "Results file to write /xi into (default: the input)");
+  sub->add_flag("--json", opt->json, "Print the results as JSON instead of the table");
+  sub->callback([opt, &ctx] {
+    if (!ctx.check_only) run_xi(*opt, ctx);
+  });
+}
+
+}  // namespace grancorr::analyze

@@ -1,0 +1,1091 @@
+#include "grancorr/analyze/xi/xi_estimators.hpp"
+
+#include "grancorr/analyze/stats/linear_fit.hpp"
+#include "grancorr/analyze/stats/gsl_errors_off.hpp"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_multifit.h>
+#include <gsl/gsl_multifit_nlinear.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <functional>
+#include <numbers>
+#include <stdexcept>
+
+namespace grancorr::analyze {
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+bool usable_se(double se) { return std::isfinite(se) && se > 0; }
+
+double chi2_p_value(double chi2, double dof) {
+  if (!(dof > 0) || !std::isfinite(chi2)) return nan;
+  return gsl_cdf_chisq_Q(chi2, dof);
+}
+
+// Bins [first, last] (inclusive) whose centres lie in [lo, hi].
+struct BinRange {
+  std::size_t first = 0;
+  std::size_t last = 0;
+  [[nodiscard]] std::size_t size() const { return last + 1 - first; }
+};
+
+std::optional<BinRange> bins_in(const Curve& c, double lo, double hi) {
+  std::optional<std::size_t> first, last;
+  for (std::size_t b = 0; b < c.x.size(); ++b) {
+    if (c.x[b] < lo || c.x[b] > hi) continue;
+    if (!first) first = b;
+    last = b;
+  }
+  if (!first) return std::nullopt;
+  return BinRange{*first, *last};
+}
+
+bool significant(const Curve& c, const std::vector<double>& y, std::size_t b, double k) {
+  return usable_se(c.se[b]) && std::abs(y[b]) > k * c.se[b];
+}
+
+// The noise rule for the upper end: the last significant bin before the first run of `run`
+// consecutive insignificant bins, starting at `from`.
+std::optional<std::size_t> noise_rule_last(const Curve& c, std::size_t from, double k, std::size_t run) {
+  std::optional<std::size_t> last_sig;
+  std::size_t quiet = 0;
+  for (std::size_t b = from; b < c.x.size(); ++b) {
+    if (significant(c, c.y, b, k)) {
+      last_sig = b;
+      quiet = 0;
+    } else if (last_sig && ++quiet >= run) {
+      break;
+    }
+  }
+  return last_sig;
+}
+
+// Resolves the range of bins: x_min given or `default_first`; x_max given or by the lmax rule.
+struct ResolvedRange {
+  std::optional<BinRange> bins;
+  std::string why;   // when empty
+  std::string rule;  // how it was chosen
+};
+
+ResolvedRange resolve_range(const Curve& c, const XiOptions& o, std::size_t default_first,
+                            const std::string& default_first_rule) {
+  ResolvedRange r;
+  std::size_t first = default_first;
+  if (std::isfinite(o.x_min)) {
+    auto b = bins_in(c, o.x_min, std::numeric_limits<double>::infinity());
+    if (!b) {
+      r.why = fmt::format("no bin centre at or above the requested minimum {:g}", o.x_min);
+      return r;
+    }
+    first = b->first;
+    r.rule = fmt::format("from x_min = {:g} (given)", o.x_min);
+  } else {
+    r.rule = default_first_rule;
+  }
+  std::size_t last = c.x.size() - 1;
+  if (std::isfinite(o.x_max)) {
+    auto b = bins_in(c, -std::numeric_limits<double>::infinity(), o.x_max);
+    if (!b) {
+      r.why = fmt::format("no bin centre at or below the requested maximum {:g}", o.x_max);
+      return r;
+    }
+    last = b->last;
+    r.rule += fmt::format(" to x_max = {:g} (given)", o.x_max);
+  } else if (o.lmax_rule == LmaxRule::noise) {
+    auto l = noise_rule_last(c, first, o.noise_sigma, o.noise_run);
+    if (!l) {
+      r.why = fmt::format("no bin above the noise floor ({:g} standard errors) from x = {:g}", o.noise_sigma,
+                          c.x[first]);
+      return r;
+    }
+    last = *l;
+    r.rule += fmt::format(" to the last bin above {:g} se before {} quiet bins (noise rule)", o.noise_sigma,
+                          o.noise_run);
+  } else {
+    r.rule += " to the last bin (all)";
+  }
+  if (last < first) {
+    r.why = fmt::format("empty range: x_min {:g} above x_max {:g}", c.x[first], c.x[last]);
+    return r;
+  }
+  r.bins = BinRange{first, last};
+  return r;
+}
+
+// Index of the largest significant |C| (the contact peak); 0 if none is significant.
+std::size_t peak_bin(const Curve& c, double k) {
+  std::size_t best = 0;
+  double best_v = -1;
+  for (std::size_t b = 0; b < c.x.size(); ++b) {
+    if (!significant(c, c.y, b, k)) continue;
+    if (std::abs(c.y[b]) > best_v) {
+      best_v = std::abs(c.y[b]);
+      best = b;
+    }
+  }
+  return best;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Nonlinear weighted least squares through gsl_multifit_nlinear (trust region, Levenberg–Marquardt).
+
+using Model = std::function<double(double x, const std::vector<double>& p, double* gradient)>;
+
+struct NlFit {
+  bool converged = false;
+  std::string why;
+  std::vector<double> p;
+  std::vector<double> cov;  // p×p, row-major, (JᵀWJ)⁻¹ (not scaled by χ²/dof)
+  double chi2 = nan;
+};
+
+struct NlData {
+  const std::vector<double>* x;
+  const std::vector<double>* y;
+  const Model* model;
+  std::size_t np;
+};
+
+int nl_f(const gsl_vector* p, void* data, gsl_vector* f) {
+  const auto* d = static_cast<const NlData*>(data);
+  std::vector<double> pv(d->np);
+  for (std::size_t i = 0; i < d->np; ++i) pv[i] = gsl_vector_get(p, i);
+  for (std::size_t i = 0; i < d->x->size(); ++i)
+    gsl_vector_set(f, i, (*d->model)((*d->x)[i], pv, nullptr) - (*d->y)[i]);
+  return GSL_SUCCESS;
+}
+
+int nl_df(const gsl_vector* p, void* data, gsl_matrix* J) {
+  const auto* d = static_cast<const NlData*>(data);
+  std::vector<double> pv(d->np), g(d->np);
+  for (std::size_t i = 0; i < d->np; ++i) pv[i] = gsl_vector_get(p, i);
+  for (std::size_t i = 0; i < d->x->size(); ++i) {
+    (void)(*d->model)((*d->x)[i], pv, g.data());
+    for (std::size_t j = 0; j < d->np; ++j) gsl_matrix_set(J, i, j, g[j]);
+  }
+  return GSL_SUCCESS;
+}
+
+NlFit nonlinear_fit(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& w,
+                    const std::vector<double>& p0, const Model& model) {
+  GslErrorsOff guard;
+  NlFit out;
+  const std::size_t n = x.size(), np = p0.size();
+  if (n <= np) {
+    out.why = "fewer points than parameters";
+    return out;
+  }
+  NlData data{&x, &y, &model, np};
+  gsl_multifit_nlinear_fdf fdf{};
+  fdf.f = nl_f;
+  fdf.df = nl_df;
+  fdf.fvv = nullptr;
+  fdf.n = n;
+  fdf.p = np;
+  fdf.params = &data;
+  gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
+  gsl_multifit_nlinear_workspace* ws = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n, np);
+  gsl_vector* pv = gsl_vector_alloc(np);
+  gsl_vector* wv = gsl_vector_alloc(n);
+  gsl_matrix* cov = gsl_matrix_alloc(np, np);
+  for (std::size_t i = 0; i < np; ++i) gsl_vector_set(pv, i, p0[i]);
+  for (std::size_t i = 0; i < n; ++i) gsl_vector_set(wv, i, w[i]);
+  int info = 0;
+  int status = gsl_multifit_nlinear_winit(pv, wv, &fdf, ws);
+  if (status == GSL_SUCCESS) status = gsl_multifit_nlinear_driver(300, 1e-8, 1e-8, 0.0, nullptr, nullptr, &info, ws);
+  if (status == GSL_EMAXITER || status == GSL_ENOPROG) {
+    // At machine precision (data that the model fits exactly, or tiny errors) the trust region may
+    // keep rejecting steps of rounding size. Accept the point if 20 further iterations move no
+    // parameter by more than 10⁻⁹ relative.
+    std::vector<double> before(np);
+    for (std::size_t i = 0; i < np; ++i) before[i] = gsl_vector_get(gsl_multifit_nlinear_position(ws), i);
+    (void)gsl_multifit_nlinear_driver(20, 1e-10, 1e-10, 0.0, nullptr, nullptr, &info, ws);
+    bool still = true;
+    for (std::size_t i = 0; i < np; ++i) {
+      const double after = gsl_vector_get(gsl_multifit_nlinear_position(ws), i);
+      still = still && std::abs(after - before[i]) <= 1e-9 * std::max(std::abs(before[i]), 1e-300);
+    }
+    if (still) status = GSL_SUCCESS;
+  }
+  if (status == GSL_SUCCESS) {
+    const gsl_vector* pos = gsl_multifit_nlinear_position(ws);
+    const gsl_vector* res = gsl_multifit_nlinear_residual(ws);  // weighted: sqrt(w)(model − y)
+    double chi2 = 0;
+    gsl_blas_ddot(res, res, &chi2);
+    out.chi2 = chi2;
+    out.p.resize(np);
+    for (std::size_t i = 0; i < np; ++i) out.p[i] = gsl_vector_get(pos, i);
+    gsl_matrix* J = gsl_multifit_nlinear_jac(ws);
+    if (gsl_multifit_nlinear_covar(J, 0.0, cov) == GSL_SUCCESS) {
+      out.cov.resize(np * np);
+      for (std::size_t i = 0; i < np; ++i)
+        for (std::size_t j = 0; j < np; ++j) out.cov[i * np + j] = gsl_matrix_get(cov, i, j);
+    }
+    bool finite = std::isfinite(chi2);
+    for (double v : out.p) finite = finite && std::isfinite(v);
+    out.converged = finite;
+    if (!finite) out.why = "the fit diverged";
+  } else {
+    out.why = fmt::format("the fit did not converge ({})", gsl_strerror(status));
+  }
+  gsl_matrix_free(cov);
+  gsl_vector_free(wv);
+  gsl_vector_free(pv);
+  gsl_multifit_nlinear_free(ws);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Common frame of every estimator: a core applied to the data, then to bootstrap replicates.
+
+struct CoreOut {
+  std::optional<double> xi;
+  std::string why;
+  double fit_se = nan;
+  double chi2 = nan, dof = nan;
+  std::size_t points = 0;
+  double range_min = nan, range_max = nan;
+  std::vector<std::pair<std::string, double>> details;
+  std::vector<double> start;  // fitted parameters, to start the replicates' fits from
+};
+
+// original = true on the data (decides applicability, fills details); false on replicates.
+using Core = std::function<CoreOut(const std::vector<double>& y, bool original, const std::vector<double>& start)>;
+
+XiEstimate run_estimator(Estimator e, const Curve& c, const XiOptions& o, const std::string& rule,
+                         const Core& core) {
+  XiEstimate est;
+  est.estimator = e;
+  est.rule = rule;
+  CoreOut r = core(c.y, true, {});
+  est.range_min = r.range_min;
+  est.range_max = r.range_max;
+  est.points = r.points;
+  est.details = r.details;
+  if (!r.xi) {
+    est.not_applicable = r.why.empty() ? "not applicable" : r.why;
+    return est;
+  }
+  est.value = r.xi;
+  est.fit_standard_error = r.fit_se;
+  est.chi2 = r.chi2;
+  est.dof = r.dof;
+  est.p_value = chi2_p_value(r.chi2, r.dof);
+  if (!o.bootstrap) {
+    est.error_method = "none (bootstrap off)";
+    return est;
+  }
+  ResampleInput in{&c.y, &c.se, &c.blocks, c.block_weights.empty() ? nullptr : &c.block_weights};
+  const std::vector<double> start = r.start;
+  auto stat = [&](const std::vector<std::vector<double>>& curves) -> std::optional<std::vector<double>> {
+    CoreOut rr = core(curves[0], false, start);
+    if (!rr.xi) return std::nullopt;
+    return std::vector<double>{*rr.xi};
+  };
+  BootstrapResult b = bootstrap(std::span<const ResampleInput>(&in, 1), stat, o.bootstrap_options);
+  est.error_method = b.describe();
+  est.replicates = b.requested;
+  est.replicates_applicable = b.succeeded;
+  est.standard_error = b.standard_error(0);
+  return est;
+}
+
+// Midpoint rule on bins: ∫ f(ℓ) C(ℓ) dℓ ≈ Σ_b f(ℓ_b) C_b Δ_b over the bins of the range.
+struct Moments {
+  double m0 = 0, m1 = 0, m2 = 0;
+  double m0_se = 0;  // from the per-bin errors, bins taken as independent
+  double m1_se = 0;
+};
+
+Moments moments(const std::vector<double>& x, const std::vector<double>& edges, const std::vector<double>& y,
+                const std::vector<double>& se, BinRange r) {
+  Moments m;
+  double v0 = 0, v1 = 0;
+  for (std::size_t b = r.first; b <= r.last; ++b) {
+    const double d = edges[b + 1] - edges[b];
+    m.m0 += y[b] * d;
+    m.m1 += x[b] * y[b] * d;
+    m.m2 += x[b] * x[b] * y[b] * d;
+    if (std::isfinite(se[b])) {
+      v0 += se[b] * se[b] * d * d;
+      v1 += x[b] * x[b] * se[b] * se[b] * d * d;
+    }
+  }
+  m.m0_se = std::sqrt(v0);
+  m.m1_se = std::sqrt(v1);
+  return m;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+void Curve::validate(const std::string& what) const {
+  const std::size_t n = x.size();
+  if (n == 0) throw std::invalid_argument(what + ": the curve has no bins");
+  if (y.size() != n || se.size() != n)
+    throw std::invalid_argument(fmt::format("{}: {} bin centres but {} values and {} standard errors", what, n,
+                                            y.size(), se.size()));
+  if (!edges.empty() && edges.size() != n + 1)
+    throw std::invalid_argument(fmt::format("{}: {} bins need {} edges, got {}", what, n, n + 1, edges.size()));
+  if (edges.empty() && n < 2) throw std::invalid_argument(what + ": a single bin needs explicit edges");
+  for (std::size_t b = 0; b < n; ++b) {
+    if (!std::isfinite(x[b]) || !std::isfinite(y[b]))
+      throw std::invalid_argument(fmt::format("{}: bin {} has a non-finite centre or value", what, b));
+    if (b && !(x[b] > x[b - 1])) throw std::invalid_argument(fmt::format("{}: bin centres not increasing at bin {}", what, b));
+    if (!(se[b] >= 0) && !std::isnan(se[b]))
+      throw std::invalid_argument(fmt::format("{}: bin {} has a negative standard error", what, b));
+  }
+  if (!edges.empty())
+    for (std::size_t b = 0; b < n; ++b)
+      if (!(edges[b] <= x[b] && x[b] <= edges[b + 1]) || !(edges[b] < edges[b + 1]))
+        throw std::invalid_argument(fmt::format("{}: bin {} centre {:g} not inside its edges [{:g}, {:g}]", what, b,
+                                                x[b], edges[b], edges[b + 1]));
+  if (!block_weights.empty() && block_weights.size() != blocks.size())
+    throw std::invalid_argument(fmt::format("{}: {} block weights for {} blocks", what, block_weights.size(),
+                                            blocks.size()));
+  for (std::size_t k = 0; k < blocks.size(); ++k)
+    if (blocks[k].size() != n)
+      throw std::invalid_argument(fmt::format("{}: block sample {} has {} bins, the curve {}", what, k,
+                                              blocks[k].size(), n));
+}
+
+std::vector<double> Curve::bin_edges() const {
+  if (!edges.empty()) return edges;
+  const std::size_t n = x.size();
+  std::vector<double> e(n + 1);
+  for (std::size_t b = 1; b < n; ++b) e[b] = 0.5 * (x[b - 1] + x[b]);
+  e[0] = std::max(0.0, x[0] - (e[1] - x[0]));
+  if (e[0] >= x[0]) e[0] = x[0] - (e[1] - x[0]);  // centres at or below 0: mirror without clamping
+  e[n] = x[n - 1] + (x[n - 1] - e[n - 1]);
+  return e;
+}
+
+double XiEstimate::detail(std::string_view name) const {
+  for (const auto& [k, v] : details)
+    if (k == name) return v;
+  return nan;
+}
+
+std::string_view estimator_name(Estimator e) noexcept {
+  switch (e) {
+    case Estimator::integral_ratio: return "integral_ratio";
+    case Estimator::envelope: return "envelope";
+    case Estimator::damped_oscillation: return "damped_oscillation";
+    case Estimator::ornstein_zernike: return "ornstein_zernike";
+    case Estimator::second_moment: return "second_moment";
+  }
+  return "?";
+}
+
+Estimator parse_estimator(std::string_view s) {
+  for (Estimator e : all_estimators)
+    if (s == estimator_name(e)) return e;
+  if (s == "ratio") return Estimator::integral_ratio;
+  if (s == "env") return Estimator::envelope;
+  if (s == "osc") return Estimator::damped_oscillation;
+  if (s == "oz") return Estimator::ornstein_zernike;
+  if (s == "m2") return Estimator::second_moment;
+  throw std::invalid_argument(fmt::format(
+      "unknown estimator '{}' (integral_ratio|ratio, envelope|env, damped_oscillation|osc, "
+      "ornstein_zernike|oz, second_moment|m2, or all)",
+      s));
+}
+
+std::vector<Estimator> parse_estimator_list(std::string_view list) {
+  if (list == "all") return {std::begin(all_estimators), std::end(all_estimators)};
+  std::vector<Estimator> out;
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', pos), list.size());
+    std::string_view word = list.substr(pos, comma - pos);
+    if (word.empty()) throw std::invalid_argument(fmt::format("empty estimator name in '{}'", list));
+    Estimator e = parse_estimator(word);
+    if (std::find(out.begin(), out.end(), e) == out.end()) out.push_back(e);
+    pos = comma + 1;
+  }
+  return out;
+}
+
+std::string_view lmax_rule_name(LmaxRule r) noexcept { return r == LmaxRule::all ? "all" : "noise"; }
+
+LmaxRule parse_lmax_rule(std::string_view s) {
+  if (s == "all") return LmaxRule::all;
+  if (s == "noise") return LmaxRule::noise;
+  throw std::invalid_argument(fmt::format("unknown ℓ_max rule '{}' (all or noise)", s));
+}
+
+// ---------------------------------------------------------------------------------------------
+// (1) Integral ratio and (5) second moment
+
+namespace {
+
+XiEstimate moment_estimator(Estimator which, const Curve& c, const XiOptions& o) {
+  c.validate(std::string(estimator_name(which)));
+  const auto edges = c.bin_edges();
+  ResolvedRange rr = resolve_range(c, o, 0, "from the first bin");
+  const bool ratio = which == Estimator::integral_ratio;
+  const std::string rule =
+      std::string(ratio ? "ξ = Σ ℓ_b C_b Δ_b / Σ C_b Δ_b" : "ξ = sqrt(Σ ℓ_b² C_b Δ_b / (2 Σ C_b Δ_b))") +
+      " (midpoint rule on bins), bins " + rr.rule;
+  if (!rr.bins) {
+    XiEstimate e;
+    e.estimator = which;
+    e.rule = rule;
+    e.not_applicable = rr.why;
+    return e;
+  }
+  const BinRange br = *rr.bins;
+  auto value_of = [&](const Moments& m) -> std::optional<double> {
+    if (m.m0 == 0) return std::nullopt;
+    if (ratio) {
+      const double xi = m.m1 / m.m0;
+      return xi > 0 ? std::optional<double>(xi) : std::nullopt;
+    }
+    const double q = m.m2 / (2 * m.m0);
+    return q > 0 ? std::optional<double>(std::sqrt(q)) : std::nullopt;
+  };
+  Core core = [&](const std::vector<double>& y, bool original, const std::vector<double>&) {
+    CoreOut out;
+    out.range_min = edges[br.first];
+    out.range_max = edges[br.last + 1];
+    out.points = br.size();
+    const Moments m = moments(c.x, edges, y, c.se, br);
+    if (original && std::abs(m.m0) < 2 * m.m0_se) {
+      out.why = fmt::format("∫C dℓ = {:.3g} ± {:.2g} is consistent with zero: the ratio is undefined", m.m0,
+                            m.m0_se);
+      return out;
+    }
+    out.xi = value_of(m);
+    if (!out.xi) {
+      out.why = ratio ? fmt::format("∫ℓC/∫C = {:.3g} is not a positive length (C changes sign)", m.m1 / m.m0)
+                      : fmt::format("∫ℓ²C/(2∫C) = {:.3g} is not positive (C changes sign)", m.m2 / (2 * m.m0));
+      return out;
+    }
+    if (original) {
+      out.details.emplace_back("integral_C", m.m0);
+      out.details.emplace_back("integral_C_se", m.m0_se);
+      // Sensitivity to the cutoff: the same ratio with the upper end at 1/2 and 3/4 of it.
+      const double L = edges[br.last + 1];
+      for (double f : {0.5, 0.75}) {
+        auto sub = bins_in(c, c.x[br.first], f * L);
+        double v = nan;
+        if (sub && sub->last >= sub->first) {
+          auto vv = value_of(moments(c.x, edges, y, c.se, BinRange{br.first, sub->last}));
+          if (vv) v = *vv;
+        }
+        out.details.emplace_back(f == 0.5 ? "xi_at_half_lmax" : "xi_at_three_quarter_lmax", v);
+      }
+      const double x75 = out.details.back().second;
+      const double change = (*out.xi - x75) / *out.xi;
+      out.details.emplace_back("relative_change_three_quarter_to_full", change);
+      // The last quarter's own ∫C and ∫ℓC: a large change counts only when they differ from zero by
+      // more than 3 standard errors (structure, not noise; noise is what the bootstrap error covers).
+      auto q3 = bins_in(c, c.x[br.first], 0.75 * L);
+      bool tail_significant = true;
+      if (q3 && q3->last < br.last) {
+        const Moments t = moments(c.x, edges, y, c.se, BinRange{q3->last + 1, br.last});
+        tail_significant = std::abs(t.m0) > 3 * t.m0_se || std::abs(t.m1) > 3 * t.m1_se;
+      }
+      if (tail_significant && !(std::abs(change) <= o.max_cutoff_change)) {  // also when ξ(3ℓ_max/4) is undefined
+        out.why = fmt::format(
+            "{} changes by {:.3g} % between the cutoffs {:.4g} and {:.4g} (limit {:.3g} %): not converged in the cutoff, "
+            "the correlations reach beyond what this box measures",
+            ratio ? "∫ℓC/∫C" : "sqrt(∫ℓ²C/(2∫C))", 100 * change, 0.75 * L, L, 100 * o.max_cutoff_change);
+        out.xi.reset();
+        return out;
+      }
+    }
+    return out;
+  };
+  return run_estimator(which, c, o, rule, core);
+}
+
+}  // namespace
+
+XiEstimate xi_integral_ratio(const Curve& c, const XiOptions& o) {
+  return moment_estimator(Estimator::integral_ratio, c, o);
+}
+XiEstimate xi_second_moment(const Curve& c, const XiOptions& o) {
+  return moment_estimator(Estimator::second_moment, c, o);
+}
+
+CutoffScan integral_ratio_cutoff_scan(const Curve& c, const XiOptions& o) {
+  c.validate("integral ratio cutoff scan");
+  const auto edges = c.bin_edges();
+  CutoffScan scan;
+  std::size_t first = 0;
+  if (std::isfinite(o.x_min)) {
+    auto b = bins_in(c, o.x_min, std::numeric_limits<double>::infinity());
+    if (!b) return scan;
+    first = b->first;
+  }
+  Moments m;
+  double v0 = 0;
+  for (std::size_t b = first; b < c.x.size(); ++b) {
+    const double d = edges[b + 1] - edges[b];
+    m.m0 += c.y[b] * d;
+    m.m1 += c.x[b] * c.y[b] * d;
+    if (std::isfinite(c.se[b])) v0 += c.se[b] * c.se[b] * d * d;
+    scan.lmax.push_back(edges[b + 1]);
+    const bool defined = std::abs(m.m0) >= 2 * std::sqrt(v0) && m.m0 != 0 && m.m1 / m.m0 > 0;
+    scan.xi.push_back(defined ? m.m1 / m.m0 : nan);
+  }
+  return scan;
+}
+
+// ---------------------------------------------------------------------------------------------
+// (2) Exponential envelope
+
+XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
+  c.validate("envelope");
+  const auto edges = c.bin_edges();
+  const double k = o.noise_sigma;
+  const std::size_t peak = peak_bin(c, k);
+  ResolvedRange rr = resolve_range(c, o, peak, "from the largest significant |C|");
+  const std::string rule =
+      fmt::format("weighted line fit of log|C| (σ = se/|model|, refitted 3×) through the extrema of |C| (each refined by a parabola over its half-maximum bins) above "
+                  "{:g} se, one per lobe between sign changes (≥ 3 lobes), or through every bin from the "
+                  "peak to the first bin below {:g} se (no sign change); bins ",
+                  k, k) +
+      rr.rule;
+  if (!rr.bins) {
+    XiEstimate e;
+    e.estimator = Estimator::envelope;
+    e.rule = rule;
+    e.not_applicable = rr.why;
+    return e;
+  }
+  const BinRange br = *rr.bins;
+  Core core = [&](const std::vector<double>& y, bool original, const std::vector<double>& start) {
+    CoreOut out;
+    // Replicates keep the data's choice: in decay mode the same bins, in extrema mode the same end
+    // of the signal (a resampled curve must not switch mode on a noise excursion).
+    const bool fixed_decay = !original && start.size() == 3 && start[0] == 0.0;
+    const std::size_t end = !original && start.size() == 2 ? static_cast<std::size_t>(start[1]) : br.last;
+    if (fixed_decay) {
+      const auto from = static_cast<std::size_t>(start[1]), to = static_cast<std::size_t>(start[2]);
+      std::vector<double> px, ly, w;
+      for (std::size_t b = from; b <= to; ++b) {
+        if (y[b] == 0) return out;
+        px.push_back(c.x[b]);
+        ly.push_back(std::log(std::abs(y[b])));
+        w.push_back((y[b] / c.se[b]) * (y[b] / c.se[b]));
+      }
+      double c0 = 0, c1 = 0, cov00 = 0, cov01 = 0, cov11 = 0, chi2 = 0;
+      GslErrorsOff guard;
+      for (int iter = 0; iter < 4; ++iter) {
+        if (gsl_fit_wlinear(px.data(), 1, w.data(), 1, ly.data(), 1, px.size(), &c0, &c1, &cov00, &cov01, &cov11,
+                            &chi2) != GSL_SUCCESS)
+          return out;
+        for (std::size_t i = 0; i < px.size(); ++i) {
+          const double mdl = std::exp(c0 + c1 * px[i]);
+          w[i] = (mdl / c.se[from + i]) * (mdl / c.se[from + i]);
+        }
+      }
+      if (c1 < 0) out.xi = -1.0 / c1;
+      return out;
+    }
+    // Lobes: maximal runs between sign changes of significant bins.
+    struct Lobe {
+      int sign = 0;
+      std::optional<std::size_t> peak;  // largest significant |C| of the lobe
+      std::size_t count = 0;            // significant bins
+    };
+    std::vector<Lobe> raw;
+    // The signal ends at the first run of noise_run consecutive bins below the floor: beyond it,
+    // isolated noise excursions above the floor would make spurious lobes.
+    std::size_t quiet = 0, signal_end = br.first;
+    for (std::size_t b = br.first; b <= end; ++b) {
+      if (!significant(c, y, b, k)) {
+        if (!raw.empty() && ++quiet >= o.noise_run) break;
+        continue;
+      }
+      quiet = 0;
+      signal_end = b;
+      const int s = y[b] > 0 ? 1 : -1;
+      if (raw.empty() || raw.back().sign != s) raw.push_back(Lobe{s, std::nullopt, 0});
+      auto& L = raw.back();
+      ++L.count;
+      if (!L.peak || std::abs(y[b]) > std::abs(y[*L.peak])) L.peak = b;
+    }
+    // A "lobe" of a single significant bin is a noise excursion: drop it, merge what it split.
+    std::vector<Lobe> lobes;
+    for (const auto& L : raw) {
+      if (L.count < 2 && raw.size() > 1) continue;
+      if (!lobes.empty() && lobes.back().sign == L.sign) {
+        auto& M = lobes.back();
+        M.count += L.count;
+        if (std::abs(y[*L.peak]) > std::abs(y[*M.peak])) M.peak = L.peak;
+      } else {
+        lobes.push_back(L);
+      }
+    }
+    std::vector<double> px, py, pse;  // points: ℓ, |C|, se
+    std::string mode;
+    if (lobes.size() >= 3) {
+      mode = "extrema";
+      out.start = {1.0, static_cast<double>(signal_end)};
+      for (const auto& L : lobes) {
+        const std::size_t b = *L.peak;
+        // A lobe's largest value is an extremum only if its neighbours (inside the data) are smaller.
+        const bool left_ok = b > 0 && std::abs(y[b - 1]) <= std::abs(y[b]);
+        const bool right_ok = b + 1 < c.x.size() && std::abs(y[b + 1]) <= std::abs(y[b]);
+        if (!left_ok || !right_ok) continue;
+        double xv = c.x[b], yv = std::abs(y[b]), sv = c.se[b];
+        // Refine by a weighted least-squares parabola through the bins around it where |C| stays
+        // above half its peak (same sign, usable errors, ≥ 2 on each side). The largest of several
+        // noisy bins is biased upward, and so is the vertex value a − b²/4c of a narrow window
+        // (by var(b)/4|c|); the half-maximum window makes that bias small. Every lobe of
+        // e^(−ℓ/ξ)cos(2πℓ/λ + φ) has the same shape, so the window's own offset is the same for
+        // all and does not change the slope.
+        {
+          const bool pos = y[b] > 0;
+          auto inside = [&](std::size_t j) {
+            return usable_se(c.se[j]) && (y[j] > 0) == pos && std::abs(y[j]) >= 0.5 * std::abs(y[b]);
+          };
+          std::size_t lo = b, hi = b;
+          while (lo > 0 && b - lo < 15 && inside(lo - 1)) --lo;
+          while (hi + 1 < c.x.size() && hi - b < 15 && inside(hi + 1)) ++hi;
+          if (b - lo >= 2 && hi - b >= 2) {
+            std::vector<double> X, yy, w;
+            for (std::size_t j = lo; j <= hi; ++j) {
+              const double t = c.x[j] - c.x[b];
+              X.insert(X.end(), {1.0, t, t * t});
+              yy.push_back(std::abs(y[j]));
+              w.push_back(1.0 / (c.se[j] * c.se[j]));
+            }
+            LinFit f = linear_fit(X, 3, yy, w);
+            if (f.ok && f.c[2] < 0) {
+              const double t = -f.c[1] / (2 * f.c[2]);
+              if (t >= c.x[lo] - c.x[b] && t <= c.x[hi] - c.x[b]) {
+                const double g[3] = {1.0, t, t * t};
+                double var = 0;
+                for (int i = 0; i < 3; ++i)
+                  for (int j = 0; j < 3; ++j) var += g[i] * g[j] * f.cov[static_cast<std::size_t>(i * 3 + j)];
+                const double v = f.c[0] + f.c[1] * t + f.c[2] * t * t;
+                if (v > 0 && var > 0) {
+                  xv = c.x[b] + t;
+                  yv = v;
+                  sv = std::sqrt(var);
+                }
+              }
+            }
+          }
+        }
+        px.push_back(xv);
+        py.push_back(yv);
+        pse.push_back(sv);
+      }
+    } else if (lobes.size() == 1) {
+      mode = "decay";
+      const std::size_t from = *lobes.front().peak;
+      std::size_t to = from;
+      for (std::size_t b = from; b <= br.last; ++b) {
+        if (!significant(c, y, b, k)) break;
+        px.push_back(c.x[b]);
+        py.push_back(std::abs(y[b]));
+        pse.push_back(c.se[b]);
+        to = b;
+      }
+      out.start = {0.0, static_cast<double>(from), static_cast<double>(to)};
+    } else if (lobes.size() == 2) {
+      out.why = "C changes sign once: neither a monotone decay nor the ≥ 3 extrema an envelope needs";
+      return out;
+    } else {
+      out.why = fmt::format("no bin of C above the noise floor ({:g} se) in the range", k);
+      return out;
+    }
+    out.points = px.size();
+    if (px.size() < 3 || px.size() < std::min<std::size_t>(o.min_points, 3)) {
+      out.why = fmt::format("only {} envelope point(s) above the noise floor ({:g} se; {} mode); need 3", px.size(),
+                            k, mode);
+      return out;
+    }
+    std::vector<double> ly(px.size()), w(px.size());
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      ly[i] = std::log(py[i]);
+      w[i] = (py[i] / pse[i]) * (py[i] / pse[i]);
+    }
+    double c0 = 0, c1 = 0, cov00 = 0, cov01 = 0, cov11 = 0, chi2 = 0;
+    {
+      GslErrorsOff guard;
+      for (int iter = 0; iter < 3; ++iter) {
+        if (gsl_fit_wlinear(px.data(), 1, w.data(), 1, ly.data(), 1, px.size(), &c0, &c1, &cov00, &cov01, &cov11,
+                            &chi2) != GSL_SUCCESS) {
+          out.why = "the line fit failed";
+          return out;
+        }
+        // Reweight with the model's |C| (weights from observed |C| favour upward fluctuations).
+        for (std::size_t i = 0; i < px.size(); ++i) {
+          const double mdl = std::exp(c0 + c1 * px[i]);
+          w[i] = (mdl / pse[i]) * (mdl / pse[i]);
+        }
+      }
+      if (gsl_fit_wlinear(px.data(), 1, w.data(), 1, ly.data(), 1, px.size(), &c0, &c1, &cov00, &cov01, &cov11,
+                          &chi2) != GSL_SUCCESS) {
+        out.why = "the line fit failed";
+        return out;
+      }
+    }
+    out.range_min = px.front();
+    out.range_max = px.back();
+    if (!(c1 < 0)) {
+      out.why = fmt::format("the envelope does not decay (slope of log|C| = {:.3g})", c1);
+      return out;
+    }
+    out.xi = -1.0 / c1;
+    out.fit_se = std::sqrt(cov11) / (c1 * c1);
+    out.chi2 = chi2;
+    out.dof = static_cast<double>(px.size()) - 2;
+    if (original) {
+      out.details.emplace_back("amplitude", std::exp(c0));
+      out.details.emplace_back("lobes", static_cast<double>(lobes.size()));
+      out.details.emplace_back("extrema_mode", mode == "extrema" ? 1.0 : 0.0);
+    }
+    return out;
+  };
+  return run_estimator(Estimator::envelope, c, o, rule, core);
+}
+
+// ---------------------------------------------------------------------------------------------
+// (3) Damped oscillation  C = e^(−κt)(a cos qt + b sin qt), t = ℓ − ℓ_min; ξ = 1/κ, λ = 2π/q.
+
+XiEstimate xi_damped_oscillation(const Curve& c, const XiOptions& o) {
+  c.validate("damped oscillation");
+  const double k = o.noise_sigma;
+  const std::size_t peak = peak_bin(c, k);
+  ResolvedRange rr = resolve_range(c, o, peak, "from the largest significant |C|");
+  const std::string rule =
+      "weighted nonlinear least squares (GSL multifit_nlinear, trust region LM) of A e^(−ℓ/ξ) cos(2πℓ/λ + φ), "
+      "weights 1/se², start from a grid over (ξ, λ) with linear amplitudes; bins " +
+      rr.rule;
+  if (!rr.bins) {
+    XiEstimate e;
+    e.estimator = Estimator::damped_oscillation;
+    e.rule = rule;
+    e.not_applicable = rr.why;
+    return e;
+  }
+  const BinRange br = *rr.bins;
+  std::vector<double> xs;
+  std::vector<std::size_t> idx;
+  for (std::size_t b = br.first; b <= br.last; ++b)
+    if (usable_se(c.se[b])) {
+      idx.push_back(b);
+      xs.push_back(c.x[b]);
+    }
+  const double x0 = xs.empty() ? 0.0 : xs.front();
+  std::vector<double> ts(xs.size()), w(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    ts[i] = xs[i] - x0;
+    w[i] = 1.0 / (c.se[idx[i]] * c.se[idx[i]]);
+  }
+  const double span = xs.empty() ? 0.0 : xs.back() - xs.front();
+  const Model model = [](double t, const std::vector<double>& p, double* g) {
+    const double e = std::exp(-p[2] * t), cq = std::cos(p[3] * t), sq = std::sin(p[3] * t);
+    const double osc = p[0] * cq + p[1] * sq;
+    if (g) {
+      g[0] = e * cq;
+      g[1] = e * sq;
+      g[2] = -t * e * osc;
+      g[3] = e * t * (-p[0] * sq + p[1] * cq);
+    }
+    return e * osc;
+  };
+  Core core = [&](const std::vector<double>& yall, bool original, const std::vector<double>& start) {
+    CoreOut out;
+    out.points = xs.size();
+    if (!xs.empty()) {
+      out.range_min = xs.front();
+      out.range_max = xs.back();
+    }
+    std::vector<double> ys(xs.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) ys[i] = yall[idx[i]];
+    // Sign changes of the signal: lobes of significant bins (|C| > k se) of one sign, within the
+    // signal (it ends at noise_run quiet bins in a row); a lobe of a single significant bin is a
+    // noise excursion and is dropped. Crossings are interpolated between neighbouring lobes.
+    struct Run {
+      bool pos;
+      std::size_t first, last, count;
+    };
+    std::vector<Run> runs;
+    std::size_t quiet = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      if (!(std::abs(ys[i]) > k * c.se[idx[i]])) {
+        if (!runs.empty() && ++quiet >= o.noise_run) break;
+        continue;
+      }
+      quiet = 0;
+      const bool pos = ys[i] > 0;
+      if (runs.empty() || runs.back().pos != pos) runs.push_back(Run{pos, i, i, 0});
+      runs.back().last = i;
+      ++runs.back().count;
+    }
+    std::vector<Run> lobes;
+    for (const auto& r : runs) {
+      if (r.count < 2 && runs.size() > 1) continue;
+      if (!lobes.empty() && lobes.back().pos == r.pos) {
+        lobes.back().last = r.last;
+        lobes.back().count += r.count;
+      } else {
+        lobes.push_back(r);
+      }
+    }
+    std::vector<double> crossings;
+    for (std::size_t l = 1; l < lobes.size(); ++l) {
+      const std::size_t i0 = lobes[l - 1].last, i1 = lobes[l].first;
+      const double a = ys[i0], bb = ys[i1];
+      crossings.push_back(xs[i0] + (xs[i1] - xs[i0]) * a / (a - bb));
+    }
+    if (original && crossings.empty()) {
+      out.why = fmt::format("C has no sign change above the noise floor ({:g} se) in the range: no oscillation to fit",
+                            k);
+      return out;
+    }
+    if (xs.size() < std::max<std::size_t>(o.min_points, 5)) {
+      out.why = fmt::format("only {} usable bins for 4 parameters", xs.size());
+      return out;
+    }
+    std::vector<double> p0 = start;
+    if (p0.empty()) {
+      // Starting point: for each (κ, q) of a grid the amplitudes (a, b) are linear; keep the best.
+      const double dx = span / static_cast<double>(xs.size() - 1);
+      double lam0 = crossings.size() >= 2
+                        ? 2 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1)
+                        : 4 * (crossings.front() - x0);
+      lam0 = std::clamp(lam0, 4 * dx, 4 * span + 4 * dx);
+      double best = std::numeric_limits<double>::infinity();
+      for (double fq : {0.5, 0.6, 0.7, 0.85, 1.0, 1.2, 1.4, 1.7, 2.0}) {
+        const double q = 2 * std::numbers::pi / (lam0 / fq);
+        for (int j = 0; j < 14; ++j) {
+          const double xi = 2 * dx * std::pow((span + 2 * dx) * 5 / (2 * dx), j / 13.0);
+          const double kap = 1 / xi;
+          std::vector<double> X(2 * xs.size());
+          for (std::size_t i = 0; i < xs.size(); ++i) {
+            const double e = std::exp(-kap * ts[i]);
+            X[2 * i] = e * std::cos(q * ts[i]);
+            X[2 * i + 1] = e * std::sin(q * ts[i]);
+          }
+          LinFit f = linear_fit(X, 2, ys, w);
+          if (f.ok && f.chi2 < best) {
+            best = f.chi2;
+            p0 = {f.c[0], f.c[1], kap, q};
+          }
+        }
+      }
+      if (p0.empty()) {
+        out.why = "no starting point for the fit";
+        return out;
+      }
+    }
+    NlFit fit = nonlinear_fit(ts, ys, w, p0, model);
+    if (!fit.converged) {
+      out.why = fit.why;
+      return out;
+    }
+    double kap = fit.p[2];
+    double q = std::abs(fit.p[3]);
+    if (!(kap > 0)) {
+      out.why = fmt::format("the fitted amplitude does not decay (1/ξ = {:.3g})", kap);
+      return out;
+    }
+    const double xi = 1 / kap;
+    if (original && xi > 10 * span) {
+      out.why = fmt::format("the fitted ξ = {:.3g} exceeds 10× the fitted range ({:.3g}): not determined by the data",
+                            xi, span);
+      return out;
+    }
+    out.xi = xi;
+    if (!fit.cov.empty()) out.fit_se = std::sqrt(fit.cov[2 * 4 + 2]) / (kap * kap);
+    out.chi2 = fit.chi2;
+    out.dof = static_cast<double>(xs.size()) - 4;
+    out.start = fit.p;
+    if (original) {
+      const double a = fit.p[0], bsin = fit.p[3] < 0 ? -fit.p[1] : fit.p[1];
+      // a cos qt + b sin qt = A cos(qt + ψ), A = hypot(a, b), ψ = atan2(−b, a); with t = ℓ − ℓ0:
+      // A e^(κℓ0) e^(−κℓ) cos(qℓ + ψ − qℓ0).
+      const double A = std::hypot(a, bsin) * std::exp(kap * x0);
+      double phi = std::atan2(-bsin, a) - q * x0;
+      phi = std::remainder(phi, 2 * std::numbers::pi);
+      const double lam = 2 * std::numbers::pi / q;
+      out.details.emplace_back("amplitude", A);
+      out.details.emplace_back("wavelength", lam);
+      out.details.emplace_back("phase", phi);
+      if (!fit.cov.empty()) out.details.emplace_back("wavelength_fit_se", std::sqrt(fit.cov[3 * 4 + 3]) * lam / q);
+      out.details.emplace_back("sign_changes", static_cast<double>(crossings.size()));
+    }
+    return out;
+  };
+  return run_estimator(Estimator::damped_oscillation, c, o, rule, core);
+}
+
+// ---------------------------------------------------------------------------------------------
+// (4) Ornstein–Zernike  S(k) = S0/(1 + k²ξ²) (+ B)
+
+XiEstimate xi_ornstein_zernike(const Curve& s, const XiOptions& o) {
+  s.validate("Ornstein–Zernike S(k)");
+  const bool bg = o.oz_background;
+  const std::size_t np = bg ? 3 : 2;
+  std::string rule = fmt::format(
+      "weighted nonlinear least squares (GSL multifit_nlinear) of S0/(1 + k²ξ²){} over k > 0 ", bg ? " + B" : "");
+  // Candidate bins: k > 0 in the requested range.
+  const double kmin_req = std::isfinite(o.x_min) ? o.x_min : 0.0;
+  const double kmax_req = std::isfinite(o.x_max) ? o.x_max : std::numeric_limits<double>::infinity();
+  rule += std::isfinite(o.x_max) ? fmt::format("up to k = {:g} (given)", o.x_max)
+                                 : fmt::format("up to k = {:g}/ξ (self-consistent)", o.oz_kxi_max);
+  if (std::isfinite(o.x_min)) rule += fmt::format(", from k = {:g} (given)", o.x_min);
+  const Model model = [bg](double kk, const std::vector<double>& p, double* g) {
+    const double d = 1 + kk * kk * p[1] * p[1];
+    if (g) {
+      g[0] = 1 / d;
+      g[1] = -p[0] * 2 * kk * kk * p[1] / (d * d);
+      if (bg) g[2] = 1;
+    }
+    return p[0] / d + (bg ? p[2] : 0.0);
+  };
+  auto select = [&](double kmax) {
+    std::vector<std::size_t> idx;
+    for (std::size_t b = 0; b < s.x.size(); ++b)
+      if (s.x[b] > 0 && s.x[b] >= kmin_req && s.x[b] <= std::min(kmax, kmax_req) && usable_se(s.se[b]))
+        idx.push_back(b);
+    return idx;
+  };
+  // Fit on given bins from a start (or from a grid over ξ with S0, B linear).
+  auto fit_on = [&](const std::vector<double>& y, const std::vector<std::size_t>& idx,
+                    const std::vector<double>& start) -> NlFit {
+    std::vector<double> ks(idx.size()), ys(idx.size()), w(idx.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      ks[i] = s.x[idx[i]];
+      ys[i] = y[idx[i]];
+      w[i] = 1 / (s.se[idx[i]] * s.se[idx[i]]);
+    }
+    std::vector<double> p0 = start;
+    if (p0.empty()) {
+      double best = std::numeric_limits<double>::infinity();
+      const double k_lo = ks.front(), k_hi = ks.back();
+      for (int j = 0; j < 24; ++j) {
+        // ξ from 0.1/k_hi to 10/k_lo, logarithmically
+        const double xi = (0.1 / k_hi) * std::pow((10 / k_lo) / (0.1 / k_hi), j / 23.0);
+        std::vector<double> X(np * ks.size());
+        for (std::size_t i = 0; i < ks.size(); ++i) {
+          X[np * i] = 1 / (1 + ks[i] * ks[i] * xi * xi);
+          if (bg) X[np * i + 1] = 1;
+        }
+        LinFit f = linear_fit(X, np, ys, w);
+        if (f.ok && f.chi2 < best) {
+          best = f.chi2;
+          p0 = bg ? std::vector<double>{f.c[0], xi, f.c[1]} : std::vector<double>{f.c[0], xi};
+        }
+      }
+      if (p0.empty()) {
+        NlFit bad;
+        bad.why = "no starting point for the fit";
+        return bad;
+      }
+    }
+    return nonlinear_fit(ks, ys, w, p0, model);
+  };
+  // The bin set is chosen on the data and kept for the replicates.
+  std::vector<std::size_t> idx = select(std::numeric_limits<double>::infinity());
+  std::string range_why;
+  NlFit first;
+  if (idx.size() > np) {
+    first = fit_on(s.y, idx, {});
+    if (!std::isfinite(o.x_max)) {
+      for (int it = 0; it < 8 && first.converged; ++it) {
+        const double xi = std::abs(first.p[1]);
+        auto next = select(o.oz_kxi_max / xi);
+        if (next == idx) break;
+        if (next.size() <= np) {
+          range_why = fmt::format("only {} bins with k ≤ {:g}/ξ (ξ ≈ {:.3g}): ξ is not resolved by the smallest k",
+                                  next.size(), o.oz_kxi_max, xi);
+          idx = next;
+          break;
+        }
+        idx = next;
+        first = fit_on(s.y, idx, first.p);
+      }
+    }
+  }
+  Core core = [&](const std::vector<double>& y, bool original, const std::vector<double>& start) {
+    CoreOut out;
+    out.points = idx.size();
+    if (!idx.empty()) {
+      out.range_min = s.x[idx.front()];
+      out.range_max = s.x[idx.back()];
+    }
+    if (original && !range_why.empty()) {
+      out.why = range_why;
+      return out;
+    }
+    if (idx.size() < std::max(o.min_points, np + 1)) {
+      out.why = fmt::format("only {} usable bins with k > 0 for {} parameters", idx.size(), np);
+      return out;
+    }
+    NlFit fit = original ? first : fit_on(y, idx, start);
+    if (!fit.converged) {
+      out.why = fit.why.empty() ? "the fit did not converge" : fit.why;
+      return out;
+    }
+    const double xi = std::abs(fit.p[1]);
+    if (original && !(fit.p[0] > 0)) {
+      out.why = fmt::format("S0 = {:.3g} ≤ 0: S(k) does not peak at k → 0 (anticorrelated forces), no OZ form",
+                            fit.p[0]);
+      return out;
+    }
+    if (!(xi > 0)) {
+      out.why = "ξ = 0";
+      return out;
+    }
+    if (original && xi * s.x[idx.back()] < 0.5) {
+      out.why = fmt::format("kξ ≤ {:.2g} over the whole range: S(k) is flat, ξ = {:.3g} is not resolved",
+                            xi * s.x[idx.back()], xi);
+      return out;
+    }
+    out.xi = xi;
+    if (!fit.cov.empty()) out.fit_se = std::sqrt(fit.cov[1 * np + 1]);
+    out.chi2 = fit.chi2;
+    out.dof = static_cast<double>(idx.size() - np);
+    out.start = fit.p;
+    if (original) {
+      out.details.emplace_back("S0", fit.p[0]);
+      if (bg) out.details.emplace_back("background", fit.p[2]);
+      out.details.emplace_back("k_xi_max", xi * s.x[idx.back()]);
+    }
+    return out;
+  };
+  return run_estimator(Estimator::ornstein_zernike, s, o, rule, core);
+}
+
+XiEstimate estimate_xi(Estimator e, const Curve& c, const XiOptions& o) {
+  switch (e) {
+    case Estimator::integral_ratio: return xi_integral_ratio(c, o);
+    case Estimator::envelope: return xi_envelope(c, o);
+    case Estimator::damped_oscillation: return xi_damped_oscillation(c, o);
+    case Estimator::ornstein_zernike: return xi_ornstein_zernike(c, o);
+    case Estimator::second_moment: return xi_second_moment(c, o);
+  }
+  throw std::logic_error("estimate_xi: unknown estimator");
+}
+
+XiRatio xi_ratio(double xi, double xi_se, double xi_el, double xi_el_se) {
+  XiRatio r;
+  if (!(xi_el > 0) || !std::isfinite(xi)) return r;
+  r.ratio = xi / xi_el;
+  const double a = std::isfinite(xi_se) ? xi_se / xi : 0.0;
+  const double b = std::isfinite(xi_el_se) ? xi_el_se / xi_el : 0.0;
+  r.standard_error = std::abs(r.ratio) * std::hypot(a, b);
+  r.regime = r.ratio < network_threshold ? "binary-collision" : "network";
+  r.near_threshold = std::abs(r.ratio - network_threshold) <= 2 * r.standard_error;
+  return r;
+}
+
+}  // namespace grancorr::analyze
