@@ -21,7 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "../analyze/test_corr_support.hpp"
+#include "../analyze/correlation/test_corr_support.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 

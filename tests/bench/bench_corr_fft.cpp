@@ -25,7 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "../analyze/test_corr_support.hpp"
+#include "../analyze/correlation/test_corr_support.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"

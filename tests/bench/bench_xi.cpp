@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "../analyze/test_xi_synthetic.hpp"
+#include "../analyze/xi/test_xi_synthetic.hpp"
 #include "grancorr/analyze/xi/xi_estimators.hpp"
 
 using namespace grancorr::analyze;

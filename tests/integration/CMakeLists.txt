@@ -1,5 +1,6 @@
 # End-to-end tests of the executables.
 add_executable(grancorr-sample-writer write_sample.cpp)
+target_include_directories(grancorr-sample-writer PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(grancorr-sample-writer PRIVATE grancorr_formats)
 grancorr_warnings(grancorr-sample-writer)
 
