@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
-# Configures and builds one CMake preset (default: release). Usage: scripts/build.sh [PRESET]
+# Configures and builds one CMake preset (default: release), all targets or the ones named.
+# Usage: scripts/build.sh [PRESET [TARGET...]]   e.g. scripts/build.sh release grancorr-sim grancorr-analyze
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-release}
+shift $(($# > 0 ? 1 : 0))
 cmake --preset "$preset" > /dev/null
-cmake --build --preset "$preset"
+if (($# > 0)); then
+  cmake --build --preset "$preset" --target "$@"
+else
+  cmake --build --preset "$preset"
+fi
