@@ -159,8 +159,12 @@ void render_snapshot(const SnapshotInput& in, const SnapshotOptions& options, co
   arrow(cr, x1, bottom, x0);
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 13);
-  cairo_move_to(cr, x1 + 8, top + 4);
-  cairo_show_text(cr, "shear (flow along x)");
+  // Left of the top arrow: on the right it would run into the colour bar's |F| title.
+  const char* shear_label = "shear (flow along x)";
+  cairo_text_extents_t extents;
+  cairo_text_extents(cr, shear_label, &extents);
+  cairo_move_to(cr, x0 - 8 - extents.x_advance, top + 4);
+  cairo_show_text(cr, shear_label);
   if (!options.title.empty()) {
     cairo_move_to(cr, margin, 22);
     cairo_show_text(cr, options.title.c_str());
