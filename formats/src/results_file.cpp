@@ -9,11 +9,48 @@
 
 #include "grancorr/formats/version.hpp"
 #include "h5.hpp"
+#include "results_io.hpp"
 
 namespace grancorr::formats {
 
 namespace fs = std::filesystem;
 using h5::Handle;
+
+std::string_view group_name(ResultsGroup g) noexcept {
+  switch (g) {
+    case ResultsGroup::corr: return "corr";
+    case ResultsGroup::xi: return "xi";
+    case ResultsGroup::aniso: return "aniso";
+    case ResultsGroup::forces: return "forces";
+    case ResultsGroup::batch: return "batch";
+    case ResultsGroup::batch_run: return "batch_run";
+  }
+  return "";
+}
+
+std::optional<ResultsGroup> results_group(std::string_view name) noexcept {
+  for (const ResultsGroup g : {ResultsGroup::corr, ResultsGroup::xi, ResultsGroup::aniso, ResultsGroup::forces,
+                               ResultsGroup::batch, ResultsGroup::batch_run})
+    if (group_name(g) == name) return g;
+  return std::nullopt;
+}
+
+namespace {
+// What a missing group means, and the subcommand that writes it.
+const char* missing_text(ResultsGroup g) {
+  switch (g) {
+    case ResultsGroup::corr: return "no correlation results in this file (run `grancorr-analyze corr` first)";
+    case ResultsGroup::xi: return "no correlation lengths in this file (run `grancorr-analyze xi` first)";
+    case ResultsGroup::aniso: return "no anisotropy results in this file (run `grancorr-analyze aniso` first)";
+    case ResultsGroup::forces: return "no force statistics in this file (run `grancorr-analyze forces` first)";
+    case ResultsGroup::batch: return "no batch table in this file (run `grancorr-analyze batch` first)";
+    case ResultsGroup::batch_run: return "no batch record in this file (run `grancorr-analyze batch` first)";
+  }
+  return "missing";
+}
+
+std::string group_path(ResultsGroup g) { return "/" + std::string(group_name(g)); }
+}  // namespace
 
 InputIdentity InputIdentity::of(const std::string& path) {
   std::error_code ec;
@@ -205,6 +242,19 @@ ResultsReader::ResultsReader(const std::string& path) : impl_(std::make_unique<I
 }
 
 ResultsReader::~ResultsReader() = default;
+
+const std::string& ResultsReader::path() const noexcept { return impl_->ctx.file; }
+
+bool ResultsReader::has(ResultsGroup group) const { return exists(group_path(group)); }
+
+void ResultsReader::require(ResultsGroup group) const {
+  if (!has(group)) impl_->ctx.fail(group_path(group), missing_text(group));
+}
+
+Provenance ResultsReader::provenance(ResultsGroup group) const { return provenance(group_path(group)); }
+
+const h5::Ctx& detail::ResultsAccess::ctx(const ResultsReader& r) { return r.impl_->ctx; }
+hid_t detail::ResultsAccess::file(const ResultsReader& r) { return r.impl_->file; }
 
 bool ResultsReader::exists(const std::string& object) const { return h5::exists(impl_->file, object); }
 

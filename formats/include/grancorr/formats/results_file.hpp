@@ -3,15 +3,28 @@
 // carrying the provenance that produced it (inputs with their identity, all options, the command
 // line, grancorr version and revision). Writing goes to a temporary file beside the target that is
 // renamed over it at commit(): a failure or a kill never leaves a partial or corrupted result, and
-// results already in the file survive (an update copies them first).
+// results already in the file survive (an update copies them first). The content of each group
+// has a typed writer and reader in grancorr/formats/results/ (FORMAT.md, "Results files").
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "grancorr/formats/trajectory.hpp"
 
 namespace grancorr::formats {
+
+namespace detail {
+class ResultsAccess;  // the typed readers' access to the open file (formats/src/results_io.hpp)
+}
+
+// The analysis groups of a results file, one per grancorr-analyze subcommand (batch_run: the
+// record of which groups a batch step computed, beside them in each run's results file).
+enum class ResultsGroup { corr, xi, aniso, forces, batch, batch_run };
+[[nodiscard]] std::string_view group_name(ResultsGroup g) noexcept;  // "corr", "xi", ...
+[[nodiscard]] std::optional<ResultsGroup> results_group(std::string_view name) noexcept;  // its inverse
 
 // Identity of an input file: enough to tell whether a stored result is still up to date.
 struct InputIdentity {
@@ -63,6 +76,11 @@ class ResultsReader {
  public:
   explicit ResultsReader(const std::string& path);
   ~ResultsReader();
+  [[nodiscard]] const std::string& path() const noexcept;
+  [[nodiscard]] bool has(ResultsGroup group) const;
+  // Throws FormatError "FILE: /GROUP: no ... results in this file (run `grancorr-analyze ...` first)".
+  void require(ResultsGroup group) const;
+  [[nodiscard]] Provenance provenance(ResultsGroup group) const;
   [[nodiscard]] bool exists(const std::string& object) const;
   [[nodiscard]] DatasetValues read(const std::string& dataset) const;  // any numeric type, as double
   [[nodiscard]] std::vector<std::string> read_strings(const std::string& dataset) const;
@@ -71,6 +89,7 @@ class ResultsReader {
   struct Impl;
 
  private:
+  friend class detail::ResultsAccess;
   std::unique_ptr<Impl> impl_;
 };
 
