@@ -22,11 +22,10 @@ add_library(grancorr_analyze
   src/stats/bootstrap.cpp
   src/stats/linear_fit.cpp
   src/stats/kde.cpp
-  # batch/: one row per run, the table across runs, the state diagram, the sweep manifest
+  # batch/: one row per run, the table across runs, the state diagram
   src/batch/batch_row.cpp
   src/batch/batch_table.cpp
   src/batch/state_diagram.cpp
-  src/batch/manifest.cpp
   # pictures/: figures (PLplot), frame snapshots (cairo), batch-table plots
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
@@ -34,8 +33,6 @@ add_library(grancorr_analyze
   # parallel/: helper threads and the MPI world
   src/parallel/helper_threads.cpp
   src/parallel/mpi_world.cpp
-  # interim: read by batch/ until the results contract lives in formats/
-  src/cli/command_support.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
@@ -49,6 +46,7 @@ set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_I
 # The executable: main.cpp dispatches to one NAME_command.cpp per subcommand.
 add_executable(grancorr-analyze
   src/cli/main.cpp
+  src/cli/command_support.cpp
   src/cli/info_command.cpp
   src/cli/snapshot_command.cpp
   src/cli/plot_command.cpp

@@ -19,7 +19,7 @@ target_include_directories(grancorr_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_sim PUBLIC grancorr_formats grancorr_support Threads::Threads
-                      PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+                      PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus)
 grancorr_warnings(grancorr_sim)
 set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp src/sweep_mpi.cpp)

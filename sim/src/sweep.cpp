@@ -5,9 +5,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
@@ -61,12 +58,6 @@ bool same_value(const formats::ParameterValue& a, const formats::ParameterValue&
   if (x && y) return *x == *y;
   if (x || y) return false;
   return std::get<std::string>(a) == std::get<std::string>(b);
-}
-
-nlohmann::json to_json(const formats::Parameters& p) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [k, v] : p) std::visit([&j, &k = k](const auto& x) { j[k] = x; }, v);
-  return j;
 }
 
 }  // namespace
@@ -134,77 +125,6 @@ std::optional<std::string> check_run_file(const std::string& path, const formats
     return fmt::format("{}: not a readable run ({})", path, e.what());
   }
   return std::string();
-}
-
-const char* status_name(RunStatus s) {
-  switch (s) {
-    case RunStatus::done: return "done";
-    case RunStatus::failed: return "failed";
-    case RunStatus::pending: break;
-  }
-  return "pending";
-}
-
-RunStatus parse_status(const std::string& word) {
-  for (const RunStatus s : {RunStatus::pending, RunStatus::done, RunStatus::failed})
-    if (word == status_name(s)) return s;
-  throw std::invalid_argument(fmt::format("status '{}': not one of pending, done, failed", word));
-}
-
-std::string manifest_to_json(const Manifest& m) {
-  nlohmann::json runs = nlohmann::json::array();
-  for (const ManifestRun& r : m.runs) {
-    nlohmann::json j{{"path", r.path}, {"nu", r.point.nu}, {"e", r.point.e}, {"mu", r.point.mu},
-                     {"status", status_name(r.status)}};
-    if (!r.message.empty()) j["message"] = r.message;
-    runs.push_back(std::move(j));
-  }
-  return nlohmann::json{{"runs", runs}, {"provenance", to_json(m.provenance)}}.dump(2) + "\n";
-}
-
-Manifest manifest_from_json(const std::string& text, const std::string& source) {
-  Manifest m;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(text);
-    if (!j.is_object() || !j.contains("runs") || !j.at("runs").is_array())
-      throw std::invalid_argument("no \"runs\" array");
-    for (const auto& r : j.at("runs")) {
-      ManifestRun run;
-      run.path = r.at("path").get<std::string>();
-      run.point = {r.at("nu").get<double>(), r.at("e").get<double>(), r.at("mu").get<double>()};
-      run.status = parse_status(r.at("status").get<std::string>());
-      if (r.contains("message")) run.message = r.at("message").get<std::string>();
-      m.runs.push_back(std::move(run));
-    }
-    if (j.contains("provenance"))
-      for (const auto& [k, v] : j.at("provenance").items()) {
-        if (v.is_number_integer()) m.provenance[k] = v.get<std::int64_t>();
-        else if (v.is_number()) m.provenance[k] = v.get<double>();
-        else if (v.is_string()) m.provenance[k] = v.get<std::string>();
-      }
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(fmt::format("{}: not a sweep manifest ({})", source, e.what()));
-  }
-  return m;
-}
-
-void write_manifest(const std::string& path, const Manifest& m) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << manifest_to_json(m);
-    out.flush();
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
-  }
-  std::filesystem::rename(tmp, path);
-}
-
-Manifest read_manifest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(fmt::format("{}: cannot open", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return manifest_from_json(text.str(), path);
 }
 
 }  // namespace grancorr::sim

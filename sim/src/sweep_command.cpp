@@ -195,11 +195,15 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
-Manifest make_manifest(const std::vector<Run>& runs, const std::string& command_line, const RunOptions& shared) {
-  Manifest m;
+formats::SweepManifest make_manifest(const std::vector<Run>& runs, const std::string& command_line,
+                                     const RunOptions& shared) {
+  using formats::SweepRunStatus;
+  formats::SweepManifest m;
   for (const Run& r : runs)
     m.runs.push_back({r.name, r.point,
-                      r.status == done ? RunStatus::done : r.status == failed ? RunStatus::failed : RunStatus::pending,
+                      r.status == done     ? SweepRunStatus::done
+                      : r.status == failed ? SweepRunStatus::failed
+                                           : SweepRunStatus::pending,
                       r.status == failed ? failure_message(r) : std::string()});
   m.provenance = {{"command_line", command_line},
                   {"grancorr_version", std::string(formats::version())},
@@ -288,7 +292,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
       if (leader) fs::remove(r.checkpoint, ec);
     }
   }
-  if (leader) write_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
+  if (leader) formats::write_sweep_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
 
   const MpiWorld world;
   try {
@@ -351,7 +355,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
       }
       started.erase(pid);
       // Alone, the manifest follows every run; under MPI rank 0 writes it at the end.
-      if (world.size() == 1) write_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
+      if (world.size() == 1) formats::write_sweep_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
     }
     progress.end();
 
@@ -374,7 +378,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
     }
     const int signal = shared.back();
     if (world.rank() == 0) {
-      write_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
+      formats::write_sweep_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
       std::printf("grancorr-sim sweep: %s: %zu runs: %zu done, %zu failed, %zu pending; manifest %s\n", o.out.c_str(),
                   runs.size(), n_done, n_failed, n_pending, manifest_path.c_str());
       for (const Run& r : runs)

@@ -1,6 +1,7 @@
 #pragma once
-// A small batch table in the schema of `grancorr-analyze batch` (README.md, "Batch analysis"),
-// written with formats::ResultsWriter, with known points for the figure tests: two restitutions
+// A small batch table in the layout of /batch (FORMAT.md, "Results files"), written dataset by
+// dataset with formats::ResultsWriter (so that it can be damaged), with known points for the
+// figure tests: two restitutions
 // e = 0.5, 0.9 at ν = 0.3, 0.5, 0.7, 0.8 (μ = 0, σ = 1.2), binary-collision up to ν = 0.5 and
 // network above, plus one failed run at (ν, e) = (0.6, 0.7) with finite values that must not be
 // drawn. `broken` damages the table: "missing:<column>" leaves a column out, "short:<column>"
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "grancorr/formats/results/batch_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 namespace grancorr::test {
@@ -66,17 +68,19 @@ inline void write_batch_table(const std::string& path, const std::string& broken
   column("xi_integral_ratio_err", xi_err);
   column("f_max", p.f_max);
   column("f_max_err", fmax_err);
-  for (const char* other : {"e_t", "N", "delta", "dt", "frames", "strain", "xi_el", "xi_ratio", "xi_ratio_err", "a0",
-                            "theta0", "ks", "z", "temperature", "pressure", "tau_over_p"})
-    column(other, nan);
+  for (const auto& other : formats::batch_float_columns())
+    if (!(other == "nu" || other == "e" || other == "mu" || other == "sigma" || other == "xi_integral_ratio" ||
+          other == "xi_integral_ratio_err" || other == "f_max" || other == "f_max_err"))
+      column(other, nan);
   auto derived = [&](const std::string& g, const std::vector<std::string>& names, const std::vector<std::vector<double>>& v) {
     for (std::size_t k = 0; k < names.size(); ++k)
       w.write("/batch/derived/" + g + "/" + names[k], v[k], {static_cast<std::uint64_t>(v[k].size())});
   };
   const std::vector<double> bc = broken == "no-crossing" ? std::vector<double>{NAN, NAN} : p.nu_bc;
   derived("nu_bc", {"e", "mu", "nu_bc", "nu_bc_err"}, {{0.5, 0.9}, {0.0, 0.0}, bc, {0.02, 0.03}});
-  derived("nu_c", {"e", "mu", "nu_c", "nu_c_err", "alpha", "alpha_err"},
-          {{0.5, 0.9}, {0.0, 0.0}, p.nu_c, {0.01, 0.02}, {1.1, 1.3}, {0.2, 0.3}});
+  derived("nu_c", {"e", "mu", "nu_c", "nu_c_err", "alpha", "alpha_err", "chi2_dof"},
+          {{0.5, 0.9}, {0.0, 0.0}, p.nu_c, {0.01, 0.02}, {1.1, 1.3}, {0.2, 0.3}, {1.0, 1.2}});
+  w.write_strings("/batch/derived/nu_c/note", {"", ""});
   w.commit();
 }
 

@@ -14,6 +14,7 @@
 #include "common/mpirun.hpp"
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "grancorr/formats/results/batch_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 
@@ -151,23 +152,26 @@ TEST_CASE("batch: the table equals the per-run analyses called separately, in al
   CHECK(csv.substr(0, csv.find('\n')) == header);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);
   const formats::ResultsReader h5(dir.file("table.h5"));
-  CHECK(h5.provenance("/batch").analysis == "batch");
+  CHECK(h5.provenance(formats::ResultsGroup::batch).analysis == "batch");
+  const formats::BatchResults bt = formats::read_batch(h5);
+  REQUIRE(bt.runs.size() == 2);
   for (std::size_t k = 4; k < columns.size(); ++k) {
-    const auto v = h5.read("/batch/runs/" + columns[k]);
-    REQUIRE(v.data.size() == 2);
+    const auto v = bt.column(columns[k]);
     for (std::size_t i = 0; i < 2; ++i) {
       const double j = num(table["runs"][i][columns[k]]);
       INFO(columns[k]);
-      CHECK(((std::isnan(j) && std::isnan(v.data[i])) || j == v.data[i]));
+      CHECK(((std::isnan(j) && std::isnan(v[i])) || j == v[i]));
     }
   }
-  CHECK(h5.read_strings("/batch/runs/status") == std::vector<std::string>{"ok", "ok"});
-  for (const char* ds : {"nu_bc/e", "nu_bc/mu", "nu_bc/nu_bc", "nu_bc/nu_bc_err", "nu_c/e", "nu_c/mu", "nu_c/nu_c",
-                         "nu_c/nu_c_err", "nu_c/alpha", "nu_c/alpha_err", "nu_c/chi2_dof"})
-    CHECK(h5.read(std::string("/batch/derived/") + ds).data.size() == 2);  // two (e, μ) groups
+  CHECK(bt.runs[0].status == "ok");
+  CHECK(bt.runs[1].status == "ok");
+  CHECK(bt.nu_bc.size() == 2);  // two (e, μ) groups
+  CHECK(bt.nu_c.size() == 2);
   // One results file per run, with the four groups.
   const formats::ResultsReader per(res + "/dilute_nu0.30_e0.9_mu0.results.h5");
-  for (const char* g : {"/corr", "/xi", "/aniso", "/forces"}) CHECK(per.exists(g));
+  for (const auto g : {formats::ResultsGroup::corr, formats::ResultsGroup::xi, formats::ResultsGroup::aniso,
+                       formats::ResultsGroup::forces, formats::ResultsGroup::batch_run})
+    CHECK(per.has(g));
 }
 
 TEST_CASE("batch: a second run skips everything, says so, and is fast; a changed input or option is redone",
@@ -225,8 +229,8 @@ TEST_CASE("batch: a killed batch continues; leftovers of a killed run are not tr
   const auto r3 = test::run_command(exe + " batch " + a + " " + c + opts);
   CHECK(r3.output.find("1 computed, 1 up to date") != std::string::npos);
   const formats::ResultsReader kept(dir.file("c_nu0.70.results.h5"));
-  CHECK(kept.exists("/corr"));
-  CHECK(kept.exists("/forces"));
+  CHECK(kept.has(formats::ResultsGroup::corr));
+  CHECK(kept.has(formats::ResultsGroup::forces));
 }
 
 TEST_CASE("batch: killed (SIGKILL) after its first run, the same command continues with the others", "[cli][batch]") {

@@ -9,6 +9,10 @@
 #include "common/batch_table.hpp"
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "grancorr/formats/results/aniso_results.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
+#include "grancorr/formats/results/forces_results.hpp"
+#include "grancorr/formats/results/xi_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 using namespace grancorr;
@@ -17,7 +21,8 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANCORR_ANALYZE_EXE;
 
-// A results file with the groups the plot command draws, in the layouts of corr, xi, aniso, forces.
+// A results file with the groups the plot command draws (corr, xi, aniso, forces), through the
+// typed writers; only what the figures show is filled in with care.
 std::string sample_results(const test::TempDir& dir) {
   const auto input = dir.file("run.h5");
   {
@@ -30,49 +35,63 @@ std::string sample_results(const test::TempDir& dir) {
   formats::Provenance p;
   p.analysis = "corr";
   p.inputs.push_back(formats::InputIdentity::of(input));
-  w.begin_group("corr", p);
-  std::vector<double> l, C, Ce;
+  formats::CorrResults c;
+  c.method = "direct";
+  c.dl = 0.1;
+  c.n_l = 60;
+  c.n_theta = 1;
+  c.l_max = 6.0;
+  for (int i = 0; i <= 60; ++i) c.l_edges.push_back(0.1 * i);
   for (int i = 0; i < 60; ++i) {
-    l.push_back(0.05 + 0.1 * i);
-    C.push_back(std::exp(-l.back() / 1.2) * std::cos(l.back() * 4));
-    Ce.push_back(0.01);
+    c.l_centers.push_back(0.05 + 0.1 * i);
+    c.C.value.push_back(std::exp(-c.l_centers.back() / 1.2) * std::cos(c.l_centers.back() * 4));
+    c.C.error.push_back(0.01);
   }
-  w.write("/corr/l_centers", l, {60});
-  w.write("/corr/C", C, {60});
-  w.write("/corr/C_err", Ce, {60});
+  c.theta_edges = {0.0, M_PI};
+  c.theta_centers = {M_PI / 2};
+  c.C_theta = c.C_pair = c.C_pair_theta = c.pair_count = c.pair_sum = c.C;
+  c.pair_count_theta = c.pair_sum_theta = c.C.value;
+  formats::write(w, p, c);
   p.analysis = "xi";
-  w.begin_group("xi", p);
-  w.write_strings("/xi/estimators", {"integral_ratio", "envelope"});
-  w.write("/xi/values", std::vector<double>{1.1, 1.25}, {2});
+  formats::XiResults x;
+  x.source = "/corr/C";
+  x.estimators.resize(2);
+  x.estimators[0].name = "integral_ratio";
+  x.estimators[0].value = 1.1;
+  x.estimators[1].name = "envelope";
+  x.estimators[1].value = 1.25;
+  formats::write(w, p, x);
   p.analysis = "aniso";
-  w.begin_group("aniso", p);
-  std::vector<double> th, ratio, se;
+  formats::AnisoResults a;
+  a.fit.emplace();
   for (int i = 0; i < 12; ++i) {
-    th.push_back(M_PI * (i + 0.5) / 12);
-    ratio.push_back(1 - 0.21 * std::sin(2 * (th.back() - 0.013)));
-    se.push_back(0.02);
+    a.theta.push_back(M_PI * (i + 0.5) / 12);
+    a.fit->ratio.push_back(1 - 0.21 * std::sin(2 * (a.theta.back() - 0.013)));
+    a.fit->ratio_se.push_back(0.02);
   }
-  w.write("/aniso/theta", th, {12});
-  w.write("/aniso/ratio", ratio, {12});
-  w.write("/aniso/ratio_se", se, {12});
-  w.attribute("/aniso", "a0", 0.21);
-  w.attribute("/aniso", "theta0", 0.013);
+  a.xi = a.xi_se = a.fit->ratio;
+  a.xi_not_applicable.assign(12, "");
+  a.fit->a0 = 0.21;
+  a.fit->theta0 = 0.013;
+  formats::write(w, p, a);
   p.analysis = "forces";
-  w.begin_group("forces", p);
-  std::vector<double> f, P, Pe, Pbc;
+  formats::ForcesResults f;
   for (int i = 0; i < 30; ++i) {
-    f.push_back(0.05 + 0.15 * i);
-    P.push_back(std::exp(-f.back()));
-    Pe.push_back(0.01);
-    Pbc.push_back(f.back() * std::exp(-f.back()));
+    const double x0 = 0.05 + 0.15 * i;
+    f.pdf_log.centers.push_back(x0);
+    f.pdf_log.density.push_back(std::exp(-x0));
+    f.pdf_log.error.push_back(0.01);
+    f.pdf_bc_log.density.push_back(x0 * std::exp(-x0));
   }
-  w.write("/forces/pdf/log/centers", f, {30});
-  w.write("/forces/pdf/log/density", P, {30});
-  w.write("/forces/pdf/log/error", Pe, {30});
-  w.write("/forces/pdf_bc/log/centers", f, {30});
-  w.write("/forces/pdf_bc/log/density", Pbc, {30});
-  w.write("/forces/fmax/f_max", std::vector<double>{0.0}, {1});
-  w.attribute("/forces/fmax", "f_max", 0.0);
+  f.pdf_log.count = f.pdf_log.error;
+  f.pdf_log.edges.assign(31, 0.0);
+  f.pdf_bc_log.centers = f.pdf_log.centers;
+  f.pdf_bc_log.error = f.pdf_bc_log.count = f.pdf_log.error;
+  f.pdf_bc_log.edges = f.pdf_log.edges;
+  f.pdf_linear = f.pdf_log;
+  f.pdf_bc_linear = f.pdf_bc_log;
+  f.fmax.f_max = 0.0;
+  formats::write(w, p, f);
   w.commit();
   return path;
 }

@@ -13,6 +13,7 @@
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "grancorr/formats/sweep_manifest.hpp"
 #include "grancorr/sim/sweep.hpp"
 #include "test_cli_sweep_support.hpp"
 
@@ -80,13 +81,13 @@ TEST_CASE("sweep: a 2x2 grid gives the files of the same grancorr-sim run invoca
   const auto r = run_command(sweep_command(dir, " -j 2"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  const sim::Manifest m = sim::read_manifest(dir + "/sweep.json");
+  const formats::SweepManifest m = formats::read_sweep_manifest(dir + "/sweep.json");
   REQUIRE(m.runs.size() == 4);
   const sim::SweepPoint points[] = {{0.70, 0.5, 0.0}, {0.70, 0.5, 0.3}, {0.76, 0.5, 0.0}, {0.76, 0.5, 0.3}};
   for (int i = 0; i < 4; ++i) {
     CHECK(m.runs[i].path == sweep_names[i]);  // relative to the manifest's directory
     CHECK(m.runs[i].point == points[i]);
-    CHECK(m.runs[i].status == sim::RunStatus::done);
+    CHECK(m.runs[i].status == formats::SweepRunStatus::done);
     const std::string ref = tmp.file("ref" + std::to_string(i) + ".h5");
     const auto p = points[i];
     REQUIRE(run_command(sim_exe + " run" + sweep_common + " --packing-fraction " + std::to_string(p.nu) + " -e " +
@@ -141,13 +142,13 @@ TEST_CASE("sweep: killed with SIGTERM or SIGKILL, it resumes from the runs' chec
     if (sig == SIGTERM) {
       // The sweep passed the signal on, its runs checkpointed, and it said so in the manifest.
       CHECK(code == 128 + SIGTERM);
-      const sim::Manifest m = sim::read_manifest((dir / "sweep.json").string());
+      const formats::SweepManifest m = formats::read_sweep_manifest((dir / "sweep.json").string());
       REQUIRE(m.runs.size() == 4);
       int pending = 0;
       for (const auto& run : m.runs) {
-        pending += run.status == sim::RunStatus::pending;
-        CHECK(run.status != sim::RunStatus::failed);
-        if (run.status == sim::RunStatus::pending) CHECK_FALSE(fs::exists(dir / run.path));
+        pending += run.status == formats::SweepRunStatus::pending;
+        CHECK(run.status != formats::SweepRunStatus::failed);
+        if (run.status == formats::SweepRunStatus::pending) CHECK_FALSE(fs::exists(dir / run.path));
       }
       CHECK(pending >= 1);
       CHECK(any_checkpoint(dir));
@@ -180,13 +181,13 @@ TEST_CASE("sweep: a failing run is marked failed, the others complete, the exit 
   INFO(r.output);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Catch::Contains("1 of 4 runs failed") && Catch::Contains(sweep_names[3]));
-  const sim::Manifest m = sim::read_manifest(dir + "/sweep.json");
+  const formats::SweepManifest m = formats::read_sweep_manifest(dir + "/sweep.json");
   REQUIRE(m.runs.size() == 4);
   for (int i = 0; i < 3; ++i) {
-    CHECK(m.runs[i].status == sim::RunStatus::done);
+    CHECK(m.runs[i].status == formats::SweepRunStatus::done);
     CHECK(fs::exists(dir + "/" + sweep_names[i]));
   }
-  CHECK(m.runs[3].status == sim::RunStatus::failed);
+  CHECK(m.runs[3].status == formats::SweepRunStatus::failed);
   CHECK_THAT(m.runs[3].message, Catch::Contains("exit code 1") && Catch::Contains("checkpoint"));
   CHECK_FALSE(fs::exists(dir + "/" + sweep_names[3]));
   // Once the cause is gone, the next sweep does the failed run only.
@@ -194,7 +195,7 @@ TEST_CASE("sweep: a failing run is marked failed, the others complete, the exit 
   const auto again = run_command(sweep_command(dir, " -j 2"));
   INFO(again.output);
   CHECK(again.exit_code == 0);
-  CHECK(sim::read_manifest(dir + "/sweep.json").runs[3].status == sim::RunStatus::done);
+  CHECK(formats::read_sweep_manifest(dir + "/sweep.json").runs[3].status == formats::SweepRunStatus::done);
   for (int i = 0; i < 4; ++i) {
     const std::string log = fs::path(dir + "/" + sweep_names[i]).replace_extension(".log").string();
     CHECK(count(read_text(log), " starting: ") + count(read_text(log), " resuming: ") == (i == 3 ? 2u : 1u));

@@ -8,7 +8,7 @@
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
-#include "grancorr/sim/sweep.hpp"
+#include "grancorr/formats/sweep_manifest.hpp"
 #include "test_cli_sweep_support.hpp"
 
 using namespace grancorr;
@@ -26,10 +26,10 @@ TEST_CASE("sweep under mpirun -n 2 gives the files of a serial sweep", "[integra
                              sweep_grid + sweep_common + " --out " + parallel);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  const sim::Manifest m = sim::read_manifest(parallel + "/sweep.json");
+  const formats::SweepManifest m = formats::read_sweep_manifest(parallel + "/sweep.json");
   REQUIRE(m.runs.size() == 4);
   for (int i = 0; i < 4; ++i) {
-    CHECK(m.runs[i].status == sim::RunStatus::done);
+    CHECK(m.runs[i].status == formats::SweepRunStatus::done);
     check_same_run(serial + "/" + sweep_names[i], parallel + "/" + sweep_names[i]);
     // Run i was done by rank i % 2 (each run's log says which rank started it).
     std::ifstream log(fs::path(parallel + "/" + sweep_names[i]).replace_extension(".log"));

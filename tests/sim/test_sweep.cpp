@@ -1,5 +1,5 @@
 // The sweep's library unit: grid expansion, file names that give back their values, the rank
-// split, the finished-run check and the manifest.
+// split and the finished-run check (the manifest is formats': tests/formats/test_sweep_manifest.cpp).
 #include "grancorr/sim/sweep.hpp"
 
 #include <catch2/catch.hpp>
@@ -83,38 +83,6 @@ TEST_CASE("runs_of_rank: every run on exactly one rank, i % size == rank", "[sim
   CHECK(runs_of_rank(1, 1, 2).empty());  // more ranks than runs: idle ranks
   CHECK_THROWS_AS(runs_of_rank(4, 2, 2), std::invalid_argument);
   CHECK_THROWS_AS(runs_of_rank(4, 0, 0), std::invalid_argument);
-}
-
-TEST_CASE("manifest: JSON round trip with exact values, atomic write, bad input named", "[sim][sweep]") {
-  test::TempDir dir;
-  Manifest m;
-  m.runs.push_back({"nu0.800_e0.50_mu0.00.h5", {0.8, 0.5, 0.0}, RunStatus::done, ""});
-  m.runs.push_back({run_file_name({0.8000000000000002, 0.1, 0.3}), {0.8000000000000002, 0.1, 0.3}, RunStatus::failed,
-                    "exit code 1: something"});
-  m.runs.push_back({"nu0.700_e0.90_mu0.00.h5", {0.7, 0.9, 0.0}, RunStatus::pending, ""});
-  m.provenance = {{"command_line", std::string("grancorr-sim sweep ...")}, {"n", std::int64_t{3}}, {"x", 0.25}};
-  const std::string path = dir.file("sweep.json");
-  write_manifest(path, m);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
-  const Manifest b = read_manifest(path);
-  REQUIRE(b.runs.size() == 3);
-  for (std::size_t i = 0; i < 3; ++i) {
-    CHECK(b.runs[i].path == m.runs[i].path);
-    CHECK(b.runs[i].point == m.runs[i].point);
-    CHECK(b.runs[i].status == m.runs[i].status);
-    CHECK(b.runs[i].message == m.runs[i].message);
-  }
-  CHECK(b.provenance == m.provenance);
-  // The keys that grancorr-analyze batch reads.
-  CHECK_THAT(manifest_to_json(m), Catch::Contains("\"status\": \"failed\"") && Catch::Contains("\"nu\": 0.8,"));
-  CHECK_THROWS_WITH(manifest_from_json("{\"runs\": 3}", "x.json"), Catch::Contains("x.json"));
-  CHECK_THROWS_WITH(manifest_from_json("{\"runs\": [{\"path\": \"a.h5\", \"nu\": 0.8, \"e\": 0.5, \"mu\": 0, "
-                                       "\"status\": \"finished\"}]}",
-                                       "y.json"),
-                    Catch::Contains("y.json") && Catch::Contains("finished"));
-  CHECK_THROWS_WITH(manifest_from_json("{", "z.json"), Catch::Contains("z.json"));
-  CHECK_THROWS_WITH(read_manifest(dir.file("absent.json")), Catch::Contains("absent.json"));
-  for (const RunStatus s : {RunStatus::pending, RunStatus::done, RunStatus::failed}) CHECK(parse_status(status_name(s)) == s);
 }
 
 TEST_CASE("check_run_file: absent, finished with these parameters, or why not", "[sim][sweep]") {

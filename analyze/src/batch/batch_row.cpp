@@ -4,34 +4,19 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
-#include <variant>
 
-#include "../cli/command_support.hpp"  // interim: results reading moves to formats/
+#include "grancorr/formats/results/aniso_results.hpp"
+#include "grancorr/formats/results/forces_results.hpp"
+#include "grancorr/formats/results/xi_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 
 namespace grancorr::analyze {
 
-const std::vector<std::string>& batch_string_columns() {
-  static const std::vector<std::string> c = {"path", "status", "error", "regime"};
-  return c;
-}
-
-const std::vector<std::string>& batch_float_columns() {
-  static const std::vector<std::string> c = {
-      "nu", "e", "e_t", "mu", "N", "delta", "dt", "frames", "strain",
-      "xi_integral_ratio", "xi_integral_ratio_err", "xi_envelope", "xi_envelope_err",
-      "xi_damped_oscillation", "xi_damped_oscillation_err", "xi_ornstein_zernike", "xi_ornstein_zernike_err",
-      "xi_second_moment", "xi_second_moment_err", "xi_el", "xi_ratio", "xi_ratio_err",
-      "a0", "a0_err", "theta0", "theta0_err", "f_max", "f_max_err", "ks", "z", "cluster_mean",
-      "temperature", "pressure", "tau_over_p", "sigma"};
-  return c;
-}
-
 namespace {
 
 std::size_t column_index(const std::string& column) {
-  const auto& c = batch_float_columns();
+  const auto& c = formats::batch_float_columns();
   const auto it = std::find(c.begin(), c.end(), column);
   if (it == c.end()) throw std::logic_error("batch table: no column " + column);
   return static_cast<std::size_t>(it - c.begin());
@@ -39,15 +24,6 @@ std::size_t column_index(const std::string& column) {
 
 double mean(const std::vector<double>& v) {
   return v.empty() ? std::numeric_limits<double>::quiet_NaN() : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-double number(const formats::ResultsReader& r, const std::string& file, const std::string& obj, const std::string& name) {
-  if (const auto v = number_attribute(r, obj, name)) return *v;
-  throw std::runtime_error(file + ": " + obj + ": attribute " + name + " is not a number");
-}
-
-void require(const formats::ResultsReader& r, const std::string& file, const std::string& group) {
-  if (!r.exists(group)) throw std::runtime_error(file + ": " + group + ": missing");
 }
 
 }  // namespace
@@ -90,40 +66,38 @@ void read_run_parameters(const std::string& run, BatchRow& row) {
 void read_run_results(const std::string& results, const std::vector<std::string>& analyses, BatchRow& row) {
   const formats::ResultsReader r(results);
   auto want = [&](const char* a) { return std::find(analyses.begin(), analyses.end(), a) != analyses.end(); };
-  if (want("corr")) require(r, results, "/corr");
+  if (want("corr")) r.require(formats::ResultsGroup::corr);
   if (want("xi")) {
-    require(r, results, "/xi");
+    const formats::XiResults xi = formats::read_xi(r);
     for (const char* est : {"integral_ratio", "envelope", "damped_oscillation", "ornstein_zernike", "second_moment"}) {
-      const std::string g = std::string("/xi/") + est;
-      if (!r.exists(g)) continue;  // not asked of xi (--xi-args --estimators)
-      row.set(std::string("xi_") + est, number(r, results, g, "value"));
-      row.set(std::string("xi_") + est + "_err", number(r, results, g, "standard_error"));
+      const auto* e = xi.find(est);
+      if (!e) continue;  // not asked of xi (--xi-args --estimators)
+      row.set(std::string("xi_") + est, e->value);
+      row.set(std::string("xi_") + est + "_err", e->standard_error);
     }
-    const std::string ir = "/xi/integral_ratio";
-    if (r.exists(ir + "/regime")) {
-      row.set("xi_el", number(r, results, ir, "xi_el"));
-      row.set("xi_ratio", number(r, results, ir, "ratio_to_xi_el"));
-      row.set("xi_ratio_err", number(r, results, ir, "ratio_standard_error"));
-      const auto reg = r.read_strings(ir + "/regime");
-      if (!reg.empty()) row.regime = reg.front();
+    if (const auto* ir = xi.find("integral_ratio"); ir && ir->ratio) {
+      row.set("xi_el", ir->ratio->xi_el);
+      row.set("xi_ratio", ir->ratio->ratio_to_xi_el);
+      row.set("xi_ratio_err", ir->ratio->ratio_standard_error);
+      row.regime = ir->ratio->regime;
     }
   }
   if (want("aniso")) {
-    require(r, results, "/aniso");
-    if (number(r, results, "/aniso", "applicable") == 1.0) {
-      row.set("a0", number(r, results, "/aniso", "a0"));
-      row.set("a0_err", number(r, results, "/aniso", "a0_se"));
-      row.set("theta0", number(r, results, "/aniso", "theta0"));
-      row.set("theta0_err", number(r, results, "/aniso", "theta0_se"));
+    const formats::AnisoResults a = formats::read_aniso(r);
+    if (a.fit) {
+      row.set("a0", a.fit->a0);
+      row.set("a0_err", a.fit->a0_se);
+      row.set("theta0", a.fit->theta0);
+      row.set("theta0_err", a.fit->theta0_se);
     }
   }
   if (want("forces")) {
-    require(r, results, "/forces");
-    row.set("f_max", number(r, results, "/forces/fmax", "f_max"));
-    row.set("f_max_err", number(r, results, "/forces/fmax", "bootstrap_sd"));
-    row.set("ks", number(r, results, "/forces/comparison", "ks"));
-    row.set("z", number(r, results, "/forces/coordination", "z"));
-    row.set("cluster_mean", number(r, results, "/forces/clusters", "mean_size"));
+    const formats::ForcesResults f = formats::read_forces(r);
+    row.set("f_max", f.fmax.f_max);
+    row.set("f_max_err", f.fmax.bootstrap_sd);
+    row.set("ks", f.comparison.ks);
+    row.set("z", f.coordination.z);
+    row.set("cluster_mean", f.clusters.mean_size);
   }
 }
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "../cli/command_support.hpp"  // interim: results reading moves to formats/
+#include "grancorr/formats/results/batch_results.hpp"
 
 namespace grancorr::analyze {
 
@@ -49,6 +49,9 @@ TablePaths table_paths(const std::string& output) {
 
 namespace {
 
+// NaN and infinities are not JSON numbers: null.
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
@@ -83,8 +86,8 @@ void write_atomically(const std::string& path, const std::string& text) {
 std::string csv_text(const std::vector<BatchRow>& rows) {
   std::string out;
   bool first = true;
-  for (const auto& c : batch_string_columns()) out += (first ? "" : ",") + c, first = false;
-  for (const auto& c : batch_float_columns()) out += "," + c;
+  for (const auto& c : formats::batch_string_columns()) out += (first ? "" : ",") + c, first = false;
+  for (const auto& c : formats::batch_float_columns()) out += "," + c;
   out += '\n';
   for (const auto& r : rows) {
     out += csv_field(r.path) + "," + csv_field(r.status) + "," + csv_field(r.error) + "," + csv_field(r.regime);
@@ -110,7 +113,7 @@ std::string json_text(const std::vector<BatchRow>& rows, const BatchDerived& d,
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& r : rows) {
     nlohmann::json j = {{"path", r.path}, {"status", r.status}, {"error", r.error}, {"regime", r.regime}};
-    for (std::size_t k = 0; k < r.values.size(); ++k) j[batch_float_columns()[k]] = num(r.values[k]);
+    for (std::size_t k = 0; k < r.values.size(); ++k) j[formats::batch_float_columns()[k]] = num(r.values[k]);
     runs.push_back(j);
   }
   nlohmann::json top = {{"runs", runs}, {"derived", derived_json(d)}};
@@ -124,46 +127,14 @@ void write_batch_table(const TablePaths& paths, const std::vector<BatchRow>& row
                        const formats::Provenance& provenance, const std::vector<std::pair<std::string, std::string>>& notes) {
   const std::string csv = csv_text(rows), json = json_text(rows, derived, notes);
   {
+    formats::BatchResults t;
+    for (const auto& r : rows) t.runs.push_back({r.path, r.status, r.error, r.regime, r.values});
+    for (const auto& x : derived.nu_bc) t.nu_bc.push_back({x.e, x.mu, x.nu_bc, x.nu_bc_err});
+    for (const auto& x : derived.nu_c)
+      t.nu_c.push_back({x.e, x.mu, x.nu_c, x.nu_c_err, x.alpha, x.alpha_err, x.chi2_dof, x.note});
+    t.info = notes;
     formats::ResultsWriter w(paths.h5, formats::ResultsWriter::Mode::create);
-    w.begin_group("batch", provenance);
-    const auto n = static_cast<std::uint64_t>(rows.size());
-    std::vector<std::string> s(rows.size());
-    auto strings = [&](const std::string& name, auto get) {
-      for (std::size_t i = 0; i < rows.size(); ++i) s[i] = get(rows[i]);
-      w.write_strings("/batch/runs/" + name, s);
-    };
-    strings("path", [](const BatchRow& r) { return r.path; });
-    strings("status", [](const BatchRow& r) { return r.status; });
-    strings("error", [](const BatchRow& r) { return r.error; });
-    strings("regime", [](const BatchRow& r) { return r.regime; });
-    std::vector<double> col(rows.size());
-    for (std::size_t k = 0; k < batch_float_columns().size(); ++k) {
-      for (std::size_t i = 0; i < rows.size(); ++i) col[i] = rows[i].values[k];
-      w.write("/batch/runs/" + batch_float_columns()[k], col, {n});
-    }
-    auto column = [&](const std::string& ds, const auto& items, auto get) {
-      std::vector<double> v;
-      for (const auto& it : items) v.push_back(get(it));
-      w.write("/batch/derived/" + ds, v, {static_cast<std::uint64_t>(v.size())});
-    };
-    using T = TransitionEstimate;
-    using D = DivergenceEstimate;
-    column("nu_bc/e", derived.nu_bc, [](const T& t) { return t.e; });
-    column("nu_bc/mu", derived.nu_bc, [](const T& t) { return t.mu; });
-    column("nu_bc/nu_bc", derived.nu_bc, [](const T& t) { return t.nu_bc; });
-    column("nu_bc/nu_bc_err", derived.nu_bc, [](const T& t) { return t.nu_bc_err; });
-    column("nu_c/e", derived.nu_c, [](const D& t) { return t.e; });
-    column("nu_c/mu", derived.nu_c, [](const D& t) { return t.mu; });
-    column("nu_c/nu_c", derived.nu_c, [](const D& t) { return t.nu_c; });
-    column("nu_c/nu_c_err", derived.nu_c, [](const D& t) { return t.nu_c_err; });
-    column("nu_c/alpha", derived.nu_c, [](const D& t) { return t.alpha; });
-    column("nu_c/alpha_err", derived.nu_c, [](const D& t) { return t.alpha_err; });
-    column("nu_c/chi2_dof", derived.nu_c, [](const D& t) { return t.chi2_dof; });
-    std::vector<std::string> nu_c_notes;
-    for (const auto& t : derived.nu_c) nu_c_notes.push_back(t.note);
-    w.write_strings("/batch/derived/nu_c/note", nu_c_notes);
-    // Text as string datasets, not attributes (HDF5 1.10.8 and dense vlen-string attributes: xi_command.cpp).
-    for (const auto& [k, v] : notes) w.write_strings("/batch/info/" + k, {v});
+    formats::write(w, provenance, t);
     w.commit();
   }
   write_atomically(paths.csv, csv);

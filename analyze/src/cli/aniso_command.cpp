@@ -15,6 +15,8 @@
 #include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/xi/anisotropy.hpp"
+#include "grancorr/formats/results/aniso_results.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 namespace grancorr::analyze {
@@ -37,53 +39,39 @@ struct AnisoCommandOptions {
 };
 
 AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string* blocks_note) {
-  formats::ResultsReader r(file);
-  if (!r.exists("/corr")) {
-    if (r.exists("/h5md"))
-      throw std::runtime_error(file + ": a trajectory, not a results file; run `grancorr-analyze corr " + file +
-                               " -o RESULTS.h5` first");
-    bad(file, "/corr", "no correlation results in this file (run `grancorr-analyze corr`)");
-  }
-  const auto l = need_corr_dataset(r, file, "/corr/l_centers");
-  const auto le = need_corr_dataset(r, file, "/corr/l_edges");
-  const auto th = need_corr_dataset(r, file, "/corr/theta_centers");
+  const formats::ResultsReader r(file);
+  if (!r.has(formats::ResultsGroup::corr) && r.exists("/h5md"))
+    throw std::runtime_error(file + ": a trajectory, not a results file; run `grancorr-analyze corr " + file +
+                             " -o RESULTS.h5` first");
+  const formats::CorrResults corr = formats::read_corr(r);
   const std::string name = pair ? "C_pair_theta" : "C_theta";
-  const auto c = need_corr_dataset(r, file, "/corr/" + name);
-  const auto ce = need_corr_dataset(r, file, "/corr/" + name + "_err");
-  const std::size_t nl = l.data.size(), nt = th.data.size();
-  if (le.data.size() != nl + 1) bad(file, "/corr/l_edges", fmt::format("{} edges for {} bins", le.data.size(), nl));
-  for (const auto* d : {&c, &ce})
-    if (d->shape.size() != 2 || d->shape[0] != nl || d->shape[1] != nt)
-      bad(file, "/corr/" + name, fmt::format("expected shape [{}, {}]", nl, nt));
+  const auto& c = pair ? corr.C_pair_theta : corr.C_theta;
+  const std::size_t nl = corr.l_centers.size(), nt = corr.theta_centers.size();
   AngularCorrelation ac;
-  ac.theta = th.data;
+  ac.theta = corr.theta_centers;
   ac.curves.resize(nt);
   for (std::size_t it = 0; it < nt; ++it) {
     Curve& cv = ac.curves[it];
-    cv.x = l.data;
-    cv.edges = le.data;
+    cv.x = corr.l_centers;
+    cv.edges = corr.l_edges;
     cv.y.resize(nl);
     cv.se.resize(nl);
     for (std::size_t il = 0; il < nl; ++il) {
-      cv.y[il] = c.data[il * nt + it];
-      cv.se[il] = ce.data[il * nt + it];
+      cv.y[il] = c.value[il * nt + it];
+      cv.se[il] = c.error[il * nt + it];
     }
   }
-  const std::string bl = "/corr/blocks/" + name;
-  if (r.exists(bl)) {
-    const auto b = r.read(bl);
-    if (b.shape.size() != 3 || b.shape[1] != nl || b.shape[2] != nt)
-      bad(file, bl, fmt::format("expected shape [blocks, {}, {}]", nl, nt));
-    std::vector<double> w;
-    if (r.exists("/corr/blocks/frames")) w = r.read("/corr/blocks/frames").data;
+  if (corr.blocks) {
+    const auto& b = pair ? corr.blocks->C_pair_theta : corr.blocks->C_theta;
+    const std::size_t G = corr.blocks->frames.size();
     for (std::size_t it = 0; it < nt; ++it) {
       auto& cv = ac.curves[it];
-      cv.blocks.assign(b.shape[0], std::vector<double>(nl));
-      for (std::size_t k = 0; k < b.shape[0]; ++k)
-        for (std::size_t il = 0; il < nl; ++il) cv.blocks[k][il] = b.data[(k * nl + il) * nt + it];
-      if (w.size() == b.shape[0]) cv.block_weights = w;
+      cv.blocks.assign(G, std::vector<double>(nl));
+      for (std::size_t k = 0; k < G; ++k)
+        for (std::size_t il = 0; il < nl; ++il) cv.blocks[k][il] = b[(k * nl + il) * nt + it];
+      cv.block_weights = corr.blocks->frames;
     }
-    *blocks_note = fmt::format("{} block samples of {}", b.shape[0], name);
+    *blocks_note = fmt::format("{} block samples of {}", G, name);
   } else {
     *blocks_note = fmt::format("no block samples of {} in the file: parametric bootstrap from the per-bin errors "
                                "(ignores correlations between bins)",
@@ -125,57 +113,49 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
                          {"lmax_rule", o.lmax_rule}, {"noise_sigma", o.noise_sigma},
                          {"bootstrap", o.bootstrap}, {"seed", o.seed},           {"output", o.output}},
                         {o.input});
-    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
-    w.begin_group("aniso", p);
-    const std::string g = "/aniso";
-    const auto nt = static_cast<std::uint64_t>(r.theta.size());
-    w.write(g + "/theta", r.theta, {nt});
-    std::vector<double> xi(r.xi.size()), xse(r.xi.size());
-    std::vector<std::string> why(r.xi.size());
-    for (std::size_t j = 0; j < r.xi.size(); ++j) {
-      xi[j] = r.xi[j].value.value_or(std::numeric_limits<double>::quiet_NaN());
-      xse[j] = r.xi[j].standard_error;
-      why[j] = r.xi[j].not_applicable;
+    formats::AnisoResults a;
+    a.theta = r.theta;
+    for (const auto& e : r.xi) {
+      a.xi.push_back(e.value.value_or(std::numeric_limits<double>::quiet_NaN()));
+      a.xi_se.push_back(e.standard_error);
+      a.xi_not_applicable.push_back(e.not_applicable);
     }
-    w.write(g + "/xi", xi, {xi.size()});
-    w.write(g + "/xi_se", xse, {xse.size()});
-    w.write_strings(g + "/xi_not_applicable", why);
-    // Text as string datasets (see xi_command.cpp: HDF5 1.10.8 cannot copy dense vlen-string attributes).
-    w.write_strings(g + "/info/estimator", {std::string(estimator_name(ao.estimator))});
-    w.write_strings(g + "/info/source", {std::string(o.normalisation == "pair" ? "/corr/C_pair_theta" : "/corr/C_theta")});
-    w.write_strings(g + "/info/not_applicable", {r.not_applicable});
-    w.write_strings(g + "/info/error_method", {r.error_method});
-    w.write_strings(g + "/info/blocks", {blocks_note});
-    w.write_strings(g + "/info/model", {std::string("xi(theta)/<xi> = 1 - a0 sin 2(theta - theta0), linear in a0 cos 2theta0, "
-                                                    "a0 sin 2theta0; weights 1/se^2 of the ratios")});
-    w.attribute(g, "applicable", static_cast<std::int64_t>(r.applicable() ? 1 : 0));
+    a.estimator = std::string(estimator_name(ao.estimator));
+    a.source = formats::dataset_path(o.normalisation == "pair" ? formats::CorrQuantity::C_pair_theta
+                                                               : formats::CorrQuantity::C_theta);
+    a.not_applicable = r.not_applicable;
+    a.error_method = r.error_method;
+    a.blocks = blocks_note;
+    a.model = "xi(theta)/<xi> = 1 - a0 sin 2(theta - theta0), linear in a0 cos 2theta0, a0 sin 2theta0; weights 1/se^2 "
+              "of the ratios";
     if (r.applicable()) {
-      w.write(g + "/ratio", r.ratio, {nt});
-      w.write(g + "/ratio_se", r.ratio_se, {nt});
-      for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{
-               {"mean_xi", r.mean_xi}, {"mean_xi_se", r.mean_xi_se}, {"a0", r.a0}, {"a0_se", r.a0_se},
-               {"a0_fit_se", r.a0_fit_se}, {"theta0", r.theta0}, {"theta0_se", r.theta0_se},
-               {"theta0_fit_se", r.theta0_fit_se}, {"chi2", r.chi2}, {"dof", r.dof}, {"p_value", r.p_value},
-               {"extended_chi2", r.extended_chi2}, {"extended_dof", r.extended_dof},
-               {"extended_p_value", r.extended_p_value}, {"theta_max", r.theta_max}, {"theta_max_se", r.theta_max_se},
-               {"theta_max_bin", r.theta_max_bin}, {"compression_offset", r.compression_offset}})
-        w.attribute(g, k, v);
-      std::vector<std::int64_t> n;
-      std::vector<double> cc, ss, amp, ase;
-      for (const auto& h : r.harmonics) {
-        n.push_back(h.n);
-        cc.push_back(h.cos_coef);
-        ss.push_back(h.sin_coef);
-        amp.push_back(h.amplitude);
-        ase.push_back(h.amplitude_se);
-      }
-      const auto nh = static_cast<std::uint64_t>(n.size());
-      w.write(g + "/harmonics/n", n, {nh});
-      w.write(g + "/harmonics/cos", cc, {nh});
-      w.write(g + "/harmonics/sin", ss, {nh});
-      w.write(g + "/harmonics/amplitude", amp, {nh});
-      w.write(g + "/harmonics/amplitude_se", ase, {nh});
+      formats::AnisoFit f{.ratio = r.ratio,
+                          .ratio_se = r.ratio_se,
+                          .mean_xi = r.mean_xi,
+                          .mean_xi_se = r.mean_xi_se,
+                          .a0 = r.a0,
+                          .a0_se = r.a0_se,
+                          .a0_fit_se = r.a0_fit_se,
+                          .theta0 = r.theta0,
+                          .theta0_se = r.theta0_se,
+                          .theta0_fit_se = r.theta0_fit_se,
+                          .chi2 = r.chi2,
+                          .dof = r.dof,
+                          .p_value = r.p_value,
+                          .extended_chi2 = r.extended_chi2,
+                          .extended_dof = r.extended_dof,
+                          .extended_p_value = r.extended_p_value,
+                          .theta_max = r.theta_max,
+                          .theta_max_se = r.theta_max_se,
+                          .theta_max_bin = r.theta_max_bin,
+                          .compression_offset = r.compression_offset,
+                          .harmonics = {}};
+      for (const auto& h : r.harmonics)
+        f.harmonics.push_back({h.n, h.cos_coef, h.sin_coef, h.amplitude, h.amplitude_se});
+      a.fit = std::move(f);
     }
+    formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+    formats::write(w, p, a);
     w.commit();
   }
 

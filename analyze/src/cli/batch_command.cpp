@@ -16,11 +16,13 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -30,9 +32,9 @@
 #include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/batch/batch_table.hpp"
-#include "grancorr/analyze/batch/manifest.hpp"
 #include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "grancorr/formats/sweep_manifest.hpp"
 #include "run_subcommand.hpp"
 
 namespace grancorr::analyze {
@@ -107,8 +109,48 @@ void check_xi_el(const std::string& x) {
   }
   if (!std::filesystem::exists(x)) throw std::runtime_error("--xi-el " + x + ": neither a number nor an existing file");
   const formats::ResultsReader r(x);
-  if (!r.exists("/corr") && !r.exists("/xi"))
+  if (!r.has(formats::ResultsGroup::corr) && !r.has(formats::ResultsGroup::xi))
     throw std::runtime_error("--xi-el " + x + ": neither /xi nor /corr: not a grancorr results file");
+}
+
+// A run of the batch, from the command line or a --manifest FILE: the sweep.json of
+// `grancorr-sim sweep` (formats::SweepManifest) or text, one path per line, '#' starts a comment.
+// Paths are relative to the file's directory unless absolute.
+struct ManifestEntry {
+  std::string path;
+  std::string sweep_status;  // "done", "pending", "failed" from sweep.json; "" otherwise
+  double nu = std::numeric_limits<double>::quiet_NaN(), e = std::numeric_limits<double>::quiet_NaN(),
+         mu = std::numeric_limits<double>::quiet_NaN();
+};
+
+std::vector<ManifestEntry> read_manifest(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("--manifest " + file + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const auto dir = std::filesystem::path(file).parent_path();
+  auto resolve = [&](const std::string& p) {
+    const std::filesystem::path q(p);
+    return (q.is_absolute() ? q : dir / q).lexically_normal().string();
+  };
+  std::vector<ManifestEntry> out;
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] == '{') {
+    for (const auto& r : formats::sweep_manifest_from_json(text, "--manifest " + file).runs)
+      out.push_back({resolve(r.path), formats::status_name(r.status), r.point.nu, r.point.e, r.point.mu});
+    return out;
+  }
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    const auto a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
+    if (a == std::string::npos) continue;
+    out.push_back({resolve(line.substr(a, b - a + 1)), "", std::numeric_limits<double>::quiet_NaN(),
+                   std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()});
+  }
+  return out;
 }
 
 std::string results_path(const std::string& run, const std::string& dir) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "grancorr/formats/results/batch_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 #include "run_subcommand.hpp"
@@ -36,8 +37,6 @@ std::vector<formats::InputIdentity> input_identities(const BatchRunSpec& spec) {
 
 bool has(const std::vector<std::string>& v, const char* s) { return std::find(v.begin(), v.end(), s) != v.end(); }
 
-const char* marker = "/batch_run";
-
 }  // namespace
 
 std::string run_options_json(const BatchRunSpec& spec) {
@@ -52,15 +51,15 @@ bool results_up_to_date(const BatchRunSpec& spec) {
   if (!std::filesystem::exists(spec.results)) return false;
   try {
     const formats::ResultsReader r(spec.results);
-    if (!r.exists(marker)) return false;
-    const formats::Provenance p = r.provenance(marker);
+    if (!r.has(formats::ResultsGroup::batch_run)) return false;
+    const formats::Provenance p = r.provenance(formats::ResultsGroup::batch_run);
     if (p.options_json != run_options_json(spec)) return false;
     if (p.inputs != input_identities(spec)) return false;
-    const auto groups = r.read_strings(std::string(marker) + "/groups");
-    const auto options = r.read_strings(std::string(marker) + "/group_options");
-    if (groups != spec.analyses || options.size() != groups.size()) return false;
-    for (std::size_t k = 0; k < groups.size(); ++k) {
-      if (!r.exists("/" + groups[k]) || r.provenance("/" + groups[k]).options_json != options[k]) return false;
+    const formats::BatchRunResults done = formats::read_batch_run(r);
+    if (done.groups != spec.analyses) return false;
+    for (std::size_t k = 0; k < done.groups.size(); ++k) {
+      const auto g = formats::results_group(done.groups[k]);
+      if (!g || !r.has(*g) || r.provenance(*g).options_json != done.group_options[k]) return false;
     }
     return true;
   } catch (const std::exception&) {
@@ -119,10 +118,15 @@ RunOutcome process_run(const BatchRunSpec& spec) {
   if (has(a, "aniso")) step(add_aniso_command, {"aniso", part}, spec.aniso_args, "--aniso-args");
   if (has(a, "forces")) step(add_forces_command, {"forces", spec.run, "-o", part}, spec.forces_args, "--forces-args");
 
-  std::vector<std::string> group_options;
+  formats::BatchRunResults done;
+  done.groups = a;
   {
     const formats::ResultsReader r(part);
-    for (const auto& g : a) group_options.push_back(r.provenance("/" + g).options_json);
+    for (const auto& name : a) {
+      const auto g = formats::results_group(name);
+      if (!g) throw std::logic_error("batch: no results group " + name);
+      done.group_options.push_back(r.provenance(*g).options_json);
+    }
   }
   {
     formats::Provenance p;
@@ -131,9 +135,7 @@ RunOutcome process_run(const BatchRunSpec& spec) {
     p.options_json = run_options_json(spec);
     p.inputs = input_identities(spec);
     formats::ResultsWriter w(part, formats::ResultsWriter::Mode::update);
-    w.begin_group("batch_run", p);
-    w.write_strings(std::string(marker) + "/groups", a);
-    w.write_strings(std::string(marker) + "/group_options", group_options);
+    formats::write(w, p, done);
     w.commit();
   }
   std::filesystem::rename(part, spec.results, ec);

@@ -30,6 +30,7 @@
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"
 #include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 namespace grancorr::analyze {
@@ -56,11 +57,6 @@ struct CorrOptions {
   std::string forces = "grain";  // grain: /particles/grains/force; contacts: recomputed from /contacts
   bool check_forces = false;
 };
-
-std::vector<std::uint64_t> shape1(std::size_t n) { return {static_cast<std::uint64_t>(n)}; }
-std::vector<std::uint64_t> shape2(std::size_t a, std::size_t b) {
-  return {static_cast<std::uint64_t>(a), static_cast<std::uint64_t>(b)};
-}
 
 double finite_or_nan(double v) { return std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN(); }
 
@@ -100,72 +96,129 @@ void write_csv(const std::string& dir, const CorrelationResult& r, const std::op
   }
 }
 
-void write_results(const std::string& path, const formats::Provenance& prov, const CorrelationResult& r,
-                   const std::optional<StructureFactorResult>& sk, const nlohmann::json& attrs) {
-  formats::ResultsWriter w(path, formats::ResultsWriter::Mode::update);
-  w.begin_group("corr", prov);
-  for (const auto& [k, v] : attrs.items()) {
-    if (v.is_string()) {
-      w.attribute("/corr", k, v.get<std::string>());
-    } else if (v.is_boolean()) {
-      w.attribute("/corr", k, static_cast<std::int64_t>(v.get<bool>()));
-    } else if (v.is_number_integer()) {
-      w.attribute("/corr", k, v.get<std::int64_t>());
-    } else if (v.is_number()) {
-      w.attribute("/corr", k, v.get<double>());
-    } else if (v.is_null()) {
-      w.attribute("/corr", k, std::numeric_limits<double>::quiet_NaN());
-    }
-  }
+// What corr stores in /corr: the result, its binning and how it was computed.
+struct CorrRun {
+  std::string method, reason, forces, assignment;
+  double box_limit = 0.0;
+  std::int64_t runs = 0;
+  std::optional<double> force_check;
+  std::optional<std::int64_t> mpi_ranks;
+  std::optional<formats::CorrHybridSettings> hybrid;
+  std::optional<formats::CorrFftSettings> fft;
+};
+
+formats::CorrResults corr_results(const CorrelationResult& r, const std::optional<StructureFactorResult>& sk,
+                                  const CorrRun& run) {
+  formats::CorrResults c;
   const auto& b = r.binning;
+  c.method = run.method;
+  c.method_reason = run.reason;
+  c.l_max = b.l_max();
+  c.dl = b.dl;
+  c.n_l = b.n_l;
+  c.n_theta = b.n_theta;
+  c.box_limit = run.box_limit;
+  c.frames = r.frames;
+  c.skipped_frames = r.skipped_frames;
+  c.runs = run.runs;
+  c.mean_grains = r.mean_grains;
+  c.mean_norm = r.mean_norm;
+  c.mean_FF = r.mean_FF;
+  c.tau_int = r.blocks.tau_int;
+  c.block_length = r.blocks.block_length;
+  c.block_target_length = r.blocks.target_length;
+  c.n_blocks = static_cast<std::int64_t>(r.blocks.n_blocks);
+  c.forces = run.forces;
+  c.normalisation_C = "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames";
+  c.normalisation_C_pair = "<F^i.F^j>_bin / <F.F>, pooled over frames";
+  c.force_check_max_relative_deviation = run.force_check;
+  c.mpi_ranks = run.mpi_ranks;
+  c.hybrid = run.hybrid;
+  c.fft = run.fft;
   const auto nl = static_cast<std::size_t>(b.n_l), nt = static_cast<std::size_t>(b.n_theta);
-  std::vector<double> le(nl + 1), lc(nl), te(nt + 1), tc(nt);
-  for (std::size_t i = 0; i <= nl; ++i) le[i] = b.dl * static_cast<double>(i);
-  for (std::size_t i = 0; i < nl; ++i) lc[i] = b.l_center(static_cast<int>(i));
-  for (std::size_t i = 0; i <= nt; ++i) te[i] = std::numbers::pi * static_cast<double>(i) / static_cast<double>(nt);
-  for (std::size_t i = 0; i < nt; ++i) tc[i] = b.theta_center(static_cast<int>(i));
-  w.write("/corr/l_edges", le, shape1(nl + 1));
-  w.write("/corr/l_centers", lc, shape1(nl));
-  w.write("/corr/theta_edges", te, shape1(nt + 1));
-  w.write("/corr/theta_centers", tc, shape1(nt));
-  auto est = [&](const std::string& name, const Estimate& e, bool theta, bool err) {
-    const auto shape = theta ? shape2(nl, nt) : shape1(nl);
-    w.write("/corr/" + name, e.value, shape);
-    if (err) w.write("/corr/" + name + "_err", e.error, shape);
-  };
-  est("C", r.C, false, true);
-  est("C_theta", r.C_theta, true, true);
-  est("C_pair", r.C_pair, false, true);
-  est("C_pair_theta", r.C_pair_theta, true, true);
-  est("pair_count", r.pair_count, false, true);
-  est("pair_count_theta", r.pair_count_theta, true, false);
-  est("pair_sum", r.pair_sum, false, true);
-  est("pair_sum_theta", r.pair_sum_theta, true, false);
-  const std::size_t G = r.block_frames.size();
-  w.write("/corr/blocks/C", r.block_C, shape2(G, nl));
-  w.write("/corr/blocks/C_pair", r.block_C_pair, shape2(G, nl));
-  w.write("/corr/blocks/C_theta", r.block_C_theta, {G, nl, nt});
-  w.write("/corr/blocks/C_pair_theta", r.block_C_pair_theta, {G, nl, nt});
-  w.write("/corr/blocks/frames", r.block_frames, shape1(G));
-  w.write("/corr/frames/norm", r.frame_norm, shape1(r.frame_norm.size()));
-  w.write("/corr/frames/grains", r.frame_grains, shape1(r.frame_grains.size()));
-  w.write("/corr/frames/I0", r.frame_I0, shape1(r.frame_I0.size()));
-  w.write("/corr/frames/I1", r.frame_I1, shape1(r.frame_I1.size()));
+  c.l_edges.resize(nl + 1);
+  c.l_centers.resize(nl);
+  c.theta_edges.resize(nt + 1);
+  c.theta_centers.resize(nt);
+  for (std::size_t i = 0; i <= nl; ++i) c.l_edges[i] = b.dl * static_cast<double>(i);
+  for (std::size_t i = 0; i < nl; ++i) c.l_centers[i] = b.l_center(static_cast<int>(i));
+  for (std::size_t i = 0; i <= nt; ++i)
+    c.theta_edges[i] = std::numbers::pi * static_cast<double>(i) / static_cast<double>(nt);
+  for (std::size_t i = 0; i < nt; ++i) c.theta_centers[i] = b.theta_center(static_cast<int>(i));
+  auto est = [](const Estimate& e) { return formats::BinnedEstimate{e.value, e.error}; };
+  c.C = est(r.C);
+  c.C_theta = est(r.C_theta);
+  c.C_pair = est(r.C_pair);
+  c.C_pair_theta = est(r.C_pair_theta);
+  c.pair_count = est(r.pair_count);
+  c.pair_sum = est(r.pair_sum);
+  c.pair_count_theta = r.pair_count_theta.value;
+  c.pair_sum_theta = r.pair_sum_theta.value;
+  c.blocks = formats::CorrBlocks{r.block_frames, r.block_C, r.block_C_pair, r.block_C_theta, r.block_C_pair_theta};
+  c.frame_norm = r.frame_norm;
+  c.frame_grains = r.frame_grains;
+  c.frame_I0 = r.frame_I0;
+  c.frame_I1 = r.frame_I1;
   if (sk) {
-    const auto nk = static_cast<std::size_t>(sk->binning.n_k);
-    std::vector<double> ke(nk + 1), kc(nk);
-    for (std::size_t j = 0; j <= nk; ++j) ke[j] = sk->binning.edge(static_cast<int>(j));
-    for (std::size_t j = 0; j < nk; ++j) kc[j] = sk->binning.dk * static_cast<double>(j);
-    w.write("/corr/sk/k_edges", ke, shape1(nk + 1));
-    w.write("/corr/sk/k_centers", kc, shape1(nk));
-    w.write("/corr/sk/S", sk->S, shape1(nk));
-    w.write("/corr/sk/S_err", sk->S_err, shape1(nk));
-    w.write("/corr/sk/S_theta", sk->S_theta, shape2(nk, static_cast<std::size_t>(sk->binning.n_theta)));
-    w.write("/corr/sk/modes", sk->modes, shape1(nk));
-    // Block means of S over the same blocks as /corr/blocks/C (its frames: /corr/blocks/frames).
+    // Block means of S over the same blocks as C (their frames: blocks.frames).
     if (sk->block_frames != r.block_frames) throw std::logic_error("corr: S(k) and C blocks differ");
-    w.write("/corr/blocks/S", sk->block_S, shape2(sk->block_frames.size(), nk));
+    formats::CorrStructureFactor s;
+    const auto nk = static_cast<std::size_t>(sk->binning.n_k);
+    s.n_theta = sk->binning.n_theta;
+    s.k_edges.resize(nk + 1);
+    s.k_centers.resize(nk);
+    for (std::size_t j = 0; j <= nk; ++j) s.k_edges[j] = sk->binning.edge(static_cast<int>(j));
+    for (std::size_t j = 0; j < nk; ++j) s.k_centers[j] = sk->binning.dk * static_cast<double>(j);
+    s.S = sk->S;
+    s.S_err = sk->S_err;
+    s.S_theta = sk->S_theta;
+    s.modes = sk->modes;
+    s.block_S = sk->block_S;
+    c.sk = std::move(s);
   }
+  return c;
+}
+
+// The attributes of /corr as JSON (the --json summary starts from them).
+nlohmann::json attributes_json(const formats::CorrResults& c) {
+  nlohmann::json j = {{"method", c.method},
+                      {"method_reason", c.method_reason},
+                      {"l_max", c.l_max},
+                      {"dl", c.dl},
+                      {"n_l", c.n_l},
+                      {"n_theta", c.n_theta},
+                      {"box_limit", c.box_limit},
+                      {"frames", c.frames},
+                      {"skipped_frames", c.skipped_frames},
+                      {"runs", c.runs},
+                      {"mean_grains", c.mean_grains},
+                      {"mean_norm", c.mean_norm},
+                      {"mean_FF", c.mean_FF},
+                      {"tau_int", c.tau_int},
+                      {"block_length", c.block_length},
+                      {"block_target_length", c.block_target_length},
+                      {"n_blocks", c.n_blocks},
+                      {"forces", c.forces},
+                      {"normalisation_C", c.normalisation_C},
+                      {"normalisation_C_pair", c.normalisation_C_pair}};
+  if (c.force_check_max_relative_deviation) j["force_check_max_relative_deviation"] = *c.force_check_max_relative_deviation;
+  if (c.mpi_ranks) j["mpi_ranks"] = *c.mpi_ranks;
+  if (c.hybrid) {
+    j["split"] = c.hybrid->split;
+    j["split_bins"] = c.hybrid->split_bins;
+  }
+  if (c.fft) {
+    j["grid"] = c.fft->grid;
+    j["assignment"] = c.fft->assignment;
+    j["interlace"] = c.fft->interlace;
+    j["compensate"] = c.fft->compensate;
+  }
+  return j;
+}
+
+void write_results(const std::string& path, const formats::Provenance& prov, const formats::CorrResults& c) {
+  formats::ResultsWriter w(path, formats::ResultsWriter::Mode::update);
+  formats::write(w, prov, c);
   w.commit();
 }
 
@@ -357,41 +410,21 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
                             {"grid", fo.grid},       {"assignment", o.assignment}, {"interlace", o.interlace},
                             {"compensate", fo.compensate}, {"threads", threads},
                             {"forces", o.forces},    {"check_forces", o.check_forces}, {"split", split}};
-  nlohmann::json attrs = {{"method", method},
-                          {"method_reason", reason},
-                          {"l_max", binning.l_max()},
-                          {"dl", binning.dl},
-                          {"n_l", binning.n_l},
-                          {"n_theta", binning.n_theta},
-                          {"box_limit", limit},
-                          {"frames", r.frames},
-                          {"skipped_frames", r.skipped_frames},
-                          {"runs", static_cast<std::int64_t>(src.runs())},
-                          {"mean_grains", r.mean_grains},
-                          {"mean_norm", r.mean_norm},
-                          {"mean_FF", r.mean_FF},
-                          {"tau_int", r.blocks.tau_int},
-                          {"block_length", r.blocks.block_length},
-                          {"block_target_length", r.blocks.target_length},
-                          {"n_blocks", static_cast<std::int64_t>(r.blocks.n_blocks)},
-                          {"forces", o.forces},
-                          {"normalisation_C", "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames"},
-                          {"normalisation_C_pair", "<F^i.F^j>_bin / <F.F>, pooled over frames"}};
-  if (o.check_forces) attrs["force_check_max_relative_deviation"] = worst_deviation;
-  if (world.parallel()) attrs["mpi_ranks"] = world.size();
-  if (use_hybrid) {
-    attrs["split"] = hybc->split_length();
-    attrs["split_bins"] = hybc->split_bins();
-  }
-  if (use_fft || use_hybrid) {
-    attrs["grid"] = fo.grid;
-    attrs["assignment"] = o.assignment;
-    attrs["interlace"] = o.interlace;
-    attrs["compensate"] = fo.compensate;
-  }
+  CorrRun run;
+  run.method = method;
+  run.reason = reason;
+  run.forces = o.forces;
+  run.box_limit = limit;
+  run.runs = static_cast<std::int64_t>(src.runs());
+  if (o.check_forces) run.force_check = worst_deviation;
+  if (world.parallel()) run.mpi_ranks = world.size();
+  if (use_hybrid) run.hybrid = formats::CorrHybridSettings{hybc->split_length(), hybc->split_bins()};
+  if (use_fft || use_hybrid) run.fft = formats::CorrFftSettings{fo.grid, o.assignment, o.interlace, fo.compensate};
+  const formats::CorrResults results = corr_results(r, skr, run);
+  const nlohmann::json attrs = attributes_json(results);
   if (!o.output.empty()) {
     const formats::Provenance prov = make_provenance("corr", ctx.command_line, options, o.runs);
-    write_results(o.output, prov, r, skr, attrs);
+    write_results(o.output, prov, results);
   }
   if (!o.csv.empty()) write_csv(o.csv, r, skr);
 

@@ -18,6 +18,7 @@
 #include "grancorr/analyze/forces/force_clusters.hpp"
 #include "grancorr/analyze/forces/force_statistics.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
+#include "grancorr/formats/results/forces_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 namespace grancorr::analyze {
@@ -159,106 +160,94 @@ std::vector<double> centers(const std::vector<double>& edges, bool geometric) {
   return c;
 }
 
-void write_histogram(formats::ResultsWriter& w, const std::string& at, const Histogram& h, bool geometric) {
-  const auto nb = static_cast<std::uint64_t>(h.density.size());
-  w.write(at + "/edges", h.edges, {nb + 1});
-  w.write(at + "/centers", centers(h.edges, geometric), {nb});
-  w.write(at + "/density", h.density, {nb});
-  w.write(at + "/error", h.error, {nb});
-  w.write(at + "/count", h.count, {nb});
-  w.attribute(at, "fraction_below", h.below);
-  w.attribute(at, "fraction_above", h.above);
+formats::ForceHistogram histogram(const Histogram& h, bool geometric) {
+  return {h.edges, centers(h.edges, geometric), h.density, h.error, h.count, h.below, h.above};
 }
 
-void write_mode(formats::ResultsWriter& w, const std::string& at, const ModeEstimate& m, double confidence) {
-  w.write(at + "/f_max", std::vector<double>{m.mode}, {1});
-  w.attribute(at, "f_max", m.mode);
-  w.attribute(at, "ci_low", m.ci_low);
-  w.attribute(at, "ci_high", m.ci_high);
-  w.attribute(at, "confidence", confidence);
-  w.attribute(at, "bootstrap_sd", m.bootstrap_sd);
-  w.attribute(at, "at_zero", static_cast<std::int64_t>(m.at_zero ? 1 : 0));
-  w.attribute(at, "verdict", verdict(m));
-  w.attribute(at, "p_zero", m.p_zero);
-  w.attribute(at, "bandwidth", m.bandwidth);
-  w.attribute(at, "grid_step", m.grid_step);
-  w.attribute(at, "density_at_max", m.density_at_mode);
-  w.attribute(at, "density_at_zero", m.density_at_zero);
-  w.attribute(at, "replicates", static_cast<std::int64_t>(m.replicates));
-  w.attribute(at, "blocks", static_cast<std::int64_t>(m.blocks));
-  w.attribute(at, "blocks_were_chunks", static_cast<std::int64_t>(m.blocks_were_chunks ? 1 : 0));
-  w.attribute(at, "method", std::string("Gaussian KDE reflected at 0, linear binning; maximum by GSL Brent; block bootstrap"));
+formats::ForceMode mode(const ModeEstimate& m, double confidence) {
+  formats::ForceMode f;
+  f.f_max = m.mode;
+  f.ci_low = m.ci_low;
+  f.ci_high = m.ci_high;
+  f.confidence = confidence;
+  f.bootstrap_sd = m.bootstrap_sd;
+  f.at_zero = m.at_zero;
+  f.verdict = verdict(m);
+  f.p_zero = m.p_zero;
+  f.bandwidth = m.bandwidth;
+  f.grid_step = m.grid_step;
+  f.density_at_max = m.density_at_mode;
+  f.density_at_zero = m.density_at_zero;
+  f.replicates = m.replicates;
+  f.blocks = static_cast<std::int64_t>(m.blocks);
+  f.blocks_were_chunks = m.blocks_were_chunks;
+  f.method = "Gaussian KDE reflected at 0, linear binning; maximum by GSL Brent; block bootstrap";
+  return f;
+}
+
+formats::ForcesResults forces_results(const ForcesCommandOptions& o, const ForceStatisticsResult& f,
+                                      const NetworkResult& n) {
+  formats::ForcesResults r;
+  r.frames = static_cast<std::int64_t>(f.frames);
+  r.contacts = static_cast<std::int64_t>(f.contacts);
+  r.approaching = static_cast<std::int64_t>(f.approaching);
+  r.mean_force = f.mean_force;
+  r.mean_force_error = f.mean_force_error;
+  r.mean_force_bc = f.mean_force_bc;
+  r.mean_force_bc_error = f.mean_force_bc_error;
+  r.second_moment_f = f.second_moment;
+  r.block_tau_int = f.blocks.tau_int;
+  r.block_length = f.blocks.block_length;
+  r.blocks = static_cast<std::int64_t>(f.blocks.n_blocks);
+  r.pdf_linear = histogram(f.pdf, false);
+  r.pdf_log = histogram(f.log_pdf, true);
+  r.pdf_bc_linear = histogram(f.pdf_bc, false);
+  r.pdf_bc_log = histogram(f.log_pdf_bc, true);
+  r.kde_f = f.curve_f;
+  r.kde_density = f.curve_density;
+  r.kde_density_bc = f.curve_density_bc;
+  r.fmax = mode(f.fmax, o.confidence);
+  r.fmax_bc = mode(f.fmax_bc, o.confidence);
+  r.comparison = {f.ks, f.hellinger, f.l1, f.match_fraction, f.match_fraction_error, f.match_fraction_approaching,
+                  o.bc_tolerance, f.approaching_fraction};
+  auto& c = r.coordination;
+  c.z = n.z;
+  c.z_error = n.z_error;
+  c.contacting_fraction = n.contacting_fraction;
+  for (std::size_t i = 0; i < n.degree_fraction.size(); ++i) c.contacts_per_grain.push_back(static_cast<std::int64_t>(i));
+  c.fraction = n.degree_fraction;
+  auto& cl = r.clusters;
+  cl.size = n.sizes;
+  cl.count_per_frame = n.clusters_per_frame;
+  cl.rg_mean = n.rg_by_size;
+  cl.per_frame = n.clusters_mean;
+  cl.mean_size = n.mean_size;
+  cl.mean_size_error = n.mean_size_error;
+  cl.weighted_size = n.weighted_size;
+  cl.weighted_size_error = n.weighted_size_error;
+  cl.mean_rg = n.mean_rg;
+  cl.mean_rg_error = n.mean_rg_error;
+  cl.largest_mean = n.largest_mean;
+  cl.wrapping_frame_fraction = n.wrapping_frame_fraction;
+  cl.wrapping_clusters = static_cast<std::int64_t>(n.wrapping_clusters);
+  if (f.has_friction) {
+    formats::ForceFriction fr;
+    fr.mobilisation = histogram(f.mobilisation, false);
+    fr.contacts = static_cast<std::int64_t>(f.frictional_contacts);
+    fr.sliding_fraction = f.sliding_fraction;
+    fr.sliding_fraction_error = f.sliding_fraction_error;
+    fr.slip_tolerance = o.slip_tolerance;
+    fr.coulomb_violation_fraction = f.mobilisation.above;
+    r.friction = std::move(fr);
+  }
+  return r;
 }
 
 void write_results(const ForcesCommandOptions& o, const CommandContext& ctx, const ForceStatisticsResult& f,
                    const NetworkResult& n) {
   const formats::Provenance p = make_provenance("forces", ctx.command_line, options_json(o), o.files);
   formats::ResultsWriter w(o.output, formats::ResultsWriter::Mode::update);
-  w.begin_group("forces", p);
-  const std::string g = "/forces";
-  w.attribute(g, "frames", static_cast<std::int64_t>(f.frames));
-  w.attribute(g, "contacts", static_cast<std::int64_t>(f.contacts));
-  w.attribute(g, "approaching", static_cast<std::int64_t>(f.approaching));
-  w.attribute(g, "mean_force", f.mean_force);
-  w.attribute(g, "mean_force_error", f.mean_force_error);
-  w.attribute(g, "mean_force_bc", f.mean_force_bc);
-  w.attribute(g, "mean_force_bc_error", f.mean_force_bc_error);
-  w.attribute(g, "second_moment_f", f.second_moment);
-  w.attribute(g, "block_tau_int", f.blocks.tau_int);
-  w.attribute(g, "block_length", f.blocks.block_length);
-  w.attribute(g, "blocks", static_cast<std::int64_t>(f.blocks.n_blocks));
-  write_histogram(w, g + "/pdf/linear", f.pdf, false);
-  write_histogram(w, g + "/pdf/log", f.log_pdf, true);
-  write_histogram(w, g + "/pdf_bc/linear", f.pdf_bc, false);
-  write_histogram(w, g + "/pdf_bc/log", f.log_pdf_bc, true);
-  const auto np = static_cast<std::uint64_t>(f.curve_f.size());
-  w.write(g + "/kde/f", f.curve_f, {np});
-  w.write(g + "/kde/density", f.curve_density, {np});
-  w.write(g + "/kde/density_bc", f.curve_density_bc, {np});
-  write_mode(w, g + "/fmax", f.fmax, o.confidence);
-  write_mode(w, g + "/fmax_bc", f.fmax_bc, o.confidence);
-  w.write(g + "/comparison/ks", std::vector<double>{f.ks}, {1});
-  w.attribute(g + "/comparison", "ks", f.ks);
-  w.attribute(g + "/comparison", "hellinger", f.hellinger);
-  w.attribute(g + "/comparison", "l1", f.l1);
-  w.attribute(g + "/comparison", "match_fraction", f.match_fraction);
-  w.attribute(g + "/comparison", "match_fraction_error", f.match_fraction_error);
-  w.attribute(g + "/comparison", "match_fraction_approaching", f.match_fraction_approaching);
-  w.attribute(g + "/comparison", "match_tolerance", o.bc_tolerance);
-  w.attribute(g + "/comparison", "approaching_fraction", f.approaching_fraction);
-  const std::string c = g + "/coordination";
-  w.write(c + "/z", std::vector<double>{n.z}, {1});
-  w.attribute(c, "z", n.z);
-  w.attribute(c, "z_error", n.z_error);
-  w.attribute(c, "contacting_fraction", n.contacting_fraction);
-  std::vector<std::int64_t> k(n.degree_fraction.size());
-  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::int64_t>(i);
-  w.write(c + "/contacts_per_grain", k, {k.size()});
-  w.write(c + "/fraction", n.degree_fraction, {k.size()});
-  const std::string cl = g + "/clusters";
-  const auto ns = static_cast<std::uint64_t>(n.sizes.size());
-  w.write(cl + "/size", n.sizes, {ns});
-  w.write(cl + "/count_per_frame", n.clusters_per_frame, {ns});
-  w.write(cl + "/rg_mean", n.rg_by_size, {ns});
-  w.attribute(cl, "per_frame", n.clusters_mean);
-  w.attribute(cl, "mean_size", n.mean_size);
-  w.attribute(cl, "mean_size_error", n.mean_size_error);
-  w.attribute(cl, "weighted_size", n.weighted_size);
-  w.attribute(cl, "weighted_size_error", n.weighted_size_error);
-  w.attribute(cl, "mean_rg", n.mean_rg);
-  w.attribute(cl, "mean_rg_error", n.mean_rg_error);
-  w.attribute(cl, "largest_mean", n.largest_mean);
-  w.attribute(cl, "wrapping_frame_fraction", n.wrapping_frame_fraction);
-  w.attribute(cl, "wrapping_clusters", static_cast<std::int64_t>(n.wrapping_clusters));
-  if (f.has_friction) {
-    const std::string fr = g + "/friction";
-    write_histogram(w, fr + "/mobilisation", f.mobilisation, false);
-    w.attribute(fr, "contacts", static_cast<std::int64_t>(f.frictional_contacts));
-    w.attribute(fr, "sliding_fraction", f.sliding_fraction);
-    w.attribute(fr, "sliding_fraction_error", f.sliding_fraction_error);
-    w.attribute(fr, "slip_tolerance", o.slip_tolerance);
-    w.attribute(fr, "coulomb_violation_fraction", f.mobilisation.above);
-  }
+  formats::write(w, p, forces_results(o, f, n));
   w.commit();
 }
 

@@ -9,11 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/pictures/batch_plots.hpp"
 #include "grancorr/analyze/pictures/figure.hpp"
 #include "grancorr/formats/error.hpp"
+#include "grancorr/formats/results/aniso_results.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
+#include "grancorr/formats/results/forces_results.hpp"
+#include "grancorr/formats/results/xi_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 
@@ -34,15 +37,10 @@ struct Named {
   Figure figure;
 };
 
-double attr_number(const formats::ResultsReader& r, const std::string& obj, const std::string& name) {
-  if (const auto v = number_attribute(r, obj, name)) return *v;
-  throw formats::FormatError("", obj + "@" + name, "expected a number");
-}
-
 // σ, the mean diameter, from the run the correlation came from, when that file is still there.
 double mean_diameter(const formats::ResultsReader& r) {
   try {
-    const auto p = r.provenance("corr");
+    const auto p = r.provenance(formats::ResultsGroup::corr);
     if (p.inputs.empty()) return 0.0;
     formats::TrajectoryReader run(p.inputs.front().path);
     double s = 0.0;
@@ -57,10 +55,11 @@ void corr_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
   const double sigma = mean_diameter(r);
   const double unit = sigma > 0.0 ? sigma : 1.0;
   const std::string xl = sigma > 0.0 ? "ℓ/σ" : "ℓ";
-  auto l = r.read("/corr/l_centers").data;
+  const formats::CorrResults corr = formats::read_corr(r);
+  auto l = corr.l_centers;
   for (double& x : l) x /= unit;
-  const auto C = r.read("/corr/C").data;
-  const auto Ce = r.read("/corr/C_err").data;
+  const auto& C = corr.C.value;
+  const auto& Ce = corr.C.error;
   Figure lin;
   lin.title = "Force correlation (Eq. 2)";
   lin.xlabel = xl;
@@ -77,14 +76,14 @@ void corr_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
   std::vector<double> absC(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) absC[i] = std::abs(C[i]);
   lg.series.push_back({l, absC, {}, "|C|", true, false});
-  if (r.exists("/xi/estimators")) {
-    const auto names = r.read_strings("/xi/estimators");
-    const auto values = r.read("/xi/values").data;
+  if (r.has(formats::ResultsGroup::xi)) {
+    const formats::XiResults xis = formats::read_xi(r);
     // Each line is anchored at the first bin with data, as the paper's Figure 2(b) does.
     std::size_t first = 0;
     while (first < absC.size() && !(absC[first] > 0.0)) ++first;
-    for (std::size_t e = 0; e < names.size() && e < values.size() && first < absC.size(); ++e) {
-      const double xi = values[e] / unit;
+    for (const auto& est : xis.estimators) {
+      if (first >= absC.size()) break;
+      const double xi = est.value / unit;
       if (!(xi > 0.0) || !std::isfinite(xi)) continue;
       Series s;
       for (std::size_t i = first; i < l.size(); ++i) {
@@ -92,7 +91,7 @@ void corr_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
         s.y.push_back(absC[first] * std::exp(-(l[i] - l[first]) / xi));
       }
       char label[96];
-      std::snprintf(label, sizeof label, "%s: ξ = %.3g", names[e].c_str(), xi);
+      std::snprintf(label, sizeof label, "%s: ξ = %.3g", est.name.c_str(), xi);
       s.label = label;
       s.dashed = true;
       lg.series.push_back(s);
@@ -102,11 +101,12 @@ void corr_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
 }
 
 void aniso_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
-  if (!r.exists("/aniso/ratio")) return;  // anisotropy not applicable: nothing to draw
-  const auto theta = r.read("/aniso/theta").data;
-  const auto ratio = r.read("/aniso/ratio").data;
-  const auto se = r.read("/aniso/ratio_se").data;
-  const double a0 = attr_number(r, "/aniso", "a0"), th0 = attr_number(r, "/aniso", "theta0");
+  const formats::AnisoResults a = formats::read_aniso(r);
+  if (!a.fit) return;  // anisotropy not applicable: nothing to draw
+  const auto& theta = a.theta;
+  const auto& ratio = a.fit->ratio;
+  const auto& se = a.fit->ratio_se;
+  const double a0 = a.fit->a0, th0 = a.fit->theta0;
   Series fit;
   for (int i = 0; i <= 180; ++i) {
     const double t = std::numbers::pi * i / 180.0;
@@ -144,26 +144,20 @@ void aniso_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
 }
 
 void forces_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
-  const std::string base = r.exists("/forces/pdf/log/centers") ? "log" : "linear";
-  const auto f = r.read("/forces/pdf/" + base + "/centers").data;
-  const auto P = r.read("/forces/pdf/" + base + "/density").data;
-  const auto Pe = r.read("/forces/pdf/" + base + "/error").data;
+  const formats::ForcesResults forces = formats::read_forces(r);
   Figure fig;
   fig.title = "Contact-force distribution";
   fig.xlabel = "f = F#dn#u/⟨F#dn#u⟩";
   fig.ylabel = "P(f)";
   fig.log_y = true;
-  fig.series.push_back({f, P, Pe, "P(f)", true, false});
-  if (r.exists("/forces/pdf_bc/" + base + "/centers")) {
-    fig.series.push_back({r.read("/forces/pdf_bc/" + base + "/centers").data, r.read("/forces/pdf_bc/" + base + "/density").data,
-                          {}, "P(f#dbc#u), binary collisions (Eq. 4)", false, false});
-  }
-  if (r.exists("/forces/fmax")) {
-    const double fmax = attr_number(r, "/forces/fmax", "f_max");
-    char label[48];
-    std::snprintf(label, sizeof label, "f#dmax#u = %.3g", fmax);
-    fig.markers.push_back({fmax, true, label});
-  }
+  const auto& p = forces.pdf_log;
+  fig.series.push_back({p.centers, p.density, p.error, "P(f)", true, false});
+  fig.series.push_back({forces.pdf_bc_log.centers, forces.pdf_bc_log.density, {}, "P(f#dbc#u), binary collisions (Eq. 4)",
+                        false, false});
+  const double fmax = forces.fmax.f_max;
+  char label[48];
+  std::snprintf(label, sizeof label, "f#dmax#u = %.3g", fmax);
+  fig.markers.push_back({fmax, true, label});
   out.push_back({"forces_Pf", fig});
 }
 
@@ -190,12 +184,12 @@ void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
   sub->callback([o] {
     formats::ResultsReader r(o->results);
     std::vector<Named> figures;
-    if (r.exists("/corr")) corr_figures(r, figures);
-    if (r.exists("/aniso")) aniso_figures(r, figures);
-    if (r.exists("/forces")) forces_figures(r, figures);
+    if (r.has(formats::ResultsGroup::corr)) corr_figures(r, figures);
+    if (r.has(formats::ResultsGroup::aniso)) aniso_figures(r, figures);
+    if (r.has(formats::ResultsGroup::forces)) forces_figures(r, figures);
     std::vector<std::string> skipped;
-    if (r.exists("/batch")) {
-      for (auto& b : batch_figures(r, o->results, skipped)) figures.push_back({std::move(b.name), std::move(b.figure)});
+    if (r.has(formats::ResultsGroup::batch)) {
+      for (auto& b : batch_figures(formats::read_batch(r), skipped)) figures.push_back({std::move(b.name), std::move(b.figure)});
     }
     for (const auto& s : skipped) std::fprintf(stderr, "plot: %s: not drawn\n", s.c_str());
     if (figures.empty()) {

@@ -17,6 +17,8 @@
 #include "commands.hpp"
 #include "run_subcommand.hpp"
 #include "grancorr/analyze/xi/xi_estimators.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
+#include "grancorr/formats/results/xi_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 namespace grancorr::analyze {
@@ -52,57 +54,56 @@ nlohmann::json options_json(const XiCommandOptions& o) {
           {"bootstrap", o.bootstrap}, {"seed", o.seed},               {"output", o.output}};
 }
 
-// The isotropic C(ℓ) (or C_pair) of a results file, with its block samples when stored.
-Curve read_c_of_l(const formats::ResultsReader& r, const std::string& file, bool pair) {
-  if (!r.exists("/corr")) bad(file, "/corr", "no correlation results in this file (run `grancorr-analyze corr`)");
+// The isotropic C(ℓ) (or C_pair) of /corr, with its block samples when stored.
+Curve c_of_l(const formats::CorrResults& corr, const std::string& file, bool pair) {
   Curve c;
-  c.x = read_vector(r, file, "/corr/l_centers", 0);
-  const std::size_t n = c.x.size();
-  c.edges = read_vector(r, file, "/corr/l_edges", n + 1);
-  const std::string name = pair ? "C_pair" : "C";
-  c.y = read_vector(r, file, "/corr/" + name, n);
-  c.se = read_vector(r, file, "/corr/" + name + "_err", n);
-  const std::string bl = "/corr/blocks/" + name;
-  if (r.exists(bl)) {
-    auto b = r.read(bl);
-    if (b.shape.size() != 2 || b.shape[1] != n)
-      bad(file, bl, fmt::format("expected shape [blocks, {}], found {} values", n, b.data.size()));
-    c.blocks.assign(b.shape[0], std::vector<double>(n));
-    for (std::size_t k = 0; k < b.shape[0]; ++k)
-      for (std::size_t i = 0; i < n; ++i) c.blocks[k][i] = b.data[k * n + i];
-    if (r.exists("/corr/blocks/frames")) c.block_weights = read_vector(r, file, "/corr/blocks/frames", b.shape[0]);
+  c.x = corr.l_centers;
+  c.edges = corr.l_edges;
+  const auto& est = pair ? corr.C_pair : corr.C;
+  c.y = est.value;
+  c.se = est.error;
+  if (corr.blocks) {
+    const auto& b = pair ? corr.blocks->C_pair : corr.blocks->C;
+    const std::size_t n = c.x.size(), G = corr.blocks->frames.size();
+    c.blocks.assign(G, std::vector<double>(n));
+    for (std::size_t k = 0; k < G; ++k)
+      for (std::size_t i = 0; i < n; ++i) c.blocks[k][i] = b[k * n + i];
+    c.block_weights = corr.blocks->frames;
   }
   try {
-    c.validate(file + ": /corr/" + name);
+    c.validate(file + ": " + formats::dataset_path(pair ? formats::CorrQuantity::C_pair : formats::CorrQuantity::C));
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
   return c;
 }
 
-std::optional<Curve> read_s_of_k(const formats::ResultsReader& r, const std::string& file) {
-  if (!r.exists("/corr/sk/S")) return std::nullopt;
+std::optional<Curve> s_of_k(const formats::CorrResults& corr, const std::string& file) {
+  if (!corr.sk) return std::nullopt;
+  const auto& sk = *corr.sk;
   Curve s;
-  s.x = read_vector(r, file, "/corr/sk/k_centers", 0);
-  const std::size_t n = s.x.size();
-  s.edges = read_vector(r, file, "/corr/sk/k_edges", n + 1);
-  s.y = read_vector(r, file, "/corr/sk/S", n);
-  s.se = read_vector(r, file, "/corr/sk/S_err", n);
-  if (r.exists("/corr/blocks/S")) {
-    auto b = r.read("/corr/blocks/S");
-    if (b.shape.size() == 2 && b.shape[1] == n) {
-      s.blocks.assign(b.shape[0], std::vector<double>(n));
-      for (std::size_t k = 0; k < b.shape[0]; ++k)
-        for (std::size_t i = 0; i < n; ++i) s.blocks[k][i] = b.data[k * n + i];
-      if (r.exists("/corr/blocks/frames")) s.block_weights = read_vector(r, file, "/corr/blocks/frames", b.shape[0]);
-    }
+  s.x = sk.k_centers;
+  s.edges = sk.k_edges;
+  s.y = sk.S;
+  s.se = sk.S_err;
+  if (!sk.block_S.empty()) {
+    const std::size_t n = s.x.size(), G = corr.blocks->frames.size();
+    s.blocks.assign(G, std::vector<double>(n));
+    for (std::size_t k = 0; k < G; ++k)
+      for (std::size_t i = 0; i < n; ++i) s.blocks[k][i] = sk.block_S[k * n + i];
+    s.block_weights = corr.blocks->frames;
   }
   try {
-    s.validate(file + ": /corr/sk/S");
+    s.validate(file + ": " + formats::dataset_path(formats::CorrQuantity::S));
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
   return s;
+}
+
+// The /corr estimate the lengths come from.
+std::string source_of(const XiCommandOptions& o) {
+  return formats::dataset_path(o.normalisation == "pair" ? formats::CorrQuantity::C_pair : formats::CorrQuantity::C);
 }
 
 struct Row {
@@ -130,10 +131,10 @@ XiOptions xi_options(const XiCommandOptions& o, Estimator e) {
 // Runs the estimators on one results file.
 std::vector<XiEstimate> estimate_all(const std::string& file, const XiCommandOptions& o,
                                      const std::vector<Estimator>& list, CutoffScan* scan, std::size_t* blocks) {
-  formats::ResultsReader r(file);
-  const Curve c = read_c_of_l(r, file, o.normalisation == "pair");
+  const formats::CorrResults corr = formats::read_corr(formats::ResultsReader(file));
+  const Curve c = c_of_l(corr, file, o.normalisation == "pair");
   if (blocks) *blocks = c.blocks.size();
-  const std::optional<Curve> s = read_s_of_k(r, file);
+  const std::optional<Curve> s = s_of_k(corr, file);
   std::vector<XiEstimate> out;
   for (Estimator e : list) {
     if (uses_structure_factor(e) && !s) {
@@ -147,10 +148,6 @@ std::vector<XiEstimate> estimate_all(const std::string& file, const XiCommandOpt
   }
   if (scan) *scan = integral_ratio_cutoff_scan(c, xi_options(o, Estimator::integral_ratio));
   return out;
-}
-
-double attr_double(const formats::ResultsReader& r, const std::string& obj, const std::string& name) {
-  return number_attribute(r, obj, name).value_or(std::numeric_limits<double>::quiet_NaN());
 }
 
 // ξ_el per estimator: a number (the same for all), or from a reference results file (its stored
@@ -182,18 +179,19 @@ XiEl resolve_xi_el(const XiCommandOptions& o, const std::vector<Estimator>& list
   el.source = o.xi_el;
   const auto nan = std::numeric_limits<double>::quiet_NaN();
   {
-    formats::ResultsReader r(o.xi_el);
-    if (!r.exists("/corr") && !r.exists("/xi")) {
+    const formats::ResultsReader r(o.xi_el);
+    if (!r.has(formats::ResultsGroup::corr) && !r.has(formats::ResultsGroup::xi)) {
       if (r.exists("/h5md"))
         throw std::runtime_error(o.xi_el +
                                  ": a trajectory; run `grancorr-analyze corr` on it first and pass its results file");
       throw std::runtime_error(o.xi_el + ": neither /xi nor /corr: not a grancorr results file");
     }
-    if (!r.exists("/corr")) {
+    if (!r.has(formats::ResultsGroup::corr)) {
+      const formats::XiResults ref = formats::read_xi(r);
       for (Estimator e : list) {
-        const std::string g = "/xi/" + std::string(estimator_name(e));
-        if (r.exists(g) && attr_double(r, g, "applicable") == 1.0)
-          el.per_estimator.emplace_back(attr_double(r, g, "value"), attr_double(r, g, "standard_error"));
+        const auto* x = ref.find(estimator_name(e));
+        if (x && x->applicable)
+          el.per_estimator.emplace_back(x->value, x->standard_error);
         else
           el.per_estimator.emplace_back(nan, nan);
       }
@@ -203,9 +201,9 @@ XiEl resolve_xi_el(const XiCommandOptions& o, const std::vector<Estimator>& list
   }
   {
     // ξ_el depends on the binning (the paper's 0.785σ is a binning convention): compare dℓ.
-    formats::ResultsReader ri(o.input), rr(o.xi_el);
-    if (ri.exists("/corr") && rr.exists("/corr")) {
-      const double a = attr_double(ri, "/corr", "dl"), b = attr_double(rr, "/corr", "dl");
+    const formats::ResultsReader ri(o.input), rr(o.xi_el);
+    if (ri.has(formats::ResultsGroup::corr) && rr.has(formats::ResultsGroup::corr)) {
+      const double a = formats::read_corr(ri).dl, b = formats::read_corr(rr).dl;
       if (std::isfinite(a) && std::isfinite(b) && std::abs(a - b) > 1e-9 * std::max(std::abs(a), std::abs(b)))
         el.warning = fmt::format("warning: the reference was binned with dl = {:g}, the input with dl = {:g}; "
                                  "xi_el should come from the same binning",
@@ -304,56 +302,38 @@ void write_results(const std::string& out, const XiCommandOptions& o, const Comm
   std::vector<std::string> inputs{o.input};
   if (!el.source.empty() && el.source.rfind("value ", 0) != 0) inputs.push_back(o.xi_el);
   const formats::Provenance p = make_provenance("xi", ctx.command_line, options_json(o), inputs);
-  formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
-  w.begin_group("xi", p);
-  const std::string g = "/xi";
-  w.attribute(g, "source", std::string(o.normalisation == "pair" ? "/corr/C_pair" : "/corr/C"));
-  w.attribute(g, "xi_el_source", el.source);
-  w.attribute(g, "regime_threshold", network_threshold);
-  std::vector<std::string> names;
-  std::vector<double> values, errors;
+  formats::XiResults x;
+  x.source = source_of(o);
+  x.xi_el_source = el.source;
+  x.regime_threshold = network_threshold;
   for (const auto& r : rows) {
     const auto& e = r.est;
-    const std::string n(estimator_name(e.estimator));
-    names.push_back(n);
-    values.push_back(e.value.value_or(std::numeric_limits<double>::quiet_NaN()));
-    errors.push_back(e.applicable() ? e.standard_error : std::numeric_limits<double>::quiet_NaN());
-    const std::string s = g + "/" + n;
-    w.write(s + "/value", std::vector<double>{values.back()}, {1});
-    // Text goes into string datasets, numbers into attributes: HDF5 1.10.8 crashes when it copies
-    // (ResultsWriter update, h5copy) a group holding more than 8 attributes (dense storage) of which
-    // some are variable-length strings.
-    w.write_strings(s + "/not_applicable", {e.not_applicable});
-    w.write_strings(s + "/rule", {e.rule});
-    w.write_strings(s + "/error_method", {e.error_method});
-    w.attribute(s, "applicable", static_cast<std::int64_t>(e.applicable() ? 1 : 0));
-    w.attribute(s, "value", values.back());
-    w.attribute(s, "standard_error", errors.back());
-    w.attribute(s, "replicates", static_cast<std::int64_t>(e.replicates));
-    w.attribute(s, "replicates_applicable", static_cast<std::int64_t>(e.replicates_applicable));
-    w.attribute(s, "fit_standard_error", e.fit_standard_error);
-    w.attribute(s, "chi2", e.chi2);
-    w.attribute(s, "dof", e.dof);
-    w.attribute(s, "p_value", e.p_value);
-    w.attribute(s, "range_min", e.range_min);
-    w.attribute(s, "range_max", e.range_max);
-    w.attribute(s, "points", static_cast<std::int64_t>(e.points));
-    for (const auto& [k, v] : e.details) w.attribute(s, k, v);
-    if (r.ratio) {
-      w.attribute(s, "xi_el", r.xi_el);
-      w.attribute(s, "xi_el_standard_error", r.xi_el_se);
-      w.attribute(s, "ratio_to_xi_el", r.ratio->ratio);
-      w.attribute(s, "ratio_standard_error", r.ratio->standard_error);
-      w.write_strings(s + "/regime", {r.ratio->regime});
-    }
+    formats::XiEstimatorResult f;
+    f.name = std::string(estimator_name(e.estimator));
+    f.applicable = e.applicable();
+    f.value = e.value.value_or(std::numeric_limits<double>::quiet_NaN());
+    f.standard_error = e.applicable() ? e.standard_error : std::numeric_limits<double>::quiet_NaN();
+    f.fit_standard_error = e.fit_standard_error;
+    f.chi2 = e.chi2;
+    f.dof = e.dof;
+    f.p_value = e.p_value;
+    f.range_min = e.range_min;
+    f.range_max = e.range_max;
+    f.replicates = static_cast<std::int64_t>(e.replicates);
+    f.replicates_applicable = static_cast<std::int64_t>(e.replicates_applicable);
+    f.points = static_cast<std::int64_t>(e.points);
+    f.not_applicable = e.not_applicable;
+    f.rule = e.rule;
+    f.error_method = e.error_method;
+    f.details = e.details;
+    if (r.ratio)
+      f.ratio = formats::XiRatioResult{r.xi_el, r.xi_el_se, r.ratio->ratio, r.ratio->standard_error, r.ratio->regime};
+    x.estimators.push_back(std::move(f));
   }
-  w.write_strings(g + "/estimators", names);
-  w.write(g + "/values", values, {values.size()});
-  w.write(g + "/standard_errors", errors, {errors.size()});
-  if (!scan.lmax.empty()) {
-    w.write(g + "/integral_ratio_cutoff_scan/lmax", scan.lmax, {scan.lmax.size()});
-    w.write(g + "/integral_ratio_cutoff_scan/xi", scan.xi, {scan.xi.size()});
-  }
+  x.cutoff_scan_lmax = scan.lmax;
+  x.cutoff_scan_xi = scan.xi;
+  formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
+  formats::write(w, p, x);
   w.commit();
 }
 
@@ -375,9 +355,9 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
     throw std::runtime_error("--normalisation " + o.normalisation + ": eq2 or pair");
   bool trajectory = false;
   {
-    formats::ResultsReader r(o.input);
-    if (!r.exists("/corr")) {
-      if (!r.exists("/h5md")) bad(o.input, "/corr", "no correlation results in this file (run `grancorr-analyze corr`)");
+    const formats::ResultsReader r(o.input);
+    if (!r.has(formats::ResultsGroup::corr)) {
+      if (!r.exists("/h5md")) r.require(formats::ResultsGroup::corr);
       trajectory = true;
     }
   }
@@ -411,7 +391,7 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
   const std::string out = o.output.empty() ? o.input : o.output;
   write_results(out, o, ctx, rows, el, scan);
   if (o.json) {
-    nlohmann::json j = {{"input", o.input}, {"output", out}, {"source", o.normalisation == "pair" ? "/corr/C_pair" : "/corr/C"},
+    nlohmann::json j = {{"input", o.input}, {"output", out}, {"source", source_of(o)},
                         {"blocks", blocks}, {"xi_el_source", el.source}, {"xi_el_warning", el.warning}};
     nlohmann::json a = nlohmann::json::array();
     for (const auto& r : rows) a.push_back(row_json(r));

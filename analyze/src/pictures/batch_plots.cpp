@@ -9,80 +9,58 @@
 #include <numeric>
 #include <utility>
 
-#include "grancorr/formats/error.hpp"
 
 namespace grancorr::analyze {
 
 namespace {
 
-// The columns of /batch/runs that the figures use, checked for presence and length on reading.
+// The columns of the table's runs that the figures use.
 struct Runs {
   std::vector<std::string> status, regime;
   std::vector<double> nu, e, mu, sigma, xi, xi_err, f_max, f_max_err;
 };
 
-struct Derived {  // one of /batch/derived/{nu_bc, nu_c}
+struct Derived {  // ν_bc or ν_c per (e, μ)
   std::vector<double> e, mu, value, err;
 };
 
-class TableReader {
- public:
-  TableReader(const formats::ResultsReader& r, std::string path) : r_(r), path_(std::move(path)) {}
-
-  std::vector<std::string> strings(const std::string& dataset, std::size_t n) const {
-    require(dataset);
-    auto v = r_.read_strings(dataset);
-    check_length(dataset, v.size(), n);
-    return v;
-  }
-  std::vector<double> numbers(const std::string& dataset, std::size_t n) const {
-    require(dataset);
-    auto v = r_.read(dataset);
-    if (v.shape.size() != 1) throw formats::FormatError(path_, dataset, fmt::format("rank {}, expected a 1-D column", v.shape.size()));
-    check_length(dataset, v.data.size(), n);
-    return std::move(v.data);
-  }
-  std::size_t rows(const std::string& dataset) const {
-    require(dataset);
-    return r_.read_strings(dataset).size();
-  }
-  std::size_t length(const std::string& dataset) const {
-    require(dataset);
-    return r_.read(dataset).data.size();
-  }
-
- private:
-  void require(const std::string& dataset) const {
-    if (!r_.exists(dataset)) throw formats::FormatError(path_, dataset, "missing column (see the batch table schema in README.md)");
-  }
-  void check_length(const std::string& dataset, std::size_t got, std::size_t n) const {
-    if (got != n) throw formats::FormatError(path_, dataset, fmt::format("{} entries, expected {} (one per row)", got, n));
-  }
-  const formats::ResultsReader& r_;
-  std::string path_;
-};
-
-Runs read_runs(const TableReader& t) {
-  const std::string c = "/batch/runs/";
-  const std::size_t n = t.rows(c + "path");
+Runs runs_of(const formats::BatchResults& t) {
   Runs r;
-  r.status = t.strings(c + "status", n);
-  r.regime = t.strings(c + "regime", n);
-  r.nu = t.numbers(c + "nu", n);
-  r.e = t.numbers(c + "e", n);
-  r.mu = t.numbers(c + "mu", n);
-  r.sigma = t.numbers(c + "sigma", n);
-  r.xi = t.numbers(c + "xi_integral_ratio", n);
-  r.xi_err = t.numbers(c + "xi_integral_ratio_err", n);
-  r.f_max = t.numbers(c + "f_max", n);
-  r.f_max_err = t.numbers(c + "f_max_err", n);
+  for (const auto& run : t.runs) {
+    r.status.push_back(run.status);
+    r.regime.push_back(run.regime);
+  }
+  r.nu = t.column("nu");
+  r.e = t.column("e");
+  r.mu = t.column("mu");
+  r.sigma = t.column("sigma");
+  r.xi = t.column("xi_integral_ratio");
+  r.xi_err = t.column("xi_integral_ratio_err");
+  r.f_max = t.column("f_max");
+  r.f_max_err = t.column("f_max_err");
   return r;
 }
 
-Derived read_derived(const TableReader& t, const std::string& name) {
-  const std::string g = "/batch/derived/" + name + "/";
-  const std::size_t n = t.length(g + "e");
-  return {t.numbers(g + "e", n), t.numbers(g + "mu", n), t.numbers(g + name, n), t.numbers(g + name + "_err", n)};
+Derived nu_bc_of(const formats::BatchResults& t) {
+  Derived d;
+  for (const auto& x : t.nu_bc) {
+    d.e.push_back(x.e);
+    d.mu.push_back(x.mu);
+    d.value.push_back(x.nu_bc);
+    d.err.push_back(x.nu_bc_err);
+  }
+  return d;
+}
+
+Derived nu_c_of(const formats::BatchResults& t) {
+  Derived d;
+  for (const auto& x : t.nu_c) {
+    d.e.push_back(x.e);
+    d.mu.push_back(x.mu);
+    d.value.push_back(x.nu_c);
+    d.err.push_back(x.nu_c_err);
+  }
+  return d;
 }
 
 // Rows with status "ok", grouped by exact (e, μ) in increasing e then μ, each sorted by ν.
@@ -154,12 +132,10 @@ Series derived_line(const Derived& d, double mu, const std::string& label, bool 
 
 }  // namespace
 
-std::vector<NamedFigure> batch_figures(const formats::ResultsReader& table, const std::string& path,
-                                       std::vector<std::string>& skipped) {
-  const TableReader t(table, path);
-  const Runs r = read_runs(t);
-  const Derived nu_bc = read_derived(t, "nu_bc");
-  const Derived nu_c = read_derived(t, "nu_c");
+std::vector<NamedFigure> batch_figures(const formats::BatchResults& table, std::vector<std::string>& skipped) {
+  const Runs r = runs_of(table);
+  const Derived nu_bc = nu_bc_of(table);
+  const Derived nu_c = nu_c_of(table);
   const auto groups = groups_e_mu(r);
   const auto mus = distinct_mu(r);
   const bool several_mu = mus.size() > 1;

@@ -13,6 +13,7 @@
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
 
@@ -137,23 +138,23 @@ TEST_CASE("corr command: results file, JSON and CSV agree with the library", "[c
   CHECK(j["xi_eq3_C_full_range"].get<double>() == Approx(1.25).epsilon(1e-12));
 
   formats::ResultsReader rr(out);
-  const auto C = rr.read("/corr/C");
-  REQUIRE(C.shape == std::vector<std::uint64_t>{30});
-  const auto Ct = rr.read("/corr/C_theta");
-  CHECK(Ct.shape == std::vector<std::uint64_t>{30, 4});
-  const auto le = rr.read("/corr/l_edges");
-  CHECK(le.data.back() == Approx(3.0));
-  CHECK(rr.provenance("corr").analysis == "corr");
-  CHECK(std::get<std::string>(rr.attribute("/corr", "method")) == "direct");
+  const formats::CorrResults c = formats::read_corr(rr);
+  const auto& C = c.C.value;
+  REQUIRE(C.size() == 30);
+  CHECK(c.C_theta.value.size() == 30 * 4);
+  CHECK(c.n_theta == 4);
+  CHECK(c.l_edges.back() == Approx(3.0));
+  CHECK(rr.provenance(formats::ResultsGroup::corr).analysis == "corr");
+  CHECK(c.method == "direct");
   // ∫ C d²ℓ = −1/2 in every frame, hence in the mean; C_pair = −1 in the contact bin.
   const auto b = CorrelationBinning::make(3.0, 0.1, 4);
   double integral = 0.0;
-  for (int il = 0; il < 30; ++il) integral += C.data[static_cast<std::size_t>(il)] * b.annulus_area(il);
+  for (int il = 0; il < 30; ++il) integral += C[static_cast<std::size_t>(il)] * b.annulus_area(il);
   CHECK(integral == Approx(-0.5).epsilon(1e-12));
-  CHECK(rr.read("/corr/C_pair").data[12] == Approx(-1.0).epsilon(1e-12));
-  CHECK(rr.read("/corr/pair_count").data[12] == 25.0);
-  CHECK(rr.read("/corr/frames/norm").shape == std::vector<std::uint64_t>{12});
-  CHECK(rr.exists("/corr/blocks/C"));
+  CHECK(c.C_pair.value[12] == Approx(-1.0).epsilon(1e-12));
+  CHECK(c.pair_count.value[12] == 25.0);
+  CHECK(c.frame_norm.size() == 12);
+  CHECK(c.blocks.has_value());
   // Same numbers from the library on the written frames.
   CorrelationAccumulator acc(b);
   DirectCorrelator d(b, 1);
@@ -164,7 +165,7 @@ TEST_CASE("corr command: results file, JSON and CSV agree with the library", "[c
     acc.add(h);
   }
   const auto lib = acc.finish();
-  for (std::size_t k = 0; k < 30; ++k) CHECK(C.data[k] == Approx(lib.C.value[k]).margin(1e-15));
+  for (std::size_t k = 0; k < 30; ++k) CHECK(C[k] == Approx(lib.C.value[k]).margin(1e-15));
   std::ifstream csv(dir.file("csv") + "/corr_l.csv");
   std::string header;
   std::getline(csv, header);
@@ -218,9 +219,10 @@ TEST_CASE("corr command: fft and auto, pooled runs", "[corr][command]") {
   CHECK(j["method"] == "fft");
   CHECK(j["frames"] == 11);
   CHECK(j["runs"] == 2);
-  formats::ResultsReader rr(out);
-  CHECK(rr.exists("/corr/sk/S"));
-  CHECK(rr.read("/corr/sk/S").data[0] == Approx(0.0).margin(1e-9));  // Σ F = 0 in every frame
+  const formats::CorrResults c = formats::read_corr(formats::ResultsReader(out));
+  REQUIRE(c.sk.has_value());
+  CHECK(c.sk->S[0] == Approx(0.0).margin(1e-9));  // Σ F = 0 in every frame
+  CHECK(c.sk->block_S.size() == c.blocks->frames.size() * c.sk->S.size());
   r = test::run_command(exe + " corr " + a + " --lmax 6 --dl 0.5 --json");
   REQUIRE(r.exit_code == 0);
   j = nlohmann::json::parse(r.output);

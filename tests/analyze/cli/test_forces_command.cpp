@@ -13,6 +13,7 @@
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "grancorr/formats/results/forces_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
 
@@ -113,29 +114,25 @@ TEST_CASE("forces on a binary-collision run: P(f) = P(f_bc), z = 1, pairs as clu
   CHECK(r.output.find("coordination z = 1") != std::string::npos);
 
   formats::ResultsReader rr(res);
-  CHECK(rr.exists("/forces/provenance"));
-  CHECK(rr.provenance("forces").analysis == "forces");
-  CHECK(rr.provenance("forces").inputs.size() == 1);
+  CHECK(rr.provenance(formats::ResultsGroup::forces).analysis == "forces");
+  CHECK(rr.provenance(formats::ResultsGroup::forces).inputs.size() == 1);
+  const formats::ForcesResults f = formats::read_forces(rr);
   // F_n = F_bc exactly for every contact; stored as float64, read back, compared in float32
   // inside the accumulator (6e-8 relative), far below the 1e-4 tolerance.
-  CHECK(std::get<double>(rr.attribute("/forces/comparison", "match_fraction")) == 1.0);
-  CHECK(std::get<double>(rr.attribute("/forces/comparison", "ks")) <= 1e-3);
-  CHECK(std::get<double>(rr.attribute("/forces/coordination", "z")) == 1.0);
-  const auto sizes = rr.read("/forces/clusters/size");
-  REQUIRE(sizes.data.size() == 1);
-  CHECK(sizes.data[0] == 2.0);
+  CHECK(f.comparison.match_fraction == 1.0);
+  CHECK(f.comparison.ks <= 1e-3);
+  CHECK(f.coordination.z == 1.0);
+  CHECK(f.clusters.size == std::vector<std::int64_t>{2});
   // Every pair is a non-winding cluster whose R_g is half its contact distance (d/2 ∈ {0.5, 0.55, 0.6, …}).
-  const double rg = std::get<double>(rr.attribute("/forces/clusters", "mean_rg"));
-  CHECK(rg > 0.5);
-  CHECK(rg < 0.61);
-  CHECK(std::get<std::int64_t>(rr.attribute("/forces/clusters", "wrapping_clusters")) == 0);
-  const auto p = rr.read("/forces/pdf/linear/density");
-  CHECK(p.shape == std::vector<std::uint64_t>{50});
-  CHECK(rr.read("/forces/pdf/linear/edges").shape == std::vector<std::uint64_t>{51});
-  CHECK(rr.read("/forces/pdf_bc/log/density").shape == std::vector<std::uint64_t>{30});
+  CHECK(f.clusters.mean_rg > 0.5);
+  CHECK(f.clusters.mean_rg < 0.61);
+  CHECK(f.clusters.wrapping_clusters == 0);
+  CHECK(f.pdf_linear.density.size() == 50);
+  CHECK(f.pdf_linear.edges.size() == 51);
+  CHECK(f.pdf_bc_log.density.size() == 30);
   // u_n ~ Gamma(2) and F_bc ∝ μ_ij u_n: f_max is a peak at f > 0.
-  CHECK(std::get<std::int64_t>(rr.attribute("/forces/fmax", "at_zero")) == 0);
-  CHECK_FALSE(rr.exists("/forces/friction"));  // frictionless run
+  CHECK_FALSE(f.fmax.at_zero);
+  CHECK_FALSE(f.friction);  // frictionless run
   std::ifstream lin(csv + "/pdf_linear.csv");
   int lines = 0;
   for (std::string s; std::getline(lin, s);) ++lines;
@@ -176,16 +173,17 @@ TEST_CASE("forces on a frictional run: mobilisation and sliding fraction", "[cli
   const auto r = test::run_command(exe + " forces --friction --bootstrap 0 -o " + res + " " + run);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  formats::ResultsReader rr(res);
+  const formats::ForcesResults f = formats::read_forces(formats::ResultsReader(res));
+  REQUIRE(f.friction);
   // Pairs p odd slide (|F_t| = μ F_n); the sample has about half of each: within 5 binomial σ.
-  const double s = std::get<double>(rr.attribute("/forces/friction", "sliding_fraction"));
-  const double n = static_cast<double>(std::get<std::int64_t>(rr.attribute("/forces/friction", "contacts")));
+  const double s = f.friction->sliding_fraction;
+  const double n = static_cast<double>(f.friction->contacts);
   CHECK(std::abs(s - 0.5) <= 5.0 * std::sqrt(0.25 / n));
-  CHECK(std::get<double>(rr.attribute("/forces/friction", "coulomb_violation_fraction")) == 0.0);
-  const auto m = rr.read("/forces/friction/mobilisation/density");
-  REQUIRE(m.data.size() == 20);
+  CHECK(f.friction->coulomb_violation_fraction == 0.0);
+  const auto& m = f.friction->mobilisation.density;
+  REQUIRE(m.size() == 20);
   // Mobilisation 0.3 exactly for the others: bin [0.3, 0.35) holds them.
-  CHECK(m.data[6] * 0.05 == Approx(1.0 - s).epsilon(1e-9));
+  CHECK(m[6] * 0.05 == Approx(1.0 - s).epsilon(1e-9));
 }
 
 TEST_CASE("forces keeps other analyses' groups in an existing results file", "[cli][forces]") {
@@ -205,7 +203,7 @@ TEST_CASE("forces keeps other analyses' groups in an existing results file", "[c
   REQUIRE(r.exit_code == 0);
   formats::ResultsReader rr(res);
   CHECK(rr.exists("/other/x"));
-  CHECK(rr.exists("/forces/fmax"));
+  CHECK(rr.has(formats::ResultsGroup::forces));
 }
 
 TEST_CASE("forces: bad input gives one line, exit code 2 and no output file", "[cli][forces][bad]") {

@@ -1,5 +1,5 @@
-// grancorr-analyze xi and aniso end to end: on results files holding a synthetic /corr group in the
-// layout of analyze/README-corr.md (written through formats::ResultsWriter), on a synthetic
+// grancorr-analyze xi and aniso end to end: on results files holding a synthetic /corr group
+// (written through formats' typed writer, FORMAT.md "Results files"), on a synthetic
 // trajectory (C computed first by the corr step), and on bad input (exit 2, one line, no output).
 #include <catch2/catch.hpp>
 
@@ -13,6 +13,9 @@
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
 #include "grancorr/formats/lees_edwards.hpp"
+#include "grancorr/formats/results/aniso_results.hpp"
+#include "grancorr/formats/results/corr_results.hpp"
+#include "grancorr/formats/results/xi_results.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/trajectory_writer.hpp"
 
@@ -24,10 +27,10 @@ const std::string exe = GRANCORR_ANALYZE_EXE;
 constexpr double pi = std::numbers::pi;
 
 // A /corr group: C(ℓ) = e^(−ℓ/ξ) and C(ℓ,θ) = e^(−ℓ/ξ(θ)), ξ(θ) = ξ(1 − a0 sin 2(θ − θ0)), on
-// ℓ ∈ [0, 12) with dℓ = 0.05, nθ = 12, K = 20 blocks of Gaussian noise (sd of the mean `noise`).
-// Block samples of C_theta are written too (the layout may add them; the command uses them if present).
+// ℓ ∈ [0, 12) with dℓ = 0.05, nθ = 12, K = 20 blocks of Gaussian noise (sd of the mean `noise`),
+// the block samples stored unless `blocks` is false. C_pair is a copy of C (the commands read one).
 void write_corr(const std::string& path, double xi, double a0, double theta0, double noise, std::uint64_t seed,
-                bool theta_blocks = true, double oz_xi = 0.0) {
+                bool blocks = true, double oz_xi = 0.0) {
   const int nl = 240, nt = 12, K = 20;
   const double dl = 0.05;
   std::mt19937_64 rng(seed);
@@ -67,44 +70,52 @@ void write_corr(const std::string& path, double xi, double a0, double theta0, do
   for (const auto& row : bi) flat_i.insert(flat_i.end(), row.begin(), row.end());
   for (const auto& row : bt) flat_t.insert(flat_t.end(), row.begin(), row.end());
 
+  formats::CorrResults c;
+  c.method = "direct";
+  c.method_reason = "synthetic";
+  c.l_max = dl * nl;
+  c.dl = dl;
+  c.n_l = nl;
+  c.n_theta = nt;
+  c.box_limit = c.l_max;
+  c.frames = 50 * K;
+  c.runs = 1;
+  c.forces = "grain";
+  c.l_edges = le;
+  c.l_centers = lc;
+  c.theta_edges = te;
+  c.theta_centers = th;
+  c.C = {C, Ce};
+  c.C_pair = c.C;
+  c.C_theta = {Ct, Cte};
+  c.C_pair_theta = c.C_theta;
+  c.pair_count = {std::vector<double>(nl, 1.0), std::vector<double>(nl, 0.0)};
+  c.pair_sum = c.pair_count;
+  c.pair_count_theta.assign(nl * nt, 1.0);
+  c.pair_sum_theta = c.pair_count_theta;
+  if (blocks) c.blocks = formats::CorrBlocks{frames, flat_i, flat_i, flat_t, flat_t};
+  if (oz_xi > 0) {
+    // S(k) = 4/(1 + k²ξ²) + 1 on k = 2πn/60, n = 1..40, noise 2 % of S (no block samples).
+    formats::CorrStructureFactor sk;
+    const double dk = 2 * pi / 60;
+    for (int n = 0; n <= 40; ++n) sk.k_edges.push_back(dk * (n + 0.5));
+    for (int n = 1; n <= 40; ++n) {
+      const double k = dk * n, v = 4 / (1 + k * k * oz_xi * oz_xi) + 1;
+      std::normal_distribution<double> e(0.0, 0.02 * v);
+      sk.k_centers.push_back(k);
+      sk.S.push_back(v + e(rng));
+      sk.S_err.push_back(0.02 * v);
+    }
+    sk.S_theta = sk.S;
+    sk.modes.assign(sk.S.size(), 1.0);
+    c.sk = std::move(sk);
+  }
   formats::Provenance p;
   p.analysis = "corr";
   p.command_line = "synthetic";
   p.options_json = "{}";
   formats::ResultsWriter w(path, formats::ResultsWriter::Mode::create);
-  w.begin_group("corr", p);
-  const auto u = [](int n) { return static_cast<std::uint64_t>(n); };
-  w.attribute("/corr", "dl", dl);
-  w.attribute("/corr", "n_l", std::int64_t{nl});
-  w.attribute("/corr", "n_theta", std::int64_t{nt});
-  w.write("/corr/l_edges", le, {u(nl + 1)});
-  w.write("/corr/l_centers", lc, {u(nl)});
-  w.write("/corr/theta_edges", te, {u(nt + 1)});
-  w.write("/corr/theta_centers", th, {u(nt)});
-  w.write("/corr/C", C, {u(nl)});
-  w.write("/corr/C_err", Ce, {u(nl)});
-  w.write("/corr/C_theta", Ct, {u(nl), u(nt)});
-  w.write("/corr/C_theta_err", Cte, {u(nl), u(nt)});
-  w.write("/corr/blocks/C", flat_i, {u(K), u(nl)});
-  if (theta_blocks) w.write("/corr/blocks/C_theta", flat_t, {u(K), u(nl), u(nt)});
-  w.write("/corr/blocks/frames", frames, {u(K)});
-  if (oz_xi > 0) {
-    // S(k) = 4/(1 + k²ξ²) + 1 on k = 2πn/60, n = 1..40, noise 2 % of S (no block samples).
-    std::vector<double> kc, ke, S, Se;
-    const double dk = 2 * pi / 60;
-    for (int n = 0; n <= 40; ++n) ke.push_back(dk * (n + 0.5));
-    for (int n = 1; n <= 40; ++n) {
-      const double k = dk * n, v = 4 / (1 + k * k * oz_xi * oz_xi) + 1;
-      std::normal_distribution<double> e(0.0, 0.02 * v);
-      kc.push_back(k);
-      S.push_back(v + e(rng));
-      Se.push_back(0.02 * v);
-    }
-    w.write("/corr/sk/k_edges", ke, {ke.size()});
-    w.write("/corr/sk/k_centers", kc, {kc.size()});
-    w.write("/corr/sk/S", S, {S.size()});
-    w.write("/corr/sk/S_err", Se, {Se.size()});
-  }
+  formats::write(w, p, c);
   w.commit();
 }
 
@@ -155,22 +166,26 @@ TEST_CASE("xi on a results file: table, JSON, /xi group, xi_el and regime", "[cl
     CHECK((*e)["error_method"].get<std::string>().find("block bootstrap, 20 blocks") != std::string::npos);
   }
   formats::ResultsReader rr(res);
-  CHECK(rr.exists("/corr/C"));  // the other group is kept
-  CHECK(rr.provenance("xi").analysis == "xi");
-  CHECK(rr.read_strings("/xi/estimators").size() == 3);
-  CHECK(std::get<std::int64_t>(rr.attribute("/xi/integral_ratio", "applicable")) == 1);
-  CHECK(std::abs(std::get<double>(rr.attribute("/xi/integral_ratio", "value")) - 1.0) < 0.05);
-  CHECK(rr.read("/xi/integral_ratio_cutoff_scan/xi").data.size() == 240);
-  CHECK(rr.read_strings("/xi/integral_ratio/rule").at(0).find("midpoint rule") != std::string::npos);
+  CHECK(rr.has(formats::ResultsGroup::corr));  // the other group is kept
+  CHECK(rr.provenance(formats::ResultsGroup::xi).analysis == "xi");
+  const formats::XiResults x = formats::read_xi(rr);
+  CHECK(x.estimators.size() == 3);
+  const auto* ir = x.find("integral_ratio");
+  REQUIRE(ir != nullptr);
+  CHECK(ir->applicable);
+  CHECK(std::abs(ir->value - 1.0) < 0.05);
+  CHECK(x.cutoff_scan_xi.size() == 240);
+  CHECK(ir->rule.find("midpoint rule") != std::string::npos);
+  CHECK(x.source == "/corr/C");
 
   // A later analysis updating the same file keeps /xi (its groups must survive the copy).
   const auto a = test::run_command(exe + " aniso " + res + " --bootstrap 20");
   INFO(a.output);
   REQUIRE(a.exit_code == 0);
   formats::ResultsReader r2(res);
-  CHECK(r2.exists("/xi/integral_ratio/value"));
-  CHECK(r2.exists("/aniso/theta"));
-  CHECK(r2.exists("/corr/C"));
+  CHECK(formats::read_xi(r2).estimators.size() == 3);
+  CHECK(formats::read_aniso(r2).theta.size() == 12);
+  CHECK(r2.has(formats::ResultsGroup::corr));
 }
 
 TEST_CASE("xi reads S(k) of the FFT path for the Ornstein-Zernike fit", "[cli][xi]") {
@@ -200,8 +215,8 @@ TEST_CASE("xi_el from a reference results file, same estimators and options", "[
   CHECK(std::abs(ratio - 1.0 / 0.9) < 5 * se + 0.003);
   CHECK((*e)["regime"] == "binary-collision");
   formats::ResultsReader o(out);
-  CHECK(o.exists("/xi/integral_ratio"));
-  CHECK(o.provenance("xi").inputs.size() == 2);
+  CHECK(formats::read_xi(o).find("integral_ratio") != nullptr);
+  CHECK(o.provenance(formats::ResultsGroup::xi).inputs.size() == 2);
 }
 
 TEST_CASE("aniso on a results file recovers a0 and theta0", "[cli][aniso]") {
@@ -215,10 +230,12 @@ TEST_CASE("aniso on a results file recovers a0 and theta0", "[cli][aniso]") {
   CHECK(std::abs(t0 - 0.013) < 5 * t0_se + 0.01);
   CHECK(std::abs(j["compression_offset"].get<double>() - 0.013) < 5 * t0_se + 0.01);
   CHECK(j["blocks"].get<std::string>().find("20 block samples") != std::string::npos);
-  formats::ResultsReader rr(res);
-  CHECK(rr.exists("/aniso/theta"));
-  CHECK(rr.read("/aniso/harmonics/amplitude").data.size() == 3);
-  // Without block samples of C_theta the command says it falls back to the parametric bootstrap.
+  const formats::AnisoResults an = formats::read_aniso(formats::ResultsReader(res));
+  REQUIRE(an.fit);
+  CHECK(an.theta.size() == 12);
+  CHECK(an.fit->harmonics.size() == 3);
+  CHECK(an.fit->a0 == Approx(a0));
+  // Without block samples the command says it falls back to the parametric bootstrap.
   const auto res2 = dir.file("res2.h5");
   write_corr(res2, 1.0, 0.21, 0.013, 0.003, 5, false);
   const auto r2 = test::run_command(exe + " aniso " + res2 + " --bootstrap 50");
@@ -287,8 +304,8 @@ TEST_CASE("xi on a trajectory computes C first (equal and opposite pairs at d: x
   REQUIRE((*e)["applicable"] == true);
   CHECK(std::abs((*e)["xi"].get<double>() - 1.025) < 5 * (*e)["standard_error"].get<double>() + 1e-6);
   formats::ResultsReader rr(out);
-  CHECK(rr.exists("/corr/C"));
-  CHECK(rr.exists("/xi/integral_ratio"));
+  CHECK(formats::read_corr(rr).dl == 0.05);
+  CHECK(formats::read_xi(rr).find("integral_ratio") != nullptr);
 }
 
 TEST_CASE("xi and aniso on bad input: exit 2, one line, no output", "[cli][xi][aniso]") {

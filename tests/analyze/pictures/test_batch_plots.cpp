@@ -48,9 +48,8 @@ class Image {
 };
 
 std::map<std::string, Figure> figures_of(const std::string& table, std::vector<std::string>& skipped) {
-  formats::ResultsReader r(table);
   std::map<std::string, Figure> m;
-  for (auto& f : batch_figures(r, table, skipped)) m[f.name] = f.figure;
+  for (auto& f : batch_figures(formats::read_batch(formats::ResultsReader(table)), skipped)) m[f.name] = f.figure;
   return m;
 }
 
@@ -134,10 +133,10 @@ TEST_CASE("batch figures: a damaged table is refused naming the file and the col
   test::TempDir dir;
   std::vector<std::string> skipped;
   for (const auto& [broken, expect] : std::vector<std::pair<std::string, std::string>>{
-           {"missing:f_max", "/batch/runs/f_max: missing column"},
-           {"short:xi_integral_ratio", "/batch/runs/xi_integral_ratio: 8 entries, expected 9"},
-           {"short:regime", "/batch/runs/regime: 8 entries, expected 9"},
-           {"missing:path", "/batch/runs/path: missing column"}}) {
+           {"missing:f_max", "/batch/runs/f_max: missing dataset"},
+           {"short:xi_integral_ratio", "/batch/runs/xi_integral_ratio: expected shape [9], found [8]"},
+           {"short:regime", "/batch/runs/regime: expected shape [9], found [8]"},
+           {"missing:path", "/batch/runs/path: missing dataset"}}) {
     const auto table = dir.file("bad.h5");
     test::write_batch_table(table, broken);
     INFO(broken);

@@ -1,23 +1,20 @@
 #pragma once
 // Parameter sweeps: the grid ν × e × μ, the file name of each run (which gives back its values
-// exactly), which runs an MPI rank does, whether a run's file is a finished run, and the manifest
+// exactly), which runs an MPI rank does, and whether a run's file is a finished run. The manifest
 // DIR/sweep.json (the runs, their parameters and status) that `grancorr-analyze batch --manifest`
-// reads. The processes that do the runs are grancorr-sim's business (sim/src/sweep_command.cpp).
+// reads is formats' (grancorr/formats/sweep_manifest.hpp). The processes that do the runs are
+// grancorr-sim's business (sim/src/sweep_command.cpp).
 #include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "grancorr/formats/sweep_manifest.hpp"
 #include "grancorr/formats/trajectory.hpp"
 
 namespace grancorr::sim {
 
-struct SweepPoint {
-  double nu = 0.0;  // packing fraction
-  double e = 0.0;   // normal restitution
-  double mu = 0.0;  // Coulomb friction
-  friend bool operator==(const SweepPoint&, const SweepPoint&) = default;
-};
+using formats::SweepPoint;  // ν, e, μ
 
 // The Cartesian grid, ν slowest, then e, then μ. Throws std::invalid_argument naming the option
 // (--nu, --e, --mu) when its list is empty, holds a non-finite value or a value twice. Ranges are
@@ -41,31 +38,5 @@ std::vector<std::size_t> runs_of_rank(std::size_t n_runs, int rank, int size);
 // parameter in `expected` with the same value, or the reason why not (one line naming the file).
 std::optional<std::string> check_run_file(const std::string& path, const formats::Parameters& expected,
                                           std::int64_t frames);
-
-enum class RunStatus { pending, done, failed };
-const char* status_name(RunStatus s);
-// Throws std::invalid_argument for a word other than pending, done, failed.
-RunStatus parse_status(const std::string& word);
-
-struct ManifestRun {
-  std::string path;  // relative to the manifest's directory
-  SweepPoint point;
-  RunStatus status = RunStatus::pending;
-  std::string message;  // why a run failed; empty otherwise
-};
-
-struct Manifest {
-  std::vector<ManifestRun> runs;
-  formats::Parameters provenance;  // command line, version, revision, shared run options
-};
-
-// {"runs":[{"path":..., "nu":..., "e":..., "mu":..., "status":...[, "message":...]}],
-//  "provenance":{...}}; doubles are written so that they read back exactly.
-std::string manifest_to_json(const Manifest& m);
-// Throws std::invalid_argument naming `source` and what is wrong.
-Manifest manifest_from_json(const std::string& text, const std::string& source);
-// Written to PATH.tmp and renamed, so a kill never leaves a torn manifest.
-void write_manifest(const std::string& path, const Manifest& m);
-Manifest read_manifest(const std::string& path);
 
 }  // namespace grancorr::sim

@@ -1,23 +1,22 @@
 #pragma once
-// One row of the batch table (issue 7; schema in analyze/README-batch.md): a run's parameters from
-// its trajectory (/parameters, /observables) and its results read back from its results file
-// (/corr, /xi, /aniso, /forces as the subcommands wrote them). Not available = NaN / "".
+// One row of the batch table (its columns: formats::batch_string_columns(), batch_float_columns(),
+// FORMAT.md "Results files", /batch): a run's parameters from its trajectory and its results read
+// back from its results file (the groups corr, xi, aniso, forces as the subcommands wrote them).
+// Not available = NaN / "".
 #include <limits>
 #include <string>
 #include <vector>
 
-namespace grancorr::analyze {
+#include "grancorr/formats/results/batch_results.hpp"
 
-// Column names in table order: the string columns, then the float columns.
-const std::vector<std::string>& batch_string_columns();
-const std::vector<std::string>& batch_float_columns();
+namespace grancorr::analyze {
 
 struct BatchRow {
   std::string path;
   std::string status = "failed";  // "ok" or "failed"
   std::string error;               // "" when ok
   std::string regime;              // "binary-collision", "network" or ""
-  std::vector<double> values = std::vector<double>(batch_float_columns().size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> values = std::vector<double>(formats::batch_float_columns().size(), std::numeric_limits<double>::quiet_NaN());
 
   [[nodiscard]] double get(const std::string& column) const;  // throws on an unknown column
   void set(const std::string& column, double v);
