@@ -9,6 +9,8 @@ add_library(grancorr_analyze
   src/correlation/pair_correlation.cpp
   src/correlation/fft_correlation.cpp
   src/correlation/hybrid_correlation.cpp
+  src/correlation/correlation_method.cpp
+  src/correlation/correlator.cpp
   src/correlation/frame_block_reduction.cpp
   # xi/: correlation-length estimators and the anisotropy ξ(θ)
   src/xi/xi_estimators.cpp

@@ -23,6 +23,7 @@
 
 #include "command_support.hpp"
 #include "commands.hpp"
+#include "grancorr/analyze/correlation/correlation_method.hpp"
 #include "grancorr/analyze/correlation/correlation_result.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/correlation/frame_block_reduction.hpp"

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <random>
 
+#include "grancorr/analyze/correlation/correlation_method.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 #include "analyze/correlation/test_corr_support.hpp"

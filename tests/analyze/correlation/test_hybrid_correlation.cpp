@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "grancorr/analyze/correlation/correlation_method.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"

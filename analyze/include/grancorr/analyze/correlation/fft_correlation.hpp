@@ -105,30 +105,7 @@ class FftCorrelator {
   std::unique_ptr<Impl> impl_;
 };
 
-// Method choice for `auto`: estimated seconds per frame of each method from a cost model
-// calibrated by tests/bench (bench_corr, bench_corr_fft), and the reason for the choice.
-struct MethodChoice {
-  bool fft = false;
-  bool hybrid = false;
-  int grid = 0;  // the grid the FFT would use
-  int hybrid_grid = 0;  // the grid the hybrid's FFT part would use
-  double split = 0.0;   // the hybrid's split ℓ_s (0: hybrid not considered)
-  double direct_seconds = 0.0;
-  double fft_seconds = 0.0;
-  double hybrid_seconds = 0.0;
-  std::string reason;
-  [[nodiscard]] const char* method() const noexcept { return hybrid ? "hybrid" : fft ? "fft" : "direct"; }
-};
-// grains: contacting grains per frame; requested_grid ≤ 0: the default grid for dℓ (grid spacing
-// ≤ dℓ/2 along the longer side, rounded up to a power of two, within [64, 2048]). The FFT is not
-// eligible when its grid spacing exceeds dℓ (bins without any lag). With l_split > 0 the hybrid
-// (hybrid_correlation.hpp) is also costed, at hybrid_grid(); it is chosen only when it is at least
-// kHybridMinSpeedup times faster than direct (and faster than fft): beyond ℓ_s it is an FFT
-// estimate (bench_corr_fft: its deviation from direct on simulated frames is about one block
-// error per bin at the default grid), a price worth paying only for a large gain.
-inline constexpr double kHybridMinSpeedup = 10.0;
-MethodChoice choose_method(double grains, const CorrelationBinning& b, const formats::LeesEdwardsBox& box,
-                           const FftOptions& fft, int requested_grid, int threads, double l_split = 0.0);
+// The default grid for dℓ: spacing ≤ dℓ/2 along the longer side, a power of two within [64, 2048].
 int default_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box);
 
 }  // namespace grancorr::analyze
