@@ -51,6 +51,7 @@ set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_I
 # The executable: main.cpp dispatches to one NAME_command.cpp per subcommand.
 add_executable(grancorr-analyze
   src/cli/main.cpp
+  src/cli/option_table.cpp
   src/cli/info_command.cpp
   src/cli/snapshot_command.cpp
   src/cli/plot_command.cpp

@@ -14,8 +14,11 @@
 
 #include "command_support.hpp"
 #include "commands.hpp"
+#include "grancorr/analyze/stats/bootstrap.hpp"
 #include "grancorr/analyze/xi/anisotropy.hpp"
+#include "grancorr/analyze/xi/xi_estimators.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "option_table.hpp"
 
 namespace grancorr::analyze {
 
@@ -23,18 +26,42 @@ namespace {
 
 struct AnisoCommandOptions {
   std::string input;
-  std::string estimator = "integral_ratio";
+  std::string estimator = std::string(estimator_name(AnisotropyOptions{}.estimator));
   std::string normalisation = "eq2";
-  int harmonics = 3;
-  double lmin = std::numeric_limits<double>::quiet_NaN();
-  double lmax = std::numeric_limits<double>::quiet_NaN();
+  int harmonics = AnisotropyOptions{}.harmonics;
+  double lmin = XiOptions{}.x_min;  // NaN: the estimator's default
+  double lmax = XiOptions{}.x_max;
   std::string lmax_rule = "all";
-  double noise_sigma = 3.0;
-  std::size_t bootstrap = 400;
-  std::uint64_t seed = 20261214;
+  double noise_sigma = XiOptions{}.noise_sigma;
+  std::size_t bootstrap = BootstrapOptions{}.replicates;
+  std::uint64_t seed = BootstrapOptions{}.seed;
   std::string output;
   bool json = false;
 };
+
+const OptionTable<AnisoCommandOptions>& aniso_table() {
+  using O = AnisoCommandOptions;
+  static const OptionTable<O> table{
+      {"input", &O::input, "Results file with a /corr group (from `grancorr-analyze corr`)", required},
+      {"--estimator", &O::estimator, "Estimator of xi(theta): integral_ratio, envelope, damped_oscillation, second_moment",
+       parsed_by([](const std::string& s) {
+         if (uses_structure_factor(parse_estimator(s)))
+           throw std::invalid_argument(s + ": xi(theta) needs an estimator of C(l,theta), not of S(k)");
+       })},
+      {"--normalisation", &O::normalisation, "eq2 (C_theta) or pair (C_pair_theta)", one_of({"eq2", "pair"})},
+      {"--harmonics", &O::harmonics, "Highest harmonic n (cos 2n theta, sin 2n theta) of the extended fit", at_least(1)},
+      {"--lmin", &O::lmin, "Lower end of the l range"},
+      {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)"},
+      {"--lmax-rule", &O::lmax_rule, "all or noise (see `xi --help`)",
+       parsed_by([](const std::string& s) { (void)parse_lmax_rule(s); })},
+      {"--noise-sigma", &O::noise_sigma, "Noise floor of |C| in standard errors", positive()},
+      {"--bootstrap", &O::bootstrap, "Bootstrap replicates (0: errors from the fit only)", at_least(0)},
+      {"--seed", &O::seed, "Seed of the bootstrap generator (GSL mt19937)"},
+      {"-o,--output", &O::output, "Results file to write /aniso into (default: the input)"},
+      {"--json", &O::json, "Print the results as JSON instead of the summary"},
+  };
+  return table;
+}
 
 AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string* blocks_note) {
   formats::ResultsReader r(file);
@@ -94,12 +121,7 @@ AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string*
 
 void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
   AnisotropyOptions ao;
-  ao.estimator = parse_estimator(o.estimator);
-  if (uses_structure_factor(ao.estimator))
-    throw std::runtime_error("--estimator " + o.estimator + ": ξ(θ) needs an estimator of C(ℓ,θ), not of S(k)");
-  if (o.normalisation != "eq2" && o.normalisation != "pair")
-    throw std::runtime_error("--normalisation " + o.normalisation + ": eq2 or pair");
-  if (o.harmonics < 1) throw std::runtime_error("--harmonics must be at least 1");
+  ao.estimator = parse_estimator(o.estimator);  // the options are checked as parsed (aniso_table)
   ao.harmonics = o.harmonics;
   ao.xi.x_min = o.lmin;
   ao.xi.x_max = o.lmax;
@@ -119,11 +141,7 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
   const std::string out = o.output.empty() ? o.input : o.output;
   {
     const formats::Provenance p =
-        make_provenance("aniso", ctx.command_line,
-                        {{"input", o.input},         {"estimator", o.estimator}, {"normalisation", o.normalisation},
-                         {"harmonics", o.harmonics}, {"lmin", num(o.lmin)},      {"lmax", num(o.lmax)},
-                         {"lmax_rule", o.lmax_rule}, {"noise_sigma", o.noise_sigma},
-                         {"bootstrap", o.bootstrap}, {"seed", o.seed},           {"output", o.output}},
+        make_provenance("aniso", ctx.command_line, aniso_table().provenance(o),
                         {o.input});
     formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
     w.begin_group("aniso", p);
@@ -239,18 +257,7 @@ void add_aniso_command(CLI::App& app, CommandContext& ctx) {
       "(default estimator: integral_ratio), xi(theta)/<xi>, the Eq. 5 fit 1 - a0 sin 2(theta - theta0) with\n"
       "block-bootstrap errors, higher pi-periodic harmonics, and the angle of maximum xi against 3pi/4.\n"
       "Writes /aniso (other groups kept). See analyze/README-xi.md.");
-  sub->add_option("input", opt->input, "Results file with a /corr group (from `grancorr-analyze corr`)")->required();
-  sub->add_option("--estimator", opt->estimator, "Estimator of xi(theta): integral_ratio, envelope, damped_oscillation, second_moment");
-  sub->add_option("--normalisation", opt->normalisation, "eq2 (C_theta; default) or pair (C_pair_theta)");
-  sub->add_option("--harmonics", opt->harmonics, "Highest harmonic n (cos 2n theta, sin 2n theta) of the extended fit");
-  sub->add_option("--lmin", opt->lmin, "Lower end of the l range");
-  sub->add_option("--lmax", opt->lmax, "Upper end of the l range (default: --lmax-rule)");
-  sub->add_option("--lmax-rule", opt->lmax_rule, "all or noise (see `xi --help`)");
-  sub->add_option("--noise-sigma", opt->noise_sigma, "Noise floor of |C| in standard errors")->check(CLI::PositiveNumber);
-  sub->add_option("--bootstrap", opt->bootstrap, "Bootstrap replicates (0: errors from the fit only)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");
-  sub->add_option("-o,--output", opt->output, "Results file to write /aniso into (default: the input)");
-  sub->add_flag("--json", opt->json, "Print the results as JSON instead of the summary");
+  aniso_table().add_to(*sub, *opt);
   sub->callback([opt, &ctx] {
     if (!ctx.check_only) run_aniso(*opt, ctx);
   });

@@ -33,6 +33,7 @@
 #include "grancorr/analyze/batch/manifest.hpp"
 #include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "option_table.hpp"
 #include "run_subcommand.hpp"
 
 namespace grancorr::analyze {
@@ -241,11 +242,35 @@ void run_mpi(const MpiWorld& mpi, const std::vector<BatchRunSpec>& specs, const 
   }
 }
 
-nlohmann::json options_json(const BatchOptions& o, const std::vector<std::string>& analyses) {
-  return {{"runs", o.runs},          {"manifest", o.manifest},     {"analyses", analyses},
-          {"output", o.output},      {"results_dir", o.results_dir}, {"xi_el", o.xi_el},
-          {"corr_args", o.corr_args}, {"xi_args", o.xi_args},      {"aniso_args", o.aniso_args},
-          {"forces_args", o.forces_args}};
+const OptionTable<BatchOptions>& batch_table() {
+  using O = BatchOptions;
+  static const OptionTable<O> table{
+      {"runs", &O::runs, "Trajectory files (H5MD, grancorr layout)"},
+      {"--manifest", &O::manifest,
+       "The runs from a file: sweep.json of `grancorr-sim sweep` (paths relative to it), or text, one path per line, "
+       "# comments"},
+      {"--analyses", &O::analyses, "Comma-separated subset of corr,xi,aniso,forces (xi and aniso imply corr)",
+       parsed_by([](const std::string& s) { (void)parse_analyses(s); }),
+       [](const std::string& s) { return parse_analyses(s); }},  // recorded as the analyses run
+      {"-o,--output", &O::output, "Table TABLE.h5; TABLE.csv and TABLE.json are written beside it"},
+      {"--results-dir", &O::results_dir,
+       "Directory of the per-run results files <run-stem>.results.h5 (default: beside each run)"},
+      {"--xi-el", &O::xi_el,
+       "Elastic reference length for xi/xi_el, as `xi --xi-el`: a length (the run's length unit), or the results file "
+       "of a dilute reference run (default: 1.013 x the run's mean diameter, flagged in the table)",
+       positive_or_path()},
+      {"-j,--jobs", &O::jobs,
+       "Runs at once, each in a child process with --threads 1 when > 1 (0: the cores this process may use); ignored "
+       "under mpirun (one run at a time per rank)",
+       at_least(0)},
+      {"--corr-args", &O::corr_args, "Extra options of the corr step, e.g. \"--method fft --dl 0.05\""},
+      {"--xi-args", &O::xi_args, "Extra options of the xi step, e.g. \"--bootstrap 200\""},
+      {"--aniso-args", &O::aniso_args, "Extra options of the aniso step"},
+      {"--forces-args", &O::forces_args, "Extra options of the forces step, e.g. \"--frames 10::\""},
+      {"--json", &O::json, "Print the table as JSON on stdout instead of the summary"},
+      {"-q,--quiet", &O::quiet, "No progress line on stderr"},
+  };
+  return table;
 }
 
 void run_batch(BatchOptions o, CommandContext& ctx) {
@@ -258,8 +283,7 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   else
     for (const auto& r : o.runs) entries.push_back(ManifestEntry{r, "", std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()});
   if (entries.empty()) throw std::runtime_error(o.manifest.empty() ? "no runs given" : "--manifest " + o.manifest + ": no runs");
-  const auto analyses = parse_analyses(o.analyses);
-  if (o.jobs < 0) throw std::runtime_error("-j " + std::to_string(o.jobs) + ": must be >= 1");
+  const auto analyses = parse_analyses(o.analyses);  // the options are checked as parsed (batch_table)
   // The cores this process may use (e.g. a batch allocation), not all of the node's.
   cpu_set_t cpus;
   CPU_ZERO(&cpus);
@@ -382,7 +406,7 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
       for (const auto& s : specs)
         if (std::filesystem::exists(s.run)) inputs.push_back(s.run);
       if (!o.manifest.empty()) inputs.push_back(o.manifest);
-      const formats::Provenance p = make_provenance("batch", ctx.command_line, options_json(o, analyses), inputs);
+      const formats::Provenance p = make_provenance("batch", ctx.command_line, batch_table().provenance(o), inputs);
       const std::string xi_el_source =
           o.xi_el.empty() ? fmt::format("default: {} x the run's mean diameter (binary-collision estimate for "
                                         "Delta = 0.26 sigma, REFERENCES 1; pass --xi-el for another size distribution)",
@@ -444,28 +468,7 @@ void add_batch_command(CLI::App& app, CommandContext& ctx) {
       "JSON) with a row per run and nu_bc, nu_c per (e, mu). Parallel: -j children, or the ranks of mpirun.\n"
       "Exit code 0: all runs ok; 1: some failed (their rows say why); 2: bad options, nothing done.\n"
       "See analyze/README-batch.md.");
-  sub->add_option("runs", o->runs, "Trajectory files (H5MD, grancorr layout)");
-  sub->add_option("--manifest", o->manifest,
-                  "The runs from a file: sweep.json of `grancorr-sim sweep` (paths relative to it), or text, one path "
-                  "per line, # comments");
-  sub->add_option("--analyses", o->analyses, "Comma-separated subset of corr,xi,aniso,forces (xi and aniso imply corr)")
-      ->capture_default_str();
-  sub->add_option("-o,--output", o->output, "Table TABLE.h5; TABLE.csv and TABLE.json are written beside it")
-      ->capture_default_str();
-  sub->add_option("--results-dir", o->results_dir,
-                  "Directory of the per-run results files <run-stem>.results.h5 (default: beside each run)");
-  sub->add_option("--xi-el", o->xi_el,
-                  "Elastic reference length for xi/xi_el, as `xi --xi-el`: a length (the run's length unit), or the results file of a dilute "
-                  "reference run (default: 1.013 x the run's mean diameter, flagged in the table)");
-  sub->add_option("-j,--jobs", o->jobs,
-                  "Runs at once, each in a child process with --threads 1 when > 1 (default: the cores this process may use); ignored under "
-                  "mpirun (one run at a time per rank)");
-  sub->add_option("--corr-args", o->corr_args, "Extra options of the corr step, e.g. \"--method fft --dl 0.05\"");
-  sub->add_option("--xi-args", o->xi_args, "Extra options of the xi step, e.g. \"--bootstrap 200\"");
-  sub->add_option("--aniso-args", o->aniso_args, "Extra options of the aniso step");
-  sub->add_option("--forces-args", o->forces_args, "Extra options of the forces step, e.g. \"--frames 10::\"");
-  sub->add_flag("--json", o->json, "Print the table as JSON on stdout instead of the summary");
-  sub->add_flag("-q,--quiet", o->quiet, "No progress line on stderr");
+  batch_table().add_to(*sub, *o);
   sub->callback([o, &ctx] { run_batch(*o, ctx); });
 }
 

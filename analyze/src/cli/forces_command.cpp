@@ -18,7 +18,9 @@
 #include "grancorr/analyze/forces/force_clusters.hpp"
 #include "grancorr/analyze/forces/force_statistics.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
+#include "grancorr/analyze/stats/kde.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "option_table.hpp"
 
 namespace grancorr::analyze {
 
@@ -27,34 +29,50 @@ namespace {
 struct ForcesCommandOptions {
   std::vector<std::string> files;
   std::string frames = ":";
-  std::size_t bins = 50;
-  double range = 5.0;
-  std::size_t log_bins = 30;
-  double log_min = 1e-3;
-  int bootstrap = 200;
-  double confidence = 0.95;
-  std::uint64_t seed = 20260401;
-  double bandwidth = 0.0;
-  double bc_tolerance = 1e-4;
+  std::size_t bins = ForceOptions{}.bins;
+  double range = ForceOptions{}.range;
+  std::size_t log_bins = ForceOptions{}.log_bins;
+  double log_min = ForceOptions{}.log_min;
+  int bootstrap = KdeOptions{}.bootstrap;
+  double confidence = KdeOptions{}.confidence;
+  std::uint64_t seed = KdeOptions{}.seed;
+  double bandwidth = KdeOptions{}.bandwidth;  // 0: Silverman's rule
+  double bc_tolerance = ForceOptions{}.bc_tolerance;
   bool friction = false;
   bool no_friction = false;
-  std::size_t friction_bins = 20;
-  double slip_tolerance = 1e-4;
+  std::size_t friction_bins = ForceOptions{}.friction_bins;
+  double slip_tolerance = ForceOptions{}.slip_tolerance;
   std::string output;
   std::string csv;
   bool json = false;
 };
 
-nlohmann::json options_json(const ForcesCommandOptions& o) {
-  return {{"files", o.files},          {"frames", o.frames},
-          {"bins", o.bins},            {"range", o.range},
-          {"log_bins", o.log_bins},    {"log_min", o.log_min},
-          {"bootstrap", o.bootstrap},  {"confidence", o.confidence},
-          {"seed", o.seed},            {"bandwidth", o.bandwidth == 0.0 ? nlohmann::json("silverman") : nlohmann::json(o.bandwidth)},
-          {"bc_tolerance", o.bc_tolerance}, {"friction", o.friction},
-          {"no_friction", o.no_friction},   {"friction_bins", o.friction_bins},
-          {"slip_tolerance", o.slip_tolerance}, {"output", o.output},
-          {"csv", o.csv}};
+const OptionTable<ForcesCommandOptions>& forces_table() {
+  using O = ForcesCommandOptions;
+  static const OptionTable<O> table{
+      {"files", &O::files, "Trajectory files (H5MD, grancorr layout) with contacts and pre-solve velocities", required},
+      {"--frames", &O::frames, "Frames START:STOP:STRIDE of each run (default: all)",
+       parsed_by([](const std::string& s) { (void)FrameSelection::parse(s); })},
+      {"--bins", &O::bins, "Linear bins of P(f) on [0, --range]", positive()},
+      {"--range", &O::range, "Upper edge of the linear bins, in units of <F_n>", positive()},
+      {"--log-bins", &O::log_bins, "Logarithmic bins of P(f), from --log-min to the largest f", positive()},
+      {"--log-min", &O::log_min, "Lower edge of the logarithmic bins", positive()},
+      {"--bootstrap", &O::bootstrap, "Block-bootstrap replicates for the f_max interval (0: none)", at_least(0)},
+      {"--confidence", &O::confidence, "Confidence level of the f_max interval", in_range(0.5, 0.999)},
+      {"--seed", &O::seed, "Seed of the bootstrap generator (GSL mt19937)"},
+      {"--bandwidth", &O::bandwidth, "KDE bandwidth in units of <F> (0: Silverman's rule)", at_least(0.0),
+       [](double h) { return h == 0.0 ? nlohmann::json("silverman") : nlohmann::json(h); }},
+      {"--bc-tolerance", &O::bc_tolerance, "Relative tolerance of 'F_n equals F_bc'", at_least(0.0)},
+      {"--friction", &O::friction, "Require the friction statistics (error for a frictionless run)"},
+      {"--no-friction", &O::no_friction, "Skip the friction statistics even for frictional runs"},
+      {"--friction-bins", &O::friction_bins, "Bins of |F_t|/(mu F_n) on [0, 1]", positive()},
+      {"--slip-tolerance", &O::slip_tolerance,
+       "| |F_t|/(mu F_n) - 1 | <= tol counts as sliding (above 1 + tol: Coulomb violation)", at_least(0.0)},
+      {"-o,--output", &O::output, "Results file (HDF5): group /forces, replaced; other groups kept"},
+      {"--csv", &O::csv, "Also write CSV tables into this directory"},
+      {"--json", &O::json, "Print the summary as JSON instead of text"},
+  };
+  return table;
 }
 
 nlohmann::json mode_json(const ModeEstimate& m) {
@@ -192,7 +210,7 @@ void write_mode(formats::ResultsWriter& w, const std::string& at, const ModeEsti
 
 void write_results(const ForcesCommandOptions& o, const CommandContext& ctx, const ForceStatisticsResult& f,
                    const NetworkResult& n) {
-  const formats::Provenance p = make_provenance("forces", ctx.command_line, options_json(o), o.files);
+  const formats::Provenance p = make_provenance("forces", ctx.command_line, forces_table().provenance(o), o.files);
   formats::ResultsWriter w(o.output, formats::ResultsWriter::Mode::update);
   w.begin_group("forces", p);
   const std::string g = "/forces";
@@ -311,7 +329,6 @@ void write_csv(const std::string& dir, const ForceStatisticsResult& f, const Net
 }
 
 void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
-  if (o.friction && o.no_friction) throw std::invalid_argument("--friction and --no-friction exclude each other");
   FrameNeeds needs;
   needs.contacts = true;
   needs.contact_velocities = true;
@@ -385,29 +402,8 @@ void add_forces_command(CLI::App& app, CommandContext& ctx) {
       "(reflected KDE, block bootstrap, verdict 'at f = 0 within resolution'), binary-collision forces\n"
       "F_bc = (1+e) mu_ij (-u_n)/dt (Eq. 4) and their distance to P(f), coordination z, force-network\n"
       "clusters (Lees-Edwards aware), friction mobilisation |F_t|/(mu F_n). Pools the selected frames of all runs.");
-  sub->add_option("files", opt->files, "Trajectory files (H5MD, grancorr layout) with contacts and pre-solve velocities")
-      ->required();
-  sub->add_option("--frames", opt->frames, "Frames START:STOP:STRIDE of each run (default: all)");
-  sub->add_option("--bins", opt->bins, "Linear bins of P(f) on [0, --range]")->check(CLI::PositiveNumber);
-  sub->add_option("--range", opt->range, "Upper edge of the linear bins, in units of <F_n>")->check(CLI::PositiveNumber);
-  sub->add_option("--log-bins", opt->log_bins, "Logarithmic bins of P(f), from --log-min to the largest f")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--log-min", opt->log_min, "Lower edge of the logarithmic bins")->check(CLI::PositiveNumber);
-  sub->add_option("--bootstrap", opt->bootstrap, "Block-bootstrap replicates for the f_max interval (0: none)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--confidence", opt->confidence, "Confidence level of the f_max interval")->check(CLI::Range(0.5, 0.999));
-  sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");
-  sub->add_option("--bandwidth", opt->bandwidth, "KDE bandwidth in units of <F> (default: Silverman's rule)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--bc-tolerance", opt->bc_tolerance, "Relative tolerance of 'F_n equals F_bc'")->check(CLI::NonNegativeNumber);
-  sub->add_flag("--friction", opt->friction, "Require the friction statistics (error for a frictionless run)");
-  sub->add_flag("--no-friction", opt->no_friction, "Skip the friction statistics even for frictional runs");
-  sub->add_option("--friction-bins", opt->friction_bins, "Bins of |F_t|/(mu F_n) on [0, 1]")->check(CLI::PositiveNumber);
-  sub->add_option("--slip-tolerance", opt->slip_tolerance, "| |F_t|/(mu F_n) - 1 | <= tol counts as sliding (above 1 + tol: Coulomb violation)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("-o,--output", opt->output, "Results file (HDF5): group /forces, replaced; other groups kept");
-  sub->add_option("--csv", opt->csv, "Also write CSV tables into this directory");
-  sub->add_flag("--json", opt->json, "Print the summary as JSON instead of text");
+  forces_table().add_to(*sub, *opt);
+  sub->get_option("--friction")->excludes(sub->get_option("--no-friction"));
   sub->callback([opt, &ctx] {
     if (!ctx.check_only) run_forces(*opt, ctx);
   });

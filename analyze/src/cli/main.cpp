@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const CLI::Success& e) {
     return mpi->rank() == 0 ? app.exit(e) : 0;
-  } catch (const CLI::ParseError& e) {
-    if (mpi->rank() == 0) app.exit(e);  // prints the message (once, not once per rank)
+  } catch (const CLI::ParseError& e) {  // e.g. an option's check (option_table.hpp): one line, as below
+    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // once, not once per rank
     return 2;
   } catch (const std::exception& e) {
     if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see mpi_world.hpp, Errors

@@ -15,9 +15,11 @@
 
 #include "command_support.hpp"
 #include "commands.hpp"
-#include "run_subcommand.hpp"
+#include "grancorr/analyze/stats/bootstrap.hpp"
 #include "grancorr/analyze/xi/xi_estimators.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "option_table.hpp"
+#include "run_subcommand.hpp"
 
 namespace grancorr::analyze {
 
@@ -25,31 +27,63 @@ namespace {
 
 struct XiCommandOptions {
   std::string input;
+  std::string corr_args;  // extra options for the corr step when the input is a trajectory
   std::string estimators = "all";
   std::string xi_el;  // VALUE or REF.h5
   std::string normalisation = "eq2";
-  double lmin = std::numeric_limits<double>::quiet_NaN();
-  double lmax = std::numeric_limits<double>::quiet_NaN();
+  double lmin = XiOptions{}.x_min;  // NaN: the estimator's default
+  double lmax = XiOptions{}.x_max;
   std::string lmax_rule = "all";
-  double kmin = std::numeric_limits<double>::quiet_NaN();
-  double kmax = std::numeric_limits<double>::quiet_NaN();
-  double noise_sigma = 3.0;
-  std::size_t noise_run = 10;
-  double max_cutoff_change = 0.5;
-  bool oz_no_background = false;
-  std::size_t bootstrap = 400;
-  std::uint64_t seed = 20261214;
+  double kmin = XiOptions{}.x_min;
+  double kmax = XiOptions{}.x_max;
+  double noise_sigma = XiOptions{}.noise_sigma;
+  std::size_t noise_run = XiOptions{}.noise_run;
+  double max_cutoff_change = XiOptions{}.max_cutoff_change;
+  bool oz_background = XiOptions{}.oz_background;
+  std::size_t bootstrap = BootstrapOptions{}.replicates;
+  std::uint64_t seed = BootstrapOptions{}.seed;
   std::string output;
-  std::string corr_args;  // extra options for the corr step when the input is a trajectory
   bool json = false;
 };
 
-nlohmann::json options_json(const XiCommandOptions& o) {
-  return {{"input", o.input},         {"estimators", o.estimators},   {"xi_el", o.xi_el},
-          {"normalisation", o.normalisation}, {"lmin", num(o.lmin)},   {"lmax", num(o.lmax)},
-          {"lmax_rule", o.lmax_rule}, {"kmin", num(o.kmin)},          {"kmax", num(o.kmax)},
-          {"noise_sigma", o.noise_sigma}, {"noise_run", o.noise_run}, {"max_cutoff_change", o.max_cutoff_change}, {"oz_background", !o.oz_no_background},
-          {"bootstrap", o.bootstrap}, {"seed", o.seed},               {"output", o.output}};
+const OptionTable<XiCommandOptions>& xi_table() {
+  using O = XiCommandOptions;
+  static const OptionTable<O> table{
+      {"input", &O::input,
+       "Results file with a /corr group (from `grancorr-analyze corr`), or a trajectory: then C is computed first (as "
+       "`corr` does) and stored with /xi in -o (default: RUN.results.h5)",
+       required},
+      {"--corr-args", &O::corr_args, "Options for the corr step of a trajectory input, e.g. \"--method fft --dl 0.05\""},
+      {"--estimators", &O::estimators,
+       "Comma-separated list (integral_ratio|ratio, envelope|env, damped_oscillation|osc, ornstein_zernike|oz, "
+       "second_moment|m2) or all",
+       parsed_by([](const std::string& s) { (void)parse_estimator_list(s); })},
+      {"--xi-el", &O::xi_el,
+       "Elastic reference: a length, or the results file of a dilute reference run (e.g. nu=0.05, e=0.9) analysed "
+       "with the same binning",
+       positive_or_path()},
+      {"--normalisation", &O::normalisation, "eq2 (C, Eq. 2 area-normalised) or pair (C_pair)", one_of({"eq2", "pair"})},
+      {"--lmin", &O::lmin,
+       "Lower end of the l range (default per estimator: 0 for the integrals, the largest |C| for the fits)"},
+      {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)"},
+      {"--lmax-rule", &O::lmax_rule,
+       "all: up to the last bin; noise: up to the last bin above --noise-sigma before --noise-run quiet bins",
+       parsed_by([](const std::string& s) { (void)parse_lmax_rule(s); })},
+      {"--kmin", &O::kmin, "Lower end of the k range of the Ornstein-Zernike fit"},
+      {"--kmax", &O::kmax, "Upper end of the k range (default: k <= 3/xi, self-consistent)"},
+      {"--noise-sigma", &O::noise_sigma, "Noise floor of |C| in standard errors", positive()},
+      {"--noise-run", &O::noise_run, "Quiet bins in a row that end the signal", positive()},
+      {"--max-cutoff-change", &O::max_cutoff_change,
+       "integral ratio and second moment decline when their value changes by more than this fraction between the "
+       "cutoffs 3 lmax/4 and lmax (not converged: correlations longer than the box measures)",
+       positive()},
+      {"--oz-no-background", switch_off(&O::oz_background), "Fit S0/(1+k^2 xi^2) without a constant background"},
+      {"--bootstrap", &O::bootstrap, "Block-bootstrap replicates (0: none)", at_least(0)},
+      {"--seed", &O::seed, "Seed of the bootstrap generator (GSL mt19937)"},
+      {"-o,--output", &O::output, "Results file to write /xi into (default: the input)"},
+      {"--json", &O::json, "Print the results as JSON instead of the table"},
+  };
+  return table;
 }
 
 // The isotropic C(ℓ) (or C_pair) of a results file, with its block samples when stored.
@@ -120,7 +154,7 @@ XiOptions xi_options(const XiCommandOptions& o, Estimator e) {
   x.noise_sigma = o.noise_sigma;
   x.noise_run = o.noise_run;
   x.max_cutoff_change = o.max_cutoff_change;
-  x.oz_background = !o.oz_no_background;
+  x.oz_background = o.oz_background;
   x.bootstrap = o.bootstrap > 0;
   x.bootstrap_options.replicates = o.bootstrap;
   x.bootstrap_options.seed = o.seed;
@@ -303,7 +337,7 @@ void write_results(const std::string& out, const XiCommandOptions& o, const Comm
                    const std::vector<Row>& rows, const XiEl& el, const CutoffScan& scan) {
   std::vector<std::string> inputs{o.input};
   if (!el.source.empty() && el.source.rfind("value ", 0) != 0) inputs.push_back(o.xi_el);
-  const formats::Provenance p = make_provenance("xi", ctx.command_line, options_json(o), inputs);
+  const formats::Provenance p = make_provenance("xi", ctx.command_line, xi_table().provenance(o), inputs);
   formats::ResultsWriter w(out, formats::ResultsWriter::Mode::update);
   w.begin_group("xi", p);
   const std::string g = "/xi";
@@ -369,10 +403,7 @@ void compute_corr(const std::string& run, const std::string& out, const std::str
 }
 
 void run_xi(XiCommandOptions o, CommandContext& ctx) {
-  const std::vector<Estimator> list = parse_estimator_list(o.estimators);
-  (void)parse_lmax_rule(o.lmax_rule);
-  if (o.normalisation != "eq2" && o.normalisation != "pair")
-    throw std::runtime_error("--normalisation " + o.normalisation + ": eq2 or pair");
+  const std::vector<Estimator> list = parse_estimator_list(o.estimators);  // checked as parsed (xi_table)
   bool trajectory = false;
   {
     formats::ResultsReader r(o.input);
@@ -433,37 +464,7 @@ void add_xi_command(CLI::App& app, CommandContext& ctx) {
       "integral_ratio (Eq. 3), envelope, damped_oscillation, ornstein_zernike (S(k), fft only), second_moment;\n"
       "each with a block-bootstrap error, fit quality and the range used. --xi-el adds xi/xi_el and the regime\n"
       "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See analyze/README-xi.md.");
-  sub->add_option("input", opt->input,
-                  "Results file with a /corr group (from `grancorr-analyze corr`), or a trajectory: then C is computed "
-                  "first (as `corr` does) and stored with /xi in -o (default: RUN.results.h5)")
-      ->required();
-  sub->add_option("--corr-args", opt->corr_args, "Options for the corr step of a trajectory input, e.g. \"--method fft --dl 0.05\"");
-  sub->add_option("--estimators", opt->estimators,
-                  "Comma-separated list (integral_ratio|ratio, envelope|env, damped_oscillation|osc, "
-                  "ornstein_zernike|oz, second_moment|m2) or all");
-  sub->add_option("--xi-el", opt->xi_el,
-                  "Elastic reference: a length, or the results file of a dilute reference run (e.g. nu=0.05, e=0.9) "
-                  "analysed with the same binning");
-  sub->add_option("--normalisation", opt->normalisation, "eq2 (C, Eq. 2 area-normalised; default) or pair (C_pair)");
-  sub->add_option("--lmin", opt->lmin, "Lower end of the l range (default per estimator: 0 for the integrals, the "
-                                        "largest |C| for the fits)");
-  sub->add_option("--lmax", opt->lmax, "Upper end of the l range (default: --lmax-rule)");
-  sub->add_option("--lmax-rule", opt->lmax_rule,
-                  "all: up to the last bin; noise: up to the last bin above --noise-sigma before --noise-run quiet bins");
-  sub->add_option("--kmin", opt->kmin, "Lower end of the k range of the Ornstein-Zernike fit");
-  sub->add_option("--kmax", opt->kmax, "Upper end of the k range (default: k <= 3/xi, self-consistent)");
-  sub->add_option("--noise-sigma", opt->noise_sigma, "Noise floor of |C| in standard errors")->check(CLI::PositiveNumber);
-  sub->add_option("--noise-run", opt->noise_run, "Quiet bins in a row that end the signal")->check(CLI::PositiveNumber);
-  sub->add_option("--max-cutoff-change", opt->max_cutoff_change,
-                  "integral ratio and second moment decline when their value changes by more than this fraction between "
-                  "the cutoffs 3 lmax/4 and lmax (not converged: correlations longer than the box measures)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sub->add_flag("--oz-no-background", opt->oz_no_background, "Fit S0/(1+k^2 xi^2) without a constant background");
-  sub->add_option("--bootstrap", opt->bootstrap, "Block-bootstrap replicates (0: none)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", opt->seed, "Seed of the bootstrap generator (GSL mt19937)");
-  sub->add_option("-o,--output", opt->output, "Results file to write /xi into (default: the input)");
-  sub->add_flag("--json", opt->json, "Print the results as JSON instead of the table");
+  xi_table().add_to(*sub, *opt);
   sub->callback([opt, &ctx] {
     if (!ctx.check_only) run_xi(*opt, ctx);
   });
