@@ -38,7 +38,7 @@ endif()
 # The subcommands, run as a user runs them.
 grancorr_add_test(test_analyze_cli
   SOURCES cli/test_corr_command.cpp cli/test_xi_command.cpp cli/test_xi_trajectory_chain.cpp
-          cli/test_forces_command.cpp
+          cli/test_forces_command.cpp cli/test_option_tables.cpp
   LIBS grancorr_analyze nlohmann_json::nlohmann_json)
 target_compile_definitions(test_analyze_cli PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_analyze_cli grancorr-analyze)

@@ -25,13 +25,13 @@
 #include "commands.hpp"
 #include "grancorr/analyze/correlation/correlation_method.hpp"
 #include "grancorr/analyze/correlation/correlation_result.hpp"
+#include "grancorr/analyze/correlation/correlator.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/correlation/frame_block_reduction.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
-#include "grancorr/analyze/correlation/hybrid_correlation.hpp"
 #include "grancorr/analyze/parallel/mpi_world.hpp"
-#include "grancorr/analyze/correlation/pair_correlation.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "option_table.hpp"
 
 namespace grancorr::analyze {
 
@@ -40,23 +40,68 @@ namespace {
 struct CorrOptions {
   std::vector<std::string> runs;
   std::string method = "auto";
-  double lmax = 0.0;  // 0: the box limit
-  double dl = 0.0;    // 0: σ/20
+  double split = 0.0;  // hybrid: direct below this ℓ (0: 5 mean diameters)
+  double lmax = 0.0;   // 0: the box limit
+  double dl = 0.0;     // 0: σ/20
   int ntheta = 16;
   std::string frames = ":";
   int grid = 0;  // 0: default_grid()
-  std::string assignment = "tsc";
-  double split = 0.0;  // hybrid: direct below this ℓ (0: 5 mean diameters)
-  bool interlace = false;
-  bool no_compensate = false;
-  int threads = 0;
+  std::string assignment = assignment_name(FftOptions{}.assignment);
+  bool interlace = FftOptions{}.interlace;
+  bool compensate = FftOptions{}.compensate;
+  int threads = 0;  // 0: the cores of the node (shared among its MPI ranks)
   std::string output;
   std::string csv;
-  bool json = false;
-  bool quiet = false;
   std::string forces = "grain";  // grain: /particles/grains/force; contacts: recomputed from /contacts
   bool check_forces = false;
+  bool json = false;
+  bool quiet = false;
 };
+
+const OptionTable<CorrOptions>& corr_table() {
+  using O = CorrOptions;
+  static const OptionTable<O> table{
+      {"runs", &O::runs, "trajectory files (several runs of one state are pooled)", required},
+      {"--method", &O::method,
+       "direct, fft, hybrid (direct below --split, FFT beyond) or auto (cost model; says what it chose and why)",
+       one_of({"direct", "fft", "hybrid", "auto"})},
+      {"--split", &O::split,
+       "hybrid: exact direct pair sums below this |l|, FFT beyond, length, rounded up to a bin edge "
+       "(0: 5 mean diameters)",
+       at_least(0.0)},
+      {"--lmax", &O::lmax,
+       "largest |l| (0 and maximum: the box limit, half the smallest lattice-plane spacing of the sheared box over "
+       "the selected frames)",
+       at_least(0.0)},
+      {"--dl", &O::dl, "bin width in |l| (0: mean diameter / 20)", at_least(0.0)},
+      {"--ntheta", &O::ntheta, "angle bins in [0, pi)", at_least(1)},
+      {"--frames", &O::frames, "START:STOP:STRIDE", parsed_by([](const std::string& s) { (void)FrameSelection::parse(s); })},
+      {"--grid", &O::grid, "FFT grid size M (0: spacing <= dl/2 along the longer side, power of two)",
+       parsed_by(
+           [](const std::string& s) {
+             int g = 0;
+             if (CLI::detail::lexical_cast(s, g) && g != 0 && (g < 8 || g % 2 != 0))
+               throw std::invalid_argument("expected 0 (the default) or an even size >= 8, not " + s);
+           },
+           "0 OR EVEN >= 8")},
+      {"--assignment", &O::assignment, "FFT assignment window: ngp, cic, tsc or pcs", one_of({"ngp", "cic", "tsc", "pcs"})},
+      {"--interlace", &O::interlace, "FFT: interlace two grids shifted by half a cell"},
+      {"--no-compensate", switch_off(&O::compensate), "FFT: do not divide by the window"},
+      {"--threads", &O::threads,
+       "threads per process (0: all cores; under mpirun the cores of a node shared among its ranks)", at_least(0)},
+      {"-o,--output", &O::output, "results file (HDF5; group /corr is created or replaced)"},
+      {"--csv", &O::csv, "directory for corr_l.csv, corr_l_theta.csv (and corr_sk.csv)"},
+      {"--forces", &O::forces,
+       "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, force_tangential)",
+       one_of({"grain", "contacts"})},
+      {"--check-forces", &O::check_forces,
+       "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation (relative "
+       "to the rms force) is reported as force_check_max_relative_deviation"},
+      {"--json", &O::json, "print a JSON summary on stdout"},
+      {"-q,--quiet", &O::quiet, "no summary table"},
+  };
+  return table;
+}
 
 std::vector<std::uint64_t> shape1(std::size_t n) { return {static_cast<std::uint64_t>(n)}; }
 std::vector<std::uint64_t> shape2(std::size_t a, std::size_t b) {
@@ -170,69 +215,55 @@ void write_results(const std::string& path, const formats::Provenance& prov, con
   w.commit();
 }
 
-void run_corr(const CorrOptions& o, CommandContext& ctx) {
-  const auto t_start = std::chrono::steady_clock::now();
-  const MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
-  const MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
-  if (o.method != "direct" && o.method != "fft" && o.method != "hybrid" && o.method != "auto") {
-    throw std::invalid_argument("--method '" + o.method + "': expected direct, fft, hybrid or auto");
-  }
-  const auto selection = FrameSelection::parse(o.frames);
-  if (o.forces != "grain" && o.forces != "contacts") {
-    throw std::invalid_argument("--forces '" + o.forces + "': expected grain or contacts");
-  }
-  FrameNeeds needs;
-  needs.force = o.forces == "grain" || o.check_forces;
-  needs.contacts = true;
-  FrameSource src(o.runs, selection, needs);
-  if (src.size() == 0) throw std::out_of_range("--frames '" + o.frames + "' selects no frame");
+// The largest |ℓ| the sheared box allows over every selected frame (the offset changes from frame
+// to frame), and where it is reached.
+struct BoxLimit {
+  double length = std::numeric_limits<double>::infinity();
+  std::string where;
+};
 
-  // The box limit over every selected frame (the offset changes from frame to frame).
-  double limit = std::numeric_limits<double>::infinity();
-  std::string limit_where;
+BoxLimit box_limit(const FrameSource& src) {
+  BoxLimit limit;
   for (std::size_t k = 0; k < src.size(); ++k) {
     const auto box = src.box(k);
-    if (const double l = box.max_unique_separation(); l < limit) {
-      limit = l;
+    if (const double l = box.max_unique_separation(); l < limit.length) {
+      limit.length = l;
       const auto id = src.id(k);
-      limit_where = fmt::format("{} frame {} (offset {:.6g})", src.run(id.run).path(), id.index, box.offset);
+      limit.where = fmt::format("{} frame {} (offset {:.6g})", src.run(id.run).path(), id.index, box.offset);
     }
   }
-  if (o.lmax < 0.0) throw std::invalid_argument("--lmax must be positive");
-  const double lmax = o.lmax > 0.0 ? o.lmax : limit;
-  if (lmax > limit * (1.0 + 1e-12)) {
-    throw std::invalid_argument(fmt::format(
-        "--lmax {:.6g} exceeds {:.6g}, the largest separation the sheared box allows without double counting (half the "
-        "smallest lattice-plane spacing), reached in {}",
-        lmax, limit, limit_where));
-  }
+  return limit;
+}
+
+double mean_diameter(const FrameSource& src) {
   const auto& d0 = src.run(0).diameter();
   double sigma = 0.0;
   for (double d : d0) sigma += d;
-  sigma /= static_cast<double>(std::max<std::size_t>(d0.size(), 1));
-  const double dl = o.dl > 0.0 ? o.dl : sigma / 20.0;
-  if (o.dl < 0.0) throw std::invalid_argument("--dl must be positive");
-  const auto binning = CorrelationBinning::make(lmax, dl, o.ntheta);
+  return sigma / static_cast<double>(std::max<std::size_t>(d0.size(), 1));
+}
 
-  FftOptions fo;
-  fo.assignment = parse_assignment(o.assignment);
-  fo.interlace = o.interlace;
-  fo.compensate = !o.no_compensate;
-  fo.threads = o.threads;
-  if (o.grid != 0 && (o.grid < 8 || o.grid % 2 != 0)) {
-    throw std::invalid_argument("--grid " + std::to_string(o.grid) + ": expected an even size >= 8");
+// --lmax (default: the box limit, never beyond it), --dl (default: σ/20), --ntheta.
+CorrelationBinning corr_binning(const CorrOptions& o, const BoxLimit& limit, double sigma) {
+  const double lmax = o.lmax > 0.0 ? o.lmax : limit.length;
+  if (lmax > limit.length * (1.0 + 1e-12)) {
+    throw std::invalid_argument(fmt::format(
+        "--lmax {:.6g} exceeds {:.6g}, the largest separation the sheared box allows without double counting (half the "
+        "smallest lattice-plane spacing), reached in {}",
+        lmax, limit.length, limit.where));
   }
-  // Default: the cores of this node shared among its MPI ranks (all cores without MPI).
-  const int threads = o.threads > 0 ? o.threads
-                                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / world.node_size());
+  return CorrelationBinning::make(lmax, o.dl > 0.0 ? o.dl : sigma / 20.0, o.ntheta);
+}
 
-  // The forces of a frame: stored, or recomputed from its contacts (and optionally checked).
-  double worst_deviation = 0.0;
-  auto forces_of = [&](const Frame& fr) -> std::vector<double> {
-    if (o.forces == "grain" && !o.check_forces) return fr.force;
+// The forces of a frame: stored (--forces grain), or recomputed from its contacts (--forces
+// contacts); with --check-forces the largest deviation between the two so far.
+class FrameForces {
+ public:
+  explicit FrameForces(const CorrOptions& o) : stored_(o.forces == "grain"), check_(o.check_forces) {}
+  std::vector<double> operator()(const Frame& fr) {
+    if (stored_ && !check_) return fr.force;
     const auto& c = fr.contacts;
     auto F = forces_from_contacts(fr.position.size() / 2, c.pair, c.normal, c.force_normal, c.force_tangential);
-    if (o.check_forces) {  // over the grains that take part (≥ 1 contact)
+    if (check_) {  // over the grains that take part (≥ 1 contact)
       std::vector<double> a, b;
       std::vector<unsigned char> in(fr.position.size() / 2, 0);
       for (auto i : c.pair) in[static_cast<std::size_t>(i)] = 1;
@@ -241,87 +272,229 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
         a.insert(a.end(), {fr.force[2 * i], fr.force[2 * i + 1]});
         b.insert(b.end(), {F[2 * i], F[2 * i + 1]});
       }
-      worst_deviation = std::max(worst_deviation, max_relative_force_deviation(a, b));
+      worst_deviation_ = std::max(worst_deviation_, max_relative_force_deviation(a, b));
     }
-    return o.forces == "grain" ? fr.force : F;
-  };
-  // First frame: contacting grains for the cost model; also catches a file without contacts early.
-  Frame first = src.load(0);
-  const ForceFrame ff0 = make_force_frame(first.box, first.position, forces_of(first), first.contacts.pair);
-  const formats::LeesEdwardsBox box0 = first.box;
-  if (o.split < 0.0) throw std::invalid_argument("--split must be >= 0");
-  const double split = o.split > 0.0 ? o.split : 5.0 * sigma;
-  MethodChoice choice =
-      choose_method(static_cast<double>(std::max<std::size_t>(ff0.size(), 2)), binning, box0, fo, o.grid, threads, split);
-  const std::string method = o.method == "auto" ? choice.method() : o.method;
-  const bool use_hybrid = method == "hybrid";
-  const bool use_fft = method == "fft";
-  std::string reason = o.method == "auto" ? "auto: " + choice.reason : "requested";
-  fo.grid = use_hybrid ? (o.grid > 0 ? o.grid : hybrid_grid(binning, box0, split)) : choice.grid;
-
-  std::unique_ptr<DirectCorrelator> direct;
-  std::unique_ptr<FftCorrelator> fftc;
-  std::unique_ptr<HybridCorrelator> hybc;
-  std::optional<StructureFactorAccumulator> skacc;
-  if (use_fft) {
-    fftc = std::make_unique<FftCorrelator>(binning, fo);
-    const auto skb = fftc->sk_binning(box0);
-    fftc->set_sk_binning(skb);
-    skacc.emplace(skb);
-  } else if (use_hybrid) {
-    hybc = std::make_unique<HybridCorrelator>(binning, split, fo, threads);
-    const auto skb = hybc->sk_binning(box0);
-    hybc->set_sk_binning(skb);
-    skacc.emplace(skb);
-  } else {
-    direct = std::make_unique<DirectCorrelator>(binning, threads);
+    return stored_ ? fr.force : F;
   }
-  if (!o.quiet && !o.json && world.rank() == 0) {
-    std::fprintf(stderr, "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
-                 src.size(), src.runs(), method.c_str(), reason.c_str(), binning.l_max(), binning.n_l,
-                 binning.dl, binning.n_theta);
-    if (world.parallel()) std::fprintf(stderr, "corr: frame blocks on %d MPI ranks\n", world.size());
-  }
+  [[nodiscard]] double worst_deviation() const noexcept { return worst_deviation_; }
 
-  CorrelationAccumulator acc(binning);
-  // Under MPI each rank takes a contiguous block of the frames; rank 0 adds all in frame order.
-  FrameBlockReduction reduction(world, acc, skacc ? &*skacc : nullptr);
-  const RankBlock block = rank_block(src.size(), world.rank(), world.size());
+ private:
+  bool stored_, check_;
+  double worst_deviation_ = 0.0;
+};
+
+// The run's method and its parameters, fixed by the options and the first frame.
+struct CorrSetup {
+  MethodPlan plan;
+  FftOptions fft;   // its grid: plan.grid
+  int threads = 0;  // resolved: never 0
+  double split = 0.0;  // resolved (default 5 σ)
+};
+
+CorrSetup corr_setup(const CorrOptions& o, const MpiWorld& world, const CorrelationBinning& binning, double sigma,
+                     const ForceFrame& first) {
+  CorrSetup s;
+  s.fft.assignment = parse_assignment(o.assignment);
+  s.fft.interlace = o.interlace;
+  s.fft.compensate = o.compensate;
+  s.fft.threads = o.threads;
+  // Default: the cores of this node shared among its MPI ranks (all cores without MPI).
+  s.threads = o.threads > 0 ? o.threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / world.node_size());
+  s.split = o.split > 0.0 ? o.split : 5.0 * sigma;
+  // The cost model (auto) sees the contacting grains of the first frame.
+  s.plan = plan_method(o.method, static_cast<double>(std::max<std::size_t>(first.size(), 2)), binning, first.box, s.fft,
+                       o.grid, s.threads, s.split);
+  s.fft.grid = s.plan.grid;
+  return s;
+}
+
+// The options as run: the provenance records the values used where a default depends on the run.
+CorrOptions as_run(CorrOptions o, const CorrelationBinning& binning, const CorrSetup& setup) {
+  o.lmax = binning.l_max();
+  o.dl = binning.dl;
+  o.grid = setup.fft.grid;
+  o.threads = setup.threads;
+  o.split = setup.split;
+  return o;
+}
+
+void announce(const FrameSource& src, const CorrSetup& setup, const CorrelationBinning& binning, const MpiWorld& world) {
+  std::fprintf(stderr, "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
+               src.size(), src.runs(), method_name(setup.plan.method), setup.plan.reason.c_str(), binning.l_max(),
+               binning.n_l, binning.dl, binning.n_theta);
+  if (world.parallel()) std::fprintf(stderr, "corr: frame blocks on %d MPI ranks\n", world.size());
+}
+
+// What a rank's block of frames adds up to besides its histograms.
+struct BlockSums {
+  double contacts = 0.0;         // contacts in the frames
+  double seconds_compute = 0.0;  // in Correlator::compute
+  double worst_deviation = 0.0;  // --check-forces
+  std::vector<double> seconds_compute_ranks;  // after gather_sums, under MPI: each rank's share
+};
+
+// The histograms of this rank's block of frames, into `reduction` in frame order (the next frame
+// is read while one is computed); `first` is frame 0, already loaded. A progress line on a terminal.
+BlockSums correlate_block(const FrameSource& src, Frame first, const RankBlock& block, FrameForces& forces,
+                          Correlator& correlator, FrameBlockReduction& reduction, bool progress,
+                          std::chrono::steady_clock::time_point t_start) {
+  BlockSums sums;
   FrameHistogram h;
   FrameStructureFactor sk;
-  const bool tty = ::isatty(2) && !o.quiet && !o.json && world.rank() == 0;
-  double contacts_total = 0.0;
-  double seconds_compute = 0.0;
-  std::vector<double> seconds_compute_ranks;  // under MPI: each rank's share (load balance)
+  const bool with_sk = correlator.structure_factor().has_value();
   auto last_print = std::chrono::steady_clock::now();
   std::future<Frame> next;
-  std::string block_error;
-  try {
-    for (std::size_t k = block.begin; k < block.end; ++k) {
-      Frame fr = k == 0 ? std::move(first) : (k == block.begin ? src.load(k) : next.get());
-      if (k + 1 < block.end) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
-      contacts_total += static_cast<double>(fr.contacts.size());
-      const ForceFrame f = make_force_frame(fr.box, fr.position, forces_of(fr), fr.contacts.pair);
-      const auto t0 = std::chrono::steady_clock::now();
-      if (use_fft) {
-        fftc->compute(f, h, &sk);
-      } else if (use_hybrid) {
-        hybc->compute(f, h, &sk);
-      } else {
-        direct->compute(f, h);
-      }
-      seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      reduction.add(h, skacc ? &sk : nullptr);
-      if (tty) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_print > std::chrono::milliseconds(500) || k + 1 == block.end) {
-          const double el = std::chrono::duration<double>(now - t_start).count();
-          const double done = static_cast<double>(k + 1 - block.begin);
-          std::fprintf(stderr, "\rcorr: frame %zu/%zu  %.1f frames/s  ", k + 1, block.end, done / el);
-          last_print = now;
-        }
+  for (std::size_t k = block.begin; k < block.end; ++k) {
+    Frame fr = k == 0 ? std::move(first) : (k == block.begin ? src.load(k) : next.get());
+    if (k + 1 < block.end) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
+    sums.contacts += static_cast<double>(fr.contacts.size());
+    const ForceFrame f = make_force_frame(fr.box, fr.position, forces(fr), fr.contacts.pair);
+    const auto t0 = std::chrono::steady_clock::now();
+    correlator.compute(f, h, sk);
+    sums.seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    reduction.add(h, with_sk ? &sk : nullptr);
+    if (progress) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_print > std::chrono::milliseconds(500) || k + 1 == block.end) {
+        const double el = std::chrono::duration<double>(now - t_start).count();
+        const double done = static_cast<double>(k + 1 - block.begin);
+        std::fprintf(stderr, "\rcorr: frame %zu/%zu  %.1f frames/s  ", k + 1, block.end, done / el);
+        last_print = now;
       }
     }
+  }
+  sums.worst_deviation = forces.worst_deviation();
+  return sums;
+}
+
+// The sums of every rank's block, on rank 0 (nothing on the others): contacts and compute time add
+// up, the force check takes the worst.
+std::optional<BlockSums> gather_sums(const MpiWorld& world, const BlockSums& mine) {
+  const auto s = world.gather(std::vector<double>{mine.contacts, mine.seconds_compute, mine.worst_deviation});
+  if (world.rank() != 0) return std::nullopt;
+  BlockSums all;
+  for (std::size_t i = 0; i + 2 < s.size(); i += 3) {
+    all.contacts += s[i];
+    all.seconds_compute += s[i + 1];
+    all.seconds_compute_ranks.push_back(s[i + 1]);
+    all.worst_deviation = std::max(all.worst_deviation, s[i + 2]);
+  }
+  return all;
+}
+
+// The attributes of /corr: the method and binning, the frames and block errors, the normalisations.
+nlohmann::json corr_attributes(const CorrOptions& o, const CorrSetup& setup, const Correlator& correlator,
+                               const CorrelationResult& r, const BoxLimit& limit, std::size_t runs,
+                               const BlockSums& sums, const MpiWorld& world) {
+  const auto& b = r.binning;
+  nlohmann::json attrs = {{"method", method_name(correlator.method())},
+                          {"method_reason", setup.plan.reason},
+                          {"l_max", b.l_max()},
+                          {"dl", b.dl},
+                          {"n_l", b.n_l},
+                          {"n_theta", b.n_theta},
+                          {"box_limit", limit.length},
+                          {"frames", r.frames},
+                          {"skipped_frames", r.skipped_frames},
+                          {"runs", static_cast<std::int64_t>(runs)},
+                          {"mean_grains", r.mean_grains},
+                          {"mean_norm", r.mean_norm},
+                          {"mean_FF", r.mean_FF},
+                          {"tau_int", r.blocks.tau_int},
+                          {"block_length", r.blocks.block_length},
+                          {"block_target_length", r.blocks.target_length},
+                          {"n_blocks", static_cast<std::int64_t>(r.blocks.n_blocks)},
+                          {"forces", o.forces},
+                          {"normalisation_C", "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames"},
+                          {"normalisation_C_pair", "<F^i.F^j>_bin / <F.F>, pooled over frames"}};
+  if (o.check_forces) attrs["force_check_max_relative_deviation"] = sums.worst_deviation;
+  if (world.parallel()) attrs["mpi_ranks"] = world.size();
+  if (const auto split = correlator.split()) {
+    attrs["split"] = split->length;
+    attrs["split_bins"] = split->bins;
+  }
+  if (const FftOptions* grid = correlator.grid()) {
+    attrs["grid"] = grid->grid;
+    attrs["assignment"] = o.assignment;
+    attrs["interlace"] = grid->interlace;
+    attrs["compensate"] = grid->compensate;
+  }
+  return attrs;
+}
+
+// The summary on stdout: JSON (--json), or a table (unless --quiet).
+void print_summary(const CorrOptions& o, const CorrelationResult& r, const nlohmann::json& attrs,
+                   const nlohmann::json& options, const BlockSums& sums, double seconds, const MpiWorld& world) {
+  const auto& binning = r.binning;
+  const double xi_C = integral_ratio(binning, r.C.value, binning.n_l);
+  const double xi_pair = integral_ratio(binning, r.C_pair.value, binning.n_l);
+  if (o.json) {
+    nlohmann::json j = attrs;
+    j["options"] = options;
+    j["xi_eq3_C_full_range"] = num(xi_C);
+    j["xi_eq3_C_pair_full_range"] = num(xi_pair);
+    j["xi_note"] = "Eq. 3 over [0, l_max) without any cutoff rule: see grancorr-analyze xi for estimators";
+    j["seconds_total"] = seconds;
+    j["seconds_compute"] = sums.seconds_compute;  // summed over MPI ranks
+    if (world.parallel()) j["seconds_compute_ranks"] = sums.seconds_compute_ranks;
+    j["frames_per_second"] = static_cast<double>(r.frames + r.skipped_frames) / seconds;
+    if (!o.output.empty()) j["output"] = o.output;
+    if (!o.csv.empty()) j["csv"] = o.csv;
+    for (auto& [k, v] : j.items())
+      if (v.is_number_float()) v = num(v.get<double>());
+    std::printf("%s\n", j.dump(2).c_str());
+  } else if (!o.quiet) {
+    std::printf("# corr: %lld frames, %.1f contacting grains per frame, <F.F> = %.6g, method %s\n",
+                static_cast<long long>(r.frames), r.mean_grains, r.mean_FF, attrs["method"].get<std::string>().c_str());
+    std::printf("# block errors: tau_int %.3g frames, %zu blocks of %.3g frames\n", r.blocks.tau_int, r.blocks.n_blocks,
+                r.blocks.block_length);
+    std::printf("# Eq. 3 over [0, %.4g): xi(C) = %.5g, xi(C_pair) = %.5g (no cutoff rule)\n", binning.l_max(),
+                finite_or_nan(xi_C), finite_or_nan(xi_pair));
+    std::printf("# %.2f s (%.2f s computing)\n", seconds, sums.seconds_compute);
+    std::printf("#        l            C        C_err       C_pair   C_pair_err   pairs/frame\n");
+    const int step = std::max(1, binning.n_l / 40);
+    for (int il = 0; il < binning.n_l; il += step) {
+      const auto k = static_cast<std::size_t>(il);
+      std::printf("%10.4f %12.5g %12.3g %12.5g %12.3g %12.5g\n", binning.l_center(il), r.C.value[k], r.C.error[k],
+                  r.C_pair.value[k], r.C_pair.error[k], r.pair_count.value[k]);
+    }
+  }
+}
+
+void run_corr(const CorrOptions& o, CommandContext& ctx) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
+  const MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
+  FrameNeeds needs;
+  needs.force = o.forces == "grain" || o.check_forces;
+  needs.contacts = true;
+  FrameSource src(o.runs, FrameSelection::parse(o.frames), needs);
+  if (src.size() == 0) throw std::out_of_range("--frames '" + o.frames + "' selects no frame");
+  const BoxLimit limit = box_limit(src);
+  const double sigma = mean_diameter(src);
+  const auto binning = corr_binning(o, limit, sigma);
+
+  // The first frame: contacting grains for the cost model; also catches a file without contacts early.
+  FrameForces forces(o);
+  Frame first = src.load(0);
+  const CorrSetup setup =
+      corr_setup(o, world, binning, sigma, make_force_frame(first.box, first.position, forces(first), first.contacts.pair));
+  const auto correlator = make_correlator(setup.plan.method, binning, setup.fft, setup.split, setup.threads, first.box);
+  const bool talk = !o.quiet && !o.json && world.rank() == 0;
+  if (talk) announce(src, setup, binning, world);
+
+  CorrelationAccumulator acc(binning);
+  std::optional<StructureFactorAccumulator> skacc;
+  if (const auto skb = correlator->structure_factor()) skacc.emplace(*skb);
+  // Under MPI each rank takes a contiguous block of the frames; rank 0 adds all in frame order.
+  FrameBlockReduction reduction(world, acc, skacc ? &*skacc : nullptr);
+  const bool tty = talk && ::isatty(2);
+  BlockSums mine;
+  std::string block_error;
+  try {
+    mine = correlate_block(src, std::move(first), rank_block(src.size(), world.rank(), world.size()), forces, *correlator,
+                           reduction, tty, t_start);
   } catch (const std::exception& e) {
     if (!world.parallel()) throw;
     block_error = e.what();
@@ -334,18 +507,9 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     return;
   }
   reduction.reduce();
-  {  // Scalars of every block: contacts and compute time add up, the force check takes the worst.
-    const auto s = world.gather(std::vector<double>{contacts_total, seconds_compute, worst_deviation});
-    if (world.rank() != 0) return;  // rank 0 alone finishes, writes and prints
-    contacts_total = seconds_compute = worst_deviation = 0.0;
-    for (std::size_t i = 0; i + 2 < s.size(); i += 3) {
-      contacts_total += s[i];
-      seconds_compute += s[i + 1];
-      seconds_compute_ranks.push_back(s[i + 1]);
-      worst_deviation = std::max(worst_deviation, s[i + 2]);
-    }
-  }
-  if (contacts_total == 0.0) {
+  const auto sums = gather_sums(world, mine);
+  if (!sums) return;  // rank 0 alone finishes, writes and prints
+  if (sums->contacts == 0.0) {
     throw std::runtime_error(src.paths().front() + ": /contacts: no contact in any selected frame: C(l) is undefined");
   }
   const CorrelationResult r = acc.finish();
@@ -353,82 +517,14 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   if (skacc) skr = skacc->finish(r.blocks.target_length);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
-  nlohmann::json options = {{"runs", o.runs},        {"method", o.method},       {"lmax", binning.l_max()},
-                            {"dl", binning.dl},      {"ntheta", binning.n_theta}, {"frames", o.frames},
-                            {"grid", fo.grid},       {"assignment", o.assignment}, {"interlace", o.interlace},
-                            {"compensate", fo.compensate}, {"threads", threads},
-                            {"forces", o.forces},    {"check_forces", o.check_forces}, {"split", split}};
-  nlohmann::json attrs = {{"method", method},
-                          {"method_reason", reason},
-                          {"l_max", binning.l_max()},
-                          {"dl", binning.dl},
-                          {"n_l", binning.n_l},
-                          {"n_theta", binning.n_theta},
-                          {"box_limit", limit},
-                          {"frames", r.frames},
-                          {"skipped_frames", r.skipped_frames},
-                          {"runs", static_cast<std::int64_t>(src.runs())},
-                          {"mean_grains", r.mean_grains},
-                          {"mean_norm", r.mean_norm},
-                          {"mean_FF", r.mean_FF},
-                          {"tau_int", r.blocks.tau_int},
-                          {"block_length", r.blocks.block_length},
-                          {"block_target_length", r.blocks.target_length},
-                          {"n_blocks", static_cast<std::int64_t>(r.blocks.n_blocks)},
-                          {"forces", o.forces},
-                          {"normalisation_C", "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames"},
-                          {"normalisation_C_pair", "<F^i.F^j>_bin / <F.F>, pooled over frames"}};
-  if (o.check_forces) attrs["force_check_max_relative_deviation"] = worst_deviation;
-  if (world.parallel()) attrs["mpi_ranks"] = world.size();
-  if (use_hybrid) {
-    attrs["split"] = hybc->split_length();
-    attrs["split_bins"] = hybc->split_bins();
-  }
-  if (use_fft || use_hybrid) {
-    attrs["grid"] = fo.grid;
-    attrs["assignment"] = o.assignment;
-    attrs["interlace"] = o.interlace;
-    attrs["compensate"] = fo.compensate;
-  }
+  const nlohmann::json options = corr_table().provenance(as_run(o, binning, setup));
+  const nlohmann::json attrs = corr_attributes(o, setup, *correlator, r, limit, src.runs(), *sums, world);
   if (!o.output.empty()) {
     const formats::Provenance prov = make_provenance("corr", ctx.command_line, options, o.runs);
     write_results(o.output, prov, r, skr, attrs);
   }
   if (!o.csv.empty()) write_csv(o.csv, r, skr);
-
-  const double xi_C = integral_ratio(binning, r.C.value, binning.n_l);
-  const double xi_pair = integral_ratio(binning, r.C_pair.value, binning.n_l);
-  if (o.json) {
-    nlohmann::json j = attrs;
-    j["options"] = options;
-    j["xi_eq3_C_full_range"] = num(xi_C);
-    j["xi_eq3_C_pair_full_range"] = num(xi_pair);
-    j["xi_note"] = "Eq. 3 over [0, l_max) without any cutoff rule: see grancorr-analyze xi for estimators";
-    j["seconds_total"] = seconds;
-    j["seconds_compute"] = seconds_compute;  // summed over MPI ranks
-    if (world.parallel()) j["seconds_compute_ranks"] = seconds_compute_ranks;
-    j["frames_per_second"] = static_cast<double>(r.frames + r.skipped_frames) / seconds;
-    if (!o.output.empty()) j["output"] = o.output;
-    if (!o.csv.empty()) j["csv"] = o.csv;
-    for (auto& [k, v] : j.items())
-      if (v.is_number_float()) v = num(v.get<double>());
-    std::printf("%s\n", j.dump(2).c_str());
-  } else if (!o.quiet) {
-    std::printf("# corr: %lld frames, %.1f contacting grains per frame, <F.F> = %.6g, method %s\n",
-                static_cast<long long>(r.frames), r.mean_grains, r.mean_FF, method.c_str());
-    std::printf("# block errors: tau_int %.3g frames, %zu blocks of %.3g frames\n", r.blocks.tau_int, r.blocks.n_blocks,
-                r.blocks.block_length);
-    std::printf("# Eq. 3 over [0, %.4g): xi(C) = %.5g, xi(C_pair) = %.5g (no cutoff rule)\n", binning.l_max(),
-                finite_or_nan(xi_C), finite_or_nan(xi_pair));
-    std::printf("# %.2f s (%.2f s computing)\n", seconds, seconds_compute);
-    std::printf("#        l            C        C_err       C_pair   C_pair_err   pairs/frame\n");
-    const int step = std::max(1, binning.n_l / 40);
-    for (int il = 0; il < binning.n_l; il += step) {
-      const auto k = static_cast<std::size_t>(il);
-      std::printf("%10.4f %12.5g %12.3g %12.5g %12.3g %12.5g\n", binning.l_center(il), r.C.value[k], r.C.error[k],
-                  r.C_pair.value[k], r.C_pair.error[k], r.pair_count.value[k]);
-    }
-  }
+  print_summary(o, r, attrs, options, *sums, seconds, world);
 }
 
 }  // namespace
@@ -439,35 +535,7 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
                                  "Force-force correlation C(l), C(l,theta) (seed paper Eq. 2) by direct pair sums or FFT, "
                                  "with block errors; see analyze/README-corr.md. Under mpirun each rank takes a block of "
                                  "the frames and rank 0 writes the results (equal to a serial run's)");
-  sub->add_option("runs", o->runs, "trajectory files (several runs of one state are pooled)")->required();
-  sub->add_option("--method", o->method,
-                  "direct, fft, hybrid (direct below --split, FFT beyond) or auto (cost model; says what it chose and why)")
-      ->capture_default_str();
-  sub->add_option("--split", o->split,
-                  "hybrid: exact direct pair sums below this |l|, FFT beyond, length, rounded up to a bin edge "
-                  "(default: 5 mean diameters)");
-  sub->add_option("--lmax", o->lmax, "largest |l| (default and maximum: the box limit, half the smallest lattice-plane "
-                                     "spacing of the sheared box over the selected frames)");
-  sub->add_option("--dl", o->dl, "bin width in |l| (default: mean diameter / 20)");
-  sub->add_option("--ntheta", o->ntheta, "angle bins in [0, pi)")->capture_default_str();
-  sub->add_option("--frames", o->frames, "START:STOP:STRIDE")->capture_default_str();
-  sub->add_option("--grid", o->grid, "FFT grid size M (default: spacing <= dl/2 along the longer side, power of two)");
-  sub->add_option("--assignment", o->assignment, "FFT assignment window: ngp, cic, tsc or pcs")->capture_default_str();
-  sub->add_flag("--interlace", o->interlace, "FFT: interlace two grids shifted by half a cell");
-  sub->add_flag("--no-compensate", o->no_compensate, "FFT: do not divide by the window");
-  sub->add_option("--threads", o->threads, "threads per process (default: all cores; under mpirun the cores of a node "
-                                           "shared among its ranks)");
-  sub->add_option("-o,--output", o->output, "results file (HDF5; group /corr is created or replaced)");
-  sub->add_option("--csv", o->csv, "directory for corr_l.csv, corr_l_theta.csv (and corr_sk.csv)");
-  sub->add_option("--forces", o->forces,
-                  "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, "
-                  "force_tangential)")
-      ->capture_default_str();
-  sub->add_flag("--check-forces", o->check_forces,
-                "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation "
-                "(relative to the rms force) is reported as force_check_max_relative_deviation");
-  sub->add_flag("--json", o->json, "print a JSON summary on stdout");
-  sub->add_flag("-q,--quiet", o->quiet, "no summary table");
+  corr_table().add_to(*sub, *o);
   sub->callback([o, &ctx] {
     if (!ctx.check_only) run_corr(*o, ctx);
   });
