@@ -4,7 +4,8 @@
 add_library(grancorr_analyze
   # frames/: which frames of which runs an analysis reads, and only the datasets it needs
   src/frames/frame_source.cpp
-  # correlation/: C(ℓ), C(ℓ,θ) by direct pair sums, FFT and both (hybrid); results and block reduction
+  # correlation/: C(ℓ), C(ℓ,θ) by direct pair sums, FFT and both (hybrid) behind one Correlator, the
+  # method choice (cost model); results and block reduction
   src/correlation/correlation_result.cpp
   src/correlation/pair_correlation.cpp
   src/correlation/fft_correlation.cpp

@@ -70,8 +70,8 @@ const OptionTable<CorrOptions>& corr_table() {
        "(0: 5 mean diameters)",
        at_least(0.0)},
       {"--lmax", &O::lmax,
-       "largest |l| (0 and maximum: the box limit, half the smallest lattice-plane spacing of the sheared box over "
-       "the selected frames)",
+       "largest |l| (0: the box limit, half the smallest lattice-plane spacing of the sheared box over the selected "
+       "frames, which is also the maximum)",
        at_least(0.0)},
       {"--dl", &O::dl, "bin width in |l| (0: mean diameter / 20)", at_least(0.0)},
       {"--ntheta", &O::ntheta, "angle bins in [0, pi)", at_least(1)},
