@@ -4,11 +4,14 @@
 add_library(grancorr_analyze
   # frames/: which frames of which runs an analysis reads, and only the datasets it needs
   src/frames/frame_source.cpp
-  # correlation/: C(ℓ), C(ℓ,θ) by direct pair sums, FFT and both (hybrid); results and block reduction
+  # correlation/: C(ℓ), C(ℓ,θ) by direct pair sums, FFT and both (hybrid) behind one Correlator, the
+  # method choice (cost model); results and block reduction
   src/correlation/correlation_result.cpp
   src/correlation/pair_correlation.cpp
   src/correlation/fft_correlation.cpp
   src/correlation/hybrid_correlation.cpp
+  src/correlation/correlation_method.cpp
+  src/correlation/correlator.cpp
   src/correlation/frame_block_reduction.cpp
   # xi/: correlation-length estimators and the anisotropy ξ(θ)
   src/xi/xi_estimators.cpp
@@ -47,6 +50,7 @@ set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_I
 add_executable(grancorr-analyze
   src/cli/main.cpp
   src/cli/command_support.cpp
+  src/cli/option_table.cpp
   src/cli/info_command.cpp
   src/cli/snapshot_command.cpp
   src/cli/plot_command.cpp
