@@ -53,7 +53,7 @@ grancorr_require(tomlplusplus_FOUND libtomlplusplus-dev "toml++")
 
 find_package(Threads REQUIRED)
 
-# MPI distributes sweeps, batches and frame blocks across ranks (issue 7). A build option, on by
+# MPI distributes sweeps, batches and frame blocks across ranks. A build option, on by
 # default when OpenMPI is found; without it the same commands run serially. The C API is used
 # from C++: the CXX component without the deprecated C++ bindings (MPI_CXX_SKIP_MPICXX), so that
 # a C++-only project consuming the installed package finds it too. grancorr_mpi carries the

@@ -1,5 +1,5 @@
 #!/bin/sh
-# corr frame blocks under MPI (issue 7): wall time of one large run's correlation serially and
+# corr frame blocks under MPI: wall time of one large run's correlation serially and
 # under mpirun with 1 and 2 ranks, one thread per rank, side by side in one invocation, and the
 # ratio. The run is made once with grancorr-sim (N grains, T frames) and reused.
 # Usage: scripts/bench_corr_mpi.sh [build-dir] [N=4000] [T=120] [corr options...]

@@ -1,9 +1,9 @@
 # Benchmark programs: built with the project, run by hand or by scripts/bench.sh; they print tables.
-# ξ estimators: bias and spread against noise and run length (issue 5; table in analyze/README-xi.md).
+# ξ estimators: bias and spread against noise and run length (table in docs/analyses/xi.md).
 add_executable(bench_xi bench_xi.cpp)
 target_link_libraries(bench_xi PRIVATE grancorr_analyze)
 grancorr_warnings(bench_xi)
-# Force–force correlation (issue 4): direct pair rates; FFT vs direct error/time per scheme and grid.
+# Force–force correlation: direct pair rates; FFT vs direct error/time per scheme and grid.
 add_executable(bench_corr bench_corr.cpp)
 target_link_libraries(bench_corr PRIVATE grancorr_analyze CLI11::CLI11)
 grancorr_warnings(bench_corr)
@@ -13,7 +13,7 @@ grancorr_warnings(bench_corr_fft)
 add_executable(bench_corr_e2e bench_corr_e2e.cpp)
 target_link_libraries(bench_corr_e2e PRIVATE grancorr_formats)
 grancorr_warnings(bench_corr_e2e)
-# Simulator (issue 3): time per step against N, sweep rate, threads, tolerance/dt table.
+# Simulator: time per step against N, sweep rate, threads, tolerance/dt table.
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
 grancorr_warnings(bench_sim)

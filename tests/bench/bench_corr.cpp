@@ -73,7 +73,7 @@ Timing time_direct(const ForceFrame& f, const CorrelationBinning& b, int threads
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Direct C(l,theta) pair rates on 1 and 2 threads (issue 4; table in analyze/README-corr.md)"};
+  CLI::App app{"Direct C(l,theta) pair rates on 1 and 2 threads (table in docs/analyses/corr.md)"};
   bool quick = false;
   double max_seconds = 20.0;
   int only_n = 0, ntheta = 16, frame = 0;

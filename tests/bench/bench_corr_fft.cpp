@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   std::vector<double> split_list;
   int threads = 2;
   std::string window;
-  CLI::App app{"FFT and hybrid against direct: error of C(l) and of xi against CPU time (issue 4; analyze/README-corr.md)"};
+  CLI::App app{"FFT and hybrid against direct: error of C(l) and of xi against CPU time (docs/analyses/corr.md)"};
   app.add_option("--n", n, "synthetic grains")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--dl", dl, "bin width in |l| (scaled by the run's mean diameter / 1.4 for --trajectory)")
       ->capture_default_str()->check(CLI::PositiveNumber);

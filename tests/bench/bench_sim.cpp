@@ -1,4 +1,4 @@
-// Simulator benchmarks (issue 3): time per step and per grain-step against N at ν = 0.8, contact
+// Simulator benchmarks: time per step and per grain-step against N at ν = 0.8, contact
 // updates per second in the Gauss–Seidel sweeps, the 2-thread speed-up, and (--errors) run time
 // against error for the solver tolerance and the time step over long windows. Prints tables and
 // the command that made them.
@@ -163,7 +163,7 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
   return t;
 }
 
-// --errors: run time against error over long windows (issue 3; REFERENCES §8: "choose dt by
+// --errors: run time against error over long windows (docs/references.md#speed-anchors: "choose dt by
 // accuracy, not stability"). Per case: the packing of the case's seed at ν (the same packing for
 // every case of a ν and seed), a warm-up strain, then a window in which T, p, τ and ⟨F⟩ are
 // averaged with block errors (block_mean.hpp); several seeds are pooled with equal weights.
@@ -184,7 +184,7 @@ struct WindowSettings {
 // An observable of one case over the seeds: the seeds' block means and their pooled mean. Its error
 // is the larger of the pooled block error and, with ≥ 2 seeds, the error from the scatter of the
 // seeds' means: at N = 1000 the block errors of one window were found ~1.2× (p) to ~2× (T) too
-// small (fluctuations slower than a block; sim/README-physics.md), the scatter catches them.
+// small (fluctuations slower than a block; docs/physics.md), the scatter catches them.
 struct Pooled {
   std::vector<MeanWithError> seeds;
   MeanWithError all;

@@ -1,5 +1,5 @@
 // bench_xi: bias and spread of the ξ estimators against noise level and run length, on synthetic
-// binned C(ℓ) with known ξ (the validation table of analyze/README-xi.md).
+// binned C(ℓ) with known ξ (the validation table of docs/analyses/xi.md).
 //
 // A run of K frame blocks is modelled by K block samples of C(ℓ), each the truth plus independent
 // Gaussian noise of standard deviation s per bin (s: noise of one block's mean; the noise of the

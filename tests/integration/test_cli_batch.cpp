@@ -56,7 +56,7 @@ const nlohmann::json& row_of(const nlohmann::json& table, const std::string& pat
   return table;
 }
 
-// The schema fixed by the lead (analyze/README-batch.md), in order.
+// The schema fixed by the lead (docs/analyses/batch.md), in order.
 const std::vector<std::string> columns = {
     "path", "status", "error", "regime", "nu", "e", "e_t", "mu", "N", "delta", "dt", "frames", "strain",
     "xi_integral_ratio", "xi_integral_ratio_err", "xi_envelope", "xi_envelope_err", "xi_damped_oscillation",

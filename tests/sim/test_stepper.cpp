@@ -244,7 +244,7 @@ DenseRun run_dense(Simulation& sim, std::int64_t steps) {
 // KNOWN LIMITATION (rigid): at ν = 0.84 (reachable by the packing, test_packing.cpp) the flows of a few
 // hundred grains hit the iteration cap and blow up (overlaps ~0.03 σ, T ~ 10³): the flow jams
 // intermittently there (z > 4, pressure ×1.1–1.5 per step; measurements and what was tried in
-// sim/README-physics.md, "Dense flows at ν = 0.84"). The rigid dense test therefore runs at ν = 0.82,
+// docs/physics.md, "Dense flows at ν = 0.84"). The rigid dense test therefore runs at ν = 0.82,
 // where it must hold for μ = 0; ν = 0.84 is tested with the contact compliance below. Frictional
 // discs jam at a lower ν (≈ 0.77–0.80 for μ = 0.5 in 2D), and at ν = 0.82 the μ = 0.5 run also
 // blows up (with compliance too); it is tested at ν = 0.76.
@@ -274,7 +274,7 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
 }
 
 // ν = 0.84 is above this model's rigid shear-jamming point (≈ 0.837 for μ = 0: the test above and
-// sim/README-physics.md, "Dense flows"), so a rigid constant-volume step there may have no
+// docs/physics.md, "Dense flows"), so a rigid constant-volume step there may have no
 // solution. With the contact compliance η (scene.hpp) every step's problem is solvable and the
 // flow stays bounded. Rigid, the same run (N = 400, seed 7, 500 steps) reached T = 8710,
 // p = 4·10⁸, overlaps 0.42 σ with every step capped; with η = 0.01: T ≤ 57, p ≤ 8·10⁵, overlaps

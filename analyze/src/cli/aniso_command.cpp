@@ -1,6 +1,6 @@
 // grancorr-analyze aniso RESULTS.h5: the angular dependence ξ(θ) of the correlation length and the
 // fit of Eq. 5 (seed paper), from the stored C(ℓ,θ) of the /corr group. Writes /aniso
-// (analyze/README-xi.md) and prints a summary.
+// (docs/analyses/xi.md) and prints a summary.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -236,7 +236,7 @@ void add_aniso_command(CLI::App& app, CommandContext& ctx) {
       "Anisotropy of the correlation length from stored C(l,theta) (/corr of `corr`): xi(theta) per angular bin\n"
       "(default estimator: integral_ratio), xi(theta)/<xi>, the Eq. 5 fit 1 - a0 sin 2(theta - theta0) with\n"
       "block-bootstrap errors, higher pi-periodic harmonics, and the angle of maximum xi against 3pi/4.\n"
-      "Writes /aniso (other groups kept). See analyze/README-xi.md.");
+      "Writes /aniso (other groups kept). See docs/analyses/xi.md.");
   aniso_table().add_to(*sub, *opt);
   sub->callback([opt, &ctx] {
     if (!ctx.check_only) run_aniso(*opt, ctx);

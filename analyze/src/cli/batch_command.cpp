@@ -1,7 +1,7 @@
 // grancorr-analyze batch RUNS...|--manifest FILE: the per-run analyses (corr, xi, aniso, forces, by
 // the subcommands themselves) over many runs, one results file per run, skipped when up to date,
 // in parallel (forked children, or MPI ranks under mpirun), and one table with the quantities
-// derived across runs (ν_bc, ν_c). Usage, columns and rules: analyze/README-batch.md.
+// derived across runs (ν_bc, ν_c). Usage, columns and rules: docs/analyses/batch.md.
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/prctl.h>
@@ -451,7 +451,7 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
       const formats::Provenance p = make_provenance("batch", ctx.command_line, batch_table().provenance(o), inputs);
       const std::string xi_el_source =
           o.xi_el.empty() ? fmt::format("default: {} x the run's mean diameter (binary-collision estimate for "
-                                        "Delta = 0.26 sigma, REFERENCES 1; pass --xi-el for another size distribution)",
+                                        "Delta = 0.26 sigma, docs/references.md#the-seed-paper; pass --xi-el for another size distribution)",
                                         default_xi_el_over_sigma)
                           : "--xi-el " + o.xi_el;
       write_batch_table(table, rows, derived, p,
@@ -509,7 +509,7 @@ void add_batch_command(CLI::App& app, CommandContext& ctx) {
       "a user calls them, into DIR/<run-stem>.results.h5 (skipped when up to date), then one table (HDF5, CSV,\n"
       "JSON) with a row per run and nu_bc, nu_c per (e, mu). Parallel: -j children, or the ranks of mpirun.\n"
       "Exit code 0: all runs ok; 1: some failed (their rows say why); 2: bad options, nothing done.\n"
-      "See analyze/README-batch.md.");
+      "See docs/analyses/batch.md.");
   batch_table().add_to(*sub, *o);
   sub->callback([o, &ctx] { run_batch(*o, ctx); });
 }

@@ -7,7 +7,7 @@
 namespace grancorr::analyze {
 
 // The paper's dilute limit in our normalisation: ξ_el = 1.013 σ (Maxwellian binary collisions with
-// Δ = 0.26σ, area-normalised C; REFERENCES §1), σ the run's mean diameter. Used when --xi-el is not given.
+// Δ = 0.26σ, area-normalised C; docs/references.md#the-seed-paper), σ the run's mean diameter. Used when --xi-el is not given.
 inline constexpr double default_xi_el_over_sigma = 1.013;
 
 struct BatchRunSpec {

@@ -1,6 +1,6 @@
 // grancorr-analyze corr RUN.h5...: the force–force correlation C(ℓ), C(ℓ,θ) of the seed paper
 // (Eq. 2), by direct pair sums or by FFT, with block errors; results in /corr of a results file.
-// Layout and normalisations: analyze/README-corr.md.
+// Layout and normalisations: docs/analyses/corr.md.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -565,7 +565,7 @@ void add_corr_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<CorrOptions>();
   auto* sub = app.add_subcommand("corr",
                                  "Force-force correlation C(l), C(l,theta) (seed paper Eq. 2) by direct pair sums or FFT, "
-                                 "with block errors; see analyze/README-corr.md. Under mpirun each rank takes a block of "
+                                 "with block errors; see docs/analyses/corr.md. Under mpirun each rank takes a block of "
                                  "the frames and rank 0 writes the results (equal to a serial run's)");
   corr_table().add_to(*sub, *o);
   sub->callback([o, &ctx] {

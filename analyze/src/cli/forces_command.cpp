@@ -1,6 +1,6 @@
-// grancorr-analyze forces RUN.h5...: contact-force statistics of archived runs (issue 6): P(f)
+// grancorr-analyze forces RUN.h5...: contact-force statistics of archived runs: P(f)
 // and f_max, binary-collision forces and their distance to the real ones, coordination, force
-// networks, friction mobilisation. Results layout: analyze/README-forces.md.
+// networks, friction mobilisation. Results layout: docs/analyses/forces.md.
 #include <fmt/format.h>
 
 #include <cmath>

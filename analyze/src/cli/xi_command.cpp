@@ -1,6 +1,6 @@
-// grancorr-analyze xi RESULTS.h5: the correlation-length estimators of issue 5 side by side, from
-// the /corr group that `grancorr-analyze corr` stored (analyze/README-corr.md), without
-// recomputing C. Writes the group /xi (analyze/README-xi.md) and prints a comparison table.
+// grancorr-analyze xi RESULTS.h5: the correlation-length estimators side by side, from
+// the /corr group that `grancorr-analyze corr` stored (docs/analyses/corr.md), without
+// recomputing C. Writes the group /xi (docs/analyses/xi.md) and prints a comparison table.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -443,7 +443,7 @@ void add_xi_command(CLI::App& app, CommandContext& ctx) {
       "Correlation length xi from stored C(l) (the /corr group of `corr`), by five estimators side by side:\n"
       "integral_ratio (Eq. 3), envelope, damped_oscillation, ornstein_zernike (S(k), fft only), second_moment;\n"
       "each with a block-bootstrap error, fit quality and the range used. --xi-el adds xi/xi_el and the regime\n"
-      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See analyze/README-xi.md.");
+      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See docs/analyses/xi.md.");
   xi_table().add_to(*sub, *opt);
   sub->callback([opt, &ctx] {
     if (!ctx.check_only) run_xi(*opt, ctx);

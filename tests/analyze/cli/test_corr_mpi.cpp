@@ -1,4 +1,4 @@
-// grancorr-analyze corr under mpirun (issue 7, frame blocks): the results file of 2 (and 3) ranks
+// grancorr-analyze corr under mpirun (frame blocks): the results file of 2 (and 3) ranks
 // equals the serial one, dataset by dataset over all of /corr; a failure in one rank's block is
 // reported once, with exit code 2 and no results file. Registered only when built with MPI.
 #include <hdf5.h>
@@ -76,7 +76,7 @@ double serial_vs_mpi(const test::TempDir& dir, const std::string& options, int r
   REQUIRE(m.exit_code == 0);
   const auto names = corr_datasets(serial);
   REQUIRE(names == corr_datasets(mpi));
-  REQUIRE(names.size() >= 20);  // C, C_err, ..., blocks/*, frames/* (analyze/README-corr.md)
+  REQUIRE(names.size() >= 20);  // C, C_err, ..., blocks/*, frames/* (docs/analyses/corr.md)
   formats::ResultsReader rs(serial), rm(mpi);
   CHECK(std::get<std::int64_t>(rm.attribute("/corr", "mpi_ranks")) == ranks);
   CHECK(std::get<std::int64_t>(rm.attribute("/corr", "frames")) == std::get<std::int64_t>(rs.attribute("/corr", "frames")));

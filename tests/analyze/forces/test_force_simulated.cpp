@@ -1,4 +1,4 @@
-// Contact-force statistics on simulator output (issue 6, "tests that must hold"): an isolated
+// Contact-force statistics on simulator output ("tests that must hold"): an isolated
 // binary collision carries exactly its binary-collision force, a dilute sheared run has
 // P(f) ≈ P(f_bc) and a dense one does not.
 //
@@ -141,7 +141,7 @@ TEST_CASE("dilute simulated flow: P(f) = P(f_bc); dense flow: they differ", "[fo
   // realisations), < 10 % matching (measured 0.8–3 %), z > 1.5 (measured 2.1–2.5), and P(f) with
   // its maximum at f = 0 (the paper's dense regime).
   // The dilute gas starts near its sheared steady temperature, T/(γ̇σ)² ≈ 26 at ν = 0.1, e = 0.75
-  // (REFERENCES §5, leading order), so that collisions are frequent from the first step; dt =
+  // (docs/references.md#kinetic-theory-of-inelastic-hard-discs, leading order), so that collisions are frequent from the first step; dt =
   // 1e-3 is ≪ the mean free time (≈ 0.4).
   const auto dilute = sheared_run(0.1, 0.75, sanitized ? 400 : 1000, sanitized ? 200 : 500, sanitized ? 1000 : 3000,
                                   50.0, 1e-3);

@@ -1,5 +1,5 @@
 // The whole chain, library level: synthetic particle force fields with a known correlation →
-// direct C(ℓ) with block errors (correlation library, issue 4) → ξ estimators with the block
+// direct C(ℓ) with block errors (correlation library) → ξ estimators with the block
 // bootstrap over the stored block means.
 #include <catch2/catch.hpp>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The batch table (issue 7; schema fixed in analyze/README-batch.md): rows of runs plus the
+// The batch table (schema fixed in docs/analyses/batch.md): rows of runs plus the
 // quantities derived across them, written as HDF5 (formats::ResultsWriter: /batch with its
 // provenance), CSV and JSON. Each file goes to a temporary file renamed into place.
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// Quantities derived across the runs of a batch (issue 7): per (e, μ) group, the network
+// Quantities derived across the runs of a batch: per (e, μ) group, the network
 // transition ν_bc where ξ/ξ_el crosses 1.25 (seed paper), and ν_c from the divergence of ξ,
 // ξ = A (ν_c − ν)^(−α). Plain data in, plain data out; no files.
 #include <cstddef>

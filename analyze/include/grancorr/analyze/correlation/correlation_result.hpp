@@ -1,7 +1,7 @@
 #pragma once
 // The force–force correlation C(ℓ), C(ℓ,θ) of the seed paper (Eq. 2), its binning, the per-frame
 // histogram that both methods (direct pair sums, FFT) produce, the accumulator over frames
-// (add / merge / finish, ARCHITECTURE.md) and the finished result with block errors.
+// (add / merge / finish) and the finished result with block errors.
 //
 // Binning. |ℓ| ∈ [0, ℓ_max) in n_l bins of width dℓ (ℓ_max = n_l·dℓ exactly), θ ∈ [0, π) in nθ
 // bins. C(ℓ) = C(−ℓ), so a separation and its negative fall in the same (ℓ,θ) bin: θ is the angle

@@ -1,5 +1,5 @@
 #pragma once
-// The FFT method (REFERENCES §3): F_x, F_y and the contact indicator are deposited on an M × M
+// The FFT method (docs/references.md#fft-correlation-on-a-grid): F_x, F_y and the contact indicator are deposited on an M × M
 // grid in the fractional coordinates s = h⁻¹r of the lattice h = [[Lx, Δ'],[0, Ly]] (Δ' the offset
 // in [−Lx/2, Lx/2)), with an assignment window of order p (NGP 1, CIC 2, TSC 3, PCS 4; separable
 // B-splines). Real-to-complex FFTs (FFTW plans made once, reused for every field and frame) give

@@ -1,5 +1,5 @@
 #pragma once
-// Frame blocks of one run under MPI (issue 7, scale-out): every rank computes the histograms of a
+// Frame blocks of one run under MPI (scale-out): every rank computes the histograms of a
 // contiguous block of the selected frames (rank_block), and rank 0 adds them to the accumulators
 // in frame order: its own block as it goes, then the blocks of ranks 1, 2, ... streamed to it in
 // messages of whole frames. The accumulators thus see the same histograms in the same order as a

@@ -1,5 +1,5 @@
 #pragma once
-// The MPI world of one grancorr-analyze process (issue 7, scale-out): the only file that calls
+// The MPI world of one grancorr-analyze process (scale-out): the only file that calls
 // MPI. Built with MPI (GRANCORR_HAVE_MPI, from the grancorr_mpi target) and launched by mpirun,
 // it initialises MPI; otherwise (plain run, or a build without MPI) it is rank 0 of 1 and every
 // collective below is the identity, so callers need no #if of their own.

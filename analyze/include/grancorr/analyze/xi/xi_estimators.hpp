@@ -1,7 +1,7 @@
 #pragma once
 // Correlation-length estimators of a binned force correlation C(ℓ) (or, for Ornstein–Zernike, of
 // the force structure factor S(k)). One function per estimator, all with the same signature and
-// the same result struct; analyze/README-xi.md states each definition, rule and range.
+// the same result struct; docs/analyses/xi.md states each definition, rule and range.
 //
 //   integral_ratio      ξ = ∫ℓC dℓ / ∫C dℓ (Eq. 3 of the seed paper), midpoint rule on the bins
 //   envelope            −1/slope of a weighted straight-line fit of log|C| through its envelope
@@ -66,7 +66,7 @@ enum class LmaxRule {
 [[nodiscard]] LmaxRule parse_lmax_rule(std::string_view s);
 
 struct XiOptions {
-  // Range of x (ℓ, or k for Ornstein–Zernike) used; NaN: the estimator's default (README-xi.md).
+  // Range of x (ℓ, or k for Ornstein–Zernike) used; NaN: the estimator's default (docs/analyses/xi.md).
   // A bin is used when its centre lies in [x_min, x_max].
   double x_min = std::numeric_limits<double>::quiet_NaN();
   double x_max = std::numeric_limits<double>::quiet_NaN();
