@@ -1,11 +1,21 @@
 # grancorr_sim: the Contact Dynamics simulator library, and grancorr-sim. Uses formats only.
+# Public headers (installed): include/grancorr/sim. Private headers live beside their sources in
+# src/ (src/detect: finding the contacts, src/solve: solving them) and are included relative to
+# src/; the tests add that path too (tests/sim/CMakeLists.txt), installed users do not see it.
 add_library(grancorr_sim
   src/scene.cpp
   src/packing.cpp
-  src/cell_list.cpp
-  src/contacts.cpp
-  src/nlgs.cpp
-  src/clusters.cpp
+  src/detect/cell_list.cpp
+  src/detect/build_contacts.cpp
+  src/solve/contact_rows.cpp
+  src/solve/sweep_order.cpp
+  src/solve/packed_cluster.cpp
+  src/solve/nlgs.cpp
+  src/solve/clusters.cpp
+  src/solve/first_round.cpp
+  src/solve/active_set.cpp
+  src/solve/cluster_solves.cpp
+  src/solve/solve_step.cpp
   src/worker_team.cpp
   src/stepper.cpp
   src/observables.cpp
@@ -18,6 +28,7 @@ add_library(grancorr::sim ALIAS grancorr_sim)
 target_include_directories(grancorr_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(grancorr_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(grancorr_sim PUBLIC grancorr_formats grancorr_support Threads::Threads
                       PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_sim)

@@ -1,5 +1,7 @@
 #include "grancorr/sim/checkpoint.hpp"
 
+#include "detect/cell_list.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

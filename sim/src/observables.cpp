@@ -1,6 +1,7 @@
 #include "grancorr/sim/observables.hpp"
 
-#include "grancorr/sim/cell_list.hpp"
+#include "detect/cell_list.hpp"
+#include "solve/impulses.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,7 @@
 namespace grancorr::sim {
 
 Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const Contacts& c, double dt,
-                    const SolveStats& solve, double max_overlap_start, std::vector<unsigned char>& touched) {
+                    double max_overlap_start, std::vector<unsigned char>& touched) {
   Observables o;
   const double inv_area = 1.0 / box.area();
   double m_total = 0.0, mc2 = 0.0, ke = 0.0;
@@ -64,12 +65,12 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
     tch[a] |= on;
     tch[b] |= on;
     const double nx = cnx[k], ny = cny[k];
-    const double px = pn[k] * nx - pt[k] * ny, py = pn[k] * ny + pt[k] * nx;
+    const ImpulseVector p = impulse_vector(pn[k], pt[k], nx, ny);
     const double dx = cdist[k] * nx, dy = cdist[k] * ny;
-    con[0][0] += dx * px;
-    con[0][1] += dx * py;
-    con[1][0] += dy * px;
-    con[1][1] += dy * py;
+    con[0][0] += dx * p.x;
+    con[0][1] += dx * p.y;
+    con[1][0] += dy * p.x;
+    con[1][1] += dy * p.y;
   }
   o.contact_count = carrying;
   const auto with_contact = std::count(touched.begin(), touched.end(), 1);
@@ -82,12 +83,6 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
   o.temperature = m_total > 0.0 ? 0.5 * mc2 / m_total : 0.0;
   o.kinetic_energy = ke;
   o.coordination = with_contact > 0 ? 2.0 * static_cast<double>(o.contact_count) / static_cast<double>(with_contact) : 0.0;
-  o.solver_iterations = solve.iterations;
-  o.solver_residual = solve.residual;
-  o.capped_clusters = solve.capped_clusters;
-  o.contact_updates = solve.contact_updates;
-  o.rounds = solve.rounds;
-  o.largest_cluster = solve.largest_cluster;
   o.candidates = static_cast<std::int64_t>(c.size());
   o.max_overlap = std::max(0.0, overlap);
   return o;
@@ -98,11 +93,8 @@ void grain_forces(const Grains& g, const Contacts& c, double dt, std::vector<dou
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.pn[k] == 0.0 && c.pt[k] == 0.0) continue;
     const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
-    const double fx = (c.pn[k] * c.nx[k] - c.pt[k] * c.ny[k]) / dt, fy = (c.pn[k] * c.ny[k] + c.pt[k] * c.nx[k]) / dt;
-    out[2 * b] += fx;
-    out[2 * b + 1] += fy;
-    out[2 * a] -= fx;
-    out[2 * a + 1] -= fy;
+    const ImpulseVector p = impulse_vector(c.pn[k], c.pt[k], c.nx[k], c.ny[k]);
+    push_pair<2>(out.data(), out.data() + 1, a, b, {p.x / dt, p.y / dt}, 1.0, 1.0);
   }
 }
 

@@ -1,4 +1,4 @@
-#include "grancorr/sim/packing.hpp"
+#include "packing.hpp"
 
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "grancorr/sim/cell_list.hpp"
+#include "detect/cell_list.hpp"
 
 namespace grancorr::sim {
 

@@ -3,21 +3,32 @@
 #include <algorithm>
 #include <cmath>
 
+#include "simulation_state.hpp"
+
 namespace grancorr::sim {
 
-Simulation::Simulation(const Scene& scene) : scene_(scene) {
+Simulation::Simulation(const Scene& scene) : scene_(scene), state_(std::make_unique<SimulationState>()) {
   validate(scene_);
   scene_ = resolved(scene_);
-  packing_ = make_initial_state(scene_, g_, box_);
+  state_->packing = make_initial_state(scene_, g_, box_);
   init();
 }
 
 Simulation::Simulation(const Scene& scene, Grains grains, formats::LeesEdwardsBox box)
-    : scene_(scene), box_(box), g_(std::move(grains)) {
+    : scene_(scene), box_(box), g_(std::move(grains)), state_(std::make_unique<SimulationState>()) {
   validate(scene_);
   scene_ = resolved(scene_);
   init();
 }
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+const Clusters& Simulation::clusters() const noexcept { return state_->clusters; }
+const NeighbourList& Simulation::neighbours() const noexcept { return state_->nl; }
+NeighbourList& Simulation::neighbours() noexcept { return state_->nl; }
+const PackingStats& Simulation::packing() const noexcept { return state_->packing; }
 
 void Simulation::init() {
   law_.restitution_normal = scene_.restitution_normal;
@@ -27,7 +38,7 @@ void Simulation::init() {
   law_.dt = *scene_.time_step;
   law_.overlap_tolerance = scene_.solver.overlap_tolerance * scene_.diameter_mean;
   law_.compliance = scene_.solver.compliance;
-  nl_.skin = *scene_.skin;
+  state_->nl.skin = *scene_.skin;
   team_ = std::make_unique<WorkerTeam>(scene_.threads);
   d_max_ = 2.0 * (g_.size() ? *std::max_element(g_.radius.begin(), g_.radius.end()) : 0.0);
 }
@@ -55,26 +66,29 @@ void Simulation::free_flight() {
 }
 
 void Simulation::detect() {
+  NeighbourList& nl = state_->nl;
   // Alert distance: 1.5 × the largest possible approach in one step with the free velocities,
   // dt (2 max|c| + γ̇ (d_max + skin)); the margin covers velocity gains within a solve.
-  alert_ = 1.5 * law_.dt * (2.0 * std::sqrt(max_norm2(g_.cx, g_.cy)) + scene_.shear_rate * (d_max_ + nl_.skin));
-  if (alert_ > 0.5 * nl_.skin) nl_.skin = 2.0 * alert_;  // keep the Verlet list meaningful
-  if (nl_.needs_rebuild(g_, d_max_, alert_)) nl_.rebuild(g_, box_, scene_.threads);
-  overlap_start_ = build_contacts(g_, box_, law_, alert_, nl_, c_, contact_scratch_);
+  alert_ = 1.5 * law_.dt * (2.0 * std::sqrt(max_norm2(g_.cx, g_.cy)) + scene_.shear_rate * (d_max_ + nl.skin));
+  if (alert_ > 0.5 * nl.skin) nl.skin = 2.0 * alert_;  // keep the Verlet list meaningful
+  if (nl.needs_rebuild(g_, d_max_, alert_)) nl.rebuild(g_, box_, scene_.threads);
+  overlap_start_ = build_contacts(g_, box_, law_, alert_, nl, c_, state_->contact_scratch);
 }
 
 void Simulation::solve() {
-  // Near contacts join a network's first round from half the alert distance (clusters.hpp,
-  // solve_step; measured: 0.25 left ~1 round per step at 10⁴ grains, ν = 0.8, 0.5 none).
-  stats_ = solve_step(g_, c_, cl_, law_, scene_.solver, *team_, 0.5 * alert_);
-  capped_total_ += stats_.capped_clusters;
-  capped_since_record_ += stats_.capped_clusters > 0;
+  SimulationState& s = *state_;
+  // Near contacts join a network's first round from half the alert distance (solve/
+  // solve_step.hpp; measured: 0.25 left ~1 round per step at 10⁴ grains, ν = 0.8, 0.5 none).
+  s.stats = solve_step(g_, c_, s.clusters, s.solve, law_, scene_.solver, *team_, 0.5 * alert_);
+  capped_total_ += s.stats.capped_clusters;
+  capped_since_record_ += s.stats.capped_clusters > 0;
   // Warm start of the next step: this step's impulses, per listed pair (0 for pairs not in contact).
-  std::fill(nl_.warm_n.begin(), nl_.warm_n.end(), 0.0);
-  std::fill(nl_.warm_t.begin(), nl_.warm_t.end(), 0.0);
+  NeighbourList& nl = s.nl;
+  std::fill(nl.warm_n.begin(), nl.warm_n.end(), 0.0);
+  std::fill(nl.warm_t.begin(), nl.warm_t.end(), 0.0);
   for (std::size_t k = 0; k < c_.size(); ++k) {
-    nl_.warm_n[static_cast<std::size_t>(c_.slot[k])] = c_.pn[k];
-    nl_.warm_t[static_cast<std::size_t>(c_.slot[k])] = c_.pt[k];
+    nl.warm_n[static_cast<std::size_t>(c_.slot[k])] = c_.pn[k];
+    nl.warm_t[static_cast<std::size_t>(c_.slot[k])] = c_.pt[k];
   }
 }
 
@@ -86,7 +100,7 @@ void Simulation::update() {
     g_.px[a] += dt * g_.cx[a];
     g_.py[a] += dt * g_.cy[a];
   }
-  nl_.strain_since_build += gd * dt;
+  state_->nl.strain_since_build += gd * dt;
 }
 
 void Simulation::wrap() {
@@ -98,7 +112,14 @@ void Simulation::wrap() {
 void Simulation::observe() { observe_now(); }
 
 void Simulation::observe_now() const {
-  obs_ = sim::observe(g_, box_, c_, law_.dt, stats_, overlap_start_, touched_);
+  obs_ = sim::observe(g_, box_, c_, law_.dt, overlap_start_, touched_);
+  const SolveStats& st = state_->stats;
+  obs_.solver_iterations = st.iterations;
+  obs_.solver_residual = st.residual;
+  obs_.capped_clusters = st.capped_clusters;
+  obs_.contact_updates = st.contact_updates;
+  obs_.rounds = st.rounds;
+  obs_.largest_cluster = st.largest_cluster;
   obs_step_ = step_;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "grancorr/sim/stepper.hpp"
+#include "solve/solve_stats.hpp"
 
 namespace grancorr::sim::test {
 

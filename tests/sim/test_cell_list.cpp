@@ -5,8 +5,9 @@
 #include <set>
 #include <utility>
 
-#include "grancorr/sim/cell_list.hpp"
-#include "grancorr/sim/contacts.hpp"
+#include "detect/build_contacts.hpp"
+#include "detect/cell_list.hpp"
+#include "solve/contact_rows.hpp"
 #include "sim_test_util.hpp"
 
 using namespace grancorr::sim;
@@ -154,7 +155,7 @@ TEST_CASE("build_contacts into a used Contacts gives exactly the rows of a fresh
     build_contacts(g, box, law, last_alert, nl, used);
     std::vector<std::int32_t> order(used.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::int32_t>(order.size() - 1 - k);
-    used.permute(order);
+    permute_rows(used, order);
     used.round.assign(used.size(), 7);
     CHECK(build_contacts(g, box, law, 0.3, nl, used) == overlap);
     INFO("last alert " << last_alert);

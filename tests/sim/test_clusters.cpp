@@ -7,10 +7,14 @@
 #include <type_traits>
 #include <vector>
 
-#include "grancorr/sim/clusters.hpp"
 #include "grancorr/sim/observables.hpp"
 #include "grancorr/sim/stepper.hpp"
 #include "sim_test_util.hpp"
+#include "solve/cluster_solves.hpp"
+#include "solve/clusters.hpp"
+#include "solve/contact_law.hpp"
+#include "solve/contact_rows.hpp"
+#include "solve/solve_step.hpp"
 
 using namespace grancorr::sim;
 
@@ -126,6 +130,7 @@ namespace {
 SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
                              WorkerTeam& team, double live_gap, bool& extended) {
   const std::size_t n = c.size();
+  ThreadScratch scratch;
   std::vector<std::int32_t> order;
   for (std::size_t k = 0; k < n; ++k) {
     if (c.gap[k] + law.dt * c.un_pre[k] <= 0.0 || c.pn[k] > 0.0) {
@@ -138,7 +143,7 @@ SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const Contact
   std::size_t n_live = order.size();
   for (std::size_t k = 0; k < n; ++k)
     if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
-  c.permute(order);
+  permute_rows(c, order);
   group_clusters(g.size(), c, n_live, cl);
   // One join: the dormant rows [n_live, n) that `joins` selects go after the live ones (their
   // round set), the other dormant rows after them, and all live rows are regrouped. False if
@@ -156,7 +161,7 @@ SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const Contact
     for (std::size_t k = n_live; k < n; ++k)
       if (c.round[k] < 0) order.push_back(static_cast<std::int32_t>(k));
     n_live = grown;
-    c.permute(order);
+    permute_rows(c, order);
     group_clusters(g.size(), c, n_live, cl);
     return true;
   };
@@ -164,10 +169,10 @@ SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const Contact
   for (std::size_t q = 0; q < cl.count(); ++q) largest = std::max(largest, cl.start[q + 1] - cl.start[q]);
   extended = live_gap > 0.0 && n_live < n && largest >= kNetworkContacts;
   if (extended) join(0, [&](std::size_t k) { return c.gap[k] + law.dt * c.un_pre[k] <= live_gap; });
-  SolveStats total = solve_clusters(g, c, cl, law, settings, team, true, -1);
+  SolveStats total = solve_clusters(g, c, cl, law, settings, team, scratch, true, -1);
   for (std::int32_t round = 1; n_live < n; ++round) {
     if (!join(round, [&](std::size_t k) { return normal_velocity(g, c, k, law.shear_rate) < c.target_n[k]; })) break;
-    total.merge(solve_clusters(g, c, cl, law, settings, team, false, round));
+    total.merge(solve_clusters(g, c, cl, law, settings, team, scratch, false, round));
     total.rounds = round;
   }
   for (std::size_t k = n_live; k < n; ++k) cl.start.push_back(static_cast<std::int32_t>(k + 1));
@@ -194,7 +199,7 @@ Contacts by_slot(const Contacts& c) {
     return c.slot[static_cast<std::size_t>(a)] < c.slot[static_cast<std::size_t>(b)];
   });
   Contacts s = c;
-  s.permute(order);
+  permute_rows(s, order);
   return s;
 }
 
@@ -291,11 +296,12 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     int threads;
     bool forced;
     Clusters cl;
+    StepSolveWork work;
     std::unique_ptr<WorkerTeam> team;
   };
   std::vector<Variant> variants;
   for (const int threads : {1, 2})
-    for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, std::make_unique<WorkerTeam>(threads)});
+    for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, StepSolveWork{}, std::make_unique<WorkerTeam>(threads)});
   WorkerTeam team(1);
   std::int64_t most_rounds = 0;
   int extended_steps = 0;
@@ -313,15 +319,15 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     const SolveStats ref = full_regroup_step(g, c, cl, sim.law(), sim.scene().solver, team, live_gap, extended);
     most_rounds = std::max(most_rounds, ref.rounds);
     extended_steps += extended;
-    const Observables b = observe(g, sim.box(), by_slot(c), sim.law().dt, ref, 0.0);
+    const Observables b = observe(g, sim.box(), by_slot(c), sim.law().dt, 0.0);
     std::vector<double> fb;
     grain_forces(g, c, sim.law().dt, fb);
     for (auto& v : variants) {
       INFO("step " << step << ", threads " << v.threads << ", full regrouping forced: " << v.forced);
       Grains gv = sim.grains();
       Contacts cv = sim.contacts();
-      v.cl.work.always_regroup = v.forced;
-      const SolveStats st = solve_step(gv, cv, v.cl, sim.law(), sim.scene().solver, *v.team, live_gap);
+      v.work.active.always_regroup = v.forced;
+      const SolveStats st = solve_step(gv, cv, v.cl, v.work, sim.law(), sim.scene().solver, *v.team, live_gap);
       CHECK(gv.cx == g.cx);
       CHECK(gv.cy == g.cy);
       CHECK(gv.omega == g.omega);
@@ -332,7 +338,7 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
       test::check_same_solve_stats(st, ref);
       // Observables: sums over all contacts taken in one order (slots) for both, since only the
       // placement of whole clusters among the rows differs from the reference's.
-      const Observables a = observe(gv, sim.box(), by_slot(cv), sim.law().dt, st, 0.0);
+      const Observables a = observe(gv, sim.box(), by_slot(cv), sim.law().dt, 0.0);
       for (int p = 0; p < 2; ++p)
         for (int q = 0; q < 2; ++q) CHECK(a.stress[p][q] == b.stress[p][q]);
       CHECK(a.temperature == b.temperature);

@@ -4,7 +4,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "grancorr/sim/contacts.hpp"
+#include "detect/build_contacts.hpp"
+#include "solve/contact_law.hpp"
 #include "sim_test_util.hpp"
 
 using namespace grancorr::sim;

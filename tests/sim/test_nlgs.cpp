@@ -3,8 +3,9 @@
 #include <limits>
 #include <random>
 
-#include "grancorr/sim/nlgs.hpp"
 #include "sim_test_util.hpp"
+#include "solve/contact_law.hpp"
+#include "solve/nlgs.hpp"
 
 using namespace grancorr::sim;
 
@@ -150,9 +151,9 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
   }
 }
 
-#include "grancorr/sim/clusters.hpp"
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/sim/worker_team.hpp"
+#include "solve/solve_step.hpp"
 
 namespace {
 // A dense sheared flow (ν = 0.8) run for a while, then the next step's free flight and detection:
@@ -183,9 +184,10 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for
     g = g0;
     c = c0;
     Clusters cl;
+    StepSolveWork work;
     WorkerTeam team(threads);
     team.split.force(way);
-    const SolveStats st = solve_step(g, c, cl, sim.law(), sim.scene().solver, team);
+    const SolveStats st = solve_step(g, c, cl, work, sim.law(), sim.scene().solver, team);
     team_solves = team.split.samples(true);
     return st;
   };
@@ -223,12 +225,13 @@ TEST_CASE("over-relaxed frictionless sweeps converge to the Gauss-Seidel solutio
     g = g0;
     c = c0;
     Clusters cl;
+    StepSolveWork work;
     WorkerTeam team(1);
     SolverSettings set = sim.scene().solver;
     set.tolerance = 1e-11;
     set.max_iterations = 200000;
     set.relaxation = omega;
-    return solve_step(g, c, cl, sim.law(), set, team);
+    return solve_step(g, c, cl, work, sim.law(), set, team);
   };
   Grains g1, g2;
   Contacts c1, c2;
@@ -286,8 +289,9 @@ TEST_CASE("a compliant dense step ends at the solution of the compliant law", "[
   set.tolerance = 1e-11;
   set.max_iterations = 200000;
   Clusters cl;
+  StepSolveWork work;
   WorkerTeam team(1);
-  const SolveStats st = solve_step(g, c, cl, law, set, team);
+  const SolveStats st = solve_step(g, c, cl, work, law, set, team);
   REQUIRE(st.capped_clusters == 0);
   REQUIRE(static_cast<std::size_t>(st.largest_cluster) >= 200);
   double scale = 0.0, worst = 0.0, worst_gap_part = 0.0;

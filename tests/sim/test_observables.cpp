@@ -111,8 +111,7 @@ TEST_CASE("observe() equals the definitions evaluated term by term", "[sim][obse
   for (const bool spin : {false, true}) {
     const State s = make_state(spin ? 11 : 7, spin);
     REQUIRE(s.c.i.size() > 500);
-    const SolveStats solve;
-    const Observables o = observe(s.g, s.box, s.c, dt, solve, 0.0);
+    const Observables o = observe(s.g, s.box, s.c, dt, 0.0);
     const Brute b = brute(s, 0.0);
     for (int p = 0; p < 2; ++p)
       for (int q = 0; q < 2; ++q)  // off-diagonal sums may cancel: the margin is relative to the trace
@@ -130,10 +129,9 @@ TEST_CASE("observe() equals the definitions evaluated term by term", "[sim][obse
 TEST_CASE("observe()'s largest overlap: the start-of-step value when larger, 0 when nothing overlaps",
           "[sim][observables]") {
   State s = make_state(3, false);
-  const SolveStats solve;
   const double largest = brute(s, 0.0).max_overlap;
   // A larger start-of-step overlap is reported as it is (no candidate raises it).
-  CHECK(observe(s.g, s.box, s.c, dt, solve, 2.0 * largest).max_overlap == 2.0 * largest);
+  CHECK(observe(s.g, s.box, s.c, dt, 2.0 * largest).max_overlap == 2.0 * largest);
   // Grains shrunk until no candidate overlaps: the maximum of negative overlaps and +0 is +0.
   double shrink = 1.0;
   for (std::size_t k = 0; k < s.c.i.size(); ++k)
@@ -142,12 +140,12 @@ TEST_CASE("observe()'s largest overlap: the start-of-step value when larger, 0 w
                                    s.g.radius[static_cast<std::size_t>(s.c.j[k])]));
   for (auto& r : s.g.radius) r *= shrink;
   REQUIRE(brute(s, 0.0).max_overlap == 0.0);
-  const double o = observe(s.g, s.box, s.c, dt, solve, 0.0).max_overlap;
+  const double o = observe(s.g, s.box, s.c, dt, 0.0).max_overlap;
   CHECK(o == 0.0);
   CHECK(!std::signbit(o));
   // Two grains enlarged to overlap their neighbours: the same maximum as the brute force's.
   s.g.radius[static_cast<std::size_t>(s.c.i[0])] += 0.6 * s.c.dist[0];
   s.g.radius[static_cast<std::size_t>(s.c.j[0])] += 0.6 * s.c.dist[0];
-  CHECK(observe(s.g, s.box, s.c, dt, solve, 0.0).max_overlap == Approx(brute(s, 0.0).max_overlap).margin(overlap_margin));
+  CHECK(observe(s.g, s.box, s.c, dt, 0.0).max_overlap == Approx(brute(s, 0.0).max_overlap).margin(overlap_margin));
   CHECK(brute(s, 0.0).max_overlap > 0.0);
 }

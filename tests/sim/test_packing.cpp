@@ -2,7 +2,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "grancorr/sim/packing.hpp"
+#include "packing.hpp"
 #include "sim_test_util.hpp"
 
 using namespace grancorr::sim;

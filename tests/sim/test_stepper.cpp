@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "grancorr/sim/stepper.hpp"
+#include "solve/clusters.hpp"
 #include "sim_test_util.hpp"
 
 using namespace grancorr::sim;

@@ -13,7 +13,6 @@
 #include "grancorr/formats/lees_edwards.hpp"
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/grains.hpp"
-#include "grancorr/sim/nlgs.hpp"
 
 namespace grancorr::sim {
 
@@ -37,13 +36,15 @@ struct Observables {
   [[nodiscard]] double shear_stress() const noexcept { return -stress[0][1]; }
 };
 
+// The observables of a state and its step's contacts (max_overlap_start: the largest overlap of
+// the listed pairs at the step's start); the solver's figures are left 0 (Simulation fills them).
 // touched: scratch of N flags (reused across calls).
 Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const Contacts& c, double dt,
-                    const SolveStats& solve, double max_overlap_start, std::vector<unsigned char>& touched);
+                    double max_overlap_start, std::vector<unsigned char>& touched);
 inline Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const Contacts& c, double dt,
-                           const SolveStats& solve, double max_overlap_start) {
+                           double max_overlap_start) {
   std::vector<unsigned char> touched;
-  return observe(g, box, c, dt, solve, max_overlap_start, touched);
+  return observe(g, box, c, dt, max_overlap_start, touched);
 }
 
 // Total contact force on each grain during the step, 2N values (x, y), F = P/dt.

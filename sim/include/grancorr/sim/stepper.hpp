@@ -13,23 +13,32 @@
 #include <vector>
 
 #include "grancorr/formats/lees_edwards.hpp"
-#include "grancorr/sim/cell_list.hpp"
-#include "grancorr/sim/clusters.hpp"
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/grains.hpp"
 #include "grancorr/sim/observables.hpp"
-#include "grancorr/sim/packing.hpp"
 #include "grancorr/sim/scene.hpp"
 #include "grancorr/sim/worker_team.hpp"
 
 namespace grancorr::sim {
 
+// The library's own state of a run (Verlet list, working memory, clusters, solver figures):
+// sim/src/simulation_state.hpp. Its types are named here only, so the accessors below that
+// return them serve the library and its tests, which include the private headers.
+struct SimulationState;
+struct NeighbourList;
+struct Clusters;
+struct PackingStats;
+
 class Simulation {
  public:
-  // Validates and resolves the scene, then builds the initial state (packing.hpp).
+  // Validates and resolves the scene, then builds the initial state (sim/README-physics.md,
+  // "Initial state").
   explicit Simulation(const Scene& scene);
   // Starts from a given state (tests, checkpoints): grains and box as given.
   Simulation(const Scene& scene, Grains grains, formats::LeesEdwardsBox box);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
 
   void step();
   void run(std::int64_t steps) {
@@ -51,15 +60,18 @@ class Simulation {
   [[nodiscard]] const Grains& grains() const noexcept { return g_; }
   [[nodiscard]] Grains& grains() noexcept { return g_; }
   [[nodiscard]] const formats::LeesEdwardsBox& box() const noexcept { return box_; }
+  // The last step's candidate contacts (their impulses: the step's solution).
   [[nodiscard]] const Contacts& contacts() const noexcept { return c_; }
-  [[nodiscard]] const Clusters& clusters() const noexcept { return cl_; }
+  // The last step's clusters (library and tests: solve/clusters.hpp).
+  [[nodiscard]] const Clusters& clusters() const noexcept;
   // The observables at the end of the last step (computed on the first call after a step).
   [[nodiscard]] const Observables& observables() const {
     if (obs_step_ != step_) observe_now();
     return obs_;
   }
-  [[nodiscard]] const NeighbourList& neighbours() const noexcept { return nl_; }
-  [[nodiscard]] NeighbourList& neighbours() noexcept { return nl_; }
+  // The Verlet list with its warm-start impulses (library and tests: detect/cell_list.hpp).
+  [[nodiscard]] const NeighbourList& neighbours() const noexcept;
+  [[nodiscard]] NeighbourList& neighbours() noexcept;
   [[nodiscard]] std::int64_t step_count() const noexcept { return step_; }
   [[nodiscard]] double time() const noexcept { return static_cast<double>(step_) * law_.dt; }
   [[nodiscard]] double strain() const noexcept { return scene_.shear_rate * time(); }
@@ -67,7 +79,8 @@ class Simulation {
   // Steps whose solve hit the iteration cap since the last recorded frame (mark_recorded()).
   [[nodiscard]] std::int64_t capped_steps_since_record() const noexcept { return capped_since_record_; }
   void mark_recorded() noexcept { capped_since_record_ = 0; }
-  [[nodiscard]] const PackingStats& packing() const noexcept { return packing_; }
+  // What the initial packing achieved (library and tests: packing.hpp).
+  [[nodiscard]] const PackingStats& packing() const noexcept;
   [[nodiscard]] double alert() const noexcept { return alert_; }
   // The run's worker threads (scene.threads) and their measured split choice.
   [[nodiscard]] WorkerTeam& team() noexcept { return *team_; }
@@ -90,15 +103,11 @@ class Simulation {
   ContactLaw law_;
   formats::LeesEdwardsBox box_;
   Grains g_;
-  NeighbourList nl_;
   Contacts c_;
-  ContactScratch contact_scratch_;  // build_contacts' working memory
-  Clusters cl_;
-  SolveStats stats_;
+  std::unique_ptr<SimulationState> state_;
   mutable Observables obs_;
   mutable std::int64_t obs_step_ = -1;        // the step obs_ belongs to
   mutable std::vector<unsigned char> touched_;  // observe's scratch
-  PackingStats packing_;
   double d_max_ = 0.0;
   double alert_ = 0.0;
   double overlap_start_ = 0.0;

@@ -1,104 +1,14 @@
-#include "grancorr/sim/contacts.hpp"
-
-#include "branch_free.hpp"
+#include "detect/build_contacts.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
 
+#include "solve/contact_law.hpp"
+
 namespace grancorr::sim {
-
-void Contacts::clear() {
-  for_each_column([](auto& v) { v.clear(); });
-}
-
-void Contacts::reserve(std::size_t k) {
-  for_each_column([k](auto& v) { v.reserve(k); });
-}
-
-namespace {
-template <class T>
-std::array<std::vector<T>, Contacts::kGatherBlock>& buffers_of(Contacts::RowScratch& s) {
-  if constexpr (std::is_same_v<T, double>) return s.reals;
-  else return s.ints;
-}
-
-// Gathers rows [0, m) of the nb ≤ kGatherBlock columns by idx into the buffers (later rows
-// copied), then swaps each column with its buffer: the old column becomes a buffer for the next
-// block.
-template <class T>
-void gather_block(std::vector<T>* const* columns, std::size_t nb,
-                  std::array<std::vector<T>, Contacts::kGatherBlock>& buffers, const std::int32_t* __restrict idx,
-                  std::size_t m) {
-  constexpr std::size_t kBlock = Contacts::kGatherBlock;
-  static_assert(kBlock == 4, "the full-block loop below gathers four columns");
-  const T* in[kBlock] = {};
-  T* out[kBlock] = {};
-  for (std::size_t b = 0; b < nb; ++b) {
-    std::vector<T>& v = *columns[b];
-    std::vector<T>& buf = buffers[b];
-    buf.resize(v.size());
-    std::copy(v.begin() + static_cast<std::ptrdiff_t>(m), v.end(), buf.begin() + static_cast<std::ptrdiff_t>(m));
-    in[b] = v.data();
-    out[b] = buf.data();
-  }
-  if (nb == kBlock) {
-    for (std::size_t r = 0; r < m; ++r) {
-      const auto k = static_cast<std::size_t>(idx[r]);
-      out[0][r] = in[0][k];
-      out[1][r] = in[1][k];
-      out[2][r] = in[2][k];
-      out[3][r] = in[3][k];
-    }
-  } else {
-    for (std::size_t b = 0; b < nb; ++b)
-      for (std::size_t r = 0; r < m; ++r) out[b][r] = in[b][static_cast<std::size_t>(idx[r])];
-  }
-  for (std::size_t b = 0; b < nb; ++b) columns[b]->swap(buffers[b]);
-}
-}  // namespace
-
-void Contacts::permute(const std::vector<std::int32_t>& order, RowScratch& scratch) {
-  // Four columns of a type per pass over `order`: each index is read once for the four, and their
-  // loads are independent (one column per pass was bound by one gather at a time; measured ~1.5–2×
-  // faster for the 19 columns). Each column is gathered into one of the scratch's buffers of its
-  // type, which then becomes the column. The columns are collected per type in for_each_column's
-  // order into fixed arrays, a block gathered as soon as it is full and the rest at the end (the
-  // same blocks as collecting all columns first, without building lists per call).
-  const std::size_t m = order.size();
-  const std::int32_t* idx = order.data();
-  std::array<std::vector<std::int32_t>*, kGatherBlock> ints{};
-  std::array<std::vector<double>*, kGatherBlock> reals{};
-  std::size_t n_ints = 0, n_reals = 0;
-  auto add = [&](auto& pending, std::size_t& n, auto& v) {
-    pending[n++] = &v;
-    if (n == kGatherBlock) {
-      gather_block(pending.data(), n, buffers_of<typename std::decay_t<decltype(v)>::value_type>(scratch), idx, m);
-      n = 0;
-    }
-  };
-  for_each_column([&](auto& v) {
-    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, double>) add(reals, n_reals, v);
-    else add(ints, n_ints, v);
-  });
-  if (n_ints > 0) gather_block(ints.data(), n_ints, scratch.ints, idx, m);
-  if (n_reals > 0) gather_block(reals.data(), n_reals, scratch.reals, idx, m);
-}
-
-void Contacts::move_rows(const std::vector<std::int32_t>& dst, const std::vector<std::int32_t>& src,
-                         RowScratch& scratch) {
-  const std::size_t m = dst.size();
-  for_each_column([&](auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    std::vector<T>& tmp = buffers_of<T>(scratch)[0];
-    tmp.resize(m);
-    for (std::size_t q = 0; q < m; ++q) tmp[q] = v[static_cast<std::size_t>(src[q])];
-    for (std::size_t q = 0; q < m; ++q) v[static_cast<std::size_t>(dst[q])] = tmp[q];
-  });
-}
 
 namespace {
 // The geometry of every listed pair: separation, |d| and gap (pass 1 of build_contacts).
@@ -158,9 +68,7 @@ double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const
       // across the boundary gains −kγ̇Ly x̂, and y_j − kLy − y_i = d_y).
       const double ux = g.cx[b] - g.cx[a] + law.shear_rate * dy, uy = g.cy[b] - g.cy[a];
       const double un = ux * nx + uy * ny;
-      const bool impacting = gap + dt * un <= 0.0;
-      // Impacting or not follows no pattern: without a branch (branch_free.hpp).
-      const double tn = select(impacting, std::max(-e * un, -gap / dt), -gap / dt);
+      const double tn = normal_target(normal_targets(gap, un, e, dt));
       const double wn = g.inv_mass[a] + g.inv_mass[b];
       out.i[r] = static_cast<std::int32_t>(a);
       out.j[r] = static_cast<std::int32_t>(b);

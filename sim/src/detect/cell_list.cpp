@@ -1,4 +1,4 @@
-#include "grancorr/sim/cell_list.hpp"
+#include "detect/cell_list.hpp"
 
 #include <algorithm>
 #include <cmath>
