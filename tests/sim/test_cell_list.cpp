@@ -123,7 +123,7 @@ TEST_CASE("the Lees-Edwards offset stays exact over very many steps", "[sim][cel
 }
 
 TEST_CASE("build_contacts into a used Contacts gives exactly the rows of a fresh one", "[sim][cell_list][contacts]") {
-  // build_contacts resizes the columns of the last step instead of clearing them (contacts.cpp):
+  // build_contacts resizes the columns of the last step instead of clearing them (detect/build_contacts.cpp):
   // every row must still be rewritten, whatever the last step left (more rows, fewer, permuted).
   LeesEdwardsBox box{37.3, 29.1, 0.0};
   box.offset = box.wrap_offset(0.37 * box.Lx);

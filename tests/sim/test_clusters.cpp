@@ -44,7 +44,7 @@ TEST_CASE("clusters are the connected components, contiguous, sharing no grain",
 TEST_CASE("clusters of a dense flow share no grain and are each connected; the law holds on every candidate",
           "[sim][clusters]") {
   // ν = 0.78: clusters and isolated pairs; ν = 0.82: a network, so that near contacts join the
-  // first round (clusters.hpp, solve_step).
+  // first round (solve/solve_step.hpp).
   const double nu = GENERATE(0.78, 0.82);
   INFO("nu = " << nu);
   Scene s;
@@ -125,7 +125,7 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
 namespace {
 // Today's algorithm before the incremental rounds, as the reference: every round regroups all
 // live contacts (stable by current position, the joined ones after) and permutes every row. The
-// network rule of solve_step (clusters.hpp) is a join before the first solve. `extended` tells
+// network rule of solve_step (solve/solve_step.hpp) is a join before the first solve. `extended` tells
 // whether it applied.
 SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
                              WorkerTeam& team, double live_gap, bool& extended) {
@@ -277,7 +277,7 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   // exactly. The flow itself goes on with the simulation's own solve (2 threads).
   const double nu = GENERATE(0.8, 0.83);
   const double mu = GENERATE(0.0, 0.3);
-  // 0: without the network rule (clusters.hpp, solve_step); 0.5: the stepper's near distance.
+  // 0: without the network rule (solve/solve_step.hpp); 0.5: the stepper's near distance.
   const double live_alert = GENERATE(0.0, 0.5);
   INFO("nu = " << nu << ", mu = " << mu << ", live gap " << live_alert << " x alert");
   Scene s;

@@ -1,4 +1,4 @@
-// The discrete contact law of contacts.hpp, case by case, on a hand-made pair: which pairs enter
+// The discrete contact law of solve/contact_law.hpp, case by case, on a hand-made pair: which pairs enter
 // the step's problem, which are impacting, their normal and tangential targets, frames, lever
 // arms, Delassus diagonal and warm starts, each against a value computed here from the geometry.
 #include <catch2/catch.hpp>

@@ -277,7 +277,7 @@ TEST_CASE("the compliant normal local solve satisfies its law; eta = 0 is the ri
 
 TEST_CASE("a compliant dense step ends at the solution of the compliant law", "[sim][nlgs]") {
   // Brute-force check of every contact after a tight solve with η = 0.05: 0 ≤ P_n ⊥ u⁺_n −
-  // max(τ_imp, τ_gap − η W_nn P_n) ≥ 0 (and |P_t| ≤ μ P_n), the law of contacts.hpp.
+  // max(τ_imp, τ_gap − η W_nn P_n) ≥ 0 (and |P_t| ≤ μ P_n), the law of solve/contact_law.hpp.
   const double mu = GENERATE(0.0, 0.3);
   INFO("mu = " << mu);
   Simulation sim = dense_state_before_solve(1600, mu, 5);

@@ -51,7 +51,7 @@ TEST_CASE("packing reaches exactly nu without overlap, up to 0.84 with the paper
       CHECK(gap > 0.0);  // strictly non-overlapping
     } else {
       // Very near jamming the final projection may stop with overlaps ≤ 10⁻³ of the pair
-      // distance (packing.hpp); it must be reported, and no larger.
+      // distance (sim/src/packing.hpp); it must be reported, and no larger.
       CHECK(gap > -1.01e-3 * (s.diameter_mean + s.diameter_halfwidth));
       CHECK(st.max_overlap == Approx(std::max(0.0, -gap)).margin(1e-15));
     }

@@ -295,7 +295,7 @@ TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded,
   INFO("max overlap " << r.max_overlap << ", max T " << r.max_T << ", max p " << r.max_p << ", capped steps "
                       << r.capped_steps << ", max residual " << r.max_res);
   // Measured over these steps: overlap 0.026 σ (0.012 σ in the short sanitizer run), T 53, p 7.6·10⁵,
-  // 13 capped steps of 250 (3 of 50); with the network rule (clusters.hpp; same run by grancorr-sim,
+  // 13 capped steps of 250 (3 of 50); with the network rule (solve/solve_step.hpp; same run by grancorr-sim,
   // 5c180e1): overlap 0.027 σ, T 50, p 1.8·10⁵, 9 capped steps. The bounds leave a factor ~2 for
   // other compilers' rounding and still fail on the rigid run by one to three orders of magnitude.
   CHECK(r.max_overlap < 0.05 * s.diameter_mean);
