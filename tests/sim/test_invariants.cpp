@@ -36,6 +36,14 @@ Contacts contacts_of(const std::vector<std::pair<int, int>>& edges) {
 }
 }  // namespace
 
+TEST_CASE("GRANCORR_ASSERT checks in debug and sanitize builds, not in release", "[sim][invariants]") {
+#if !defined(NDEBUG) || defined(__SANITIZE_ADDRESS__)
+  CHECK(grancorr::support::asserts_enabled);
+#else
+  CHECK_FALSE(grancorr::support::asserts_enabled);
+#endif
+}
+
 TEST_CASE("valid_offsets: CSR offsets from 0, non-decreasing, ending at the row count", "[sim][invariants]") {
   CHECK(valid_offsets(Ints{0, 2, 2, 5}, 5));
   CHECK(valid_offsets(Ints{0}, 0));
