@@ -11,7 +11,7 @@ packages=(
   libopenmpi-dev openmpi-bin
 )
 # Tools the tests use to check that other readers open our files.
-test_packages=(hdf5-tools python3-h5py)
+test_packages=(hdf5-tools python3-h5py clang-format clang-tidy)
 
 want=("${packages[@]}")
 if [[ "${1:-}" == "--with-tests" ]]; then

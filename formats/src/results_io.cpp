@@ -37,7 +37,7 @@ Handle In::open_typed(const std::string& dataset, H5T_class_t cls, const char* e
 }
 
 Shape In::checked_shape(hid_t d, const std::string& dataset, const Shape* expect) const {
-  const Shape s = h5::shape(ctx_, d, dataset);
+  Shape s = h5::shape(ctx_, d, dataset);
   if (expect ? s != *expect : s.size() != 1)
     fail(dataset, "expected shape " + (expect ? shape_text(*expect) : std::string("[n]")) + ", found " + shape_text(s));
   return s;
