@@ -31,8 +31,7 @@ add_library(grancorr_analyze
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
   src/pictures/batch_plots.cpp
-  # parallel/: helper threads and the MPI world
-  src/parallel/helper_threads.cpp
+  # parallel/: the MPI world
   src/parallel/mpi_world.cpp
   # interim: read by batch/ until the results contract lives in formats/
   src/cli/command_support.cpp

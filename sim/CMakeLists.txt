@@ -6,7 +6,6 @@ add_library(grancorr_sim
   src/contacts.cpp
   src/nlgs.cpp
   src/clusters.cpp
-  src/worker_team.cpp
   src/stepper.cpp
   src/observables.cpp
   src/recorder.cpp

@@ -17,6 +17,7 @@ function(grancorr_add_test name)
 endfunction()
 
 add_subdirectory(formats)
+add_subdirectory(support)
 add_subdirectory(sim)
 add_subdirectory(analyze)
 add_subdirectory(integration)

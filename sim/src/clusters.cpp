@@ -9,7 +9,7 @@
 #include <numeric>
 #include <vector>
 
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 #include "branch_free.hpp"
 
 namespace grancorr::sim {
@@ -183,7 +183,7 @@ constexpr std::size_t kSerialContacts = 256;
 // for what is order-dependent (the measured split choice; results are not).
 // scratch[t] is thread t's solve scratch (grown here to the team's size).
 SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std::int32_t, std::int32_t>>& ranges,
-                        const ContactLaw& law, const SolverSettings& settings, WorkerTeam& team, bool apply_warm,
+                        const ContactLaw& law, const SolverSettings& settings, support::WorkerTeam& team, bool apply_warm,
                         std::vector<SolveScratch>& scratch) {
   if (scratch.size() < static_cast<std::size_t>(team.size())) scratch.resize(static_cast<std::size_t>(team.size()));
   const bool fric = law.frictional();
@@ -192,7 +192,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
     return teamwork && static_cast<std::size_t>(ranges[q].second - ranges[q].first) >= kTeamClusterContacts;
   };
   // On thread t (0: the caller; a whole team shares the caller's scratch).
-  auto solve_one = [&](std::size_t q, SolveStats& st, int t, WorkerTeam* whole) {
+  auto solve_one = [&](std::size_t q, SolveStats& st, int t, support::WorkerTeam* whole) {
     const auto first = static_cast<std::size_t>(ranges[q].first), last = static_cast<std::size_t>(ranges[q].second);
     if (last - first == 1 && (apply_warm || c.pn[first] == 0.0)) {
       // Isolated pair: the local solve is the exact solution of the cluster (closed form).
@@ -282,7 +282,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
 }  // namespace
 
 SolveStats solve_clusters(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, WorkerTeam& team, bool apply_warm, std::int32_t only_round) {
+                          const SolverSettings& settings, support::WorkerTeam& team, bool apply_warm, std::int32_t only_round) {
   std::vector<std::pair<std::int32_t, std::int32_t>> ranges;
   for (std::size_t q = 0; q < cl.count(); ++q) {
     const std::int32_t first = cl.start[q], last = cl.start[q + 1];
@@ -768,7 +768,7 @@ class ActiveSet {
 }  // namespace
 
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                      WorkerTeam& team, double live_gap) {
+                      support::WorkerTeam& team, double live_gap) {
   const std::size_t n = c.size();
   ActiveSetWork& w = cl.work;
   ActiveSet set(g, c, w);

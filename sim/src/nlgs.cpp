@@ -1,6 +1,6 @@
 #include "grancorr/sim/nlgs.hpp"
 
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 #include "branch_free.hpp"
 
 #include <algorithm>
@@ -540,7 +540,7 @@ void unpack(PackedScratch& w, Grains& g, Contacts& c, std::size_t first) {
 // shares by every thread of the team (residual(k0, k1) of rows [k0, k1)) and combined by max
 // (exact in any order; std::max(acc, x) from 0 skips a NaN the same way whatever the split).
 template <class ResidualRange>
-Residual residual_team(PackedScratch& w, std::size_t m, WorkerTeam* team, int t, ResidualRange residual) {
+Residual residual_team(PackedScratch& w, std::size_t m, support::WorkerTeam* team, int t, ResidualRange residual) {
   const int T = team ? team->size() : 1;
   const std::size_t k0 = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
   const std::size_t k1 = m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
@@ -568,7 +568,7 @@ Residual residual_team(PackedScratch& w, std::size_t m, WorkerTeam* team, int t,
 // a barrier).
 template <class SweepPart, class ResidualRange, class CappedSums>
 SolveStats iterate_parts(PackedScratch& w, std::size_t m, const ContactLaw& law, const SolverSettings& settings,
-                         WorkerTeam* team, int t, SweepPart sweep_part, ResidualRange residual,
+                         support::WorkerTeam* team, int t, SweepPart sweep_part, ResidualRange residual,
                          CappedSums capped_sums) {
   const int T = team ? team->size() : 1;
   SolveStats st;
@@ -617,7 +617,7 @@ SolveStats iterate_parts(PackedScratch& w, std::size_t m, const ContactLaw& law,
 
 // Runs iterate(team, t) on every thread of the team (or once without one); returns thread 0's.
 template <class Iterate>
-SolveStats on_team(PackedScratch& w, WorkerTeam* team, Iterate iterate) {
+SolveStats on_team(PackedScratch& w, support::WorkerTeam* team, Iterate iterate) {
   if (!team || team->size() == 1) return iterate(nullptr, 0);
   SolveStats st;
   w.res_part.assign(static_cast<std::size_t>(team->size()), Residual{});
@@ -629,12 +629,12 @@ SolveStats on_team(PackedScratch& w, WorkerTeam* team, Iterate iterate) {
 }
 
 SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                        const SolverSettings& settings, PackedScratch& w, WorkerTeam* team, bool apply_warm) {
+                        const SolverSettings& settings, PackedScratch& w, support::WorkerTeam* team, bool apply_warm) {
   pack(w, g, c, first, last, law, apply_warm);
   const std::size_t m = w.pc.size();
   const double dt = law.dt, eta = law.compliance;
   const bool compliant = eta > 0.0;
-  const SolveStats st = on_team(w, team, [&](WorkerTeam* tm, int t) {
+  const SolveStats st = on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
         [&](int p) {
@@ -665,7 +665,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
 // Frictional clusters of ≥ kTeamClusterContacts contacts: the same bands and seam (band_order),
 // swept in place over the contact rows (no packed copy; within a part, contact order).
 SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                                const SolverSettings& settings, PackedScratch& w, WorkerTeam* team) {
+                                const SolverSettings& settings, PackedScratch& w, support::WorkerTeam* team) {
   band_order(w, g, c, first, last);
   const std::size_t m = last - first;
   for (int p = 0, r = 0; p <= kParts; ++p) {
@@ -674,7 +674,7 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
   }
   w.part_begin[kParts] = m;
   const std::int32_t* rows = w.order.data();
-  return on_team(w, team, [&](WorkerTeam* tm, int t) {
+  return on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
         [&](int p) {
@@ -698,7 +698,7 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
 }  // namespace
 
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, SolveScratch& scratch, WorkerTeam* team,
+                         const SolverSettings& settings, SolveScratch& scratch, support::WorkerTeam* team,
                          bool apply_warm) {
   const bool large = last - first >= kTeamClusterContacts;
   if (!law.frictional() && last - first >= 16)

@@ -28,7 +28,7 @@ void Simulation::init() {
   law_.overlap_tolerance = scene_.solver.overlap_tolerance * scene_.diameter_mean;
   law_.compliance = scene_.solver.compliance;
   nl_.skin = *scene_.skin;
-  team_ = std::make_unique<WorkerTeam>(scene_.threads);
+  team_ = std::make_unique<support::WorkerTeam>(scene_.threads);
   d_max_ = 2.0 * (g_.size() ? *std::max_element(g_.radius.begin(), g_.radius.end()) : 0.0);
 }
 
@@ -37,7 +37,7 @@ void Simulation::set_threads(int threads) {
   s.threads = threads;
   validate(s);
   scene_.threads = threads;
-  team_ = std::make_unique<WorkerTeam>(threads);
+  team_ = std::make_unique<support::WorkerTeam>(threads);
 }
 
 void Simulation::step() {

@@ -24,8 +24,8 @@ grancorr_add_test(test_analyze_batch SOURCES batch/test_batch_state_diagram.cpp 
 grancorr_add_test(test_analyze_pictures
   SOURCES pictures/test_snapshot.cpp pictures/test_figure.cpp pictures/test_batch_plots.cpp
   LIBS grancorr_analyze PkgConfig::CAIRO)
-# Helper threads, and the MPI world's collectives under mpirun when built with MPI.
-grancorr_add_test(test_analyze_parallel SOURCES parallel/test_helper_threads.cpp parallel/test_mpi_world.cpp
+# The MPI world's collectives under mpirun when built with MPI.
+grancorr_add_test(test_analyze_parallel SOURCES parallel/test_mpi_world.cpp
                   LIBS grancorr_analyze)
 if(GRANCORR_WITH_MPI)
   add_executable(grancorr-mpi-world-probe parallel/mpi_world_probe.cpp)

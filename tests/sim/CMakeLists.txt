@@ -5,7 +5,6 @@ grancorr_add_test(test_sim_cell_list SOURCES test_cell_list.cpp LIBS grancorr_si
 grancorr_add_test(test_sim_contacts SOURCES test_contacts.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_nlgs SOURCES test_nlgs.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_clusters SOURCES test_clusters.cpp LIBS grancorr_sim)
-grancorr_add_test(test_sim_worker_team SOURCES test_worker_team.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_observables SOURCES test_observables.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_stepper SOURCES test_stepper.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_kinetic_theory SOURCES test_kinetic_theory.cpp LIBS grancorr_sim)

@@ -124,7 +124,7 @@ namespace {
 // network rule of solve_step (clusters.hpp) is a join before the first solve. `extended` tells
 // whether it applied.
 SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                             WorkerTeam& team, double live_gap, bool& extended) {
+                             grancorr::support::WorkerTeam& team, double live_gap, bool& extended) {
   const std::size_t n = c.size();
   std::vector<std::int32_t> order;
   for (std::size_t k = 0; k < n; ++k) {
@@ -291,12 +291,12 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
     int threads;
     bool forced;
     Clusters cl;
-    std::unique_ptr<WorkerTeam> team;
+    std::unique_ptr<grancorr::support::WorkerTeam> team;
   };
   std::vector<Variant> variants;
   for (const int threads : {1, 2})
-    for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, std::make_unique<WorkerTeam>(threads)});
-  WorkerTeam team(1);
+    for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, std::make_unique<grancorr::support::WorkerTeam>(threads)});
+  grancorr::support::WorkerTeam team(1);
   std::int64_t most_rounds = 0;
   int extended_steps = 0;
   // 4 under the sanitizers: 2 steps of the 300-grain flow at 0.83 had at most 2 rounds (after the

@@ -152,7 +152,7 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
 
 #include "grancorr/sim/clusters.hpp"
 #include "grancorr/sim/stepper.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace {
 // A dense sheared flow (ν = 0.8) run for a while, then the next step's free flight and detection:
@@ -183,7 +183,7 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for
     g = g0;
     c = c0;
     Clusters cl;
-    WorkerTeam team(threads);
+    grancorr::support::WorkerTeam team(threads);
     team.split.force(way);
     const SolveStats st = solve_step(g, c, cl, sim.law(), sim.scene().solver, team);
     team_solves = team.split.samples(true);
@@ -223,7 +223,7 @@ TEST_CASE("over-relaxed frictionless sweeps converge to the Gauss-Seidel solutio
     g = g0;
     c = c0;
     Clusters cl;
-    WorkerTeam team(1);
+    grancorr::support::WorkerTeam team(1);
     SolverSettings set = sim.scene().solver;
     set.tolerance = 1e-11;
     set.max_iterations = 200000;
@@ -286,7 +286,7 @@ TEST_CASE("a compliant dense step ends at the solution of the compliant law", "[
   set.tolerance = 1e-11;
   set.max_iterations = 200000;
   Clusters cl;
-  WorkerTeam team(1);
+  grancorr::support::WorkerTeam team(1);
   const SolveStats st = solve_step(g, c, cl, law, set, team);
   REQUIRE(st.capped_clusters == 0);
   REQUIRE(static_cast<std::size_t>(st.largest_cluster) >= 200);

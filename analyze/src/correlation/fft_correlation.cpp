@@ -14,9 +14,9 @@
 
 #include <fmt/format.h>
 
-#include "grancorr/analyze/parallel/helper_threads.hpp"
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::analyze {
 
@@ -175,12 +175,12 @@ inline double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
 
 // Runs fn(t) for t = 0 … n−1 on the correlator's kept threads (made at the first parallel stage).
 template <class F>
-void parallel(std::unique_ptr<HelperThreads>& pool, int T, int n, F&& fn) {
+void parallel(std::unique_ptr<support::WorkerTeam>& pool, int T, int n, F&& fn) {
   if (n <= 1) {
     fn(0);
     return;
   }
-  if (!pool) pool = std::make_unique<HelperThreads>(T);
+  if (!pool) pool = std::make_unique<support::WorkerTeam>(T);
   pool->run([&](int t) {
     if (t < n) fn(t);
   });
@@ -224,7 +224,7 @@ struct FftCorrelator::Impl {
   StructureFactorBinning skb;
   double sk_D = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::int32_t> mode_bin;
-  std::unique_ptr<HelperThreads> pool;  // ≤ T threads for the stages of compute()
+  std::unique_ptr<support::WorkerTeam> pool;  // ≤ T threads for the stages of compute()
 
   ~Impl() {
     for (auto* r : real) fftw_free(r);

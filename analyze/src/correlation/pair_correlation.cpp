@@ -553,7 +553,7 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   if (T == 1) {
     work(0);
   } else {
-    if (!helpers_) helpers_ = std::make_unique<HelperThreads>(threads_);
+    if (!helpers_) helpers_ = std::make_unique<support::WorkerTeam>(threads_);
     helpers_->run(work);
   }
   const auto t_joined = std::chrono::steady_clock::now();

@@ -2,6 +2,7 @@
 // method per assignment scheme, and the structure factor.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -299,5 +300,30 @@ TEST_CASE("fft: block means of S(k) over the correlation's blocks average back t
     for (std::size_t g = 0; g < G; ++g) var += (loo[g] - mean) * (loo[g] - mean);
     var *= static_cast<double>(G - 1) / static_cast<double>(G);
     CHECK(s.S_err[ik] == Approx(std::sqrt(var)).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("fft: two threads give the one-thread histogram bit for bit, frame after frame", "[corr][fft][threads]") {
+  // Every stage splits whole fields or whole rows of modes over the threads, and each mode's value
+  // does not depend on which thread computed it: the histograms must agree exactly, also when
+  // the kept threads are reused over several frames (with and without interlacing).
+  const auto b = CorrelationBinning::make(8.0, 0.4, 4);
+  for (bool interlace : {false, true}) {
+    FftOptions o1;
+    o1.grid = 64;
+    o1.interlace = interlace;
+    o1.threads = 1;
+    FftOptions o2 = o1;
+    o2.threads = 2;
+    FftCorrelator one(b, o1), two(b, o2);
+    for (int t = 0; t < 4; ++t) {
+      const auto f = grancorr::test::random_frame(300, 24.0, 20.0, 3.0 + 2.1 * t, 7 + static_cast<std::uint64_t>(t));
+      FrameHistogram h1, h2;
+      one.compute(f, h1);
+      two.compute(f, h2);
+      REQUIRE(h1.pair_sum.size() == h2.pair_sum.size());
+      CHECK(std::memcmp(h1.pair_sum.data(), h2.pair_sum.data(), h1.pair_sum.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(h1.pair_count.data(), h2.pair_count.data(), h1.pair_count.size() * sizeof(double)) == 0);
+    }
   }
 }

@@ -10,7 +10,7 @@
 
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/nlgs.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::sim {
 
@@ -69,7 +69,7 @@ inline void group_clusters(std::size_t n_grains, Contacts& c, Clusters& out) {
 // they are assumed to be in the velocities already. The result is the same for any team size.
 // Only the solve scratch in cl.work is changed.
 SolveStats solve_clusters(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, WorkerTeam& team, bool apply_warm = true,
+                          const SolverSettings& settings, support::WorkerTeam& team, bool apply_warm = true,
                           std::int32_t only_round = -1);
 
 // The step's whole solve with an active set: contacts that can act on their own (impacting, or
@@ -93,7 +93,7 @@ SolveStats solve_clusters(Grains& g, Contacts& c, Clusters& cl, const ContactLaw
 // clusters, and each dormant contact as a range of its own (dormant rows may lie between
 // clusters). The scratch in cl.work is kept for the next step.
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                      WorkerTeam& team, double live_gap = 0.0);
+                      support::WorkerTeam& team, double live_gap = 0.0);
 
 // Contacts of a first-round cluster from which solve_step treats the flow as a network (above).
 inline constexpr std::int32_t kNetworkContacts = 256;

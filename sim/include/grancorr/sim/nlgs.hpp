@@ -24,6 +24,10 @@
 #include "grancorr/sim/grains.hpp"
 #include "grancorr/sim/scene.hpp"
 
+namespace grancorr::support {
+class WorkerTeam;
+}
+
 namespace grancorr::sim {
 
 struct SolveStats {
@@ -57,8 +61,6 @@ LocalImpulse local_solve(const Contacts& c, std::size_t k, const ContactLaw& law
 // Applies the warm-start impulses of contacts [first, last) to the grain velocities.
 void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std::size_t last, bool frictional);
 
-class WorkerTeam;
-
 // Clusters of at least this many contacts are cut into two bands of grains and a seam (nlgs.cpp);
 // with a team, two threads sweep the bands at once, then one the seam, with a barrier between
 // (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
@@ -90,7 +92,7 @@ class SolveScratch {
 // for bit the same as without: the bands share no grain, and the norms are summed per band and
 // seam, combined in a fixed order, whatever the team size.
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, SolveScratch& scratch, WorkerTeam* team = nullptr,
+                         const SolverSettings& settings, SolveScratch& scratch, support::WorkerTeam* team = nullptr,
                          bool apply_warm = false);
 
 }  // namespace grancorr::sim

@@ -20,7 +20,7 @@
 #include "grancorr/sim/observables.hpp"
 #include "grancorr/sim/packing.hpp"
 #include "grancorr/sim/scene.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::sim {
 
@@ -70,7 +70,7 @@ class Simulation {
   [[nodiscard]] const PackingStats& packing() const noexcept { return packing_; }
   [[nodiscard]] double alert() const noexcept { return alert_; }
   // The run's worker threads (scene.threads) and their measured split choice.
-  [[nodiscard]] WorkerTeam& team() noexcept { return *team_; }
+  [[nodiscard]] support::WorkerTeam& team() noexcept { return *team_; }
   // Another worker count from here on (a resumed run on another machine): the trajectory is the
   // same for any count (tested), so only the speed changes.
   void set_threads(int threads);
@@ -105,7 +105,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t capped_total_ = 0;
   std::int64_t capped_since_record_ = 0;
-  std::unique_ptr<WorkerTeam> team_;  // scene.threads workers, kept for the whole run
+  std::unique_ptr<support::WorkerTeam> team_;  // scene.threads workers, kept for the whole run
 };
 
 }  // namespace grancorr::sim

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "grancorr/analyze/correlation/correlation_result.hpp"
-#include "grancorr/analyze/parallel/helper_threads.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::analyze {
 
@@ -98,7 +98,7 @@ class DirectCorrelator {
   std::vector<double> X_, Y_, FX_, FY_, s1_, s2_, row_dlo_, row_dhi_;
   std::vector<std::int32_t> cell_start_, cell_of_, row_of_, col_of_, fill_;
   std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
-  std::unique_ptr<HelperThreads> helpers_;  // made at the first frame that uses more than one thread
+  std::unique_ptr<support::WorkerTeam> helpers_;  // made at the first frame that uses more than one thread
 };
 
 // The O(N²) reference: every unordered pair at its box.shortest_image() separation.

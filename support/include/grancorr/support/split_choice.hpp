@@ -1,20 +1,20 @@
 #pragma once
-// How a large frictionless cluster is solved on a team of threads: by the whole team at once (its
-// two bands in parallel, nlgs.hpp) or by one thread while the others take the small clusters.
-// Both give the same result bit for bit, so the choice is free of any effect on the output and is
-// made by measured speed: the running mean wall time per contact update of each way. The other
-// way is retried every kRetry-th large cluster, so a change of the machine's load is noticed (on
-// a loaded machine every barrier may wait for a descheduled partner and the team way loses; on a
-// quiet one it wins: sim/README-physics.md, "Two threads").
+// Whether a large piece of work is done by a whole team at once (its parts in parallel, with
+// barriers) or by one thread while the others take other work. The simulator asks it for each
+// large frictionless cluster (sim/README-physics.md, "Two threads"): both ways give the same
+// result bit for bit, so the choice has no effect on the output and is made by measured speed,
+// the running mean wall time per unit of work of each way. The other way is retried every
+// kRetry-th time, so a change of the machine's load is noticed (on a loaded machine every barrier
+// may wait for a descheduled partner and the team way loses; on a quiet one it wins).
 #include <cstdint>
 
-namespace grancorr::sim {
+namespace grancorr::support {
 
 class SplitChoice {
  public:
   static constexpr std::int64_t kRetry = 64;
 
-  // The way for the next large cluster: true = the whole team.
+  // The way for the next large piece of work: true = the whole team.
   [[nodiscard]] bool team_next() noexcept {
     if (forced_ >= 0) return forced_ == 1;
     ++calls_;
@@ -23,7 +23,7 @@ class SplitChoice {
     const bool team_faster = mean_[1] < mean_[0];
     return calls_ % kRetry == 0 ? !team_faster : team_faster;
   }
-  // A large cluster solved `team`-wise took `seconds` for `updates` local solves.
+  // A piece done `team`-wise took `seconds` for `updates` units of work (the solver: local solves).
   void record(bool team, double seconds, std::int64_t updates) noexcept {
     if (updates <= 0) return;
     const double x = seconds / static_cast<double>(updates);
@@ -45,4 +45,4 @@ class SplitChoice {
   int forced_ = -1;
 };
 
-}  // namespace grancorr::sim
+}  // namespace grancorr::support

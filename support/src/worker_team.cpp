@@ -1,6 +1,6 @@
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 
-namespace grancorr::sim {
+namespace grancorr::support {
 
 namespace {
 // Spin length before yielding (a pause is ~10–50 ns: a few to ~25 µs, about one band sweep of a
@@ -94,4 +94,4 @@ void WorkerTeam::sync() noexcept {
   sleepers_.fetch_sub(1, std::memory_order_acq_rel);
 }
 
-}  // namespace grancorr::sim
+}  // namespace grancorr::support

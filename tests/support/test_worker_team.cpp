@@ -1,13 +1,15 @@
+// The thread team shared by the solver and the correlators: every index once per job, over many
+// jobs and team sizes; sync() separates phases; the measured split choice.
 #include <catch2/catch.hpp>
 #include <atomic>
 #include <vector>
 
-#include "grancorr/sim/split_choice.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/split_choice.hpp"
+#include "grancorr/support/worker_team.hpp"
 
-using namespace grancorr::sim;
+using namespace grancorr::support;
 
-TEST_CASE("a worker team runs each index once per job and sync() separates the phases", "[sim][team]") {
+TEST_CASE("a worker team runs each index once per job and sync() separates the phases", "[support][team]") {
   for (const int size : {1, 2, 3}) {
     INFO("team of " << size);
     WorkerTeam team(size);
@@ -33,8 +35,23 @@ TEST_CASE("a worker team runs each index once per job and sync() separates the p
   }
 }
 
+TEST_CASE("a worker team: run() returns only when every call has returned, job after job", "[support][team]") {
+  // The correlators' pattern: a job per stage, the counts read right after run() returns.
+  for (int size : {1, 2, 3}) {
+    WorkerTeam team(size);
+    CHECK(team.size() == size);
+    std::vector<std::atomic<int>> calls(static_cast<std::size_t>(size));
+    const int runs = 500;
+    for (int r = 0; r < runs; ++r) {
+      team.run([&](int t) { calls[static_cast<std::size_t>(t)].fetch_add(1); });
+      for (int t = 0; t < size; ++t) REQUIRE(calls[static_cast<std::size_t>(t)].load() == r + 1);
+    }
+  }
+  CHECK(WorkerTeam(0).size() == 1);  // no helper: the caller alone
+}
+
 TEST_CASE("the split choice tries both ways, then keeps the faster and retries the other every kRetry-th",
-          "[sim][team]") {
+          "[support][team]") {
   SplitChoice sc;
   // First the team, then one thread, whatever was measured.
   CHECK(sc.team_next());
