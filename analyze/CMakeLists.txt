@@ -17,8 +17,7 @@ add_library(grancorr_analyze
   src/forces/binary_collision.cpp
   src/forces/force_statistics.cpp
   src/forces/force_clusters.cpp
-  # stats/: block errors, bootstrap, linear fits, kernel density estimates
-  src/stats/block_errors.cpp
+  # stats/: bootstrap, linear fits, kernel density estimates (block errors: support/block_statistics)
   src/stats/bootstrap.cpp
   src/stats/linear_fit.cpp
   src/stats/kde.cpp

@@ -11,7 +11,6 @@ add_library(grancorr_sim
   src/recorder.cpp
   src/checkpoint.cpp
   src/sweep.cpp
-  src/block_mean.cpp
 )
 add_library(grancorr::sim ALIAS grancorr_sim)
 target_include_directories(grancorr_sim PUBLIC

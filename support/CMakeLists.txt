@@ -4,6 +4,7 @@
 # the others) so that sim and analyze carry their own copy of only what they use.
 add_library(grancorr_support STATIC
   src/worker_team.cpp
+  src/block_statistics.cpp
 )
 add_library(grancorr::support ALIAS grancorr_support)
 target_include_directories(grancorr_support PUBLIC

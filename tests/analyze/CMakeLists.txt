@@ -19,7 +19,7 @@ grancorr_add_test(test_analyze_forces_simulated
 target_compile_definitions(test_analyze_forces_simulated PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
                            GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
 add_dependencies(test_analyze_forces_simulated grancorr-analyze grancorr-sim)
-grancorr_add_test(test_analyze_stats SOURCES stats/test_block_errors.cpp stats/test_kde.cpp LIBS grancorr_analyze)
+grancorr_add_test(test_analyze_stats SOURCES stats/test_kde.cpp LIBS grancorr_analyze)
 grancorr_add_test(test_analyze_batch SOURCES batch/test_batch_state_diagram.cpp LIBS grancorr_analyze GSL::gsl)
 grancorr_add_test(test_analyze_pictures
   SOURCES pictures/test_snapshot.cpp pictures/test_figure.cpp pictures/test_batch_plots.cpp

@@ -21,10 +21,14 @@
 #include <string>
 #include <vector>
 
-#include "grancorr/sim/block_mean.hpp"
 #include "grancorr/sim/stepper.hpp"
+#include "grancorr/support/block_statistics.hpp"
 
 using namespace grancorr::sim;
+using grancorr::support::block_mean;
+using grancorr::support::MeanWithError;
+using grancorr::support::pooled_mean;
+using grancorr::support::scatter_error;
 
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -166,7 +170,7 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
 // --errors: run time against error over long windows (issue 3; REFERENCES §8: "choose dt by
 // accuracy, not stability"). Per case: the packing of the case's seed at ν (the same packing for
 // every case of a ν and seed), a warm-up strain, then a window in which T, p, τ and ⟨F⟩ are
-// averaged with block errors (block_mean.hpp); several seeds are pooled with equal weights.
+// averaged with block errors (support/block_statistics.hpp); several seeds are pooled with equal weights.
 struct ErrorCase {
   double dt_factor = 1.0;  // dt = dt_factor × dt0, dt0 the scene's default time step
   double tol = 1e-4;

@@ -190,11 +190,11 @@ CorrelationResult CorrelationAccumulator::finish() const {
   }
   // Block length from the slowest of the monitored per-frame scalars.
   double tau = 0.5;
-  for (const auto* s : {&frame_norm_, &frame_I0_, &frame_I1_}) tau = std::max(tau, integrated_autocorrelation_time(*s));
+  for (const auto* s : {&frame_norm_, &frame_I0_, &frame_I1_}) tau = std::max(tau, support::integrated_autocorrelation_time(*s));
   r.blocks.tau_int = tau;
-  r.blocks.target_length = std::max(1.0, std::ceil(2.0 * tau));
+  r.blocks.target_length = support::min_block_length(tau);
   r.blocks.stored_base_length = blocks_.base_length();
-  const BlockGroups groups = group_blocks(blocks_, r.blocks.target_length);
+  const support::BlockGroups groups = support::group_blocks(blocks_, r.blocks.target_length);
   r.blocks.n_blocks = groups.size();
   r.blocks.block_length = blocks_.frames() / static_cast<double>(std::max<std::size_t>(groups.size(), 1));
 
@@ -205,7 +205,7 @@ CorrelationResult CorrelationAccumulator::finish() const {
   auto ratio = [nan](double a, double b) { return b > 0.0 ? a / b : nan; };
 
   // Anisotropic estimates: [C | C_pair | count | sum] per (ℓ,θ) bin.
-  const auto aniso = jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
+  const auto aniso = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(4 * nb, 0.0);
     const double F = T[3 * nb + 2];
     const double FF = ratio(T[3 * nb], T[3 * nb + 1]);
@@ -217,7 +217,7 @@ CorrelationResult CorrelationAccumulator::finish() const {
     }
   });
   // Isotropic: sum over θ (C_iso = angular mean of C(ℓ,θ)).
-  const auto iso = jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
+  const auto iso = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(4 * nl, 0.0);
     const double F = T[3 * nb + 2];
     const double FF = ratio(T[3 * nb], T[3 * nb + 1]);
@@ -235,7 +235,7 @@ CorrelationResult CorrelationAccumulator::finish() const {
       out[3 * nl + il] = s / F;
     }
   });
-  auto split = [](const JackknifeResult& j, std::size_t part, std::size_t n) {
+  auto split = [](const support::JackknifeResult& j, std::size_t part, std::size_t n) {
     Estimate e;
     e.value.assign(j.value.begin() + static_cast<std::ptrdiff_t>(part * n),
                    j.value.begin() + static_cast<std::ptrdiff_t>((part + 1) * n));

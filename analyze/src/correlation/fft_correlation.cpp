@@ -88,12 +88,12 @@ StructureFactorResult StructureFactorAccumulator::finish(double block_length) co
   const std::size_t nb = binning_.bins();
   const auto nk = static_cast<std::size_t>(binning_.n_k);
   const auto nt = static_cast<std::size_t>(binning_.n_theta);
-  const auto groups = group_blocks(blocks_, block_length);
+  const auto groups = support::group_blocks(blocks_, block_length);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // S per |k| bin: the mean over frames of each frame's mean over its modes (frames weigh
   // equally; linear in the frames, so the block means below average back to S exactly).
   const double nan_if_empty = nan;
-  const auto j = jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
+  const auto j = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(nk + nb + nk, 0.0);
     const double F = T[2 * nb + nk];
     for (std::size_t ik = 0; ik < nk; ++ik) {

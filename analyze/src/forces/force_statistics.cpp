@@ -223,7 +223,7 @@ ForceStatisticsResult ForceStatistics::finish() const {
   Binner blin(lin), blin_bc(lin), blog(lg), blog_bc(lg), bfric(fr);
 
   // Per-frame vectors into block series; per-frame scalar series for τ_int.
-  BlockSeries series(L.width, options_.max_blocks);
+  support::BlockSeries series(L.width, options_.max_blocks);
   std::vector<double> per_frame_sum(r.frames), per_frame_n(r.frames);
   std::vector<double> v;
   v.reserve(L.width);
@@ -267,11 +267,11 @@ ForceStatisticsResult ForceStatistics::finish() const {
   }
 
   // Block length from the correlation time of the per-frame totals.
-  const double tau = std::max(integrated_autocorrelation_time(per_frame_sum), integrated_autocorrelation_time(per_frame_n));
+  const double tau = std::max(support::integrated_autocorrelation_time(per_frame_sum), support::integrated_autocorrelation_time(per_frame_n));
   r.blocks.tau_int = tau;
-  r.blocks.target_length = std::max(1.0, std::ceil(2.0 * tau));
+  r.blocks.target_length = support::min_block_length(tau);
   r.blocks.stored_base_length = series.base_length();
-  const BlockGroups groups = group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
+  const support::BlockGroups groups = support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
   r.blocks.n_blocks = groups.size();
   r.blocks.block_length = static_cast<double>(r.frames) / static_cast<double>(std::max<std::size_t>(1, groups.size()));
 
@@ -298,7 +298,7 @@ ForceStatisticsResult ForceStatistics::finish() const {
       for (std::size_t b = 0; b < L.nfric; ++b) out[o_fric + b] = tot[L.fric + 1 + b] / (nf * (fr[b + 1] - fr[b]));
     }
   };
-  const JackknifeResult jk = jackknife(groups, estimator);
+  const support::JackknifeResult jk = support::jackknife(groups, estimator);
   std::vector<double> total(L.width, 0.0);
   for (const auto& s : groups.sums)
     for (std::size_t k = 0; k < L.width; ++k) total[k] += s[k];

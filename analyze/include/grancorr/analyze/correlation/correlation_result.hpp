@@ -25,13 +25,13 @@
 // the number density of contacting grains and g their pair correlation.
 //
 // Errors: blocks of consecutive frames (BlockSeries), block length from the integrated
-// autocorrelation time of per-frame scalars, jackknife over blocks (see block_errors.hpp).
+// autocorrelation time of per-frame scalars, jackknife over blocks (see support/block_statistics.hpp).
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "grancorr/analyze/stats/block_errors.hpp"
+#include "grancorr/support/block_statistics.hpp"
 #include "grancorr/formats/lees_edwards.hpp"
 
 namespace grancorr::analyze {
@@ -115,7 +115,7 @@ struct CorrelationResult {
   Estimate pair_count, pair_count_theta;  // unordered pairs per frame
   Estimate pair_sum, pair_sum_theta;      // Σ F^i·F^j per frame
   // Block errors: what was used.
-  BlockErrorInfo blocks;
+  support::BlockErrorInfo blocks;
   // Block means of the isotropic estimates, one row per block (n_blocks × n_l), for jackknife
   // errors of derived quantities (ξ) by later analyses.
   std::vector<double> block_C, block_C_pair;
@@ -145,7 +145,7 @@ class CorrelationAccumulator {
 
  private:
   CorrelationBinning binning_;
-  BlockSeries blocks_;  // per frame: C_t[bins] | pair_sum[bins] | pair_count[bins] | norm | grains
+  support::BlockSeries blocks_;  // per frame: C_t[bins] | pair_sum[bins] | pair_count[bins] | norm | grains
   std::int64_t frames_ = 0;
   std::int64_t skipped_ = 0;
   std::vector<double> frame_norm_, frame_grains_, frame_I0_, frame_I1_;

@@ -77,7 +77,7 @@ class StructureFactorAccumulator {
 
  private:
   StructureFactorBinning binning_;
-  BlockSeries blocks_;  // per frame: S_theta mean per bin [bins] | modes [bins] | isotropic S [n_k] | 1
+  support::BlockSeries blocks_;  // per frame: S_theta mean per bin [bins] | modes [bins] | isotropic S [n_k] | 1
   std::int64_t frames_ = 0;
 };
 

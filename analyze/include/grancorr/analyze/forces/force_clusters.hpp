@@ -18,7 +18,7 @@
 #include <span>
 #include <vector>
 
-#include "grancorr/analyze/stats/block_errors.hpp"
+#include "grancorr/support/block_statistics.hpp"
 #include "grancorr/formats/lees_edwards.hpp"
 
 namespace grancorr::analyze {
@@ -66,7 +66,7 @@ struct NetworkResult {
   double largest_mean = 0.0;                     // mean over frames of the largest cluster
   double wrapping_frame_fraction = 0.0;          // frames with a percolating cluster
   std::size_t wrapping_clusters = 0;
-  BlockErrorInfo blocks;
+  support::BlockErrorInfo blocks;
 };
 
 class ForceNetworkStatistics {

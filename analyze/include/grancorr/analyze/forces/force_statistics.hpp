@@ -2,7 +2,7 @@
 // Contact-force statistics of the seed paper's section "The Effects of Correlations on Contact
 // Forces", pooled over frames (and runs):
 //  - P(f), f = F_n/⟨F_n⟩, on linear bins [0, range] (+ overflow) and log bins, normalised as a
-//    density over all contacts, with block-jackknife errors over frames (block_errors.hpp; block
+//    density over all contacts, with block-jackknife errors over frames (support/block_statistics.hpp; block
 //    length ≥ 2 τ_int of the per-frame mean force and contact count);
 //  - f_max from a reflected KDE with a block bootstrap (kde.hpp);
 //  - binary-collision forces F_bc (Eq. 4, binary_collision.hpp) of the approaching contacts,
@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "grancorr/analyze/forces/binary_collision.hpp"
-#include "grancorr/analyze/stats/block_errors.hpp"
+#include "grancorr/support/block_statistics.hpp"
 #include "grancorr/analyze/stats/kde.hpp"
 #include "grancorr/formats/trajectory.hpp"
 
@@ -81,7 +81,7 @@ struct ForceStatisticsResult {
   std::size_t frictional_contacts = 0;
   Histogram mobilisation;  // |F_t|/(μF_n) on [0, 1]; above = Coulomb violations
   double sliding_fraction = 0.0, sliding_fraction_error = 0.0;
-  BlockErrorInfo blocks;
+  support::BlockErrorInfo blocks;
 };
 
 class ForceStatistics {

@@ -1,3 +1,5 @@
+// Block means of a whole series (the simulator's benchmarks): the plain mean, the block error
+// against the exact variance of AR(1) means, pooled and scatter errors over independent windows.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -7,9 +9,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "grancorr/sim/block_mean.hpp"
+#include "grancorr/support/block_statistics.hpp"
 
-using namespace grancorr::sim;
+using namespace grancorr::support;
 
 namespace {
 // x_t = φ x_{t−1} + ε_t, ε ~ N(0, 1), started from the stationary law N(0, 1/(1 − φ²)).
@@ -64,7 +66,7 @@ double mean_pooled_variance(std::uint64_t seed, int replicas, int windows, std::
 }
 }  // namespace
 
-TEST_CASE("block_mean: the mean is the plain mean, blocks of unequal length included", "[sim][block_mean]") {
+TEST_CASE("block_mean: the mean is the plain mean, blocks of unequal length included", "[support][blocks]") {
   std::vector<double> x(1003);
   std::iota(x.begin(), x.end(), 1.0);  // mean (1 + 1003)/2 = 502 exactly
   const auto m = block_mean(x, 20);
@@ -76,7 +78,7 @@ TEST_CASE("block_mean: the mean is the plain mean, blocks of unequal length incl
   CHECK(mc.error == 0.0);
 }
 
-TEST_CASE("block_mean: two blocks give the textbook value", "[sim][block_mean]") {
+TEST_CASE("block_mean: two blocks give the textbook value", "[support][blocks]") {
   // Block means 1 and 3: m = 2, s² = ((1−2)² + (3−2)²)/1 = 2, Var = s²/B = 1.
   const std::vector<double> x{0.0, 2.0, 3.0, 3.0};
   const auto m = block_mean(x, 2);
@@ -84,14 +86,14 @@ TEST_CASE("block_mean: two blocks give the textbook value", "[sim][block_mean]")
   CHECK(m.error == Approx(1.0).epsilon(1e-15));
 }
 
-TEST_CASE("block_mean: i.i.d. values give sigma^2/n on average", "[sim][block_mean]") {
+TEST_CASE("block_mean: i.i.d. values give sigma^2/n on average", "[support][blocks]") {
   // φ = 0: the block estimator is unbiased; the average of 1000 estimates with 19 degrees of
   // freedom each has a relative spread √(2/19)/√1000 = 1.0 %: 4 % is 4 standard deviations.
   const double v = mean_estimated_variance(1000, 1000, 0.0, 20);
   CHECK(v == Approx(1.0 / 1000.0).epsilon(0.04));
 }
 
-TEST_CASE("block_mean: an AR(1) series gets the exact variance of its mean", "[sim][block_mean]") {
+TEST_CASE("block_mean: an AR(1) series gets the exact variance of its mean", "[support][blocks]") {
   // φ = 0.9: correlation time ~ 10 steps, variance of the mean 19× the naive σ²/n. Blocks of
   // 1000 ≫ 10: the estimator is low by ~1–2 % (adjacent blocks correlate, O(τ/L)); 400 replicas
   // leave a relative spread of √(2/19)/√400 = 1.6 %. Tolerance 8 %: the bias plus ~4 spreads.
@@ -104,7 +106,7 @@ TEST_CASE("block_mean: an AR(1) series gets the exact variance of its mean", "[s
   CHECK(mean_estimated_variance(50, n, 0.9, n / 2) < 0.3 * exact);
 }
 
-TEST_CASE("pooled_mean joins independent estimates with equal weights", "[sim][block_mean]") {
+TEST_CASE("pooled_mean joins independent estimates with equal weights", "[support][blocks]") {
   const std::vector<MeanWithError> parts{{1.0, 0.3, 20}, {2.0, 0.4, 20}};
   const auto p = pooled_mean(parts);
   CHECK(p.mean == 1.5);
@@ -115,7 +117,7 @@ TEST_CASE("pooled_mean joins independent estimates with equal weights", "[sim][b
   CHECK(v == Approx(1.0 / 1000.0).epsilon(0.03));
 }
 
-TEST_CASE("scatter_error: the error of the pooled mean from the parts' means alone", "[sim][block_mean]") {
+TEST_CASE("scatter_error: the error of the pooled mean from the parts' means alone", "[support][blocks]") {
   // Means 1, 2, 3, 6: m̄ = 3, Σ(m − m̄)² = 4 + 1 + 0 + 9 = 14, error √(14/12); the parts' own errors play no part.
   const std::vector<MeanWithError> parts{{1.0, 9.0, 2}, {2.0, 0.0, 2}, {3.0, 0.1, 2}, {6.0, 0.2, 2}};
   CHECK(scatter_error(parts) == Approx(std::sqrt(14.0 / 12.0)).epsilon(1e-15));
@@ -127,7 +129,7 @@ TEST_CASE("scatter_error: the error of the pooled mean from the parts' means alo
   CHECK(v == Approx(ar1_variance_of_mean(4000, 0.9) / 8.0).epsilon(0.12));
 }
 
-TEST_CASE("block_mean and pooled_mean refuse what they cannot estimate", "[sim][block_mean]") {
+TEST_CASE("block_mean and pooled_mean refuse what they cannot estimate", "[support][blocks]") {
   const std::vector<double> x(10, 1.0);
   CHECK_THROWS_AS(block_mean(x, 1), std::invalid_argument);
   CHECK_THROWS_AS(block_mean(x, 11), std::invalid_argument);

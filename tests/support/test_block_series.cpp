@@ -1,12 +1,14 @@
-// Block errors: blocking keeps totals, τ_int of an AR(1) series, jackknife = standard error.
+// Block errors of streamed frames: blocking keeps totals, τ_int of an AR(1) series, the block
+// length rule, jackknife = standard error.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
 
-#include "grancorr/analyze/stats/block_errors.hpp"
+#include "grancorr/support/block_statistics.hpp"
 
-using namespace grancorr::analyze;
+using namespace grancorr::support;
 
 namespace {
 std::vector<double> ar1(std::size_t n, double rho, std::uint64_t seed) {
@@ -22,7 +24,7 @@ std::vector<double> ar1(std::size_t n, double rho, std::uint64_t seed) {
 }
 }  // namespace
 
-TEST_CASE("BlockSeries keeps the totals through coarsening and merging", "[corr][blocks]") {
+TEST_CASE("BlockSeries keeps the totals through coarsening and merging", "[support][blocks]") {
   BlockSeries a(2, 8), b(2, 8), all(2, 8);
   for (int t = 0; t < 37; ++t) {
     const double v[2] = {static_cast<double>(t), 1.0};
@@ -46,7 +48,7 @@ TEST_CASE("BlockSeries keeps the totals through coarsening and merging", "[corr]
   CHECK(all.block_sum(0)[0] < all.block_sum(1)[0]);
 }
 
-TEST_CASE("integrated autocorrelation time of AR(1) series", "[corr][blocks]") {
+TEST_CASE("integrated autocorrelation time of AR(1) series", "[support][blocks]") {
   // τ_int = (1 + ρ)/(2(1 − ρ)): 0.5 (ρ = 0), 4.5 (ρ = 0.8). With 2·10⁵ samples and window 5τ the
   // statistical error is ~ τ·sqrt(2(2W+1)/n) ≈ 3 %, the window bias ~ e^{−W/τ_exp} < 1 %: 10 %.
   CHECK(integrated_autocorrelation_time(ar1(200000, 0.0, 1)) == Approx(0.5).margin(0.05));
@@ -55,7 +57,19 @@ TEST_CASE("integrated autocorrelation time of AR(1) series", "[corr][blocks]") {
   CHECK(integrated_autocorrelation_time(constant) == 0.5);
 }
 
-TEST_CASE("jackknife of a mean over equal groups equals the block standard error", "[corr][blocks]") {
+TEST_CASE("the block length: at least 2 tau_int, whole frames, at least one", "[support][blocks]") {
+  CHECK(min_block_length(0.5) == 1.0);   // uncorrelated: single frames
+  CHECK(min_block_length(0.2) == 1.0);   // never below one frame
+  CHECK(min_block_length(1.5) == 3.0);
+  CHECK(min_block_length(4.51) == 10.0);  // rounded up: a block of 9 would be shorter than 2 tau
+  // From an AR(1) series (tau = 4.5): blocks of ~9-10 frames.
+  const double tau = integrated_autocorrelation_time(ar1(200000, 0.8, 2));
+  CHECK(min_block_length(tau) == std::max(1.0, std::ceil(2.0 * tau)));
+  CHECK(min_block_length(tau) >= 8.0);
+  CHECK(min_block_length(tau) <= 11.0);
+}
+
+TEST_CASE("jackknife of a mean over equal groups equals the block standard error", "[support][blocks]") {
   BlockSeries s(1, 64);
   const auto x = ar1(6400, 0.5, 3);
   for (double v : x) s.add(std::span<const double>(&v, 1));
