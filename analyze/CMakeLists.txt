@@ -30,8 +30,6 @@ add_library(grancorr_analyze
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
   src/pictures/batch_plots.cpp
-  # parallel/: the MPI world
-  src/parallel/mpi_world.cpp
   # interim: read by batch/ until the results contract lives in formats/
   src/cli/command_support.cpp
 )
@@ -40,7 +38,7 @@ target_include_directories(grancorr_analyze PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_analyze PUBLIC grancorr_formats grancorr_support Eigen3::Eigen PkgConfig::FFTW3 GSL::gsl
-                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt grancorr_mpi nlohmann_json::nlohmann_json)
+                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_analyze)
 set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_INDEPENDENT_CODE ON)
 

@@ -20,8 +20,8 @@ target_link_libraries(grancorr_sim PUBLIC grancorr_formats grancorr_support Thre
                       PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_sim)
 set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
-add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp src/sweep_mpi.cpp)
-target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt grancorr_mpi)
+add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp)
+target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
 grancorr_warnings(grancorr-sim)
 
 install(TARGETS grancorr_sim grancorr-sim EXPORT grancorrTargets)

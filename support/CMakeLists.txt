@@ -5,13 +5,15 @@
 add_library(grancorr_support STATIC
   src/worker_team.cpp
   src/block_statistics.cpp
+  src/mpi_world.cpp
 )
 add_library(grancorr::support ALIAS grancorr_support)
 target_include_directories(grancorr_support PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(grancorr_support PUBLIC cxx_std_20)
-target_link_libraries(grancorr_support PUBLIC Threads::Threads)
+# MPI only inside mpi_world.cpp (GRANCORR_HAVE_MPI): callers need neither mpi.h nor #if.
+target_link_libraries(grancorr_support PUBLIC Threads::Threads PRIVATE grancorr_mpi)
 # GRANCORR_ASSERT checks in Debug and sanitize builds; release compiles it away.
 target_compile_definitions(grancorr_support PUBLIC
   $<$<OR:$<CONFIG:Debug>,$<BOOL:${GRANCORR_SANITIZE}>>:GRANCORR_ENABLE_ASSERT=1>)

@@ -27,7 +27,7 @@
 
 #include "grancorr/formats/version.hpp"
 #include "grancorr/sim/sweep.hpp"
-#include "sweep_mpi.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
 namespace grancorr::sim {
 
@@ -243,7 +243,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
   // Everything that can reject the input runs before any rank joins MPI or any run starts.
   const std::vector<SweepPoint> grid = expand_grid(o.nu, o.e, o.mu);
   // Without MPI every rank would do every run, all at once, into the same files.
-  if (const LaunchInfo l = launch_info(); l.under_mpirun && l.size > 1 && !mpi_built())
+  if (const support::LaunchInfo l = support::launch_info(); l.under_mpirun && l.size > 1 && !support::MpiWorld::built_with_mpi())
     bad_input("started by mpirun, but this grancorr-sim was built without MPI (GRANCORR_WITH_MPI=OFF or no "
               "OpenMPI found): run the sweep without mpirun, with -j");
   validate_recording(o.shared);
@@ -275,7 +275,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
   if (!fs::is_directory(dir)) bad_input(fmt::format("--out {}: cannot create the directory", o.out));
   if (::access(dir.c_str(), W_OK) != 0) bad_input(fmt::format("--out {}: directory is not writable", o.out));
 
-  const LaunchInfo launch = launch_info();
+  const support::LaunchInfo launch = support::launch_info();
   const bool leader = launch.rank == 0;
   const std::string manifest_path = (dir / "sweep.json").string();
   // The lock first: the runs of a killed sweep may still be finishing their files.
@@ -290,7 +290,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
   }
   if (leader) write_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
 
-  const MpiWorld world;
+  const support::MpiWorld world(nullptr, nullptr);  // MPI_Init when built with MPI and started by mpirun
   try {
     const int jobs = o.jobs.value_or(launch.under_mpirun ? 1 : usable_cores());
     std::deque<std::size_t> queue;
@@ -362,7 +362,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
       shared[2 * i + 1] = runs[i].code;
     }
     shared.back() = g_stop;
-    world.max_all(shared);  // also the barrier before rank 0 writes the manifest
+    shared = world.all_max(std::move(shared));  // also the barrier before rank 0 writes the manifest
     std::size_t n_pending = 0;
     n_done = n_failed = 0;
     for (std::size_t i = 0; i < runs.size(); ++i) {

@@ -24,17 +24,6 @@ grancorr_add_test(test_analyze_batch SOURCES batch/test_batch_state_diagram.cpp 
 grancorr_add_test(test_analyze_pictures
   SOURCES pictures/test_snapshot.cpp pictures/test_figure.cpp pictures/test_batch_plots.cpp
   LIBS grancorr_analyze PkgConfig::CAIRO)
-# The MPI world's collectives under mpirun when built with MPI.
-grancorr_add_test(test_analyze_parallel SOURCES parallel/test_mpi_world.cpp
-                  LIBS grancorr_analyze)
-if(GRANCORR_WITH_MPI)
-  add_executable(grancorr-mpi-world-probe parallel/mpi_world_probe.cpp)
-  target_link_libraries(grancorr-mpi-world-probe PRIVATE grancorr_analyze)
-  grancorr_warnings(grancorr-mpi-world-probe)
-  target_compile_definitions(test_analyze_parallel PRIVATE GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}"
-                             GRANCORR_MPI_PROBE_EXE="$<TARGET_FILE:grancorr-mpi-world-probe>")
-  add_dependencies(test_analyze_parallel grancorr-mpi-world-probe)
-endif()
 # The subcommands, run as a user runs them.
 grancorr_add_test(test_analyze_cli
   SOURCES cli/test_corr_command.cpp cli/test_xi_command.cpp cli/test_xi_trajectory_chain.cpp

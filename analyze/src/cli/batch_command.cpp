@@ -31,8 +31,8 @@
 #include "commands.hpp"
 #include "grancorr/analyze/batch/batch_table.hpp"
 #include "grancorr/analyze/batch/manifest.hpp"
-#include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "grancorr/support/mpi_world.hpp"
 #include "run_subcommand.hpp"
 
 namespace grancorr::analyze {
@@ -226,7 +226,7 @@ void run_forked(const std::vector<BatchRunSpec>& specs, const std::vector<std::s
 
 // Under mpirun: rank r takes runs r, r + R, r + 2R, ... (deterministic), in-process (no fork under
 // MPI); rank 0 gathers the outcomes.
-void run_mpi(const MpiWorld& mpi, const std::vector<BatchRunSpec>& specs, const std::vector<std::size_t>& todo,
+void run_mpi(const support::MpiWorld& mpi, const std::vector<BatchRunSpec>& specs, const std::vector<std::size_t>& todo,
              std::vector<Outcome>& out) {
   std::vector<std::string> mine;
   for (std::size_t k = static_cast<std::size_t>(mpi.rank()); k < todo.size(); k += static_cast<std::size_t>(mpi.size())) {
@@ -249,7 +249,7 @@ nlohmann::json options_json(const BatchOptions& o, const std::vector<std::string
 }
 
 void run_batch(BatchOptions o, CommandContext& ctx) {
-  const MpiWorld* mpi = ctx.mpi && ctx.mpi->parallel() ? ctx.mpi : nullptr;
+  const support::MpiWorld* mpi = ctx.mpi && ctx.mpi->parallel() ? ctx.mpi : nullptr;
   // --- Everything checked before any work: a bad option writes nothing (exit 2).
   if (!o.runs.empty() && !o.manifest.empty()) throw std::runtime_error("give runs or --manifest, not both");
   std::vector<ManifestEntry> entries;

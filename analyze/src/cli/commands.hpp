@@ -5,14 +5,16 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-namespace grancorr::analyze {
-
+namespace grancorr::support {
 class MpiWorld;
+}
+
+namespace grancorr::analyze {
 
 struct CommandContext {
   std::string command_line;  // recorded in the provenance of every result
   int exit_code = 0;         // a command may set a non-zero code without throwing (e.g. batch: some failed)
-  const MpiWorld* mpi = nullptr;  // set by main; MPI-aware commands only (see mpi_world.hpp)
+  const support::MpiWorld* mpi = nullptr;  // set by main; MPI-aware commands only (see main.cpp)
   bool check_only = false;        // parse and check the options, do no work (batch's check of --corr-args etc.)
 };
 

@@ -28,9 +28,9 @@
 #include "grancorr/analyze/correlation/frame_block_reduction.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"
-#include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
 namespace grancorr::analyze {
 
@@ -171,8 +171,8 @@ void write_results(const std::string& path, const formats::Provenance& prov, con
 
 void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
-  const MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
-  const MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
+  const support::MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
+  const support::MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
   if (o.method != "direct" && o.method != "fft" && o.method != "hybrid" && o.method != "auto") {
     throw std::invalid_argument("--method '" + o.method + "': expected direct, fft, hybrid or auto");
   }
@@ -285,7 +285,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   CorrelationAccumulator acc(binning);
   // Under MPI each rank takes a contiguous block of the frames; rank 0 adds all in frame order.
   FrameBlockReduction reduction(world, acc, skacc ? &*skacc : nullptr);
-  const RankBlock block = rank_block(src.size(), world.rank(), world.size());
+  const support::RankBlock block = support::rank_block(src.size(), world.rank(), world.size());
   FrameHistogram h;
   FrameStructureFactor sk;
   const bool tty = ::isatty(2) && !o.quiet && !o.json && world.rank() == 0;

@@ -8,18 +8,18 @@
 #include <string>
 
 #include "commands.hpp"
-#include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/formats/version.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
 namespace {
 // Thrown on ranks > 0 when a command that does not distribute its work starts to parse: that
-// command runs on rank 0 alone (mpi_world.hpp).
+// command runs on rank 0 alone (below).
 struct NotOnThisRank {};
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace grancorr::analyze;
-  std::optional<MpiWorld> mpi;
+  std::optional<grancorr::support::MpiWorld> mpi;
   try {
     mpi.emplace(&argc, &argv);
   } catch (const std::exception& e) {
@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
   add_xi_command(app, ctx);
   add_aniso_command(app, ctx);
   add_batch_command(app, ctx);
-  // The commands that split their work across MPI ranks; the others run on rank 0 only.
+  // The commands that split their work across MPI ranks; the others run on rank 0 only. Under
+  // MPI no process forks (OpenMPI and fork mix badly): MPI-aware commands work in-process.
   const std::set<std::string> mpi_aware = {"corr", "batch"};
   if (mpi->rank() != 0) {
     for (auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
     if (mpi->rank() == 0) app.exit(e);  // prints the message (once, not once per rank)
     return 2;
   } catch (const std::exception& e) {
-    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see mpi_world.hpp, Errors
+    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see support/mpi_world.hpp, Errors
     return 2;
   }
   return ctx.exit_code;

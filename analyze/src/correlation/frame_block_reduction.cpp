@@ -17,7 +17,7 @@ constexpr std::size_t message_values = std::size_t{4} << 20;
 std::size_t to_size(double v) { return static_cast<std::size_t>(v); }
 }  // namespace
 
-FrameBlockReduction::FrameBlockReduction(const MpiWorld& world, CorrelationAccumulator& acc,
+FrameBlockReduction::FrameBlockReduction(const support::MpiWorld& world, CorrelationAccumulator& acc,
                                          StructureFactorAccumulator* sk)
     : world_(world), acc_(acc), sk_(sk) {}
 

@@ -13,14 +13,14 @@
 
 #include "grancorr/analyze/correlation/correlation_result.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
-#include "grancorr/analyze/parallel/mpi_world.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
 namespace grancorr::analyze {
 
 class FrameBlockReduction {
  public:
   // sk may be null (no S(k), the direct method). The accumulators are only touched on rank 0.
-  FrameBlockReduction(const MpiWorld& world, CorrelationAccumulator& acc, StructureFactorAccumulator* sk);
+  FrameBlockReduction(const support::MpiWorld& world, CorrelationAccumulator& acc, StructureFactorAccumulator* sk);
 
   // The next frame of this rank's block. frame_sk is added to S(k) only for a frame with forces
   // (h.norm > 0), as the accumulator skips such frames too.
@@ -37,7 +37,7 @@ class FrameBlockReduction {
   void add_local(const FrameHistogram& h, const FrameStructureFactor* frame_sk);
   void unpack_and_add(const std::vector<double>& message);
 
-  const MpiWorld& world_;
+  const support::MpiWorld& world_;
   CorrelationAccumulator& acc_;
   StructureFactorAccumulator* sk_;
   std::vector<std::vector<double>> pending_;  // ranks > 0: messages of whole frames, in order

@@ -1,9 +1,12 @@
-#include "grancorr/analyze/parallel/mpi_world.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
 #include <algorithm>
+#include <cerrno>  // program_invocation_short_name (glibc)
 #include <cstdlib>
 #include <limits>
+#include <initializer_list>
 #include <stdexcept>
+#include <string>
 
 #if GRANCORR_HAVE_MPI
 // The C API only: without these, mpi.h pulls in the deprecated C++ bindings (and their library).
@@ -12,12 +15,21 @@
 #include <mpi.h>
 #endif
 
-namespace grancorr::analyze {
+namespace grancorr::support {
 
 namespace {
-#if GRANCORR_HAVE_MPI
-bool launched_by_mpirun() { return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMIX_RANK") != nullptr; }
+// The first of the variables that is set, as an int (fallback when none is).
+int first_env_int(std::initializer_list<const char*> names, int fallback, bool& found) {
+  for (const char* name : names) {
+    if (const char* v = std::getenv(name); v && *v) {
+      found = true;
+      return std::atoi(v);
+    }
+  }
+  return fallback;
+}
 
+#if GRANCORR_HAVE_MPI
 void check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
 }
@@ -50,6 +62,16 @@ GatherLayout gather_layout(int n, int rank, int size) {
 #endif
 }  // namespace
 
+LaunchInfo launch_info() {
+  // OpenMPI's mpirun sets OMPI_COMM_WORLD_*, PMIx launchers PMIX_RANK, Slurm's PMI(2) PMI_*.
+  LaunchInfo l;
+  bool found = false;
+  l.rank = first_env_int({"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}, 0, found);
+  l.size = first_env_int({"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"}, 1, found);
+  l.under_mpirun = found;
+  return l;
+}
+
 bool MpiWorld::built_with_mpi() noexcept {
 #if GRANCORR_HAVE_MPI
   return true;
@@ -59,8 +81,10 @@ bool MpiWorld::built_with_mpi() noexcept {
 }
 
 MpiWorld::MpiWorld([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv) {
+  const LaunchInfo launch = launch_info();
 #if GRANCORR_HAVE_MPI
-  if (!launched_by_mpirun()) return;
+  // Only under a launcher: a singleton MPI_Init would start a runtime for nothing (or fail offline).
+  if (!launch.under_mpirun) return;
   int provided = 0;
   check(MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
   initialised_ = true;
@@ -73,13 +97,11 @@ MpiWorld::MpiWorld([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv) {
 #else
   // Started by mpirun as several processes, a build without MPI would run everything once per
   // process (and write the same outputs concurrently): refuse instead.
-  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
-    const char* v = std::getenv(var);
-    if (v && std::atoi(v) > 1) {
-      throw std::runtime_error(std::string("launched by mpirun as ") + v +
-                               " processes, but this grancorr-analyze was built without MPI (GRANCORR_WITH_MPI=OFF or "
-                               "OpenMPI not found): run it without mpirun, or rebuild with MPI");
-    }
+  if (launch.size > 1) {
+    throw std::runtime_error("launched by mpirun as " + std::to_string(launch.size) + " processes, but this " +
+                             program_invocation_short_name +
+                             " was built without MPI (GRANCORR_WITH_MPI=OFF or OpenMPI not found): run it without "
+                             "mpirun, or rebuild with MPI");
   }
 #endif
 }
@@ -163,6 +185,14 @@ int MpiWorld::all_max(int v) const {
 #endif
 }
 
+std::vector<int> MpiWorld::all_max(std::vector<int> v) const {
+#if GRANCORR_HAVE_MPI
+  if (parallel())
+    check(MPI_Allreduce(MPI_IN_PLACE, v.data(), count_of(v.size()), MPI_INT, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
+#endif
+  return v;
+}
+
 std::string MpiWorld::first_error(const std::string& mine) const {
   if (!parallel() || all_max(mine.empty() ? 0 : 1) == 0) return mine;
   const auto all = gather(std::vector<std::string>{mine});
@@ -194,6 +224,13 @@ std::vector<double> MpiWorld::receive([[maybe_unused]] int from) const {
   return v;
 }
 
+void MpiWorld::abort(int code) const {
+#if GRANCORR_HAVE_MPI
+  if (initialised_) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
 RankBlock rank_block(std::size_t n, int rank, int size) {
   if (size < 1 || rank < 0 || rank >= size) throw std::invalid_argument("rank_block: rank outside [0, size)");
   const auto s = static_cast<std::size_t>(size), r = static_cast<std::size_t>(rank);
@@ -204,4 +241,4 @@ RankBlock rank_block(std::size_t n, int rank, int size) {
   return b;
 }
 
-}  // namespace grancorr::analyze
+}  // namespace grancorr::support

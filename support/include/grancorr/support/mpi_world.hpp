@@ -1,35 +1,42 @@
 #pragma once
-// The MPI world of one grancorr-analyze process (issue 7, scale-out): the only file that calls
-// MPI. Built with MPI (GRANCORR_HAVE_MPI, from the grancorr_mpi target) and launched by mpirun,
-// it initialises MPI; otherwise (plain run, or a build without MPI) it is rank 0 of 1 and every
-// collective below is the identity, so callers need no #if of their own.
+// The MPI world of one grancorr process (issue 7, scale-out), and the only code that calls MPI.
+// Built with MPI (GRANCORR_HAVE_MPI, from the grancorr_mpi target, private to this library) and
+// launched by mpirun, it initialises MPI; otherwise (a plain run, or a build without MPI) it is
+// rank 0 of 1 and every collective below is the identity, so callers need no #if of their own.
 //
-// Who uses it: main.cpp owns the one MpiWorld and puts a pointer in CommandContext::mpi. A command
-// that distributes work (corr: frame blocks; batch: runs) is listed as MPI-aware in main.cpp and
-// runs on every rank; every other command runs on rank 0 only (main skips its parse on the other
-// ranks, so they go straight to MPI_Finalize). Under MPI no process may fork (OpenMPI and fork mix
-// badly): MPI-aware commands work in-process.
+// Who uses it: grancorr-analyze's main owns one for the whole process (corr splits frame blocks,
+// batch splits runs; every other command runs on rank 0 only); grancorr-sim sweep makes one once
+// its input is checked (runs split over ranks). MPI is started only under a launcher, so a
+// plain run never starts an MPI runtime. With MPI, only the thread that made the world may call
+// it (MPI_THREAD_FUNNELED): worker threads compute, they do not communicate.
 //
 // Errors: collectives must be reached by every rank. A rank whose part of the work failed must
 // still take part (agree on the outcome first with first_error) before throwing, or the others
-// wait forever. main prints an exception's message on rank 0 only (an error on the same input
-// would otherwise appear once per rank), so a failure that may happen on one rank alone is
-// brought to rank 0 with first_error; the other ranks end with exit code 2 and no message.
+// wait forever; a rank that cannot go on alone ends all of them with abort().
 #include <cstddef>
 #include <string>
 #include <vector>
 
-namespace grancorr::analyze {
+namespace grancorr::support {
+
+// Rank and size from the launcher's environment (OpenMPI, PMIx, PMI), without MPI: lets the
+// checks that may reject the input run before any rank joins a collective, and tells a build
+// without MPI that it was started as several processes.
+struct LaunchInfo {
+  int rank = 0, size = 1;
+  bool under_mpirun = false;
+};
+[[nodiscard]] LaunchInfo launch_info();
 
 class MpiWorld {
  public:
-  // MPI_Init_thread (MPI_THREAD_FUNNELED: only the main thread calls MPI; worker threads compute)
-  // only when built with MPI and the environment shows mpirun (OMPI_COMM_WORLD_SIZE or PMIX_RANK).
-  // Throws std::runtime_error when MPI_Init fails, and in a build without MPI launched by mpirun
-  // as several processes (each would do all the work).
+  // MPI_Init_thread (MPI_THREAD_FUNNELED) only when built with MPI and launch_info() shows a
+  // launcher; argc and argv may be null. Throws std::runtime_error when MPI_Init fails, and in a
+  // build without MPI launched as several processes (each would do all the work, into the same
+  // files).
   MpiWorld(int* argc, char*** argv);
   // A serial world (rank 0 of 1) that never starts MPI: for a command run in-process by another
-  // (run_subcommand), whose context has no MpiWorld.
+  // (analyze's run_subcommand), whose context has no world.
   MpiWorld() = default;
   ~MpiWorld();  // MPI_Finalize if it initialised
   MpiWorld(const MpiWorld&) = delete;
@@ -52,6 +59,9 @@ class MpiWorld {
   [[nodiscard]] std::vector<double> broadcast(std::vector<double> v) const;
   // The largest v over all ranks, on every rank (e.g. to agree on an exit code or a failure).
   [[nodiscard]] int all_max(int v) const;
+  // The element-wise maximum over ranks, on every rank (equal lengths on all ranks; e.g. per-run
+  // results where a rank leaves the runs it does not own at a value below every result).
+  [[nodiscard]] std::vector<int> all_max(std::vector<int> v) const;
   // Collective: "" on every rank when no rank has a message; otherwise the first non-empty
   // message in rank order at rank 0, and this rank's own message (or "failed on another rank")
   // on the others.
@@ -60,6 +70,9 @@ class MpiWorld {
   // without holding every rank's data there at once). Not for use when !parallel().
   void send(const std::vector<double>& v, int to) const;
   [[nodiscard]] std::vector<double> receive(int from) const;
+  // Ends every rank with `code` (MPI_Abort; std::exit without MPI): after an error on one rank
+  // that the others would wait for forever.
+  [[noreturn]] void abort(int code) const;
 
  private:
   bool initialised_ = false;
@@ -76,4 +89,4 @@ struct RankBlock {
 };
 [[nodiscard]] RankBlock rank_block(std::size_t n, int rank, int size);
 
-}  // namespace grancorr::analyze
+}  // namespace grancorr::support

@@ -4,10 +4,10 @@
 #include <string>
 #include <vector>
 
-#include "grancorr/analyze/parallel/mpi_world.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
 int main(int argc, char** argv) {
-  grancorr::analyze::MpiWorld w(&argc, &argv);
+  grancorr::support::MpiWorld w(&argc, &argv);
   const int r = w.rank();
   // Rank r contributes r + 1 values 10 r + i: sizes differ, so the offsets are exercised.
   std::vector<double> mine;
@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   const auto all_words = w.gather(words);
   const auto b = w.broadcast(r == 0 ? std::vector<double>{3.5, -1.0} : std::vector<double>{});
   const int mx = w.all_max(r == 0 ? 0 : 7 + r);
+  const auto mxv = w.all_max(std::vector<int>{r, -r, 5 * r});  // element-wise
+  const grancorr::support::LaunchInfo launch = grancorr::support::launch_info();
   std::vector<double> streamed;
   if (w.parallel()) {
     if (r == 1) w.send({1.25, 2.5, 5.0}, 0);
@@ -33,11 +35,14 @@ int main(int argc, char** argv) {
     for (const auto& s : all_words) std::printf(" [%s]", s.c_str());
     std::printf("\nbroadcast");
     for (double v : b) std::printf(" %g", v);
-    std::printf("\nall_max %d\nfirst_error [%s] [%s]\nstreamed", mx, none.c_str(), err.c_str());
+    std::printf("\nall_max %d\nall_max_v %d %d %d\nlaunch %d %d %d", mx, mxv[0], mxv[1], mxv[2], launch.rank, launch.size,
+                launch.under_mpirun ? 1 : 0);
+    std::printf("\nfirst_error [%s] [%s]\nstreamed", none.c_str(), err.c_str());
     for (double v : streamed) std::printf(" %g", v);
     std::printf("\n");
   } else if (!all.empty() || !all_words.empty() || b.size() != 2 || b[0] != 3.5 || mx != 7 + w.size() - 1 ||
-             !none.empty() || err.empty()) {
+             !none.empty() || err.empty() || mxv != std::vector<int>{w.size() - 1, 0, 5 * (w.size() - 1)} ||
+             launch.rank != r || launch.size != w.size()) {
     std::printf("rank %d: wrong collective result\n", r);
     return 1;
   }

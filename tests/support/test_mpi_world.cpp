@@ -1,4 +1,4 @@
-// MpiWorld (analyze/include/grancorr/analyze/mpi_world.hpp): the rank blocks, the serial world,
+// MpiWorld (support/mpi_world.hpp): the launcher's environment, the rank blocks, the serial world,
 // and (built with MPI) every collective under mpirun with 2 ranks.
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -7,9 +7,9 @@
 
 #include "common/mpirun.hpp"
 #include "common/run_command.hpp"
-#include "grancorr/analyze/parallel/mpi_world.hpp"
+#include "grancorr/support/mpi_world.hpp"
 
-using namespace grancorr::analyze;
+using namespace grancorr::support;
 
 TEST_CASE("rank_block: contiguous blocks in rank order cover all n items and differ in size by at most one", "[mpi]") {
   for (std::size_t n : {0u, 1u, 5u, 7u, 100u}) {
@@ -44,6 +44,7 @@ TEST_CASE("MpiWorld outside mpirun is rank 0 of 1 and its collectives are the id
   CHECK(w.gather(std::vector<std::string>{"a", ""}) == std::vector<std::string>{"a", ""});
   CHECK(w.broadcast({4.0}) == std::vector<double>{4.0});
   CHECK(w.all_max(3) == 3);
+  CHECK(w.all_max(std::vector<int>{2, -1}) == std::vector<int>{2, -1});
   CHECK(w.first_error("x") == "x");
   CHECK(w.first_error("").empty());
   w.barrier();
@@ -60,10 +61,33 @@ TEST_CASE("MpiWorld under mpirun -n 2: gather in rank order and broadcast and al
   CHECK(r.output.find("words [r0] [] [r1] [r1] []\n") != std::string::npos);
   CHECK(r.output.find("broadcast 3.5 -1\n") != std::string::npos);
   CHECK(r.output.find("all_max 8\n") != std::string::npos);
+  CHECK(r.output.find("all_max_v 1 0 5\n") != std::string::npos);
+  CHECK(r.output.find("launch 0 2 1\n") != std::string::npos);
   CHECK(r.output.find("first_error [] [bad frame on rank 1]\n") != std::string::npos);
   CHECK(r.output.find("streamed 1.25 2.5 5\n") != std::string::npos);
 }
 #endif
+
+TEST_CASE("launch_info reads the launchers' environment (OpenMPI, PMIx, PMI) without MPI", "[mpi]") {
+  // ctest sets none of them.
+  const auto plain = launch_info();
+  CHECK_FALSE(plain.under_mpirun);
+  CHECK(plain.rank == 0);
+  CHECK(plain.size == 1);
+  ::setenv("PMI_RANK", "3", 1);
+  ::setenv("PMI_SIZE", "4", 1);
+  auto l = launch_info();
+  CHECK(l.under_mpirun);
+  CHECK(l.rank == 3);
+  CHECK(l.size == 4);
+  ::setenv("OMPI_COMM_WORLD_RANK", "1", 1);  // OpenMPI's own first
+  ::setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
+  l = launch_info();
+  CHECK(l.rank == 1);
+  CHECK(l.size == 2);
+  for (const char* v : {"PMI_RANK", "PMI_SIZE", "OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"}) ::unsetenv(v);
+  CHECK_FALSE(launch_info().under_mpirun);
+}
 
 TEST_CASE("MpiWorld in a build without MPI refuses to run as several mpirun processes", "[mpi]") {
   if (MpiWorld::built_with_mpi()) return;  // with MPI the variable would start MPI: see the mpirun case
