@@ -6,6 +6,8 @@ add_library(grancorr_support STATIC
   src/worker_team.cpp
   src/block_statistics.cpp
   src/mpi_world.cpp
+  src/child_process.cpp
+  src/progress_line.cpp
 )
 add_library(grancorr::support ALIAS grancorr_support)
 target_include_directories(grancorr_support PUBLIC

@@ -19,6 +19,7 @@
 #include "grancorr/sim/checkpoint.hpp"
 #include "grancorr/sim/recorder.hpp"
 #include "grancorr/sim/stepper.hpp"
+#include "grancorr/support/progress_line.hpp"
 
 namespace grancorr::sim {
 
@@ -301,8 +302,7 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
       {"grancorr_revision", std::string(formats::source_revision())},
   });
 
-  const bool tty = !o.quiet && isatty(fileno(stderr));
-  auto last_print = std::chrono::steady_clock::now();
+  support::ProgressLine progress(!o.quiet);
   const std::int64_t first_step = sim.step_count();
   prog.output_part = part;
   while (sim.step_count() < total_steps) {
@@ -328,25 +328,22 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
       write_checkpoint(ckpt, sim, prog);
       if (g_signal != 0) {
         if (rec) rec->close();
-        std::fprintf(stderr, "%sgrancorr-sim: interrupted at step %lld; checkpoint %s (continue with --resume)\n",
-                     tty ? "\n" : "", static_cast<long long>(s), ckpt.c_str());
+        progress.end();
+        std::fprintf(stderr, "grancorr-sim: interrupted at step %lld; checkpoint %s (continue with --resume)\n",
+                     static_cast<long long>(s), ckpt.c_str());
         return 128 + g_signal;
       }
     }
-    if (tty) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_print > std::chrono::milliseconds(500) || s == total_steps) {
-        last_print = now;
-        const double el = std::chrono::duration<double>(now - t_start).count();
-        const double rate = static_cast<double>(s - first_step) / std::max(el, 1e-9);
-        const double eta = static_cast<double>(total_steps - s) / std::max(rate, 1e-9);
-        std::fprintf(stderr, "\rstrain %.3f/%.3f  %.0f steps/s  ETA %.0f s  T %.4g  z %.3f   ", sim.strain(),
-                     scene.shear_rate * dt * static_cast<double>(total_steps), rate, eta,
-                     sim.observables().temperature, sim.observables().coordination);
-      }
+    if (progress.due(s == total_steps)) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const double rate = static_cast<double>(s - first_step) / std::max(el, 1e-9);
+      const double eta = static_cast<double>(total_steps - s) / std::max(rate, 1e-9);
+      progress.show(fmt::format("strain {:.3f}/{:.3f}  {:.0f} steps/s  ETA {:.0f} s  T {:.4g}  z {:.3f}", sim.strain(),
+                                scene.shear_rate * dt * static_cast<double>(total_steps), rate, eta,
+                                sim.observables().temperature, sim.observables().coordination));
     }
   }
-  if (tty) std::fprintf(stderr, "\n");
+  progress.end();
   if (!rec) rec = std::make_unique<Recorder>(part, sim, params, wo);  // no frames requested: an empty trajectory
   rec->close();
   std::filesystem::rename(part, o.output);

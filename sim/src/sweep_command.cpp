@@ -9,8 +9,6 @@
 #include <sched.h>
 #include <fmt/format.h>
 #include <sys/file.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -27,17 +25,15 @@
 
 #include "grancorr/formats/version.hpp"
 #include "grancorr/sim/sweep.hpp"
+#include "grancorr/support/child_process.hpp"
 #include "grancorr/support/mpi_world.hpp"
+#include "grancorr/support/progress_line.hpp"
 
 namespace grancorr::sim {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-// Set by the handler, polled by the scheduling loop.
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int s) { g_stop = s; }
 
 [[noreturn]] void bad_input(const std::string& what) { throw std::invalid_argument(what); }
 
@@ -106,7 +102,7 @@ class Launcher {
   Launcher(int rank, int size) : exe_(fs::read_symlink("/proc/self/exe").string()), rank_(rank), size_(size) {}
 
   // Starts the run as a child process with stdout/stderr appended to its log.
-  pid_t start(const Run& r) const {
+  support::Child start(const Run& r) const {
     RunOptions o = r.options;
     o.quiet = true;
     o.resume = fs::exists(r.checkpoint);
@@ -118,44 +114,10 @@ class Launcher {
       for (const auto& a : args) log << ' ' << (a.find(' ') == std::string::npos ? a : "'" + a + "'");
       log << '\n';
     }
-    // Everything the child needs is made before fork: after it only async-signal-safe calls.
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t parent = ::getpid();
-    // Until exec the child would run the sweep's handler, which would swallow a stop signal; so
-    // the signals stay blocked across fork, and the child resets them before unblocking.
-    sigset_t stop_signals, before;
-    sigemptyset(&stop_signals);
-    sigaddset(&stop_signals, SIGINT);
-    sigaddset(&stop_signals, SIGTERM);
-    ::sigprocmask(SIG_BLOCK, &stop_signals, &before);
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      struct sigaction dfl {};
-      dfl.sa_handler = SIG_DFL;
-      sigemptyset(&dfl.sa_mask);
-      ::sigaction(SIGINT, &dfl, nullptr);
-      ::sigaction(SIGTERM, &dfl, nullptr);
-      ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // a killed sweep's runs checkpoint and stop
-      if (::getppid() != parent) ::_exit(128 + SIGTERM);
-      const int fd = ::open(r.log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, STDOUT_FILENO);
-        ::dup2(fd, STDERR_FILENO);
-        ::close(fd);
-      }
-      sigset_t none;
-      sigemptyset(&none);
-      ::sigprocmask(SIG_SETMASK, &none, nullptr);
-      ::execv(argv[0], argv.data());
-      const char msg[] = "grancorr-sim sweep: exec failed\n";
-      [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
-      ::_exit(127);
-    }
-    ::sigprocmask(SIG_SETMASK, &before, nullptr);
-    if (pid < 0) throw std::runtime_error("fork failed");
-    return pid;
+    support::ChildSetup setup;
+    setup.death_signal = SIGTERM;  // a killed sweep's runs checkpoint and stop
+    setup.output = r.log;
+    return support::start_exec(args, setup);
   }
 
  private:
@@ -163,37 +125,23 @@ class Launcher {
   int rank_, size_;
 };
 
-class Progress {
- public:
-  Progress(bool on, std::size_t total) : on_(on), total_(total) {}
-  void show(std::size_t done, std::size_t failed, std::size_t queued, const std::map<pid_t, std::size_t>& running,
-            const std::vector<Run>& runs, double mean_seconds, int jobs) {
-    if (!on_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(500)) return;
-    last_ = now;
-    std::string names;
-    for (const auto& [pid, i] : running) names += (names.empty() ? "" : " ") + fs::path(runs[i].name).stem().string();
-    if (names.size() > 60) names = names.substr(0, 57) + "...";
-    // From the mean duration of the runs finished so far: "?" until one has.
-    std::string eta = "?";
-    if (mean_seconds > 0.0) {
-      const auto s = static_cast<long long>(mean_seconds * static_cast<double>(queued + running.size()) /
-                                            static_cast<double>(jobs));
-      eta = s < 60 ? fmt::format("{} s", s) : fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
-    }
-    std::fprintf(stderr, "\rsweep: %zu/%zu done, %zu failed, running %zu [%s], ETA %s   ", done, total_, failed,
-                 running.size(), names.c_str(), eta.c_str());
+// The progress line's text: runs done, failed, the running ones, ETA.
+std::string progress_text(std::size_t done, std::size_t total, std::size_t failed, std::size_t queued,
+                          const std::vector<std::size_t>& running, const std::vector<Run>& runs, double mean_seconds,
+                          int jobs) {
+  std::string names;
+  for (const std::size_t i : running) names += (names.empty() ? "" : " ") + fs::path(runs[i].name).stem().string();
+  if (names.size() > 60) names = names.substr(0, 57) + "...";
+  // From the mean duration of the runs finished so far: "?" until one has.
+  std::string eta = "?";
+  if (mean_seconds > 0.0) {
+    const auto s = static_cast<long long>(mean_seconds * static_cast<double>(queued + running.size()) /
+                                          static_cast<double>(jobs));
+    eta = s < 60 ? fmt::format("{} s", s) : fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
   }
-  void end() const {
-    if (on_) std::fprintf(stderr, "\n");
-  }
-
- private:
-  bool on_;
-  std::size_t total_;
-  std::chrono::steady_clock::time_point last_{};
-};
+  return fmt::format("sweep: {}/{} done, {} failed, running {} [{}], ETA {}", done, total, failed, running.size(), names,
+                     eta);
+}
 
 Manifest make_manifest(const std::vector<Run>& runs, const std::string& command_line, const RunOptions& shared) {
   Manifest m;
@@ -297,62 +245,45 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
     for (const std::size_t i : runs_of_rank(runs.size(), world.rank(), world.size()))
       if (runs[i].status != done) queue.push_back(i);
 
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;  // no SA_RESTART: the wait below wakes up
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    support::catch_stop_signals();  // passed on to the runs, which checkpoint
 
     const Launcher launcher(world.rank(), world.size());
-    std::map<pid_t, std::size_t> running;
-    std::map<pid_t, std::chrono::steady_clock::time_point> started;
+    std::map<std::size_t, std::chrono::steady_clock::time_point> started;
     double seconds_sum = 0.0;
     std::size_t timed = 0, n_done = 0, n_failed = 0;
     for (const Run& r : runs) n_done += r.status == done;
-    Progress progress(!o.quiet && world.rank() == 0 && ::isatty(STDERR_FILENO), runs.size());
-    bool forwarded = false;
-    while (!queue.empty() || !running.empty()) {
-      while (g_stop == 0 && !queue.empty() && static_cast<int>(running.size()) < jobs) {
-        const std::size_t i = queue.front();
-        queue.pop_front();
-        const pid_t pid = launcher.start(runs[i]);
-        running[pid] = i;
-        started[pid] = std::chrono::steady_clock::now();
-      }
-      if (g_stop != 0 && !forwarded) {
-        for (const auto& [pid, i] : running) ::kill(pid, SIGTERM);
-        forwarded = true;
-        queue.clear();
-      }
-      int wstatus = 0;
-      const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
-      if (pid <= 0) {
-        progress.show(n_done, n_failed, queue.size(), running, runs, timed ? seconds_sum / static_cast<double>(timed) : 0.0, jobs);
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        continue;
-      }
-      const auto it = running.find(pid);
-      if (it == running.end()) continue;
-      Run& r = runs[it->second];
-      running.erase(it);
-      r.code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -WTERMSIG(wstatus);
-      // Checkpointed on the signal (128 + s), or ended by it before run installed its handler.
-      const bool interrupted = r.code == 128 + SIGINT || r.code == 128 + SIGTERM || r.code == -SIGINT || r.code == -SIGTERM;
+    support::ProgressLine progress(!o.quiet && world.rank() == 0);
+    support::ChildLoop loop;
+    loop.jobs = jobs;
+    loop.forward_stop_signals = true;
+    loop.start = [&](std::size_t i) {
+      started[i] = std::chrono::steady_clock::now();
+      return launcher.start(runs[i]);
+    };
+    loop.ended = [&](std::size_t i, const support::ChildExit& exit, support::Child&) {
+      Run& r = runs[i];
+      r.code = exit.code_or_minus_signal();
       if (r.code == 0 && check_run_file(r.options.output, r.expected, r.options.frames) == std::string()) {
         r.status = done;
         ++n_done;
-        seconds_sum += std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
+        seconds_sum += std::chrono::duration<double>(std::chrono::steady_clock::now() - started[i]).count();
         ++timed;
-      } else if (interrupted) {
-        r.status = pending;  // its checkpoint is resumed by the next sweep
+      } else if (exit.interrupted()) {
+        r.status = pending;  // checkpointed on the signal: its checkpoint is resumed by the next sweep
       } else {
         r.status = failed;
         ++n_failed;
       }
-      started.erase(pid);
+      started.erase(i);
       // Alone, the manifest follows every run; under MPI rank 0 writes it at the end.
       if (world.size() == 1) write_manifest(manifest_path, make_manifest(runs, command_line, o.shared));
-    }
+    };
+    loop.waiting = [&](const std::vector<std::size_t>& running, std::size_t queued) {
+      if (progress.due())
+        progress.show(progress_text(n_done, runs.size(), n_failed, queued, running, runs,
+                                    timed ? seconds_sum / static_cast<double>(timed) : 0.0, jobs));
+    };
+    support::run_children(std::move(queue), loop);
     progress.end();
 
     std::vector<int> shared(2 * runs.size() + 1, unknown);
@@ -361,7 +292,7 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
       shared[2 * i] = runs[i].status;
       shared[2 * i + 1] = runs[i].code;
     }
-    shared.back() = g_stop;
+    shared.back() = support::stop_signal();
     shared = world.all_max(std::move(shared));  // also the barrier before rank 0 writes the manifest
     std::size_t n_pending = 0;
     n_done = n_failed = 0;

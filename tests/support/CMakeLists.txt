@@ -1,5 +1,6 @@
 # Tests of support/: the machinery beneath sim and analyze, tested without either.
 grancorr_add_test(test_support SOURCES test_worker_team.cpp test_block_mean.cpp test_block_series.cpp test_mpi_world.cpp
+          test_child_process.cpp test_progress_line.cpp
   LIBS grancorr_support)
 # The MPI world's collectives under mpirun when built with MPI (a test cannot run itself there).
 if(GRANCORR_WITH_MPI)

@@ -2,10 +2,7 @@
 // the subcommands themselves) over many runs, one results file per run, skipped when up to date,
 // in parallel (forked children, or MPI ranks under mpirun), and one table with the quantities
 // derived across runs (ν_bc, ν_c). Usage, columns and rules: analyze/README-batch.md.
-#include <fcntl.h>
 #include <sched.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -15,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -32,7 +30,9 @@
 #include "grancorr/analyze/batch/batch_table.hpp"
 #include "grancorr/analyze/batch/manifest.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "grancorr/support/child_process.hpp"
 #include "grancorr/support/mpi_world.hpp"
+#include "grancorr/support/progress_line.hpp"
 #include "run_subcommand.hpp"
 
 namespace grancorr::analyze {
@@ -126,28 +126,13 @@ std::string duration(double s) {
   return t >= 3600 ? fmt::format("{}h{:02}m", t / 3600, t / 60 % 60) : fmt::format("{}m{:02}s", t / 60, t % 60);
 }
 
-// Runs done/total, the run last started, ETA; on stderr, only on a terminal.
-class Progress {
- public:
-  Progress(std::size_t total, bool on) : total_(total), on_(on && ::isatty(STDERR_FILENO)), start_(clock::now()) {}
-  void update(std::size_t done, std::size_t failed, const std::string& current) {
-    if (!on_) return;
-    const double el = std::chrono::duration<double>(clock::now() - start_).count();
-    const double eta = done ? el / static_cast<double>(done) * static_cast<double>(total_ - done) : std::numeric_limits<double>::quiet_NaN();
-    std::fprintf(stderr, "\r\033[Kbatch: %zu/%zu runs done (%zu failed), ETA %s, now: %s", done, total_, failed,
-                 duration(eta).c_str(), current.c_str());
-    std::fflush(stderr);
-  }
-  void finish() {
-    if (on_) std::fprintf(stderr, "\r\033[K");
-  }
-
- private:
-  using clock = std::chrono::steady_clock;
-  std::size_t total_;
-  bool on_;
-  clock::time_point start_;
-};
+// The progress line's text: runs done/total, the run last started or ended, ETA.
+std::string progress_text(std::size_t done, std::size_t total, std::size_t failed, double elapsed,
+                          const std::string& current) {
+  const double eta = done ? elapsed / static_cast<double>(done) * static_cast<double>(total - done)
+                          : std::numeric_limits<double>::quiet_NaN();
+  return fmt::format("batch: {}/{} runs done ({} failed), ETA {}, now: {}", done, total, failed, duration(eta), current);
+}
 
 Outcome run_in_process(const BatchRunSpec& spec) {
   try {
@@ -161,67 +146,49 @@ Outcome run_in_process(const BatchRunSpec& spec) {
 // Up to `jobs` runs at a time, each in a forked child (HDF5 here is not thread-safe; a child also
 // isolates a crash on a corrupt file). A child reports "KIND\tmessage" through a pipe.
 void run_forked(const std::vector<BatchRunSpec>& specs, const std::vector<std::size_t>& todo, int jobs,
-                std::vector<Outcome>& out, Progress& progress, std::size_t& done, std::size_t& failed) {
-  struct Child {
-    std::size_t index;
-    int fd;
+                std::vector<Outcome>& out, support::ProgressLine& progress, std::size_t& done, std::size_t& failed) {
+  const auto start = std::chrono::steady_clock::now();
+  auto show = [&](const std::string& current) {
+    if (progress.due())
+      progress.show(progress_text(done, specs.size(), failed,
+                                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), current));
   };
-  std::map<pid_t, Child> running;
-  std::size_t next = 0;
-  while (next < todo.size() || !running.empty()) {
-    while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
-      const std::size_t i = todo[next++];
-      int fds[2];
-      if (::pipe(fds) != 0) throw std::runtime_error(std::string("cannot create a pipe: ") + std::strerror(errno));
-      std::fflush(stdout);
-      std::fflush(stderr);
-      const pid_t pid = ::fork();
-      if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
-      if (pid == 0) {
-        // A child ends with the batch (e.g. killed): no orphan keeps writing while a rerun redoes its run.
-        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (::getppid() == 1) ::_exit(4);  // the parent died before prctl took effect
-        ::close(fds[0]);
-        const Outcome o = run_in_process(specs[i]);
-        std::string msg = std::string(kind_name(o.kind)) + "\t" + o.error.substr(0, 3500);
-        for (char& c : msg)
-          if (c == '\n') c = ' ';
-        const ssize_t w = ::write(fds[1], msg.data(), msg.size());
-        ::close(fds[1]);
-        ::_exit(w == static_cast<ssize_t>(msg.size()) ? 0 : 3);
-      }
-      ::close(fds[1]);
-      running[pid] = {i, fds[0]};
-      progress.update(done, failed, specs[i].run);
-    }
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
-    }
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const Child c = it->second;
-    running.erase(it);
-    std::string msg;
-    char buf[4096];
-    ssize_t n = 0;
-    while ((n = ::read(c.fd, buf, sizeof buf)) > 0) msg.append(buf, static_cast<std::size_t>(n));
-    ::close(c.fd);
-    Outcome& o = out[c.index];
-    if (WIFSIGNALED(status)) {
-      o = {Outcome::Kind::failed, fmt::format("{}: the analysis crashed (signal {}: {})", specs[c.index].run,
-                                              WTERMSIG(status), ::strsignal(WTERMSIG(status)))};
-    } else if (const auto tab = msg.find('\t'); tab == std::string::npos || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      o = {Outcome::Kind::failed, specs[c.index].run + ": the analysis process ended without a result"};
+  support::ChildLoop loop;
+  loop.jobs = jobs;
+  loop.start = [&](std::size_t i) {
+    support::ChildSetup setup;
+    // A child ends with the batch (e.g. killed): no orphan keeps writing while a rerun redoes its run.
+    setup.death_signal = SIGKILL;
+    setup.result_pipe = true;
+    support::Child child = support::start_forked(
+        [&](int fd) {
+          const Outcome o = run_in_process(specs[i]);
+          std::string msg = std::string(kind_name(o.kind)) + "\t" + o.error.substr(0, 3500);
+          for (char& c : msg)
+            if (c == '\n') c = ' ';
+          const ssize_t w = ::write(fd, msg.data(), msg.size());
+          return w == static_cast<ssize_t>(msg.size()) ? 0 : 3;
+        },
+        setup);
+    show(specs[i].run);
+    return child;
+  };
+  loop.ended = [&](std::size_t i, const support::ChildExit& exit, support::Child& child) {
+    const std::string msg = child.read_result();
+    Outcome& o = out[i];
+    if (exit.signal != 0) {
+      o = {Outcome::Kind::failed, fmt::format("{}: the analysis crashed (signal {}: {})", specs[i].run, exit.signal,
+                                              ::strsignal(exit.signal))};
+    } else if (const auto tab = msg.find('\t'); tab == std::string::npos || exit.code != 0) {
+      o = {Outcome::Kind::failed, specs[i].run + ": the analysis process ended without a result"};
     } else {
       o = {kind_of(msg.substr(0, tab)), msg.substr(tab + 1)};
     }
     ++done;
     if (o.kind == Outcome::Kind::failed) ++failed;
-    progress.update(done, failed, specs[c.index].run);
-  }
+    show(specs[i].run);
+  };
+  support::run_children(std::deque<std::size_t>(todo.begin(), todo.end()), loop);
 }
 
 // Under mpirun: rank r takes runs r, r + R, r + 2R, ... (deterministic), in-process (no fork under
@@ -333,10 +300,10 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   if (mpi) {
     run_mpi(*mpi, specs, todo, outcomes);
   } else {
-    Progress progress(specs.size(), !o.quiet);
+    support::ProgressLine progress(!o.quiet, std::chrono::milliseconds(0));  // every start and end
     std::size_t done = specs.size() - todo.size(), failed = done;
     run_forked(specs, todo, std::max(1, std::min<int>(jobs, static_cast<int>(todo.size()))), outcomes, progress, done, failed);
-    progress.finish();
+    progress.erase();
   }
 
   // --- The table, by rank 0 alone, from the results files.

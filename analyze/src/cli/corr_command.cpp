@@ -31,6 +31,7 @@
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/support/mpi_world.hpp"
+#include "grancorr/support/progress_line.hpp"
 
 namespace grancorr::analyze {
 
@@ -288,11 +289,10 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const support::RankBlock block = support::rank_block(src.size(), world.rank(), world.size());
   FrameHistogram h;
   FrameStructureFactor sk;
-  const bool tty = ::isatty(2) && !o.quiet && !o.json && world.rank() == 0;
+  support::ProgressLine progress(!o.quiet && !o.json && world.rank() == 0);
   double contacts_total = 0.0;
   double seconds_compute = 0.0;
   std::vector<double> seconds_compute_ranks;  // under MPI: each rank's share (load balance)
-  auto last_print = std::chrono::steady_clock::now();
   std::future<Frame> next;
   std::string block_error;
   try {
@@ -311,21 +311,17 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
       }
       seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       reduction.add(h, skacc ? &sk : nullptr);
-      if (tty) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_print > std::chrono::milliseconds(500) || k + 1 == block.end) {
-          const double el = std::chrono::duration<double>(now - t_start).count();
-          const double done = static_cast<double>(k + 1 - block.begin);
-          std::fprintf(stderr, "\rcorr: frame %zu/%zu  %.1f frames/s  ", k + 1, block.end, done / el);
-          last_print = now;
-        }
+      if (progress.due(k + 1 == block.end)) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        const double done = static_cast<double>(k + 1 - block.begin);
+        progress.show(fmt::format("corr: frame {}/{}  {:.1f} frames/s", k + 1, block.end, done / el));
       }
     }
   } catch (const std::exception& e) {
     if (!world.parallel()) throw;
     block_error = e.what();
   }
-  if (tty) std::fprintf(stderr, "\n");
+  progress.end();
   // Every rank agrees on success before the frames travel; the first failure is reported by rank 0.
   if (const auto err = world.first_error(block_error); !err.empty()) {
     if (world.rank() == 0) throw std::runtime_error(err);
