@@ -23,6 +23,7 @@
 
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/support/block_statistics.hpp"
+#include "grancorr/support/progress_line.hpp"
 
 using namespace grancorr::sim;
 using grancorr::support::block_mean;
@@ -306,10 +307,10 @@ void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, b
              "| max overlap/σ | e_p(B/2)/e_p | e_p(seeds)/e_p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::vector<WindowFigures> rows;
+  grancorr::support::ProgressLine progress(true, std::chrono::milliseconds(0));
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (isatty(STDERR_FILENO))
-      fmt::print(stderr, "\r  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
-                 cases[i].dt_factor, cases[i].tol);
+    progress.show(fmt::format("  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
+                              cases[i].dt_factor, cases[i].tol));
     const std::pair<double, double> key{cases[i].dt_factor, cases[i].tol};
     if (!cache.count(key)) cache[key] = measure_window(base, cases[i], w, initial);
     rows.push_back(cache[key]);
@@ -324,7 +325,7 @@ void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, b
                f.capped, f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
     std::fflush(stdout);
   }
-  if (isatty(STDERR_FILENO)) fmt::print(stderr, "\r{:60}\r", "");
+  progress.erase();
 }
 
 void print_error_tables(double nu, const std::vector<double>& dt_factors, const std::vector<double>& tolerances,
