@@ -20,8 +20,7 @@ add_library(grancorr_analyze
   src/forces/binary_collision.cpp
   src/forces/force_statistics.cpp
   src/forces/force_clusters.cpp
-  # stats/: block errors, bootstrap, linear fits, kernel density estimates
-  src/stats/block_errors.cpp
+  # stats/: bootstrap, linear fits, kernel density estimates (block errors: support/block_statistics)
   src/stats/bootstrap.cpp
   src/stats/linear_fit.cpp
   src/stats/kde.cpp
@@ -33,16 +32,13 @@ add_library(grancorr_analyze
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
   src/pictures/batch_plots.cpp
-  # parallel/: helper threads and the MPI world
-  src/parallel/helper_threads.cpp
-  src/parallel/mpi_world.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_analyze PUBLIC grancorr_formats grancorr_support Eigen3::Eigen PkgConfig::FFTW3 GSL::gsl
-                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt grancorr_mpi nlohmann_json::nlohmann_json)
+                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_analyze)
 set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_INDEPENDENT_CODE ON)
 

@@ -1,4 +1,4 @@
-# grancorr_sim: the Contact Dynamics simulator library, and grancorr-sim. Uses formats only.
+# grancorr_sim: the Contact Dynamics simulator library, and grancorr-sim. Uses formats and support only.
 # Public headers (installed): include/grancorr/sim. Private headers live beside their sources in
 # src/ (src/detect: finding the contacts, src/solve: solving them) and are included relative to
 # src/; the tests add that path too (tests/sim/CMakeLists.txt), installed users do not see it.
@@ -16,13 +16,11 @@ add_library(grancorr_sim
   src/solve/active_set.cpp
   src/solve/cluster_solves.cpp
   src/solve/solve_step.cpp
-  src/worker_team.cpp
   src/stepper.cpp
   src/observables.cpp
   src/recorder.cpp
   src/checkpoint.cpp
   src/sweep.cpp
-  src/block_mean.cpp
 )
 add_library(grancorr::sim ALIAS grancorr_sim)
 target_include_directories(grancorr_sim PUBLIC
@@ -33,8 +31,8 @@ target_link_libraries(grancorr_sim PUBLIC grancorr_formats grancorr_support Thre
                       PRIVATE GSL::gsl fmt::fmt tomlplusplus::tomlplusplus)
 grancorr_warnings(grancorr_sim)
 set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
-add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp src/sweep_mpi.cpp)
-target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt grancorr_mpi)
+add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp)
+target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
 grancorr_warnings(grancorr-sim)
 
 install(TARGETS grancorr_sim grancorr-sim EXPORT grancorrTargets)

@@ -21,10 +21,15 @@
 #include <string>
 #include <vector>
 
-#include "grancorr/sim/block_mean.hpp"
 #include "grancorr/sim/stepper.hpp"
+#include "grancorr/support/block_statistics.hpp"
+#include "grancorr/support/progress_line.hpp"
 
 using namespace grancorr::sim;
+using grancorr::support::block_mean;
+using grancorr::support::MeanWithError;
+using grancorr::support::pooled_mean;
+using grancorr::support::scatter_error;
 
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -166,7 +171,7 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
 // --errors: run time against error over long windows (docs/references.md#speed-anchors: "choose dt by
 // accuracy, not stability"). Per case: the packing of the case's seed at ν (the same packing for
 // every case of a ν and seed), a warm-up strain, then a window in which T, p, τ and ⟨F⟩ are
-// averaged with block errors (block_mean.hpp); several seeds are pooled with equal weights.
+// averaged with block errors (support/block_statistics.hpp); several seeds are pooled with equal weights.
 struct ErrorCase {
   double dt_factor = 1.0;  // dt = dt_factor × dt0, dt0 the scene's default time step
   double tol = 1e-4;
@@ -302,10 +307,10 @@ void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, b
              "| max overlap/σ | e_p(B/2)/e_p | e_p(seeds)/e_p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::vector<WindowFigures> rows;
+  grancorr::support::ProgressLine progress(true, std::chrono::milliseconds(0));
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (isatty(STDERR_FILENO))
-      fmt::print(stderr, "\r  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
-                 cases[i].dt_factor, cases[i].tol);
+    progress.show(fmt::format("  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
+                              cases[i].dt_factor, cases[i].tol));
     const std::pair<double, double> key{cases[i].dt_factor, cases[i].tol};
     if (!cache.count(key)) cache[key] = measure_window(base, cases[i], w, initial);
     rows.push_back(cache[key]);
@@ -320,7 +325,7 @@ void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, b
                f.capped, f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
     std::fflush(stdout);
   }
-  if (isatty(STDERR_FILENO)) fmt::print(stderr, "\r{:60}\r", "");
+  progress.erase();
 }
 
 void print_error_tables(double nu, const std::vector<double>& dt_factors, const std::vector<double>& tolerances,

@@ -5,7 +5,6 @@ grancorr_add_test(test_sim_cell_list SOURCES test_cell_list.cpp LIBS grancorr_si
 grancorr_add_test(test_sim_contacts SOURCES test_contacts.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_nlgs SOURCES test_nlgs.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_clusters SOURCES test_clusters.cpp LIBS grancorr_sim)
-grancorr_add_test(test_sim_worker_team SOURCES test_worker_team.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_observables SOURCES test_observables.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_stepper SOURCES test_stepper.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_kinetic_theory SOURCES test_kinetic_theory.cpp LIBS grancorr_sim)
@@ -13,12 +12,11 @@ grancorr_add_test(test_sim_recorder SOURCES test_recorder.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_checkpoint SOURCES test_checkpoint.cpp LIBS grancorr_sim)
 add_dependencies(test_sim_checkpoint grancorr-sim)
 grancorr_add_test(test_sim_sweep SOURCES test_sweep.cpp LIBS grancorr_sim)
-grancorr_add_test(test_sim_block_mean SOURCES test_block_mean.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_invariants SOURCES test_invariants.cpp LIBS grancorr_sim)
 
 # The tests may use the library's private headers (sim/src: detect/, solve/, …); installed users
 # see only sim/include.
-foreach(t scene packing cell_list contacts nlgs clusters worker_team observables stepper kinetic_theory recorder
-          checkpoint sweep block_mean invariants)
+foreach(t scene packing cell_list contacts nlgs clusters observables stepper kinetic_theory recorder
+          checkpoint sweep invariants)
   target_include_directories(test_sim_${t} PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 endforeach()

@@ -152,7 +152,7 @@ TEST_CASE("isolated binary collision: restitution, Coulomb and conservation to r
 }
 
 #include "grancorr/sim/stepper.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 #include "solve/solve_step.hpp"
 
 namespace {
@@ -185,7 +185,7 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for
     c = c0;
     Clusters cl;
     StepSolveWork work;
-    WorkerTeam team(threads);
+    grancorr::support::WorkerTeam team(threads);
     team.split.force(way);
     const SolveStats st = solve_step(g, c, cl, work, sim.law(), sim.scene().solver, team);
     team_solves = team.split.samples(true);
@@ -226,7 +226,7 @@ TEST_CASE("over-relaxed frictionless sweeps converge to the Gauss-Seidel solutio
     c = c0;
     Clusters cl;
     StepSolveWork work;
-    WorkerTeam team(1);
+    grancorr::support::WorkerTeam team(1);
     SolverSettings set = sim.scene().solver;
     set.tolerance = 1e-11;
     set.max_iterations = 200000;
@@ -290,7 +290,7 @@ TEST_CASE("a compliant dense step ends at the solution of the compliant law", "[
   set.max_iterations = 200000;
   Clusters cl;
   StepSolveWork work;
-  WorkerTeam team(1);
+  grancorr::support::WorkerTeam team(1);
   const SolveStats st = solve_step(g, c, cl, work, law, set, team);
   REQUIRE(st.capped_clusters == 0);
   REQUIRE(static_cast<std::size_t>(st.largest_cluster) >= 200);

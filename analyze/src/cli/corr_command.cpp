@@ -29,9 +29,10 @@
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/correlation/frame_block_reduction.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
-#include "grancorr/analyze/parallel/mpi_world.hpp"
 #include "grancorr/formats/results/corr_results.hpp"
 #include "grancorr/formats/results_file.hpp"
+#include "grancorr/support/mpi_world.hpp"
+#include "grancorr/support/progress_line.hpp"
 #include "option_table.hpp"
 
 namespace grancorr::analyze {
@@ -344,7 +345,7 @@ struct CorrSetup {
   double split = 0.0;  // resolved (default 5 σ)
 };
 
-CorrSetup corr_setup(const CorrOptions& o, const MpiWorld& world, const CorrelationBinning& binning, double sigma,
+CorrSetup corr_setup(const CorrOptions& o, const support::MpiWorld& world, const CorrelationBinning& binning, double sigma,
                      const ForceFrame& first) {
   CorrSetup s;
   s.fft.assignment = parse_assignment(o.assignment);
@@ -372,7 +373,7 @@ CorrOptions as_run(CorrOptions o, const CorrelationBinning& binning, const CorrS
   return o;
 }
 
-void announce(const FrameSource& src, const CorrSetup& setup, const CorrelationBinning& binning, const MpiWorld& world) {
+void announce(const FrameSource& src, const CorrSetup& setup, const CorrelationBinning& binning, const support::MpiWorld& world) {
   std::fprintf(stderr, "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
                src.size(), src.runs(), method_name(setup.plan.method), setup.plan.reason.c_str(), binning.l_max(),
                binning.n_l, binning.dl, binning.n_theta);
@@ -389,14 +390,13 @@ struct BlockSums {
 
 // The histograms of this rank's block of frames, into `reduction` in frame order (the next frame
 // is read while one is computed); `first` is frame 0, already loaded. A progress line on a terminal.
-BlockSums correlate_block(const FrameSource& src, Frame first, const RankBlock& block, FrameForces& forces,
-                          Correlator& correlator, FrameBlockReduction& reduction, bool progress,
+BlockSums correlate_block(const FrameSource& src, Frame first, const support::RankBlock& block, FrameForces& forces,
+                          Correlator& correlator, FrameBlockReduction& reduction, support::ProgressLine& progress,
                           std::chrono::steady_clock::time_point t_start) {
   BlockSums sums;
   FrameHistogram h;
   FrameStructureFactor sk;
   const bool with_sk = correlator.structure_factor().has_value();
-  auto last_print = std::chrono::steady_clock::now();
   std::future<Frame> next;
   for (std::size_t k = block.begin; k < block.end; ++k) {
     Frame fr = k == 0 ? std::move(first) : (k == block.begin ? src.load(k) : next.get());
@@ -407,14 +407,10 @@ BlockSums correlate_block(const FrameSource& src, Frame first, const RankBlock& 
     correlator.compute(f, h, sk);
     sums.seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     reduction.add(h, with_sk ? &sk : nullptr);
-    if (progress) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_print > std::chrono::milliseconds(500) || k + 1 == block.end) {
-        const double el = std::chrono::duration<double>(now - t_start).count();
-        const double done = static_cast<double>(k + 1 - block.begin);
-        std::fprintf(stderr, "\rcorr: frame %zu/%zu  %.1f frames/s  ", k + 1, block.end, done / el);
-        last_print = now;
-      }
+    if (progress.due(k + 1 == block.end)) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const double done = static_cast<double>(k + 1 - block.begin);
+      progress.show(fmt::format("corr: frame {}/{}  {:.1f} frames/s", k + 1, block.end, done / el));
     }
   }
   sums.worst_deviation = forces.worst_deviation();
@@ -423,7 +419,7 @@ BlockSums correlate_block(const FrameSource& src, Frame first, const RankBlock& 
 
 // The sums of every rank's block, on rank 0 (nothing on the others): contacts and compute time add
 // up, the force check takes the worst.
-std::optional<BlockSums> gather_sums(const MpiWorld& world, const BlockSums& mine) {
+std::optional<BlockSums> gather_sums(const support::MpiWorld& world, const BlockSums& mine) {
   const auto s = world.gather(std::vector<double>{mine.contacts, mine.seconds_compute, mine.worst_deviation});
   if (world.rank() != 0) return std::nullopt;
   BlockSums all;
@@ -438,7 +434,7 @@ std::optional<BlockSums> gather_sums(const MpiWorld& world, const BlockSums& min
 
 // How this run computed its result: what /corr records beside the numbers.
 CorrRun corr_run(const CorrOptions& o, const CorrSetup& setup, const Correlator& correlator, const BoxLimit& limit,
-                 std::size_t runs, const BlockSums& sums, const MpiWorld& world) {
+                 std::size_t runs, const BlockSums& sums, const support::MpiWorld& world) {
   CorrRun run;
   run.method = method_name(correlator.method());
   run.reason = setup.plan.reason;
@@ -455,7 +451,7 @@ CorrRun corr_run(const CorrOptions& o, const CorrSetup& setup, const Correlator&
 
 // The summary on stdout: JSON (--json), or a table (unless --quiet).
 void print_summary(const CorrOptions& o, const CorrelationResult& r, const nlohmann::json& attrs,
-                   const nlohmann::json& options, const BlockSums& sums, double seconds, const MpiWorld& world) {
+                   const nlohmann::json& options, const BlockSums& sums, double seconds, const support::MpiWorld& world) {
   const auto& binning = r.binning;
   const double xi_C = integral_ratio(binning, r.C.value, binning.n_l);
   const double xi_pair = integral_ratio(binning, r.C_pair.value, binning.n_l);
@@ -494,8 +490,8 @@ void print_summary(const CorrOptions& o, const CorrelationResult& r, const nlohm
 
 void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
-  const MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
-  const MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
+  const support::MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
+  const support::MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
   FrameNeeds needs;
   needs.force = o.forces == "grain" || o.check_forces;
   needs.contacts = true;
@@ -519,17 +515,17 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   if (const auto skb = correlator->structure_factor()) skacc.emplace(*skb);
   // Under MPI each rank takes a contiguous block of the frames; rank 0 adds all in frame order.
   FrameBlockReduction reduction(world, acc, skacc ? &*skacc : nullptr);
-  const bool tty = talk && ::isatty(2);
+  support::ProgressLine progress(talk);
   BlockSums mine;
   std::string block_error;
   try {
-    mine = correlate_block(src, std::move(first), rank_block(src.size(), world.rank(), world.size()), forces, *correlator,
-                           reduction, tty, t_start);
+    mine = correlate_block(src, std::move(first), support::rank_block(src.size(), world.rank(), world.size()), forces,
+                           *correlator, reduction, progress, t_start);
   } catch (const std::exception& e) {
     if (!world.parallel()) throw;
     block_error = e.what();
   }
-  if (tty) std::fprintf(stderr, "\n");
+  progress.end();
   // Every rank agrees on success before the frames travel; the first failure is reported by rank 0.
   if (const auto err = world.first_error(block_error); !err.empty()) {
     if (world.rank() == 0) throw std::runtime_error(err);

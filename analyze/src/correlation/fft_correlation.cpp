@@ -12,8 +12,10 @@
 #include <stdexcept>
 #include <thread>
 
+#include <fmt/format.h>
+
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
-#include "grancorr/analyze/parallel/helper_threads.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::analyze {
 
@@ -85,12 +87,12 @@ StructureFactorResult StructureFactorAccumulator::finish(double block_length) co
   const std::size_t nb = binning_.bins();
   const auto nk = static_cast<std::size_t>(binning_.n_k);
   const auto nt = static_cast<std::size_t>(binning_.n_theta);
-  const auto groups = group_blocks(blocks_, block_length);
+  const auto groups = support::group_blocks(blocks_, block_length);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // S per |k| bin: the mean over frames of each frame's mean over its modes (frames weigh
   // equally; linear in the frames, so the block means below average back to S exactly).
   const double nan_if_empty = nan;
-  const auto j = jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
+  const auto j = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(nk + nb + nk, 0.0);
     const double F = T[2 * nb + nk];
     for (std::size_t ik = 0; ik < nk; ++ik) {
@@ -172,12 +174,12 @@ inline double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
 
 // Runs fn(t) for t = 0 … n−1 on the correlator's kept threads (made at the first parallel stage).
 template <class F>
-void parallel(std::unique_ptr<HelperThreads>& pool, int T, int n, F&& fn) {
+void parallel(std::unique_ptr<support::WorkerTeam>& pool, int T, int n, F&& fn) {
   if (n <= 1) {
     fn(0);
     return;
   }
-  if (!pool) pool = std::make_unique<HelperThreads>(T);
+  if (!pool) pool = std::make_unique<support::WorkerTeam>(T);
   pool->run([&](int t) {
     if (t < n) fn(t);
   });
@@ -221,7 +223,7 @@ struct FftCorrelator::Impl {
   StructureFactorBinning skb;
   double sk_D = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::int32_t> mode_bin;
-  std::unique_ptr<HelperThreads> pool;  // ≤ T threads for the stages of compute()
+  std::unique_ptr<support::WorkerTeam> pool;  // ≤ T threads for the stages of compute()
 
   ~Impl() {
     for (auto* r : real) fftw_free(r);

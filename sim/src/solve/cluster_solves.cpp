@@ -16,7 +16,7 @@ constexpr std::size_t kSerialContacts = 256;
 }  // namespace
 
 SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std::int32_t, std::int32_t>>& ranges,
-                        const ContactLaw& law, const SolverSettings& settings, WorkerTeam& team, bool apply_warm,
+                        const ContactLaw& law, const SolverSettings& settings, support::WorkerTeam& team, bool apply_warm,
                         ThreadScratch& scratch) {
   if (scratch.size() < static_cast<std::size_t>(team.size())) scratch.resize(static_cast<std::size_t>(team.size()));
   const bool fric = law.frictional();
@@ -25,7 +25,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
     return teamwork && static_cast<std::size_t>(ranges[q].second - ranges[q].first) >= kTeamClusterContacts;
   };
   // On thread t (0: the caller; a whole team shares the caller's scratch).
-  auto solve_one = [&](std::size_t q, SolveStats& st, int t, WorkerTeam* whole) {
+  auto solve_one = [&](std::size_t q, SolveStats& st, int t, support::WorkerTeam* whole) {
     const auto first = static_cast<std::size_t>(ranges[q].first), last = static_cast<std::size_t>(ranges[q].second);
     if (last - first == 1 && (apply_warm || c.pn[first] == 0.0)) {
       // Isolated pair: the local solve is the exact solution of the cluster (closed form).
@@ -113,7 +113,7 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
 }
 
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, WorkerTeam& team, ThreadScratch& scratch, bool apply_warm,
+                          const SolverSettings& settings, support::WorkerTeam& team, ThreadScratch& scratch, bool apply_warm,
                           std::int32_t only_round) {
   std::vector<std::pair<std::int32_t, std::int32_t>> ranges;
   for (std::size_t q = 0; q < cl.count(); ++q) {

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 #include "solve/impulses.hpp"
 #include "solve/packed_cluster.hpp"
 #include "solve/stopping_rule.hpp"
@@ -39,7 +39,7 @@ using Scratch = SolveScratch::Impl;
 // shares by every thread of the team (residual(k0, k1) of rows [k0, k1)) and combined by max
 // (exact in any order; std::max(acc, x) from 0 skips a NaN the same way whatever the split).
 template <class ResidualRange>
-Residual residual_team(Scratch& w, std::size_t m, WorkerTeam* team, int t, ResidualRange residual) {
+Residual residual_team(Scratch& w, std::size_t m, support::WorkerTeam* team, int t, ResidualRange residual) {
   const int T = team ? team->size() : 1;
   const std::size_t k0 = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
   const std::size_t k1 = m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
@@ -67,7 +67,7 @@ Residual residual_team(Scratch& w, std::size_t m, WorkerTeam* team, int t, Resid
 // a barrier).
 template <class SweepPart, class ResidualRange, class ImpulseSums>
 SolveStats iterate_parts(Scratch& w, std::size_t m, const ContactLaw& law, const SolverSettings& settings,
-                         WorkerTeam* team, int t, SweepPart sweep_part, ResidualRange residual,
+                         support::WorkerTeam* team, int t, SweepPart sweep_part, ResidualRange residual,
                          ImpulseSums impulse_sums) {
   const int T = team ? team->size() : 1;
   auto sweep = [&](std::int64_t it) {
@@ -92,7 +92,7 @@ SolveStats iterate_parts(Scratch& w, std::size_t m, const ContactLaw& law, const
 
 // Runs iterate(team, t) on every thread of the team (or once without one); returns thread 0's.
 template <class Iterate>
-SolveStats on_team(Scratch& w, WorkerTeam* team, Iterate iterate) {
+SolveStats on_team(Scratch& w, support::WorkerTeam* team, Iterate iterate) {
   if (!team || team->size() == 1) return iterate(nullptr, 0);
   SolveStats st;
   w.res_part.assign(static_cast<std::size_t>(team->size()), Residual{});
@@ -116,13 +116,13 @@ std::pair<double, std::int64_t> impulse_sums(const Contacts& c, std::size_t firs
 
 // Frictionless clusters of ≥ kPackedContacts contacts: on the packed copy, in colour order.
 SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                        const SolverSettings& settings, Scratch& w, WorkerTeam* team, bool apply_warm) {
+                        const SolverSettings& settings, Scratch& w, support::WorkerTeam* team, bool apply_warm) {
   PackedCluster& pk = w.packed;
   pack(pk, w.order, g, c, first, last, law, apply_warm);
   const std::size_t m = pk.pc.size();
   const double dt = law.dt, eta = law.compliance;
   const bool compliant = eta > 0.0;
-  const SolveStats st = on_team(w, team, [&](WorkerTeam* tm, int t) {
+  const SolveStats st = on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
         [&](int p) {
@@ -153,11 +153,11 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
 // Frictional clusters of ≥ kTeamClusterContacts contacts: the same bands and seam (band_order),
 // swept in place over the contact rows (no packed copy; within a part, contact order).
 SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                                const SolverSettings& settings, Scratch& w, WorkerTeam* team) {
+                                const SolverSettings& settings, Scratch& w, support::WorkerTeam* team) {
   band_order(w.order, g, c, first, last);
   const std::size_t m = last - first;
   const std::int32_t* rows = w.order.order.data();
-  return on_team(w, team, [&](WorkerTeam* tm, int t) {
+  return on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
         [&](int p) {
@@ -187,7 +187,7 @@ SolveStats solve_in_place(Grains& g, Contacts& c, std::size_t first, std::size_t
 }  // namespace
 
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, SolveScratch& scratch, WorkerTeam* team,
+                         const SolverSettings& settings, SolveScratch& scratch, support::WorkerTeam* team,
                          bool apply_warm) {
   const bool large = last - first >= kTeamClusterContacts;
   if (!law.frictional() && last - first >= kPackedContacts)

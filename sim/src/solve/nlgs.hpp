@@ -21,9 +21,11 @@
 #include "solve/solve_stats.hpp"
 #include "solve/sweep_order.hpp"
 
-namespace grancorr::sim {
-
+namespace grancorr::support {
 class WorkerTeam;
+}
+
+namespace grancorr::sim {
 
 // Frictionless clusters of at least this many contacts are swept on a packed copy.
 inline constexpr std::size_t kPackedContacts = 16;
@@ -54,7 +56,7 @@ class SolveScratch {
 // for bit the same as without: the bands share no grain, and the norms are summed per band and
 // seam, combined in a fixed order, whatever the team size.
 SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                         const SolverSettings& settings, SolveScratch& scratch, WorkerTeam* team = nullptr,
+                         const SolverSettings& settings, SolveScratch& scratch, support::WorkerTeam* team = nullptr,
                          bool apply_warm = false);
 
 }  // namespace grancorr::sim

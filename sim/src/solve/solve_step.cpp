@@ -9,7 +9,7 @@
 namespace grancorr::sim {
 
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, StepSolveWork& work, const ContactLaw& law,
-                      const SolverSettings& settings, WorkerTeam& team, double live_gap) {
+                      const SolverSettings& settings, support::WorkerTeam& team, double live_gap) {
   const std::size_t n = c.size();
   ActiveSetWork& w = work.active;
   FirstRoundWork& fr = work.first;

@@ -22,7 +22,7 @@
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/grains.hpp"
 #include "grancorr/sim/scene.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 #include "solve/active_set.hpp"
 #include "solve/cluster_solves.hpp"
 #include "solve/clusters.hpp"
@@ -54,6 +54,6 @@ struct StepSolveWork {
 // clusters, and each dormant contact as a range of its own (dormant rows may lie between
 // clusters).
 SolveStats solve_step(Grains& g, Contacts& c, Clusters& cl, StepSolveWork& work, const ContactLaw& law,
-                      const SolverSettings& settings, WorkerTeam& team, double live_gap = 0.0);
+                      const SolverSettings& settings, support::WorkerTeam& team, double live_gap = 0.0);
 
 }  // namespace grancorr::sim

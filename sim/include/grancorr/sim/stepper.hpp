@@ -17,7 +17,7 @@
 #include "grancorr/sim/grains.hpp"
 #include "grancorr/sim/observables.hpp"
 #include "grancorr/sim/scene.hpp"
-#include "grancorr/sim/worker_team.hpp"
+#include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::sim {
 
@@ -83,7 +83,7 @@ class Simulation {
   [[nodiscard]] const PackingStats& packing() const noexcept;
   [[nodiscard]] double alert() const noexcept { return alert_; }
   // The run's worker threads (scene.threads) and their measured split choice.
-  [[nodiscard]] WorkerTeam& team() noexcept { return *team_; }
+  [[nodiscard]] support::WorkerTeam& team() noexcept { return *team_; }
   // Another worker count from here on (a resumed run on another machine): the trajectory is the
   // same for any count (tested), so only the speed changes.
   void set_threads(int threads);
@@ -114,7 +114,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t capped_total_ = 0;
   std::int64_t capped_since_record_ = 0;
-  std::unique_ptr<WorkerTeam> team_;  // scene.threads workers, kept for the whole run
+  std::unique_ptr<support::WorkerTeam> team_;  // scene.threads workers, kept for the whole run
 };
 
 }  // namespace grancorr::sim
