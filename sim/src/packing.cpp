@@ -112,7 +112,7 @@ PackingStats make_initial_state(const Scene& scene, Grains& g, formats::LeesEdwa
   // (most at the 400-sweep cap, each failure halving the growth) and 15.8 CPU s, with 10⁻² below
   // 0.83 18 stages and 5.3 s. Near jamming (the shaking regime above ~0.835) a loose stage left
   // deeper jams that the shaking could not always undo (measured at 0.84, loose everywhere: 2 of
-  // 8 packings failed), so there the goal stays 10⁻³ (sim/README-physics.md, "Initial state").
+  // 8 packings failed), so there the goal stays 10⁻³ (docs/physics.md, "Initial state").
   constexpr double stage_goal = 1e-3, loose_goal = 1e-2, kLooseUpTo = 0.83;
   if (relax(lambda, 0.0, stage_goal, 100000) < 0) throw std::runtime_error("packing: initial relaxation failed");
   while (lambda < 1.0) {

@@ -2,7 +2,7 @@
 // Initial state: a random non-overlapping configuration at exactly ν, and a Maxwellian of
 // peculiar velocities with zero total momentum.
 //
-// Protocol (documented in sim/README-physics.md): diameters uniform in [σ − Δ, σ + Δ]; square
+// Protocol (documented in docs/physics.md): diameters uniform in [σ − Δ, σ + Δ]; square
 // box with L² = Σ π d²/4 / ν (so ν is exact to rounding); uniform random positions; the radii
 // are scaled by λ with λ²ν = min(ν, 0.3) and grown step by step to λ = 1. After each growth the
 // overlaps are removed without events by Gauss–Seidel position projection (each overlapping

@@ -104,7 +104,7 @@ void validate_recording(const RunOptions& o) {
 void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
   const bool run = set == RunOptionSet::run;
   CLI::App* r = &cmd;
-  r->add_option("--config", o.config, "scene TOML file (keys as in sim/README-physics.md); options override it");
+  r->add_option("--config", o.config, "scene TOML file (keys as in docs/physics.md); options override it");
   if (run)
     r->add_option("-o,--output", o.output, "trajectory file (H5MD), written as FILE.part and renamed at the end")
         ->capture_default_str();

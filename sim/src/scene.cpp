@@ -52,9 +52,9 @@ void validate(const Scene& s) {
 }
 
 double default_time_step(const Scene& s) {
-  // The early-impact error of the discrete law is of order dt·|u| per collision (README-physics):
+  // The early-impact error of the discrete law is of order dt·|u| per collision (docs/physics.md):
   // keep dt·√T ≲ 3·10⁻³ σ. √T/(γ̇σ) grows roughly like 1/ν and 1/√(1 − e²) in a dilute sheared
-  // gas (REFERENCES §5), hence the factors; without shear, the initial temperature sets the scale.
+  // gas (docs/references.md#kinetic-theory-of-inelastic-hard-discs), hence the factors; without shear, the initial temperature sets the scale.
   const double e2 = std::max(1.0 - s.restitution_normal * s.restitution_normal, 0.05);
   const double dilute = std::min(1.0, s.packing_fraction / 0.5) * std::sqrt(e2 / 0.75);
   if (s.shear_rate > 0.0) return 2e-3 * dilute / s.shear_rate;

@@ -44,7 +44,7 @@ double thread_cpu_seconds() {
 
 struct Timing {
   double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0, mean_iterations = 0;
-  double mean_rounds = 0;  // active-set rounds per step (clusters.hpp, solve_step)
+  double mean_rounds = 0;  // active-set rounds per step (sim/src/solve/active_set.hpp, solve_step)
   double sweep_updates_per_s = 0;  // local solves per CPU second of the solve stage alone (1 thread)
   double T = 0, p = 0, tau = 0, mean_force = 0;
   std::int64_t capped = 0, tile = 1;
@@ -99,7 +99,7 @@ Simulation make_simulation(const Scene& s, std::int64_t max_pack, std::int64_t& 
   return Simulation(s, std::move(g), grancorr::formats::LeesEdwardsBox{L, L, 0.0});
 }
 
-// split_way: how a giant cluster is solved on ≥ 2 threads (split_choice.hpp): 1 whole team,
+// split_way: how a giant cluster is solved on ≥ 2 threads (grancorr/support/split_choice.hpp): 1 whole team,
 // 0 one thread, −1 measured. The team's measured choice is reported as the share of team solves.
 Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_pack = 10000, int split_way = -1) {
   Timing t;
@@ -395,7 +395,7 @@ int run(int argc, char** argv) {
   app.add_option("--warm", warm, "untimed steps before timing")->capture_default_str();
   app.add_option("--nu", nu, "packing fraction of the timing table")->capture_default_str();
   app.add_option("--tolerance", tols,
-                 "solver tolerance (relative, the stopping rule of nlgs.hpp); several values: one timing row each, "
+                 "solver tolerance (relative, the stopping rule of sim/src/solve/stopping_rule.hpp); several values: one timing row each, "
                  "paired in order with --dt")
       ->capture_default_str();
   app.add_option("--dt", dts,

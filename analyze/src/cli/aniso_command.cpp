@@ -230,17 +230,11 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
 }  // namespace
 
 void add_aniso_command(CLI::App& app, CommandContext& ctx) {
-  auto opt = std::make_shared<AnisoCommandOptions>();
-  auto* sub = app.add_subcommand(
-      "aniso",
+  add_table_command(app, ctx, "aniso",
       "Anisotropy of the correlation length from stored C(l,theta) (/corr of `corr`): xi(theta) per angular bin\n"
       "(default estimator: integral_ratio), xi(theta)/<xi>, the Eq. 5 fit 1 - a0 sin 2(theta - theta0) with\n"
       "block-bootstrap errors, higher pi-periodic harmonics, and the angle of maximum xi against 3pi/4.\n"
-      "Writes /aniso (other groups kept). See docs/analyses/xi.md.");
-  aniso_table().add_to(*sub, *opt);
-  sub->callback([opt, &ctx] {
-    if (!ctx.check_only) run_aniso(*opt, ctx);
-  });
+      "Writes /aniso (other groups kept). See docs/analyses/xi.md.", aniso_table(), run_aniso);
 }
 
 }  // namespace grancorr::analyze

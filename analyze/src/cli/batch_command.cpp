@@ -470,16 +470,12 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
 }  // namespace
 
 void add_batch_command(CLI::App& app, CommandContext& ctx) {
-  auto o = std::make_shared<BatchOptions>();
-  auto* sub = app.add_subcommand(
-      "batch",
+  add_table_command(app, ctx, "batch",
       "The per-run analyses over many runs: for each run the subcommands corr, xi, aniso, forces exactly as\n"
       "a user calls them, into DIR/<run-stem>.results.h5 (skipped when up to date), then one table (HDF5, CSV,\n"
       "JSON) with a row per run and nu_bc, nu_c per (e, mu). Parallel: -j children, or the ranks of mpirun.\n"
       "Exit code 0: all runs ok; 1: some failed (their rows say why); 2: bad options, nothing done.\n"
-      "See docs/analyses/batch.md.");
-  batch_table().add_to(*sub, *o);
-  sub->callback([o, &ctx] { run_batch(*o, ctx); });
+      "See docs/analyses/batch.md.", batch_table(), run_batch);
 }
 
 }  // namespace grancorr::analyze

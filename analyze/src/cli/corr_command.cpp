@@ -558,15 +558,10 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
 }  // namespace
 
 void add_corr_command(CLI::App& app, CommandContext& ctx) {
-  auto o = std::make_shared<CorrOptions>();
-  auto* sub = app.add_subcommand("corr",
+  add_table_command(app, ctx, "corr",
                                  "Force-force correlation C(l), C(l,theta) (seed paper Eq. 2) by direct pair sums or FFT, "
                                  "with block errors; see docs/analyses/corr.md. Under mpirun each rank takes a block of "
-                                 "the frames and rank 0 writes the results (equal to a serial run's)");
-  corr_table().add_to(*sub, *o);
-  sub->callback([o, &ctx] {
-    if (!ctx.check_only) run_corr(*o, ctx);
-  });
+                                 "the frames and rank 0 writes the results (equal to a serial run's)", corr_table(), run_corr);
 }
 
 }  // namespace grancorr::analyze

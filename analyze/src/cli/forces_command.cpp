@@ -384,18 +384,12 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
 }  // namespace
 
 void add_forces_command(CLI::App& app, CommandContext& ctx) {
-  auto opt = std::make_shared<ForcesCommandOptions>();
-  auto* sub = app.add_subcommand(
-      "forces",
+  auto* sub = add_table_command(app, ctx, "forces",
       "Contact-force statistics (seed paper, section on contact forces): P(f) with f = F_n/<F_n>, f_max\n"
       "(reflected KDE, block bootstrap, verdict 'at f = 0 within resolution'), binary-collision forces\n"
       "F_bc = (1+e) mu_ij (-u_n)/dt (Eq. 4) and their distance to P(f), coordination z, force-network\n"
-      "clusters (Lees-Edwards aware), friction mobilisation |F_t|/(mu F_n). Pools the selected frames of all runs.");
-  forces_table().add_to(*sub, *opt);
+      "clusters (Lees-Edwards aware), friction mobilisation |F_t|/(mu F_n). Pools the selected frames of all runs.", forces_table(), run_forces);
   sub->get_option("--friction")->excludes(sub->get_option("--no-friction"));
-  sub->callback([opt, &ctx] {
-    if (!ctx.check_only) run_forces(*opt, ctx);
-  });
 }
 
 }  // namespace grancorr::analyze

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <functional>
 #include <initializer_list>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -34,6 +35,7 @@
 #include <vector>
 
 #include "command_support.hpp"
+#include "commands.hpp"
 
 namespace grancorr::analyze {
 
@@ -177,5 +179,20 @@ class OptionTable {
  private:
   std::vector<OptionEntry<O>> entries_;
 };
+
+// Registers the subcommand `name` with every option of `table`; its callback runs `run` on the
+// parsed options unless the context only checks them (batch's check of --corr-args and the like).
+// Returns the subcommand, for relations between options (excludes) that a table does not express.
+template <class O, class Run>
+CLI::App* add_table_command(CLI::App& app, CommandContext& ctx, const std::string& name,
+                            const std::string& description, const OptionTable<O>& table, Run run) {
+  auto options = std::make_shared<O>();
+  auto* sub = app.add_subcommand(name, description);
+  table.add_to(*sub, *options);
+  sub->callback([options, &ctx, run] {
+    if (!ctx.check_only) run(*options, ctx);
+  });
+  return sub;
+}
 
 }  // namespace grancorr::analyze

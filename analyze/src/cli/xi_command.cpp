@@ -437,17 +437,11 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
 }  // namespace
 
 void add_xi_command(CLI::App& app, CommandContext& ctx) {
-  auto opt = std::make_shared<XiCommandOptions>();
-  auto* sub = app.add_subcommand(
-      "xi",
+  add_table_command(app, ctx, "xi",
       "Correlation length xi from stored C(l) (the /corr group of `corr`), by five estimators side by side:\n"
       "integral_ratio (Eq. 3), envelope, damped_oscillation, ornstein_zernike (S(k), fft only), second_moment;\n"
       "each with a block-bootstrap error, fit quality and the range used. --xi-el adds xi/xi_el and the regime\n"
-      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See docs/analyses/xi.md.");
-  xi_table().add_to(*sub, *opt);
-  sub->callback([opt, &ctx] {
-    if (!ctx.check_only) run_xi(*opt, ctx);
-  });
+      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See docs/analyses/xi.md.", xi_table(), run_xi);
 }
 
 }  // namespace grancorr::analyze

@@ -2,7 +2,7 @@
 // The discrete contact law, written once: each contact's targets, its relative velocities and
 // the exact local solves of the law for one contact alone (the sweeps apply them in turn).
 //
-// THE DISCRETE LAW (also in sim/README-physics.md). For a listed pair with start-of-step gap
+// THE DISCRETE LAW (also in docs/physics.md). For a listed pair with start-of-step gap
 // g = |d| − r_i − r_j (d = r_j − r_i, minimum image), normal n = d/|d|, tangent t = (−n_y, n_x),
 // and relative lab velocity at the contact point u = (c_j − c_i) + γ̇ d_y x̂ − (ω_i ℓ_i + ω_j ℓ_j) t
 // computed from the FREE velocities (after the SLLOD free flight, before any impulse) = u⁻:
@@ -29,7 +29,7 @@
 //
 // Local solves: frictionless, the 1D projection P_n = max(0, P_n + (τ_n − u_n)/W_nn); frictional,
 // the 2D problem with the 2×2 Delassus block W solved by cases (no contact / stick / slip forward
-// / slip backward) — not a cone relaxation (REFERENCES §4). All inline: they are the body of the
+// / slip backward) — not a cone relaxation (docs/references.md#contact-dynamics-solvers). All inline: they are the body of the
 // sweeps' hot loops (solve/sweeps.hpp) and of the closed-form pairs (solve/cluster_solves.cpp).
 #include <algorithm>
 #include <cmath>

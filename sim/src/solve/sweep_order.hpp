@@ -26,7 +26,7 @@ namespace grancorr::sim {
 
 // Clusters of at least this many contacts are cut into two bands of grains and a seam; with a
 // team, two threads sweep the bands at once, then one the seam, with a barrier between
-// (measured: sim/README-physics.md, "Two threads"). Smaller ones: one thread each.
+// (measured: docs/physics.md, "Two threads"). Smaller ones: one thread each.
 inline constexpr std::size_t kTeamClusterContacts = 1024;
 
 // The parts of a sweep: band 0, band 1, seam.

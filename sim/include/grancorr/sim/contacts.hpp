@@ -1,7 +1,7 @@
 #pragma once
 // The candidate contacts of one step, as data: the law's parameters (ContactLaw) and one row per
 // candidate pair (Contacts), as Simulation::contacts() shows them after a step. The discrete law
-// they obey is sim/README-physics.md's (and sim/src/solve/contact_law.hpp's, where it is solved).
+// they obey is docs/physics.md's (and sim/src/solve/contact_law.hpp's, where it is solved).
 // Conventions: the normal n points from grain i to grain j (minimum image), the tangent is
 // t = (−n_y, n_x); the impulse P = P_n n + P_t t acts on j and −P on i; the force is P/dt.
 #include <cstddef>

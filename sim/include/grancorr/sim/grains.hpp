@@ -1,6 +1,6 @@
 #pragma once
-// The grains, as a structure of arrays. Velocities are PECULIAR velocities c (SLLOD, REFERENCES
-// §2): the lab velocity is c + γ̇ y x̂. Storing c rather than the lab velocity means a grain that
+// The grains, as a structure of arrays. Velocities are PECULIAR velocities c (SLLOD, docs/references.md,
+// "Simple shear"): the lab velocity is c + γ̇ y x̂. Storing c rather than the lab velocity means a grain that
 // crosses the Lees–Edwards boundary keeps its velocity unchanged, so Σ m c is untouched by wrapping.
 #include <cstddef>
 #include <vector>

@@ -19,13 +19,13 @@ struct SolverSettings {
   // linearised gap g + dt u_n, as a fraction of σ. The impulse criterion alone is relative to
   // the mean impulse, which near jamming is dominated by self-stress (forces ≫ momentum change):
   // its allowed velocity error then grows with the pressure and lets overlaps grow step after step
-  // (sim/README-physics.md, "dense flows"). This geometric bound caps that error independently.
+  // (docs/physics.md, "dense flows"). This geometric bound caps that error independently.
   double overlap_tolerance = 1e-4;
   // Over-relaxation ω ∈ (0, 2) of the frictionless sweeps (projected SOR):
   // P_n ← max(0, P_n + ω (τ_n − u_n)/W_nn). Its fixed points are those of ω = 1 (P_n > 0 ⇒
   // u_n = τ_n; P_n = 0 ⇒ u_n ≥ τ_n), so the converged impulses are the same; the stopping rule's
   // final residual is that of the exact local solves. ω = 1.6 cut the sweeps per step 3.2× at
-  // ν = 0.8 and 3.7× at ν = 0.83 (sim/README-physics.md, "Over-relaxation"); ω = 1 is plain
+  // ν = 0.8 and 3.7× at ν = 0.83 (docs/physics.md, "Over-relaxation"); ω = 1 is plain
   // Gauss–Seidel, bit for bit. Frictional clusters keep the exact 2D local solve (ω unused).
   double relaxation = 1.6;
   // Contact compliance η ≥ 0 (dimensionless; 0 = perfectly rigid, the default). With η > 0 the
@@ -36,7 +36,7 @@ struct SolverSettings {
   // still obeys Eq. 1 exactly. Why: above the rigid model's shear-jamming point (ν ≈ 0.837 for
   // μ = 0, ≈ 0.80 for μ = 0.5 with these grains) a constant-volume rigid step has no solution and
   // the impulses grow without bound; η makes every step's problem strictly monotone and solvable
-  // (sim/README-physics.md, "Compliance").
+  // (docs/physics.md, "Compliance").
   double compliance = 0.0;
 };
 

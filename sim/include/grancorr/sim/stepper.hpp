@@ -31,7 +31,7 @@ struct PackingStats;
 
 class Simulation {
  public:
-  // Validates and resolves the scene, then builds the initial state (sim/README-physics.md,
+  // Validates and resolves the scene, then builds the initial state (docs/physics.md,
   // "Initial state").
   explicit Simulation(const Scene& scene);
   // Starts from a given state (tests, checkpoints): grains and box as given.

@@ -1,7 +1,7 @@
 #pragma once
 // Whether a large piece of work is done by a whole team at once (its parts in parallel, with
 // barriers) or by one thread while the others take other work. The simulator asks it for each
-// large frictionless cluster (sim/README-physics.md, "Two threads"): both ways give the same
+// large frictionless cluster (docs/physics.md, "Two threads"): both ways give the same
 // result bit for bit, so the choice has no effect on the output and is made by measured speed,
 // the running mean wall time per unit of work of each way. The other way is retried every
 // kRetry-th time, so a change of the machine's load is noticed (on a loaded machine every barrier
