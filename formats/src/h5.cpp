@@ -38,19 +38,36 @@ std::string last_error() {
 void Handle::reset() noexcept {
   if (id_ < 0) return;
   switch (H5Iget_type(id_)) {
-    case H5I_FILE: H5Fclose(id_); break;
-    case H5I_GROUP: H5Gclose(id_); break;
-    case H5I_DATASET: H5Dclose(id_); break;
-    case H5I_DATASPACE: H5Sclose(id_); break;
-    case H5I_DATATYPE: H5Tclose(id_); break;
-    case H5I_ATTR: H5Aclose(id_); break;
-    case H5I_GENPROP_LST: H5Pclose(id_); break;
-    default: break;
+    case H5I_FILE:
+      H5Fclose(id_);
+      break;
+    case H5I_GROUP:
+      H5Gclose(id_);
+      break;
+    case H5I_DATASET:
+      H5Dclose(id_);
+      break;
+    case H5I_DATASPACE:
+      H5Sclose(id_);
+      break;
+    case H5I_DATATYPE:
+      H5Tclose(id_);
+      break;
+    case H5I_ATTR:
+      H5Aclose(id_);
+      break;
+    case H5I_GENPROP_LST:
+      H5Pclose(id_);
+      break;
+    default:
+      break;
   }
   id_ = H5I_INVALID_HID;
 }
 
-void Ctx::fail(const std::string& object, const std::string& problem) const { throw FormatError(file, object, problem); }
+void Ctx::fail(const std::string& object, const std::string& problem) const {
+  throw FormatError(file, object, problem);
+}
 
 hid_t Ctx::check(hid_t id, const std::string& object, const std::string& what) const {
   if (id < 0) {
@@ -123,7 +140,8 @@ std::string type_name(hid_t dset) {
   const auto cls = H5Tget_class(t);
   const std::size_t size = H5Tget_size(t);
   if (cls == H5T_FLOAT) return size == 4 ? "float32" : size == 8 ? "float64" : "float" + std::to_string(8 * size);
-  if (cls == H5T_INTEGER) return std::string(H5Tget_sign(t) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(8 * size);
+  if (cls == H5T_INTEGER)
+    return std::string(H5Tget_sign(t) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(8 * size);
   if (cls == H5T_STRING) return "string";
   return "other";
 }
@@ -162,7 +180,8 @@ void write_attr(const Ctx& c, hid_t obj, const std::string& name, const Paramete
     H5Tset_size(t, s.size() + 1);
     H5Tset_strpad(t, H5T_STR_NULLTERM);
     H5Tset_cset(t, H5T_CSET_UTF8);
-    Handle a(c.check(H5Acreate2(obj, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT), name, "cannot create attribute"));
+    Handle a(
+        c.check(H5Acreate2(obj, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT), name, "cannot create attribute"));
     c.check(H5Awrite(a, t, s.c_str()), name, "cannot write attribute");
   }
 }
@@ -264,7 +283,8 @@ std::vector<std::string> read_attr_strings(const Ctx& c, hid_t obj, const std::s
   Handle t(H5Aget_type(a));
   if (H5Tget_class(t) != H5T_STRING) c.fail(obj_path + "@" + name, "expected strings");
   Handle space(H5Aget_space(a));
-  return read_string_values(c, t, space, obj_path + "@" + name, [&](hid_t mt, void* buf) { return H5Aread(a, mt, buf); });
+  return read_string_values(c, t, space, obj_path + "@" + name,
+                            [&](hid_t mt, void* buf) { return H5Aread(a, mt, buf); });
 }
 
 std::vector<std::string> attr_names(hid_t obj) {
@@ -279,8 +299,8 @@ std::vector<std::string> attr_names(hid_t obj) {
   return names;
 }
 
-void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_type, hid_t mem_type,
-                   const void* data, const std::vector<std::uint64_t>& shape_) {
+void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_type, hid_t mem_type, const void* data,
+                   const std::vector<std::uint64_t>& shape_) {
   Handle space = simple_space(shape_);
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
   H5Pset_create_intermediate_group(lcpl, 1);
@@ -375,7 +395,8 @@ void read_rows(const Ctx& c, hid_t dset, const std::string& path, hid_t mem_type
   c.check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), path,
           "cannot select rows");
   Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr));
-  c.check(H5Dread(dset, mem_type, mspace, fspace, H5P_DEFAULT, out), path, "cannot read (file truncated or corrupted?)");
+  c.check(H5Dread(dset, mem_type, mspace, fspace, H5P_DEFAULT, out), path,
+          "cannot read (file truncated or corrupted?)");
 }
 
 }  // namespace grancorr::formats::h5

@@ -66,12 +66,13 @@ void write_attr_strings(const Ctx& c, hid_t obj, const std::string& name, const 
 bool has_attr(hid_t obj, const std::string& name);
 ParameterValue read_attr(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name);
 std::vector<std::int64_t> read_attr_ints(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name);
-std::vector<std::string> read_attr_strings(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name);
+std::vector<std::string> read_attr_strings(const Ctx& c, hid_t obj, const std::string& obj_path,
+                                           const std::string& name);
 std::vector<std::string> attr_names(hid_t obj);
 
 // Fixed-size datasets written at once.
-void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_type, hid_t mem_type,
-                   const void* data, const std::vector<std::uint64_t>& shape);
+void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_type, hid_t mem_type, const void* data,
+                   const std::vector<std::uint64_t>& shape);
 void write_strings(const Ctx& c, hid_t loc, const std::string& path, const std::vector<std::string>& v);
 std::vector<std::string> read_strings(const Ctx& c, hid_t loc, const std::string& path);
 

@@ -18,12 +18,18 @@ using h5::Handle;
 
 std::string_view group_name(ResultsGroup g) noexcept {
   switch (g) {
-    case ResultsGroup::corr: return "corr";
-    case ResultsGroup::xi: return "xi";
-    case ResultsGroup::aniso: return "aniso";
-    case ResultsGroup::forces: return "forces";
-    case ResultsGroup::batch: return "batch";
-    case ResultsGroup::batch_run: return "batch_run";
+    case ResultsGroup::corr:
+      return "corr";
+    case ResultsGroup::xi:
+      return "xi";
+    case ResultsGroup::aniso:
+      return "aniso";
+    case ResultsGroup::forces:
+      return "forces";
+    case ResultsGroup::batch:
+      return "batch";
+    case ResultsGroup::batch_run:
+      return "batch_run";
   }
   return "";
 }
@@ -39,12 +45,18 @@ namespace {
 // What a missing group means, and the subcommand that writes it.
 const char* missing_text(ResultsGroup g) {
   switch (g) {
-    case ResultsGroup::corr: return "no correlation results in this file (run `grancorr-analyze corr` first)";
-    case ResultsGroup::xi: return "no correlation lengths in this file (run `grancorr-analyze xi` first)";
-    case ResultsGroup::aniso: return "no anisotropy results in this file (run `grancorr-analyze aniso` first)";
-    case ResultsGroup::forces: return "no force statistics in this file (run `grancorr-analyze forces` first)";
-    case ResultsGroup::batch: return "no batch table in this file (run `grancorr-analyze batch` first)";
-    case ResultsGroup::batch_run: return "no batch record in this file (run `grancorr-analyze batch` first)";
+    case ResultsGroup::corr:
+      return "no correlation results in this file (run `grancorr-analyze corr` first)";
+    case ResultsGroup::xi:
+      return "no correlation lengths in this file (run `grancorr-analyze xi` first)";
+    case ResultsGroup::aniso:
+      return "no anisotropy results in this file (run `grancorr-analyze aniso` first)";
+    case ResultsGroup::forces:
+      return "no force statistics in this file (run `grancorr-analyze forces` first)";
+    case ResultsGroup::batch:
+      return "no batch table in this file (run `grancorr-analyze batch` first)";
+    case ResultsGroup::batch_run:
+      return "no batch record in this file (run `grancorr-analyze batch` first)";
   }
   return "missing";
 }
@@ -266,7 +278,8 @@ DatasetValues ResultsReader::read(const std::string& dataset) const {
   std::uint64_t n = 1;
   for (auto s : v.shape) n *= s;
   v.data.resize(n);
-  if (n > 0) m.ctx.check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data.data()), dataset, "cannot read");
+  if (n > 0)
+    m.ctx.check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data.data()), dataset, "cannot read");
   return v;
 }
 

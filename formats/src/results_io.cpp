@@ -32,7 +32,8 @@ void In::require(const std::string& object) const {
 Handle In::open_typed(const std::string& dataset, H5T_class_t cls, const char* expected) const {
   Handle d = h5::open_dataset(ctx_, file_, dataset);
   Handle t(H5Dget_type(d));
-  if (!t.valid() || H5Tget_class(t) != cls) fail(dataset, std::string("expected ") + expected + ", found " + h5::type_name(d));
+  if (!t.valid() || H5Tget_class(t) != cls)
+    fail(dataset, std::string("expected ") + expected + ", found " + h5::type_name(d));
   return d;
 }
 
@@ -111,7 +112,9 @@ ParameterValue In::attribute(const std::string& object, const std::string& name)
 
 namespace {
 const char* kind(const ParameterValue& v) {
-  return std::holds_alternative<std::string>(v) ? "a string" : std::holds_alternative<double>(v) ? "a float" : "an integer";
+  return std::holds_alternative<std::string>(v) ? "a string"
+         : std::holds_alternative<double>(v)    ? "a float"
+                                                : "an integer";
 }
 }  // namespace
 
@@ -165,7 +168,9 @@ std::vector<std::string> In::members(const std::string& group) const {
   return names;
 }
 
-void write_one(ResultsWriter& w, const std::string& dataset, double v) { w.write(dataset, std::vector<double>{v}, {1}); }
+void write_one(ResultsWriter& w, const std::string& dataset, double v) {
+  w.write(dataset, std::vector<double>{v}, {1});
+}
 
 void write_one(ResultsWriter& w, const std::string& dataset, const std::string& v) { w.write_strings(dataset, {v}); }
 

@@ -26,7 +26,7 @@ class ResultsAccess {
 namespace results_io {
 
 using Shape = std::vector<std::uint64_t>;
-std::string shape_text(const Shape& s);                               // "[40, 16]"
+std::string shape_text(const Shape& s);                                 // "[40, 16]"
 std::string join(const std::string& group, const std::string& member);  // "/a" + "b" -> "/a/b"
 
 class In {

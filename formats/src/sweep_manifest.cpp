@@ -33,9 +33,12 @@ nlohmann::json to_json(const Parameters& p) {
 
 const char* status_name(SweepRunStatus s) {
   switch (s) {
-    case SweepRunStatus::done: return "done";
-    case SweepRunStatus::failed: return "failed";
-    case SweepRunStatus::pending: break;
+    case SweepRunStatus::done:
+      return "done";
+    case SweepRunStatus::failed:
+      return "failed";
+    case SweepRunStatus::pending:
+      break;
   }
   return "pending";
 }
@@ -49,7 +52,10 @@ SweepRunStatus parse_sweep_status(const std::string& word) {
 std::string sweep_manifest_to_json(const SweepManifest& m) {
   nlohmann::json runs = nlohmann::json::array();
   for (const SweepManifestRun& r : m.runs) {
-    nlohmann::json j{{key_path, r.path}, {key_nu, r.point.nu}, {key_e, r.point.e}, {key_mu, r.point.mu},
+    nlohmann::json j{{key_path, r.path},
+                     {key_nu, r.point.nu},
+                     {key_e, r.point.e},
+                     {key_mu, r.point.mu},
                      {key_status, status_name(r.status)}};
     if (!r.message.empty()) j[key_message] = r.message;
     runs.push_back(std::move(j));
@@ -96,9 +102,12 @@ SweepManifest sweep_manifest_from_json(const std::string& text, const std::strin
   if (j.contains(key_provenance)) {
     if (!j.at(key_provenance).is_object()) throw FormatError(source, key_provenance, "not an object");
     for (const auto& [k, v] : j.at(key_provenance).items()) {
-      if (v.is_number_integer()) m.provenance[k] = v.get<std::int64_t>();
-      else if (v.is_number()) m.provenance[k] = v.get<double>();
-      else if (v.is_string()) m.provenance[k] = v.get<std::string>();
+      if (v.is_number_integer())
+        m.provenance[k] = v.get<std::int64_t>();
+      else if (v.is_number())
+        m.provenance[k] = v.get<double>();
+      else if (v.is_string())
+        m.provenance[k] = v.get<std::string>();
     }
   }
   return m;

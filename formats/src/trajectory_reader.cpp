@@ -70,7 +70,8 @@ struct TrajectoryReader::Impl {
     h5::read_rows(ctx, d.h, d.path, H5T_NATIVE_DOUBLE, v.data(), first, rows);
     return v;
   }
-  void check_finite(const std::vector<double>& v, const std::string& p, std::int64_t frame, std::size_t per_item) const {
+  void check_finite(const std::vector<double>& v, const std::string& p, std::int64_t frame,
+                    std::size_t per_item) const {
     for (std::size_t k = 0; k < v.size(); ++k) {
       if (!std::isfinite(v[k])) {
         ctx.fail(p, "non-finite value (" + std::to_string(v[k]) + ") at frame " + std::to_string(frame) + ", item " +
@@ -80,8 +81,8 @@ struct TrajectoryReader::Impl {
   }
   void check_frame(std::int64_t t) const {
     if (t < 0 || t >= frames) {
-      ctx.fail(L::position, "frame " + std::to_string(t) + " out of range (the file has " + std::to_string(frames) +
-                                " frames)");
+      ctx.fail(L::position,
+               "frame " + std::to_string(t) + " out of range (the file has " + std::to_string(frames) + " frames)");
     }
   }
   std::vector<double> per_grain(const Dset& d, const char* what, std::int64_t t, std::size_t comps) {
@@ -121,7 +122,8 @@ void TrajectoryReader::Impl::validate() {
     if (s.size() != 1 || s[0] != N) ctx.fail(p, "expected shape [" + std::to_string(N) + "] (one value per grain)");
     *out = read_doubles(d, 0, N, 1);
     for (std::size_t i = 0; i < out->size(); ++i) {
-      if (!std::isfinite((*out)[i]) || (*out)[i] <= 0.0) ctx.fail(p, "grain " + std::to_string(i) + ": not a positive finite value");
+      if (!std::isfinite((*out)[i]) || (*out)[i] <= 0.0)
+        ctx.fail(p, "grain " + std::to_string(i) + ": not a positive finite value");
     }
   }
   // Box: dimension 2, edges [T][2][2] with rows (Lx, 0) and (Δ, Ly).
@@ -177,7 +179,8 @@ void TrajectoryReader::Impl::validate() {
     for (std::uint64_t t = valid_steps; t < T; ++t) {
       if (steps[t] != -1) {
         ctx.fail(step.path, "steps not strictly increasing at frame " + std::to_string(valid_steps) + " (" +
-                                std::to_string(steps[valid_steps - 1]) + " then " + std::to_string(steps[valid_steps]) + ")");
+                                std::to_string(steps[valid_steps - 1]) + " then " + std::to_string(steps[valid_steps]) +
+                                ")");
       }
     }
     T = valid_steps;
@@ -211,7 +214,8 @@ void TrajectoryReader::Impl::validate() {
     c_ft = open_opt(c + "/force_tangential");
     c_vn = open_opt(c + "/velocity_normal_pre");
     c_vt = open_opt(c + "/velocity_tangential_pre");
-    if (c_vn.valid() != c_vt.valid()) ctx.fail(c + "/velocity_tangential_pre", "present without its normal partner, or vice versa");
+    if (c_vn.valid() != c_vt.valid())
+      ctx.fail(c + "/velocity_tangential_pre", "present without its normal partner, or vice versa");
     // Columns are appended one after another, so a file being written (or killed) may hold more
     // rows in one than in another: the contacts usable are those present in every column, and a
     // frame that owns rows beyond them is not complete.
@@ -300,12 +304,18 @@ std::int64_t TrajectoryReader::total_contacts() const noexcept { return impl_->t
 bool TrajectoryReader::has(Element e) const noexcept {
   const auto& m = *impl_;
   switch (e) {
-    case Element::velocity: return m.velocity.valid();
-    case Element::force: return m.force.valid();
-    case Element::angular_velocity: return m.angular_velocity.valid();
-    case Element::contacts: return m.c_pair.valid();
-    case Element::contact_velocities: return m.c_vn.valid();
-    case Element::observables: return has_observable("temperature") || has_observable("stress");
+    case Element::velocity:
+      return m.velocity.valid();
+    case Element::force:
+      return m.force.valid();
+    case Element::angular_velocity:
+      return m.angular_velocity.valid();
+    case Element::contacts:
+      return m.c_pair.valid();
+    case Element::contact_velocities:
+      return m.c_vn.valid();
+    case Element::observables:
+      return has_observable("temperature") || has_observable("stress");
   }
   return false;
 }
@@ -417,7 +427,8 @@ FrameContacts TrajectoryReader::contacts(std::int64_t frame, bool with_velocitie
   m.check_finite(c.force_normal, m.c_fn.path, frame, 1);
   for (std::uint64_t r = 0; r < k; ++r) {
     if (c.force_normal[r] < 0.0) {
-      m.ctx.fail(m.c_fn.path, "frame " + std::to_string(frame) + ", contact " + std::to_string(r) + ": negative normal force");
+      m.ctx.fail(m.c_fn.path,
+                 "frame " + std::to_string(frame) + ", contact " + std::to_string(r) + ": negative normal force");
     }
   }
   if (m.c_ft.valid()) {
@@ -438,7 +449,8 @@ bool TrajectoryReader::has_observable(const std::string& name) const {
   return h5::exists(impl_->file, std::string(L::observables) + "/" + name + "/value");
 }
 
-std::vector<double> TrajectoryReader::observable(const std::string& name, std::int64_t first, std::int64_t count) const {
+std::vector<double> TrajectoryReader::observable(const std::string& name, std::int64_t first,
+                                                 std::int64_t count) const {
   auto& m = *impl_;
   const std::string p = std::string(L::observables) + "/" + name + "/value";
   Dset d = m.open_req(p);

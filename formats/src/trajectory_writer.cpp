@@ -49,9 +49,12 @@ struct TrajectoryWriter::Impl {
     const float nanf = std::numeric_limits<float>::quiet_NaN();
     const std::int64_t minus_one = -1;
     const void* fill = nullptr;
-    if (H5Tequal(type, H5T_IEEE_F64LE) > 0) fill = &nan;
-    else if (H5Tequal(type, H5T_IEEE_F32LE) > 0) fill = &nanf;
-    else if (H5Tequal(type, H5T_STD_I64LE) > 0) fill = &minus_one;
+    if (H5Tequal(type, H5T_IEEE_F64LE) > 0)
+      fill = &nan;
+    else if (H5Tequal(type, H5T_IEEE_F32LE) > 0)
+      fill = &nanf;
+    else if (H5Tequal(type, H5T_STD_I64LE) > 0)
+      fill = &minus_one;
     return Series{h5::create_extendible(ctx, file, p, type, row_shape, chunk_rows, opt.compression, fill), p, 0};
   }
   void link_time(const std::string& group) {
@@ -137,7 +140,8 @@ void TrajectoryWriter::Impl::layout_file(const RunDescription& run) {
   }
   if (wants(Element::velocity)) velocity = element(L::velocity, real_type(), {N, 2}, 1);
   if (wants(Element::force)) force = element(L::force, real_type(), {N, 2}, 1);
-  if (wants(Element::angular_velocity) && opt.frictional) angular_velocity = element(L::angular_velocity, real_type(), {N}, 1);
+  if (wants(Element::angular_velocity) && opt.frictional)
+    angular_velocity = element(L::angular_velocity, real_type(), {N}, 1);
   if (wants(Element::contacts)) {
     const std::uint64_t chunk = std::clamp<std::uint64_t>(N, 1024, 65536);
     h5::create_group(ctx, file, L::contacts);
@@ -267,12 +271,12 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const WriterOptions&
   m.file = Handle(m.ctx.check(id, "", "cannot open file to resume"));
   m.open_series();
   if (keep_frames < 0 || static_cast<std::uint64_t>(keep_frames) > m.step.rows) {
-    m.ctx.fail(L::position, "cannot keep " + std::to_string(keep_frames) + " frames: the file has " +
-                                std::to_string(m.step.rows));
+    m.ctx.fail(L::position,
+               "cannot keep " + std::to_string(keep_frames) + " frames: the file has " + std::to_string(m.step.rows));
   }
   const auto keep = static_cast<std::uint64_t>(keep_frames);
-  for (Series* s : {&m.step, &m.time, &m.position, &m.edges, &m.offset, &m.velocity, &m.force, &m.angular_velocity,
-                    &m.stress}) {
+  for (Series* s :
+       {&m.step, &m.time, &m.position, &m.edges, &m.offset, &m.velocity, &m.force, &m.angular_velocity, &m.stress}) {
     if (s->dset.valid()) {
       if (s->rows < keep) m.ctx.fail(s->path, "fewer rows than the frames to keep");
       h5::set_rows(m.ctx, s->dset, s->path, keep);
@@ -320,7 +324,8 @@ void TrajectoryWriter::append(const FrameData& f) {
     }
   };
   if (m.frames > 0 && f.step <= m.last_step) {
-    m.ctx.fail(m.step.path, "steps must increase (" + std::to_string(f.step) + " after " + std::to_string(m.last_step) + ")");
+    m.ctx.fail(m.step.path,
+               "steps must increase (" + std::to_string(f.step) + " after " + std::to_string(m.last_step) + ")");
   }
   if (!std::isfinite(f.time)) m.ctx.fail(m.time.path, "non-finite time");
   need(f.position, 2 * N, m.position.path);
@@ -328,8 +333,8 @@ void TrajectoryWriter::append(const FrameData& f) {
   // Data first, step last: a reader counts a frame only once its step is there.
   m.append(m.position, D, f.position.data(), 1);
   if (!(f.offset >= 0.0) || !(f.offset < m.Lx)) {
-    m.ctx.fail(m.offset.path, "frame " + std::to_string(m.frames) + ": offset " + std::to_string(f.offset) +
-                                  " outside [0, Lx)");
+    m.ctx.fail(m.offset.path,
+               "frame " + std::to_string(m.frames) + ": offset " + std::to_string(f.offset) + " outside [0, Lx)");
   }
   // edges rows (Lx, 0) and (Δ, Ly): the lattice vectors of the sheared box.
   const double edges[4] = {m.Lx, 0.0, f.offset, m.Ly};

@@ -18,9 +18,10 @@ int main(int argc, char** argv) {
     if (i) command_line += ' ';
     command_line += argv[i];
   }
-  CLI::App app{"grancorr-sim: Contact Dynamics simulation of rigid discs in Lees-Edwards simple shear.\n"
-               "Units: length as the diameters (sigma = 1.4 by default), time 1/shear-rate, area density 1.",
-               "grancorr-sim"};
+  CLI::App app{
+      "grancorr-sim: Contact Dynamics simulation of rigid discs in Lees-Edwards simple shear.\n"
+      "Units: length as the diameters (sigma = 1.4 by default), time 1/shear-rate, area density 1.",
+      "grancorr-sim"};
   app.set_version_flag("--version", std::string(formats::version()) + " (" + formats::source_revision() + ")");
   sim::RunOptions run_options;
   CLI::App* run = app.add_subcommand("run", "run a simulation (the embedded default scene without options)");

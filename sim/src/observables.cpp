@@ -58,8 +58,7 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
     // over every candidate, without a square root for the (almost all) candidates that cannot
     // change it.
     const double d2 = d.x * d.x + d.y * d.y, bound = rad[a] + rad[b] - overlap;
-    if (bound > 0.0 && d2 <= bound * bound * (1.0 + 1e-9))
-      overlap = std::max(overlap, rad[a] + rad[b] - std::sqrt(d2));
+    if (bound > 0.0 && d2 <= bound * bound * (1.0 + 1e-9)) overlap = std::max(overlap, rad[a] + rad[b] - std::sqrt(d2));
     const unsigned char on = pn[k] > 0.0;
     carrying += on;
     tch[a] |= on;
@@ -82,7 +81,8 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
     }
   o.temperature = m_total > 0.0 ? 0.5 * mc2 / m_total : 0.0;
   o.kinetic_energy = ke;
-  o.coordination = with_contact > 0 ? 2.0 * static_cast<double>(o.contact_count) / static_cast<double>(with_contact) : 0.0;
+  o.coordination =
+      with_contact > 0 ? 2.0 * static_cast<double>(o.contact_count) / static_cast<double>(with_contact) : 0.0;
   o.candidates = static_cast<std::int64_t>(c.size());
   o.max_overlap = std::max(0.0, overlap);
   return o;

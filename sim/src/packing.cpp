@@ -22,8 +22,7 @@ struct RngDeleter {
 
 // One Gauss–Seidel projection sweep at radius scale λ: returns the largest relative overlap
 // before correction, max (target − |d|)/target.
-double project(Grains& g, const formats::LeesEdwardsBox& box, const PairList& pairs, double lambda,
-               double margin) {
+double project(Grains& g, const formats::LeesEdwardsBox& box, const PairList& pairs, double lambda, double margin) {
   double worst = -1.0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto a = static_cast<std::size_t>(pairs.i[k]), b = static_cast<std::size_t>(pairs.j[k]);

@@ -96,7 +96,8 @@ void validate_recording(const RunOptions& o) {
   if (o.record_every < 1) bad_input(fmt::format("--record-every = {}: must be >= 1", o.record_every));
   if (o.frames < 0) bad_input(fmt::format("--frames = {}: must be >= 0", o.frames));
   if (!(o.warmup_strain >= 0.0)) bad_input(fmt::format("--warmup-strain = {}: must be >= 0", o.warmup_strain));
-  if (o.compression < 0 || o.compression > 9) bad_input(fmt::format("--compression = {}: must be in 0..9", o.compression));
+  if (o.compression < 0 || o.compression > 9)
+    bad_input(fmt::format("--compression = {}: must be in 0..9", o.compression));
   if (o.checkpoint_every < 0) bad_input("--checkpoint-every: must be >= 0");
   parsed_elements(o);
 }
@@ -118,10 +119,12 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
   r->add_option("--shear-rate", o.gamma, "shear rate, 1/time [default 1]");
   r->add_option("--dt", o.dt, "time step, time units [default: 2e-3/shear-rate, smaller for dilute/elastic]");
   r->add_option("--seed", o.seed, "random seed of the initial state [default 1]");
-  r->add_option("--initial-temperature", o.T0, "initial granular temperature, (length/time)^2 [default 0.1 (shear-rate sigma)^2]");
+  r->add_option("--initial-temperature", o.T0,
+                "initial granular temperature, (length/time)^2 [default 0.1 (shear-rate sigma)^2]");
   r->add_option("--skin", o.skin, "Verlet-list skin, length [default 0.3 sigma]");
   r->add_option(run ? "-j,--threads" : "--threads", o.threads,
-                run ? "worker threads (detection, the clusters, the two bands of a giant cluster when that measures faster); the output is identical for any count [default 1]"
+                run ? "worker threads (detection, the clusters, the two bands of a giant cluster when that measures "
+                      "faster); the output is identical for any count [default 1]"
                     : "worker threads of each run; the output is identical for any count [default 1]");
   r->add_option("--tolerance", o.tol, "solver relative tolerance (QM/16 rule) [default 1e-4]");
   r->add_option("--overlap-tolerance", o.overlap_tol,
@@ -179,8 +182,10 @@ std::vector<std::string> run_arguments(const RunOptions& o) {
   auto opt = [&a](const char* flag, const auto& v) {
     if (!v) return;
     a.emplace_back(flag);
-    if constexpr (std::is_floating_point_v<std::decay_t<decltype(*v)>>) a.push_back(number_text(*v));
-    else a.push_back(fmt::format("{}", *v));
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(*v)>>)
+      a.push_back(number_text(*v));
+    else
+      a.push_back(fmt::format("{}", *v));
   };
   auto str = [&a](const char* flag, const std::string& v) {
     a.emplace_back(flag);
@@ -274,7 +279,8 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
     Scene saved = sim_holder->scene();
     saved.threads = scene.threads;
     if (scene_to_toml(saved) != scene_to_toml(scene))
-      bad_input(fmt::format("{}: the checkpoint's scene differs from this command's (only --threads may change)", ckpt));
+      bad_input(
+          fmt::format("{}: the checkpoint's scene differs from this command's (only --threads may change)", ckpt));
     sim_holder->set_threads(scene.threads);
     if (prog.frames_recorded > 0 || std::filesystem::exists(part))
       rec = std::make_unique<Recorder>(part, wo, prog.frames_recorded);
@@ -359,8 +365,8 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   std::printf("  steps %lld (warm-up %lld), strain %.3f, wall %.1f s (%.0f steps/s this session)\n",
               static_cast<long long>(sim.step_count()), static_cast<long long>(warm_steps), sim.strain(), wall,
               static_cast<double>(sim.step_count() - first_step) / std::max(wall, 1e-9));
-  std::printf("  frames %zu every %lld steps; solver iterations mean %.1f max %lld; capped solves %lld (whole run)\n", nf,
-              static_cast<long long>(o.record_every),
+  std::printf("  frames %zu every %lld steps; solver iterations mean %.1f max %lld; capped solves %lld (whole run)\n",
+              nf, static_cast<long long>(o.record_every),
               nf ? static_cast<double>(prog.iterations_sum) / static_cast<double>(nf) : 0.0,
               static_cast<long long>(prog.iterations_max), static_cast<long long>(sim.capped_total()));
   if (nf > 0) {
@@ -378,11 +384,11 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   // constant-volume step may have no solution; the compliance keeps such flows bounded.
   if (sim.capped_total() > 0 && scene.solver.compliance == 0.0 &&
       scene.packing_fraction >= (scene.friction > 0.0 ? 0.78 : 0.83))
-    std::printf("  hint: nu = %.3f is near or above the rigid shear-jamming point of these grains; "
-                "--compliance 0.01 keeps such flows bounded (README, \"Dense flows\")\n",
-                scene.packing_fraction);
+    std::printf(
+        "  hint: nu = %.3f is near or above the rigid shear-jamming point of these grains; "
+        "--compliance 0.01 keeps such flows bounded (README, \"Dense flows\")\n",
+        scene.packing_fraction);
   return 0;
 }
-
 
 }  // namespace grancorr::sim

@@ -27,8 +27,7 @@ void validate(const Scene& s) {
     bad(fmt::format("restitution_normal = {}: must be in [0, 1]", s.restitution_normal));
   if (!(s.restitution_tangential >= -1.0) || !(s.restitution_tangential <= 1.0))
     bad(fmt::format("restitution_tangential = {}: must be in [-1, 1]", s.restitution_tangential));
-  if (!(s.friction >= 0.0) || !std::isfinite(s.friction))
-    bad(fmt::format("friction = {}: must be >= 0", s.friction));
+  if (!(s.friction >= 0.0) || !std::isfinite(s.friction)) bad(fmt::format("friction = {}: must be >= 0", s.friction));
   if (!(s.shear_rate >= 0.0) || !std::isfinite(s.shear_rate))
     bad(fmt::format("shear_rate = {}: must be >= 0", s.shear_rate));
   if (s.time_step && (!(*s.time_step > 0.0) || !std::isfinite(*s.time_step)))
@@ -42,7 +41,8 @@ void validate(const Scene& s) {
   if (!(s.solver.tolerance > 0.0) || !(s.solver.tolerance < 1.0))
     bad(fmt::format("solver.tolerance = {}: must be in (0, 1)", s.solver.tolerance));
   if (!(s.solver.overlap_tolerance > 0.0) || !(s.solver.overlap_tolerance < 1.0))
-    bad(fmt::format("solver.overlap_tolerance = {}: must be in (0, 1) (a fraction of sigma)", s.solver.overlap_tolerance));
+    bad(fmt::format("solver.overlap_tolerance = {}: must be in (0, 1) (a fraction of sigma)",
+                    s.solver.overlap_tolerance));
   if (!(s.solver.relaxation > 0.0) || !(s.solver.relaxation < 2.0))
     bad(fmt::format("solver.relaxation = {}: must be in (0, 2)", s.solver.relaxation));
   if (!(s.solver.compliance >= 0.0) || !(s.solver.compliance <= 1.0))
@@ -54,7 +54,8 @@ void validate(const Scene& s) {
 double default_time_step(const Scene& s) {
   // The early-impact error of the discrete law is of order dt·|u| per collision (docs/physics.md):
   // keep dt·√T ≲ 3·10⁻³ σ. √T/(γ̇σ) grows roughly like 1/ν and 1/√(1 − e²) in a dilute sheared
-  // gas (docs/references.md#kinetic-theory-of-inelastic-hard-discs), hence the factors; without shear, the initial temperature sets the scale.
+  // gas (docs/references.md#kinetic-theory-of-inelastic-hard-discs), hence the factors; without shear, the initial
+  // temperature sets the scale.
   const double e2 = std::max(1.0 - s.restitution_normal * s.restitution_normal, 0.05);
   const double dilute = std::min(1.0, s.packing_fraction / 0.5) * std::sqrt(e2 / 0.75);
   if (s.shear_rate > 0.0) return 2e-3 * dilute / s.shear_rate;
@@ -114,9 +115,20 @@ Scene scene_from_toml(const std::string& text, Scene s) {
     os << "scene TOML: " << e.description() << " (line " << e.source().begin.line << ")";
     bad(os.str());
   }
-  static const char* known[] = {"grains",     "packing_fraction", "diameter_mean", "diameter_halfwidth",
-                                "restitution_normal", "restitution_tangential", "friction", "shear_rate",
-                                "time_step", "seed", "initial_temperature", "skin", "threads", "solver"};
+  static const char* known[] = {"grains",
+                                "packing_fraction",
+                                "diameter_mean",
+                                "diameter_halfwidth",
+                                "restitution_normal",
+                                "restitution_tangential",
+                                "friction",
+                                "shear_rate",
+                                "time_step",
+                                "seed",
+                                "initial_temperature",
+                                "skin",
+                                "threads",
+                                "solver"};
   for (const auto& [k, v] : t) {
     if (std::find_if(std::begin(known), std::end(known), [&](const char* n) { return k.str() == n; }) ==
         std::end(known))
@@ -170,7 +182,8 @@ std::string scene_to_toml(const Scene& in) {
       "grains = {}\npacking_fraction = {:.17g}\ndiameter_mean = {:.17g}\ndiameter_halfwidth = {:.17g}\n"
       "restitution_normal = {:.17g}\nrestitution_tangential = {:.17g}\nfriction = {:.17g}\n"
       "shear_rate = {:.17g}\ntime_step = {:.17g}\nseed = {}\ninitial_temperature = {:.17g}\nskin = {:.17g}\n"
-      "threads = {}\n[solver]\ntolerance = {:.17g}\nmax_iterations = {}\noverlap_tolerance = {:.17g}\nrelaxation = {:.17g}\n"
+      "threads = {}\n[solver]\ntolerance = {:.17g}\nmax_iterations = {}\noverlap_tolerance = {:.17g}\nrelaxation = "
+      "{:.17g}\n"
       "compliance = {:.17g}\n",
       s.grains, s.packing_fraction, s.diameter_mean, s.diameter_halfwidth, s.restitution_normal,
       s.restitution_tangential, s.friction, s.shear_rate, *s.time_step, s.seed, *s.initial_temperature, *s.skin,

@@ -43,7 +43,7 @@ enum : int { unknown = -1, pending = 0, done = 1, failed = 2 };
 
 struct Run {
   SweepPoint point;
-  RunOptions options;          // the child's options (output, ν, e, μ set)
+  RunOptions options;            // the child's options (output, ν, e, μ set)
   formats::Parameters expected;  // what the finished file must hold
   std::string name, log, checkpoint;
   int status = pending;
@@ -90,7 +90,8 @@ int take_lock(const fs::path& dir) {
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
   if (fd < 0) bad_input(fmt::format("{}: cannot create the sweep's lock", path));
   for (int tries = 0; ::flock(fd, LOCK_EX | LOCK_NB) != 0; ++tries) {
-    if (tries == 0) std::fprintf(stderr, "grancorr-sim: sweep: %s is held by another sweep or its runs; waiting\n", path.c_str());
+    if (tries == 0)
+      std::fprintf(stderr, "grancorr-sim: sweep: %s is held by another sweep or its runs; waiting\n", path.c_str());
     if (tries >= 300) bad_input(fmt::format("{}: still held after 30 s (another sweep in this directory?)", path));
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
@@ -135,12 +136,12 @@ std::string progress_text(std::size_t done, std::size_t total, std::size_t faile
   // From the mean duration of the runs finished so far: "?" until one has.
   std::string eta = "?";
   if (mean_seconds > 0.0) {
-    const auto s = static_cast<long long>(mean_seconds * static_cast<double>(queued + running.size()) /
-                                          static_cast<double>(jobs));
+    const auto s =
+        static_cast<long long>(mean_seconds * static_cast<double>(queued + running.size()) / static_cast<double>(jobs));
     eta = s < 60 ? fmt::format("{} s", s) : fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60);
   }
-  return fmt::format("sweep: {}/{} done, {} failed, running {} [{}], ETA {}", done, total, failed, running.size(), names,
-                     eta);
+  return fmt::format("sweep: {}/{} done, {} failed, running {} [{}], ETA {}", done, total, failed, running.size(),
+                     names, eta);
 }
 
 formats::SweepManifest make_manifest(const std::vector<Run>& runs, const std::string& command_line,
@@ -177,16 +178,22 @@ void add_sweep_options(CLI::App& cmd, SweepOptions& o) {
   const CLI::Validator no_empty_item(
       [](const std::string& s) { return s.empty() ? std::string("empty item in the list") : std::string(); }, "", "");
   cmd.add_option("--nu", o.nu, "packing fractions, comma-separated, each in (0, 0.84]")
-      ->required()->delimiter(',')->check(no_empty_item);
+      ->required()
+      ->delimiter(',')
+      ->check(no_empty_item);
   cmd.add_option("--e", o.e, "normal restitutions, comma-separated, each in [0, 1]")
-      ->required()->delimiter(',')->check(no_empty_item);
+      ->required()
+      ->delimiter(',')
+      ->check(no_empty_item);
   cmd.add_option("--mu", o.mu, "friction coefficients, comma-separated, each >= 0 [default 0]")
-      ->delimiter(',')->check(no_empty_item);
+      ->delimiter(',')
+      ->check(no_empty_item);
   cmd.add_option("--out", o.out,
                  "directory of the runs (created if missing): DIR/nu<nu>_e<e>_mu<mu>.h5, their .log, and the "
                  "manifest DIR/sweep.json")
       ->required();
-  cmd.add_option("-j,--jobs", o.jobs, "runs at once on this machine [default: the cores this process may use; 1 per rank under mpirun]");
+  cmd.add_option("-j,--jobs", o.jobs,
+                 "runs at once on this machine [default: the cores this process may use; 1 per rank under mpirun]");
   cmd.add_flag("-q,--quiet", o.quiet, "no progress line");
   add_run_options(cmd, o.shared, RunOptionSet::sweep_shared);
 }
@@ -195,9 +202,11 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
   // Everything that can reject the input runs before any rank joins MPI or any run starts.
   const std::vector<SweepPoint> grid = expand_grid(o.nu, o.e, o.mu);
   // Without MPI every rank would do every run, all at once, into the same files.
-  if (const support::LaunchInfo l = support::launch_info(); l.under_mpirun && l.size > 1 && !support::MpiWorld::built_with_mpi())
-    bad_input("started by mpirun, but this grancorr-sim was built without MPI (GRANCORR_WITH_MPI=OFF or no "
-              "OpenMPI found): run the sweep without mpirun, with -j");
+  if (const support::LaunchInfo l = support::launch_info();
+      l.under_mpirun && l.size > 1 && !support::MpiWorld::built_with_mpi())
+    bad_input(
+        "started by mpirun, but this grancorr-sim was built without MPI (GRANCORR_WITH_MPI=OFF or no "
+        "OpenMPI found): run the sweep without mpirun, with -j");
   validate_recording(o.shared);
   if (o.jobs && *o.jobs < 1) bad_input(fmt::format("--jobs = {}: must be >= 1", *o.jobs));
   if (o.out.empty()) bad_input("--out: empty directory name");
@@ -313,18 +322,21 @@ int run_sweep(const SweepOptions& o, const std::string& command_line) {
       std::printf("grancorr-sim sweep: %s: %zu runs: %zu done, %zu failed, %zu pending; manifest %s\n", o.out.c_str(),
                   runs.size(), n_done, n_failed, n_pending, manifest_path.c_str());
       for (const Run& r : runs)
-        if (r.status == failed) std::fprintf(stderr, "grancorr-sim: sweep: %s failed: %s\n", r.name.c_str(), failure_message(r).c_str());
+        if (r.status == failed)
+          std::fprintf(stderr, "grancorr-sim: sweep: %s failed: %s\n", r.name.c_str(), failure_message(r).c_str());
     }
     if (lock >= 0) ::close(lock);
     if (signal != 0) {
       if (world.rank() == 0)
-        std::fprintf(stderr, "grancorr-sim: sweep interrupted; %zu runs pending (the same command resumes them)\n", n_pending);
+        std::fprintf(stderr, "grancorr-sim: sweep interrupted; %zu runs pending (the same command resumes them)\n",
+                     n_pending);
       return 128 + signal;
     }
     if (n_failed > 0 || n_pending > 0) {
       if (world.rank() == 0)
-        std::fprintf(stderr, "grancorr-sim: sweep: %zu of %zu runs failed%s (see %s)\n", n_failed + n_pending, runs.size(),
-                     n_pending ? fmt::format(" or were interrupted ({})", n_pending).c_str() : "", manifest_path.c_str());
+        std::fprintf(stderr, "grancorr-sim: sweep: %zu of %zu runs failed%s (see %s)\n", n_failed + n_pending,
+                     runs.size(), n_pending ? fmt::format(" or were interrupted ({})", n_pending).c_str() : "",
+                     manifest_path.c_str());
       return 1;
     }
     return 0;

@@ -60,7 +60,6 @@ double scatter_error(std::span<const MeanWithError> parts) {
 
 double min_block_length(double tau_int) noexcept { return std::max(1.0, std::ceil(2.0 * tau_int)); }
 
-
 BlockSeries::BlockSeries(std::size_t width, std::size_t max_blocks)
     : width_(width), max_blocks_(std::max<std::size_t>(max_blocks, 2)) {
   if (width == 0) throw std::invalid_argument("BlockSeries: width must be > 0");

@@ -9,9 +9,7 @@ ProgressLine::ProgressLine(bool wanted, std::chrono::milliseconds every, std::FI
 
 ProgressLine::~ProgressLine() { end(); }
 
-bool ProgressLine::due(bool force) const noexcept {
-  return on_ && (force || !ever_ || clock::now() - last_ >= every_);
-}
+bool ProgressLine::due(bool force) const noexcept { return on_ && (force || !ever_ || clock::now() - last_ >= every_); }
 
 void ProgressLine::show(std::string_view text) {
   if (!on_) return;

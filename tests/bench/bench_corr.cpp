@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
   app.add_option("--n", only_n, "run this number of synthetic grains only");
   app.add_option("--lmax-sigma", only_lmax, "run this l_max only, in units of sigma (the box limit if larger)");
   app.add_option("--ntheta", ntheta, "angle bins")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--trajectory", trajectory, "a grancorr-sim run: time one of its frames instead")->check(CLI::ExistingFile);
+  app.add_option("--trajectory", trajectory, "a grancorr-sim run: time one of its frames instead")
+      ->check(CLI::ExistingFile);
   app.add_option("--frame", frame, "frame index of --trajectory")->capture_default_str()->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
@@ -103,7 +104,8 @@ int main(int argc, char** argv) {
     FrameNeeds needs;
     needs.force = true;
     needs.contacts = true;
-    FrameSource src({trajectory}, FrameSelection::parse(std::to_string(frame) + ":" + std::to_string(frame + 1)), needs);
+    FrameSource src({trajectory}, FrameSelection::parse(std::to_string(frame) + ":" + std::to_string(frame + 1)),
+                    needs);
     const Frame fr = src.load(0);
     const auto& d = src.run(0).diameter();
     sigma = 0.0;

@@ -147,7 +147,8 @@ int main(int argc, char** argv) {
   CLI::App app{"FFT and hybrid against direct: error of C(l) and of xi against CPU time (docs/analyses/corr.md)"};
   app.add_option("--n", n, "synthetic grains")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--dl", dl, "bin width in |l| (scaled by the run's mean diameter / 1.4 for --trajectory)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--ntheta", ntheta, "angle bins")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_flag("--quick", quick, "fewer grids, windows and splits");
   app.add_option("--trajectory", trajectory, "a grancorr-sim run: its first --frames frames instead of synthetic ones")
@@ -159,10 +160,13 @@ int main(int argc, char** argv) {
   app.add_option("--window", window, "only this assignment window")->check(CLI::IsMember({"ngp", "cic", "tsc", "pcs"}));
   app.add_option("--grids", grid_list, "grid sizes M (comma-separated)")->delimiter(',');
   app.add_option("--splits", split_list, "hybrid splits in mean diameters (comma-separated)")->delimiter(',');
-  app.add_option("--tile", tile, "each trajectory frame tiled K x K on its sheared lattice (cost at K^2 times the grains)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--tile", tile,
+                 "each trajectory frame tiled K x K on its sheared lattice (cost at K^2 times the grains)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "threads of every method (times are CPU seconds of all threads)")
-      ->capture_default_str()->check(CLI::Range(1, 64));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   CLI11_PARSE(app, argc, argv);
   for (int p = 1; p <= 4; ++p)
     if (window == assignment_name(static_cast<Assignment>(p))) only_window = p;
@@ -176,7 +180,8 @@ int main(int argc, char** argv) {
   if (trajectory.empty()) {
     cases.push_back({"smooth", {grancorr::test::smooth_field_frame(n, L, 0.3 * L, sigma, 3)}, sigma});
     const int side = static_cast<int>(std::sqrt(static_cast<double>(n) / 2.0));
-    cases.push_back({"pairs", {grancorr::test::isolated_pairs(side, L / side, sigma, 0.3 * L, -1.0, 0.2 * L / side, 4)}, sigma});
+    cases.push_back(
+        {"pairs", {grancorr::test::isolated_pairs(side, L / side, sigma, 0.3 * L, -1.0, 0.2 * L / side, 4)}, sigma});
   } else {
     FrameNeeds needs;
     needs.force = true;
@@ -212,8 +217,8 @@ int main(int argc, char** argv) {
     auto row = [&](const char* method, const FftOptions& o, double split, const CorrelationResult& rf, double tf) {
       const auto e = compare(b, rf, rd);
       std::printf("  %-6s %-4s %2d %5d %6.2f %10.3e %10.3e %10.3e %7.3f %9.4g %8.1f %4d\n", method,
-                  assignment_name(o.assignment), o.interlace ? 1 : 0, o.grid, split / c.sigma, e.l2, e.max, e.xi, e.z, tf,
-                  td / tf, e.nan);
+                  assignment_name(o.assignment), o.interlace ? 1 : 0, o.grid, split / c.sigma, e.l2, e.max, e.xi, e.z,
+                  tf, td / tf, e.nan);
       std::fflush(stdout);
     };
     // FFT over the whole range.
@@ -238,8 +243,8 @@ int main(int argc, char** argv) {
     // Hybrid: direct below the split (in σ), FFT beyond, at the default grid for the split
     // (hybrid_grid) and at half and twice that.
     const std::vector<double> splits = !split_list.empty() ? split_list
-                                       : quick              ? std::vector<double>{3.0, 5.0}
-                                                            : std::vector<double>{2.0, 3.0, 5.0, 8.0};
+                                       : quick             ? std::vector<double>{3.0, 5.0}
+                                                           : std::vector<double>{2.0, 3.0, 5.0, 8.0};
     for (int p = 1; p <= (fft_only ? 0 : 4); ++p)
       for (bool il : {false, true})
         for (double s : splits) {

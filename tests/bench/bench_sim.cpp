@@ -43,8 +43,9 @@ double thread_cpu_seconds() {
 }
 
 struct Timing {
-  double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0, mean_iterations = 0;
-  double mean_rounds = 0;  // active-set rounds per step (sim/src/solve/active_set.hpp, solve_step)
+  double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0,
+         mean_iterations = 0;
+  double mean_rounds = 0;          // active-set rounds per step (sim/src/solve/active_set.hpp, solve_step)
   double sweep_updates_per_s = 0;  // local solves per CPU second of the solve stage alone (1 thread)
   double T = 0, p = 0, tau = 0, mean_force = 0;
   std::int64_t capped = 0, tile = 1;
@@ -182,7 +183,7 @@ struct WindowSettings {
   double warmup = 3.0, window = 10.0;  // strains
   std::int64_t seeds = 1;
   std::uint64_t first_seed = 1;
-  std::size_t blocks = 10;             // per seed and window: 1 strain each by default
+  std::size_t blocks = 10;  // per seed and window: 1 strain each by default
   std::int64_t max_pack = 10000;
 };
 
@@ -303,8 +304,10 @@ using CaseCache = std::map<std::pair<double, double>, WindowFigures>;
 
 void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, bool by_dt, const WindowSettings& w,
                        const std::vector<InitialState>& initial, CaseCache& cache) {
-  fmt::print("\n| ν | dt | tol | T | ΔT % | p | Δp % | τ | Δτ % | ⟨F⟩ | Δ⟨F⟩ % | CPU s/strain | sweeps/step | capped "
-             "| max overlap/σ | e_p(B/2)/e_p | e_p(seeds)/e_p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "\n| ν | dt | tol | T | ΔT % | p | Δp % | τ | Δτ % | ⟨F⟩ | Δ⟨F⟩ % | CPU s/strain | sweeps/step | capped "
+      "| max overlap/σ | e_p(B/2)/e_p | e_p(seeds)/e_p "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::vector<WindowFigures> rows;
   grancorr::support::ProgressLine progress(true, std::chrono::milliseconds(0));
@@ -317,12 +320,14 @@ void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, b
     const auto& f = rows.back();
     const auto& r = rows.front();
     const bool ref = i == 0;
-    fmt::print("| {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | {:.2f} | {:.2f} |\n",
-               base.packing_fraction, f.dt, cases[i].tol, with_error(f.T.all), ref ? "ref" : relative_difference(f.T, r.T),
-               with_error(f.p.all), ref ? "ref" : relative_difference(f.p, r.p), with_error(f.tau.all),
-               ref ? "ref" : relative_difference(f.tau, r.tau), with_error(f.F.all),
-               ref ? "ref" : (by_dt ? "∝ 1/dt" : relative_difference(f.F, r.F)), f.cpu_per_strain, f.mean_sweeps,
-               f.capped, f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
+    fmt::print(
+        "| {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | {:.2f} | "
+        "{:.2f} |\n",
+        base.packing_fraction, f.dt, cases[i].tol, with_error(f.T.all), ref ? "ref" : relative_difference(f.T, r.T),
+        with_error(f.p.all), ref ? "ref" : relative_difference(f.p, r.p), with_error(f.tau.all),
+        ref ? "ref" : relative_difference(f.tau, r.tau), with_error(f.F.all),
+        ref ? "ref" : (by_dt ? "∝ 1/dt" : relative_difference(f.F, r.F)), f.cpu_per_strain, f.mean_sweeps, f.capped,
+        f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
     std::fflush(stdout);
   }
   progress.erase();
@@ -343,9 +348,10 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
   }
   const double dt0 = default_time_step(base);
   CaseCache cache;
-  fmt::print("\n## nu = {}: N = {}, e = 0.5, mu = 0, dt0 = {:.3g} (the default), warm-up strain {}, window strain {}, "
-             "{} seed(s) from {} pooled, {} blocks per window\n",
-             nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.first_seed, w.blocks);
+  fmt::print(
+      "\n## nu = {}: N = {}, e = 0.5, mu = 0, dt0 = {:.3g} (the default), warm-up strain {}, window strain {}, "
+      "{} seed(s) from {} pooled, {} blocks per window\n",
+      nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.first_seed, w.blocks);
   if (!given.empty()) {
     bool by_dt = false;
     for (const auto& c : given) by_dt = by_dt || c.dt_factor != given.front().dt_factor;
@@ -376,8 +382,9 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
 int run(int argc, char** argv) {
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
-  CLI::App app{"grancorr simulator benchmarks: time per step against N (default), and with --errors run time "
-               "against error for the time step and the solver tolerance over long windows"};
+  CLI::App app{
+      "grancorr simulator benchmarks: time per step against N (default), and with --errors run time "
+      "against error for the time step and the solver tolerance over long windows"};
   std::vector<std::int64_t> sizes{1000, 10000};
   std::int64_t steps = 100, warm = 100, max_pack = 10000;
   double nu = 0.8;
@@ -390,12 +397,14 @@ int run(int argc, char** argv) {
   std::vector<std::string> error_tables{"dt", "tol"};
   std::vector<double> error_cases;
   WindowSettings ws;
-  app.add_option("--sizes", sizes, "grain counts of the timing table (with --errors: only if given)")->capture_default_str();
+  app.add_option("--sizes", sizes, "grain counts of the timing table (with --errors: only if given)")
+      ->capture_default_str();
   app.add_option("--steps", steps, "timed steps per timing row")->capture_default_str();
   app.add_option("--warm", warm, "untimed steps before timing")->capture_default_str();
   app.add_option("--nu", nu, "packing fraction of the timing table")->capture_default_str();
   app.add_option("--tolerance", tols,
-                 "solver tolerance (relative, the stopping rule of sim/src/solve/stopping_rule.hpp); several values: one timing row each, "
+                 "solver tolerance (relative, the stopping rule of sim/src/solve/stopping_rule.hpp); several values: "
+                 "one timing row each, "
                  "paired in order with --dt")
       ->capture_default_str();
   app.add_option("--dt", dts,
@@ -427,8 +436,9 @@ int run(int argc, char** argv) {
                "and a tolerance table (--error-tolerances at dt0), T, p, tau, <F> averaged over a window with block "
                "errors, relative differences to the smallest dt / tightest tolerance");
   app.add_option("--error-nu", error_nus, "packing fractions of the --errors tables")->capture_default_str();
-  app.add_option("--error-grains", ws.grains, "grains N of the --errors cases")->capture_default_str()->check(
-      CLI::Range(std::int64_t{2}, std::int64_t{10000000}));
+  app.add_option("--error-grains", ws.grains, "grains N of the --errors cases")
+      ->capture_default_str()
+      ->check(CLI::Range(std::int64_t{2}, std::int64_t{10000000}));
   app.add_option("--dt-factors", dt_factors, "time steps of the dt table, in units of dt0 (the default dt)")
       ->capture_default_str();
   app.add_option("--error-tables", error_tables, "which --errors tables: dt, tol or both")
@@ -443,11 +453,13 @@ int run(int argc, char** argv) {
   app.add_option("--warmup-strain", ws.warmup, "strain run before each window (unit strain = 1/shear rate)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--window-strain", ws.window, "strain of the averaging window")->capture_default_str()->check(
-      CLI::PositiveNumber);
+  app.add_option("--window-strain", ws.window, "strain of the averaging window")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--first-seed", ws.first_seed, "first seed of the --errors cases")->capture_default_str();
-  app.add_option("--seeds", ws.seeds, "seeds per case (first-seed, first-seed + 1, ...), pooled with equal weights")->capture_default_str()->check(
-      CLI::Range(std::int64_t{1}, std::int64_t{1000}));
+  app.add_option("--seeds", ws.seeds, "seeds per case (first-seed, first-seed + 1, ...), pooled with equal weights")
+      ->capture_default_str()
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1000}));
   app.add_option("--blocks", ws.blocks, "blocks per window for the standard errors (block length = window/blocks)")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{2}, std::size_t{100000}));
@@ -480,16 +492,20 @@ int run(int argc, char** argv) {
   const bool timing = !errors || app.count("--sizes") > 0;
   if (timing) {
     fmt::print("# nu = {}, e = 0.5, mu = 0, shear rate 1\n", nu);
-    fmt::print("# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
-    fmt::print("# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
-    fmt::print("# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
-               "# on 2 threads (team share: the share of its solves done by both threads); T, p, tau: means over\n"
-               "# the timed steps (a short window: chaotic scatter of several per cent); rounds: active-set rounds\n"
-               "# per step\n");
-    fmt::print("{:>8} {:>4} {:>3} {:>9} {:>8} {:>9} {:>10} {:>10} {:>12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} "
-               "{:>8} {:>8} {:>6} {:>6} {:>6}\n",
-               "N", "tile", "thr", "dt", "tol", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s",
-               "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team", "rounds");
+    fmt::print(
+        "# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
+    fmt::print(
+        "# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
+    fmt::print(
+        "# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
+        "# on 2 threads (team share: the share of its solves done by both threads); T, p, tau: means over\n"
+        "# the timed steps (a short window: chaotic scatter of several per cent); rounds: active-set rounds\n"
+        "# per step\n");
+    fmt::print(
+        "{:>8} {:>4} {:>3} {:>9} {:>8} {:>9} {:>10} {:>10} {:>12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} "
+        "{:>8} {:>8} {:>6} {:>6} {:>6}\n",
+        "N", "tile", "thr", "dt", "tol", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s",
+        "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team", "rounds");
   }
   const std::size_t timing_rows = std::max(dts.size(), tols.size());
   std::vector<std::string> stage_rows;
@@ -509,12 +525,12 @@ int run(int argc, char** argv) {
         s.threads = th;
         const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
         const double dt = *resolved(s).time_step;
-        fmt::print("{:>8} {:>4} {:>3} {:>9.3g} {:>8.0e} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>10.3g} {:>10.3g} "
-                   "{:>8.1f} {:>10.2f} {:>12.2f} {:>8.3f} {:>8.1f} {:>8.2f} {:>8} {:>6} {:>6.2f} {:>6.2f}\n",
-                   n, t.tile, th, dt, s.solver.tolerance, t.pack_s, t.ms_per_step, t.cpu_ms_per_step,
-                   t.us_per_grain_step, t.updates_per_s, t.sweep_updates_per_s, t.mean_iterations,
-                   t.ms_per_step * 1e-3 / dt, t.cpu_ms_per_step * 1e-3 / dt, t.T, t.p, t.tau, t.capped, way,
-                   t.team_share, t.mean_rounds);
+        fmt::print(
+            "{:>8} {:>4} {:>3} {:>9.3g} {:>8.0e} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>10.3g} {:>10.3g} "
+            "{:>8.1f} {:>10.2f} {:>12.2f} {:>8.3f} {:>8.1f} {:>8.2f} {:>8} {:>6} {:>6.2f} {:>6.2f}\n",
+            n, t.tile, th, dt, s.solver.tolerance, t.pack_s, t.ms_per_step, t.cpu_ms_per_step, t.us_per_grain_step,
+            t.updates_per_s, t.sweep_updates_per_s, t.mean_iterations, t.ms_per_step * 1e-3 / dt,
+            t.cpu_ms_per_step * 1e-3 / dt, t.T, t.p, t.tau, t.capped, way, t.team_share, t.mean_rounds);
         std::fflush(stdout);  // long runs: each row as soon as it is measured
         std::string row = fmt::format("{:>8} {:>3} {:>6} {:>9.3g} {:>8.0e}", n, th, way, dt, s.solver.tolerance);
         double total = 0.0;
@@ -526,30 +542,35 @@ int run(int argc, char** argv) {
       }
   }
   if (stages && !stage_rows.empty()) {
-    fmt::print("\n# CPU ns per grain-step of each stage of Simulation::step() (stepper.hpp), on the calling thread\n"
-               "# (with 2 threads the other thread's share of the solve is not in these)\n");
+    fmt::print(
+        "\n# CPU ns per grain-step of each stage of Simulation::step() (stepper.hpp), on the calling thread\n"
+        "# (with 2 threads the other thread's share of the solve is not in these)\n");
     fmt::print("{:>8} {:>3} {:>6} {:>9} {:>8}", "N", "thr", "split", "dt", "tol");
     for (const char* name : kStageNames) fmt::print(" {:>11}", name);
     fmt::print(" {:>11}\n", "total");
     for (const auto& row : stage_rows) fmt::print("{}\n", row);
   }
   if (errors) {
-    fmt::print("\n# Run time against error (long windows). Per case: the packing of seed k at nu (the same for every\n"
-               "# case of a nu), warm-up, then a window; mean ± standard error from {} contiguous blocks per window\n"
-               "# (seeds pooled); differences in per cent against the reference row ± their combined error, '*' when\n"
-               "# beyond 2 errors; with >= 2 seeds every error is the larger of the block error and the seed-scatter\n"
-               "# error (for differences: of the per-seed differences). <F>: per step the mean F_n = P_n/dt of the contacts that carry force; in the dt\n"
-               "# table it is not an error: binary collisions have F = J/dt, so <F> grows as 1/dt by construction\n"
-               "# (the pressure is the dt-independent force measure). CPU s per unit strain of the window (1 thread),\n"
-               "# sweeps/step: mean of the step's largest sweep count, capped: cluster solves at the sweep cap in the\n"
-               "# window, e_p(B/2)/e_p: the error of p from half as many blocks over this one (~1: blocks long enough),\n"
-               "# e_p(seeds)/e_p: the error of p from the scatter of the seeds' means over the block error (~1 on\n"
-               "# average if the block errors are right; one degree of freedom per seed less one, so noisy)\n",
-               ws.blocks);
-    const auto wants = [&](const char* t) { return std::find(error_tables.begin(), error_tables.end(), t) != error_tables.end(); };
+    fmt::print(
+        "\n# Run time against error (long windows). Per case: the packing of seed k at nu (the same for every\n"
+        "# case of a nu), warm-up, then a window; mean ± standard error from {} contiguous blocks per window\n"
+        "# (seeds pooled); differences in per cent against the reference row ± their combined error, '*' when\n"
+        "# beyond 2 errors; with >= 2 seeds every error is the larger of the block error and the seed-scatter\n"
+        "# error (for differences: of the per-seed differences). <F>: per step the mean F_n = P_n/dt of the contacts "
+        "that carry force; in the dt\n"
+        "# table it is not an error: binary collisions have F = J/dt, so <F> grows as 1/dt by construction\n"
+        "# (the pressure is the dt-independent force measure). CPU s per unit strain of the window (1 thread),\n"
+        "# sweeps/step: mean of the step's largest sweep count, capped: cluster solves at the sweep cap in the\n"
+        "# window, e_p(B/2)/e_p: the error of p from half as many blocks over this one (~1: blocks long enough),\n"
+        "# e_p(seeds)/e_p: the error of p from the scatter of the seeds' means over the block error (~1 on\n"
+        "# average if the block errors are right; one degree of freedom per seed less one, so noisy)\n",
+        ws.blocks);
+    const auto wants = [&](const char* t) {
+      return std::find(error_tables.begin(), error_tables.end(), t) != error_tables.end();
+    };
     for (const double v : error_nus)
-      print_error_tables(v, wants("dt") ? dt_factors : std::vector<double>{}, wants("tol") ? error_tols : std::vector<double>{},
-                         dt_set_tol, given, ws);
+      print_error_tables(v, wants("dt") ? dt_factors : std::vector<double>{},
+                         wants("tol") ? error_tols : std::vector<double>{}, dt_set_tol, given, ws);
   }
   return 0;
 }

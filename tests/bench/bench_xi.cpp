@@ -25,8 +25,8 @@ using namespace grancorr::analyze;
 int main(int argc, char** argv) {
   const int R = argc > 1 ? std::atoi(argv[1]) : 100;
   const auto B = static_cast<std::size_t>(argc > 2 ? std::atoi(argv[2]) : 100);
-  std::printf("# bench_xi: command `%s %d %zu`; R = %d data sets per row, B = %zu bootstrap replicates\n",
-              argv[0], R, B, R, B);
+  std::printf("# bench_xi: command `%s %d %zu`; R = %d data sets per row, B = %zu bootstrap replicates\n", argv[0], R,
+              B, R, B);
   std::printf("# bins dl = 0.05 on [0, 12); s = noise per bin of one block mean (C(0) = 1); K = blocks\n\n");
   struct Case {
     const char* name;
@@ -35,12 +35,16 @@ int main(int argc, char** argv) {
     std::vector<std::pair<Estimator, LmaxRule>> est;
   };
   const std::vector<Case> cases = {
-      {"exp(-l/1)", xi_test::exponential(1.0), 1.0,
+      {"exp(-l/1)",
+       xi_test::exponential(1.0),
+       1.0,
        {{Estimator::integral_ratio, LmaxRule::all},
         {Estimator::integral_ratio, LmaxRule::noise},
         {Estimator::second_moment, LmaxRule::all},
         {Estimator::envelope, LmaxRule::all}}},
-      {"exp(-l/1.5)cos(pi l+0.3)", xi_test::damped(1.5, 2.0, 0.3), 1.5,
+      {"exp(-l/1.5)cos(pi l+0.3)",
+       xi_test::damped(1.5, 2.0, 0.3),
+       1.5,
        {{Estimator::damped_oscillation, LmaxRule::all}, {Estimator::envelope, LmaxRule::all}}},
   };
   std::printf("| C(l) | estimator | s | K | bias %% | spread %% | SE/sd | cover %% | n/a |\n");
@@ -77,9 +81,9 @@ int main(int argc, char** argv) {
           for (double x : v) sd += (x - m) * (x - m) / static_cast<double>(v.size() > 1 ? v.size() - 1 : 1);
           sd = std::sqrt(sd);
           const std::string label =
-              std::string(estimator_name(e)) + (e == Estimator::integral_ratio ? std::string(" (lmax ") +
-                                                                                     std::string(lmax_rule_name(rule)) + ")"
-                                                                               : std::string());
+              std::string(estimator_name(e)) + (e == Estimator::integral_ratio
+                                                    ? std::string(" (lmax ") + std::string(lmax_rule_name(rule)) + ")"
+                                                    : std::string());
           if (v.size() < 2) {
             std::printf("| %s | %s | %.2g | %zu | - | - | - | - | %d |\n", cs.name, label.c_str(), s, K, na);
             continue;

@@ -72,7 +72,8 @@ inline void write_batch_table(const std::string& path, const std::string& broken
     if (!(other == "nu" || other == "e" || other == "mu" || other == "sigma" || other == "xi_integral_ratio" ||
           other == "xi_integral_ratio_err" || other == "f_max" || other == "f_max_err"))
       column(other, nan);
-  auto derived = [&](const std::string& g, const std::vector<std::string>& names, const std::vector<std::vector<double>>& v) {
+  auto derived = [&](const std::string& g, const std::vector<std::string>& names,
+                     const std::vector<std::vector<double>>& v) {
     for (std::size_t k = 0; k < names.size(); ++k)
       w.write("/batch/derived/" + g + "/" + names[k], v[k], {static_cast<std::uint64_t>(v[k].size())});
   };

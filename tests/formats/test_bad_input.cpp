@@ -119,7 +119,8 @@ TEST_CASE("bad input: a wrong rank or shape", "[formats][bad]") {
     s.remove("/particles/grains/mass");
     const hsize_t dims[2] = {static_cast<hsize_t>(N), 2};
     const hid_t sp = H5Screate_simple(2, dims, nullptr);
-    const hid_t d = H5Dcreate2(s.f, "/particles/grains/mass", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t d =
+        H5Dcreate2(s.f, "/particles/grains/mass", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     std::vector<double> ones(2 * N, 1.0);
     H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ones.data());
     H5Dclose(d);

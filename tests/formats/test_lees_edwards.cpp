@@ -48,8 +48,7 @@ TEST_CASE("minimum image equals the brute-force nearest lattice image", "[lees_e
   }
 }
 
-TEST_CASE("max_unique_separation is half the box for an unsheared square and shrinks with offset",
-          "[lees_edwards]") {
+TEST_CASE("max_unique_separation is half the box for an unsheared square and shrinks with offset", "[lees_edwards]") {
   CHECK(LeesEdwardsBox{10.0, 10.0, 0.0}.max_unique_separation() == Approx(5.0));
   // Offset Lx/2: reduced basis (10,0),(5,10): spacing 100/sqrt(125).
   CHECK(LeesEdwardsBox{10.0, 10.0, 5.0}.max_unique_separation() == Approx(0.5 * 100.0 / std::sqrt(125.0)));
@@ -79,8 +78,8 @@ TEST_CASE("the offset stays wrapped and exact after very many steps", "[lees_edw
 TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_image is not", "[lees_edwards]") {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-40.0, 40.0);
-  for (auto box : {LeesEdwardsBox{31, 24, 15.5}, LeesEdwardsBox{12, 2.5, 6},
-                   LeesEdwardsBox{10, 10, 0}, LeesEdwardsBox{10, 13, 9.9}}) {
+  for (auto box : {LeesEdwardsBox{31, 24, 15.5}, LeesEdwardsBox{12, 2.5, 6}, LeesEdwardsBox{10, 10, 0},
+                   LeesEdwardsBox{10, 13, 9.9}}) {
     for (int k = 0; k < 2000; ++k) {
       const double dx = u(rng), dy = u(rng);
       double best = 1e300;
@@ -101,8 +100,7 @@ TEST_CASE("shortest_image is the shortest lattice image, also where box.minimum_
   CHECK(box.minimum_image(0.0, 13.0).y == -11.0);
 }
 
-TEST_CASE("the reduced-lattice image is the shortest image wherever that is within the box limit",
-          "[lees_edwards]") {
+TEST_CASE("the reduced-lattice image is the shortest image wherever that is within the box limit", "[lees_edwards]") {
   // Against the brute-force shortest image (itself tested above). Boxes: unsheared, offsets near
   // 0, Lx/2 and Lx, flat and tall; separations up to several box lengths, and many of them within
   // the limit (the half of the draws scaled into it).

@@ -104,8 +104,7 @@ TEST_CASE("results: update replaces its own group and keeps the others", "[forma
   CHECK(r.provenance("forces").analysis == "forces");
 }
 
-TEST_CASE("results: update keeps a group with many string attributes (dense attribute storage)",
-          "[formats][results]") {
+TEST_CASE("results: update keeps a group with many string attributes (dense attribute storage)", "[formats][results]") {
   // More than 8 attributes switch HDF5 to dense attribute storage; copying such a group with
   // variable-length string attributes crashed HDF5 1.10.8 in the update's H5Ocopy.
   test::TempDir dir;

@@ -163,7 +163,13 @@ formats::AnisoResults aniso_sample(bool applicable) {
 }
 
 formats::ForceHistogram histogram(std::size_t nb, double start) {
-  return {seq(nb + 1, start), seq(nb, start + 0.5), seq(nb, start + 10), seq(nb, start + 20), seq(nb, start + 30), 0.01, 0.02};
+  return {seq(nb + 1, start),
+          seq(nb, start + 0.5),
+          seq(nb, start + 10),
+          seq(nb, start + 20),
+          seq(nb, start + 30),
+          0.01,
+          0.02};
 }
 
 formats::ForceMode mode(double f) {
@@ -426,7 +432,8 @@ TEST_CASE("results groups: damage is one line naming the file and the object", "
           file + ": /xi/integral_ratio/rule: missing dataset");
     fresh();
     remove_object(file, "/xi/ornstein_zernike");
-    CHECK(error_of(file, [](const auto& r) { return formats::read_xi(r); }) == file + ": /xi/ornstein_zernike: missing");
+    CHECK(error_of(file, [](const auto& r) { return formats::read_xi(r); }) ==
+          file + ": /xi/ornstein_zernike: missing");
   }
   SECTION("wrong type") {
     fresh();

@@ -50,7 +50,9 @@ TEST_CASE("sweep manifest: JSON round trip with exact values, atomic write", "[f
   test::TempDir dir;
   formats::SweepManifest m;
   m.runs.push_back({"nu0.800_e0.50_mu0.00.h5", {0.8, 0.5, 0.0}, SweepRunStatus::done, ""});
-  m.runs.push_back({"nu0.8000000000000002_e0.10_mu0.30.h5", {0.8000000000000002, 0.1, 0.3}, SweepRunStatus::failed,
+  m.runs.push_back({"nu0.8000000000000002_e0.10_mu0.30.h5",
+                    {0.8000000000000002, 0.1, 0.3},
+                    SweepRunStatus::failed,
                     "exit code 1: something"});
   m.runs.push_back({"nu0.700_e0.90_mu0.00.h5", {0.7, 0.9, 0.0}, SweepRunStatus::pending, ""});
   m.provenance = {{"command_line", std::string("grancorr-sim sweep ...")}, {"n", std::int64_t{3}}, {"x", 0.25}};

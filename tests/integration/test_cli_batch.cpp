@@ -57,12 +57,45 @@ const nlohmann::json& row_of(const nlohmann::json& table, const std::string& pat
 }
 
 // The schema fixed by the lead (docs/analyses/batch.md), in order.
-const std::vector<std::string> columns = {
-    "path", "status", "error", "regime", "nu", "e", "e_t", "mu", "N", "delta", "dt", "frames", "strain",
-    "xi_integral_ratio", "xi_integral_ratio_err", "xi_envelope", "xi_envelope_err", "xi_damped_oscillation",
-    "xi_damped_oscillation_err", "xi_ornstein_zernike", "xi_ornstein_zernike_err", "xi_second_moment",
-    "xi_second_moment_err", "xi_el", "xi_ratio", "xi_ratio_err", "a0", "a0_err", "theta0", "theta0_err", "f_max",
-    "f_max_err", "ks", "z", "cluster_mean", "temperature", "pressure", "tau_over_p", "sigma"};
+const std::vector<std::string> columns = {"path",
+                                          "status",
+                                          "error",
+                                          "regime",
+                                          "nu",
+                                          "e",
+                                          "e_t",
+                                          "mu",
+                                          "N",
+                                          "delta",
+                                          "dt",
+                                          "frames",
+                                          "strain",
+                                          "xi_integral_ratio",
+                                          "xi_integral_ratio_err",
+                                          "xi_envelope",
+                                          "xi_envelope_err",
+                                          "xi_damped_oscillation",
+                                          "xi_damped_oscillation_err",
+                                          "xi_ornstein_zernike",
+                                          "xi_ornstein_zernike_err",
+                                          "xi_second_moment",
+                                          "xi_second_moment_err",
+                                          "xi_el",
+                                          "xi_ratio",
+                                          "xi_ratio_err",
+                                          "a0",
+                                          "a0_err",
+                                          "theta0",
+                                          "theta0_err",
+                                          "f_max",
+                                          "f_max_err",
+                                          "ks",
+                                          "z",
+                                          "cluster_mean",
+                                          "temperature",
+                                          "pressure",
+                                          "tau_over_p",
+                                          "sigma"};
 
 // corr with 1 thread (batch children) and with all cores (a plain call) sums pairs in a different
 // order: the results agree to rounding, far below any statistical error.
@@ -133,14 +166,16 @@ TEST_CASE("batch: the table equals the per-run analyses called separately, in al
     CHECK(num(row["N"]) == 300);
     CHECK(num(row["frames"]) == 200);
     const auto T = t.observable("temperature", 0, t.frames());
-    CHECK(num(row["temperature"]) == Approx(std::accumulate(T.begin(), T.end(), 0.0) / static_cast<double>(T.size())).epsilon(1e-12));
+    CHECK(num(row["temperature"]) ==
+          Approx(std::accumulate(T.begin(), T.end(), 0.0) / static_cast<double>(T.size())).epsilon(1e-12));
     const auto s = t.stress(0, t.frames());
     double p = 0, tau = 0;
     for (std::int64_t k = 0; k < t.frames(); ++k) p += (s[4 * k] + s[4 * k + 3]) / 2, tau -= s[4 * k + 1];
     CHECK(num(row["pressure"]) == Approx(p / static_cast<double>(t.frames())).epsilon(1e-12));
     CHECK(num(row["tau_over_p"]) == Approx(tau / p).epsilon(1e-12));
     const auto& d = t.diameter();
-    CHECK(num(row["sigma"]) == Approx(std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size())).epsilon(1e-12));
+    CHECK(num(row["sigma"]) ==
+          Approx(std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size())).epsilon(1e-12));
   }
   // The sample table (data-samples/README.md): T = 6.83 and 0.52, τ/p = 0.26 and 0.46.
   CHECK(num(row_of(table, a)["temperature"]) == Approx(6.83).margin(0.005));
@@ -193,7 +228,7 @@ TEST_CASE("batch: a second run skips everything, says so, and is fast; a changed
   REQUIRE(second.exit_code == 0);
   CHECK(second.output.find("0 computed, 2 up to date (skipped), 0 failed") != std::string::npos);
   CHECK(fs::last_write_time(results) == stamp);  // not rewritten
-  CHECK(read_text(dir.file("t.csv")) == csv1);    // the same table from the stored results
+  CHECK(read_text(dir.file("t.csv")) == csv1);   // the same table from the stored results
   // No analysis runs: reading back two results files is a small fraction of computing them.
   CHECK(std::chrono::duration<double>(t2 - t1).count() < 0.5 * std::chrono::duration<double>(t1 - t0).count());
   // A run whose file changed (new mtime) is redone; the other stays skipped.
@@ -237,7 +272,8 @@ TEST_CASE("batch: killed (SIGKILL) after its first run, the same command continu
   test::TempDir dir;
   const auto a = copy_sample(dir, dilute), b = copy_sample(dir, transition), c = dir.file("again_nu0.30.h5");
   fs::copy_file(a, c);
-  const std::string cmd = exe + " batch " + a + " " + b + " " + c + " -j 1 -q --analyses corr,xi -o " + dir.file("t.h5");
+  const std::string cmd =
+      exe + " batch " + a + " " + b + " " + c + " -j 1 -q --analyses corr,xi -o " + dir.file("t.h5");
   const auto pidfile = dir.file("pid");
   REQUIRE(std::system((cmd + " > /dev/null 2>&1 & echo $! > " + pidfile).c_str()) == 0);
   long pid = 0;
@@ -290,9 +326,9 @@ TEST_CASE("batch: manifests: sweep.json (relative paths, pending runs fail) and 
   test::TempDir dir;
   fs::create_directories(dir.path() / "grid");
   fs::copy_file(samples + dilute, dir.path() / "grid" / dilute);
-  std::ofstream(dir.file("grid/sweep.json")) << R"({"runs":[{"path":")" << dilute
-                                              << R"(","nu":0.3,"e":0.9,"mu":0,"status":"done"},)"
-                                              << R"({"path":"later.h5","nu":0.5,"e":0.9,"mu":0,"status":"pending"}]})";
+  std::ofstream(dir.file("grid/sweep.json"))
+      << R"({"runs":[{"path":")" << dilute << R"(","nu":0.3,"e":0.9,"mu":0,"status":"done"},)"
+      << R"({"path":"later.h5","nu":0.5,"e":0.9,"mu":0,"status":"pending"}]})";
   const auto r = test::run_command(exe + " batch --manifest " + dir.file("grid/sweep.json") +
                                    " -q --analyses forces -o " + dir.file("s.h5"));
   INFO(r.output);
@@ -304,8 +340,8 @@ TEST_CASE("batch: manifests: sweep.json (relative paths, pending runs fail) and 
   CHECK(t["runs"][1]["error"].get<std::string>().find("pending") != std::string::npos);
   CHECK(num(t["runs"][1]["nu"]) == 0.5);  // from the manifest, the file does not exist
   std::ofstream(dir.file("grid/list.txt")) << "# runs\n" << dilute << "   # the dilute one\n\n";
-  const auto r2 = test::run_command(exe + " batch --manifest " + dir.file("grid/list.txt") + " -q --analyses forces -o " +
-                                    dir.file("l.h5"));
+  const auto r2 = test::run_command(exe + " batch --manifest " + dir.file("grid/list.txt") +
+                                    " -q --analyses forces -o " + dir.file("l.h5"));
   INFO(r2.output);
   CHECK(r2.exit_code == 0);
   CHECK(r2.output.find("0 computed, 1 up to date") != std::string::npos);  // same results file as above
@@ -315,18 +351,18 @@ TEST_CASE("batch: bad options exit 2 with one line and no table", "[cli][batch][
   test::TempDir dir;
   const auto a = copy_sample(dir, dilute);
   const auto out = " -o " + dir.file("t.h5");
-  for (const auto& [args, expect] : std::vector<std::pair<std::string, std::string>>{
-           {"", "no runs"},
-           {a + " --analyses corr,foo", "--analyses"},
-           {a + " --corr-args '--bogus'", "--corr-args"},
-           {a + " --xi-args '--bootstrap many'", "--xi-args"},
-           {a + " --xi-el -1", "--xi-el"},
-           {a + " --xi-el " + dir.file("missing.h5"), "--xi-el"},
-           {a + " -j -3", "-j"},
-           {a + " " + a, "share the results file"},
-           {a + " --manifest " + dir.file("none.txt"), "not both"},
-           {"--manifest " + dir.file("none.txt"), "--manifest"},
-           {a + " --bogus", "--bogus"}}) {
+  for (const auto& [args, expect] :
+       std::vector<std::pair<std::string, std::string>>{{"", "no runs"},
+                                                        {a + " --analyses corr,foo", "--analyses"},
+                                                        {a + " --corr-args '--bogus'", "--corr-args"},
+                                                        {a + " --xi-args '--bootstrap many'", "--xi-args"},
+                                                        {a + " --xi-el -1", "--xi-el"},
+                                                        {a + " --xi-el " + dir.file("missing.h5"), "--xi-el"},
+                                                        {a + " -j -3", "-j"},
+                                                        {a + " " + a, "share the results file"},
+                                                        {a + " --manifest " + dir.file("none.txt"), "not both"},
+                                                        {"--manifest " + dir.file("none.txt"), "--manifest"},
+                                                        {a + " --bogus", "--bogus"}}) {
     const auto r = test::run_command(exe + " batch " + args + out);
     INFO(args << "\n" << r.output);
     CHECK(r.exit_code == 2);
@@ -348,8 +384,8 @@ TEST_CASE("batch under mpirun -n 2 gives the serial table, failed rows included"
     std::ofstream(bad, std::ios::binary) << text.substr(0, text.size() / 3);
   }
   const std::string runs = " " + a + " " + bad + " " + b;
-  const auto serial = test::run_command(exe + " batch" + runs + " -q --results-dir " + dir.file("s") + " -o " +
-                                        dir.file("serial.h5"));
+  const auto serial =
+      test::run_command(exe + " batch" + runs + " -q --results-dir " + dir.file("s") + " -o " + dir.file("serial.h5"));
   REQUIRE(serial.exit_code == 1);
   const auto mpi = test::run_command(test::mpirun_prefix(2) + exe + " batch" + runs + " -q --results-dir " +
                                      dir.file("m") + " -o " + dir.file("mpi.h5"));

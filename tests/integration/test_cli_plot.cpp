@@ -163,7 +163,8 @@ TEST_CASE("plot draws the figures of a batch table in each format", "[cli][plot]
   }
 }
 
-TEST_CASE("plot: a damaged batch table gives one line naming the column and exit code 2, no figures", "[cli][plot][batch][bad]") {
+TEST_CASE("plot: a damaged batch table gives one line naming the column and exit code 2, no figures",
+          "[cli][plot][batch][bad]") {
   test::TempDir dir;
   for (const std::string broken : {"missing:xi_integral_ratio_err", "short:nu", "missing:status"}) {
     const auto table = dir.file("bad.h5");

@@ -117,10 +117,10 @@ TEST_CASE("sweep: bad grids and options exit 2 before any work", "[integration][
   TempDir tmp;
   const std::string dir = tmp.file("bad");
   const std::string small = " -q -N 100 --frames 2 --record-every 2 --warmup-strain 0 --out " + dir;
-  for (const std::string bad : {"--nu 0.7,0.9 --e 0.5", "--nu '' --e 0.5", "--nu 0.7 --e 1.5", "--nu 0.7 --e 0.5 --mu -1",
-                                "--nu 0.7,0.7 --e 0.5", "--nu 0.7 --e 0.5 --jobs 0", "--e 0.5",
-                                "--nu 0.7 --e 0.5 --frames -1", "--nu 0.7 --e 0.5 --bogus",
-                                "--nu 0.7 --e 0.5 --config /nonexistent.toml"}) {
+  for (const std::string bad :
+       {"--nu 0.7,0.9 --e 0.5", "--nu '' --e 0.5", "--nu 0.7 --e 1.5", "--nu 0.7 --e 0.5 --mu -1",
+        "--nu 0.7,0.7 --e 0.5", "--nu 0.7 --e 0.5 --jobs 0", "--e 0.5", "--nu 0.7 --e 0.5 --frames -1",
+        "--nu 0.7 --e 0.5 --bogus", "--nu 0.7 --e 0.5 --config /nonexistent.toml"}) {
     INFO(bad);
     const auto r = run_command(sim_exe + " sweep " + bad + small);
     INFO(r.output);
@@ -207,15 +207,17 @@ TEST_CASE("sweep: every shared run option reaches the runs (file parameters and 
   TempDir tmp;
   const std::string dir = tmp.file("opts"), ref = tmp.file("ref.h5");
   // Every option a sweep passes on, each away from its default.
-  const std::string shared = " -q -N 120 --diameter-mean 1.2 --diameter-halfwidth 0.2 --restitution-tangential 0.2"
-                             " --shear-rate 0.5 --dt 0.003 --seed 9 --initial-temperature 0.2 --skin 0.4 --threads 2"
-                             " --tolerance 1e-5 --max-iterations 500 --warmup-strain 0.1 --record-every 3 --frames 7"
-                             " --float32 --compression 3 --elements contacts,observables --author 'A. Person'"
-                             " --checkpoint-every 11";
+  const std::string shared =
+      " -q -N 120 --diameter-mean 1.2 --diameter-halfwidth 0.2 --restitution-tangential 0.2"
+      " --shear-rate 0.5 --dt 0.003 --seed 9 --initial-temperature 0.2 --skin 0.4 --threads 2"
+      " --tolerance 1e-5 --max-iterations 500 --warmup-strain 0.1 --record-every 3 --frames 7"
+      " --float32 --compression 3 --elements contacts,observables --author 'A. Person'"
+      " --checkpoint-every 11";
   const auto r = run_command(sim_exe + " sweep --nu 0.72 --e 0.3 --mu 0.4 --out " + dir + shared);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  REQUIRE(run_command(sim_exe + " run --packing-fraction 0.72 -e 0.3 --friction 0.4 -o " + ref + shared).exit_code == 0);
+  REQUIRE(run_command(sim_exe + " run --packing-fraction 0.72 -e 0.3 --friction 0.4 -o " + ref + shared).exit_code ==
+          0);
   const formats::TrajectoryReader a(dir + "/nu0.720_e0.30_mu0.40.h5"), b(ref);
   auto pa = a.parameters(), pb = b.parameters();
   CHECK(pa.erase("command_line") == 1);

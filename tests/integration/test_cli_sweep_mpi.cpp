@@ -20,8 +20,9 @@ TEST_CASE("sweep under mpirun -n 2 gives the files of a serial sweep", "[integra
   const std::string serial = tmp.file("serial"), parallel = tmp.file("mpi");
   REQUIRE(run_command(sim_exe + " sweep" + sweep_grid + sweep_common + " -j 1 --out " + serial).exit_code == 0);
   // Running as root in a container: the flags OpenMPI needs there, loopback only.
-  const std::string env = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_plm=isolated "
-                          "OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_btl=self,vader ";
+  const std::string env =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_plm=isolated "
+      "OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_btl=self,vader ";
   const auto r = run_command(env + GRANCORR_MPIEXEC " --allow-run-as-root --oversubscribe -n 2 " + sim_exe + " sweep" +
                              sweep_grid + sweep_common + " --out " + parallel);
   INFO(r.output);

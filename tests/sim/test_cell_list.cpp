@@ -149,7 +149,7 @@ TEST_CASE("build_contacts into a used Contacts gives exactly the rows of a fresh
   Contacts fresh;
   const double overlap = build_contacts(g, box, law, 0.3, nl, fresh);
   REQUIRE(fresh.size() > 200);
-  REQUIRE(fresh.size() < nl.pairs.size());  // some listed pairs are beyond the alert distance
+  REQUIRE(fresh.size() < nl.pairs.size());       // some listed pairs are beyond the alert distance
   for (const double last_alert : {0.05, 0.5}) {  // fewer rows, then more rows than this step
     Contacts used;
     build_contacts(g, box, law, last_alert, nl, used);
@@ -179,10 +179,12 @@ TEST_CASE("near_image is minimum_image bit for bit, signed zeros included", "[si
   for (const double frac : {0.0, 0.3, 0.5, 1.0 - 1e-12}) {
     LeesEdwardsBox box{37.3, 29.1, 0.0};
     box.offset = box.wrap_offset(frac * box.Lx);
-    std::vector<double> xs = {0.0, -0.0, 1e-300, -1e-300, 0.25 * box.Lx, -0.25 * box.Lx,
-                              std::nextafter(0.25 * box.Lx, 0.0), 0.5 * box.Lx, -0.99 * box.Lx};
-    std::vector<double> ys = {0.0, -0.0, 1e-300, -1e-300, 0.25 * box.Ly, -0.25 * box.Ly,
-                              std::nextafter(-0.25 * box.Ly, 0.0), 0.5 * box.Ly, 0.99 * box.Ly};
+    std::vector<double> xs = {
+        0.0,          -0.0,          1e-300, -1e-300, 0.25 * box.Lx, -0.25 * box.Lx, std::nextafter(0.25 * box.Lx, 0.0),
+        0.5 * box.Lx, -0.99 * box.Lx};
+    std::vector<double> ys = {
+        0.0,          -0.0,         1e-300, -1e-300, 0.25 * box.Ly, -0.25 * box.Ly, std::nextafter(-0.25 * box.Ly, 0.0),
+        0.5 * box.Ly, 0.99 * box.Ly};
     for (int k = 0; k < 2000; ++k) xs.push_back((2 * u() - 1) * box.Lx), ys.push_back((2 * u() - 1) * box.Ly);
     for (const double dx : xs)
       for (const double dy : {ys[0], ys[1], ys[2], ys[3], ys[4], ys[5], ys[6], ys[7], ys[8], ys[9 + checked % 2000]}) {

@@ -39,10 +39,12 @@ TEST_CASE("a restarted run is bit-identical to the uninterrupted one", "[sim][ch
     CHECK(a.observables().pressure() == b.observables().pressure());
   }
   std::filesystem::remove(path);
-  CHECK_THROWS_AS([&] {
-    RunProgress q;
-    return read_checkpoint(path, q);
-  }(), std::runtime_error);
+  CHECK_THROWS_AS(
+      [&] {
+        RunProgress q;
+        return read_checkpoint(path, q);
+      }(),
+      std::runtime_error);
 }
 
 namespace {
@@ -58,10 +60,10 @@ TEST_CASE("grancorr-sim: bad parameters give exit code 2 and no file", "[sim][cl
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string out = " -o " + dir + "/bad.h5";
-  for (const std::string bad : {"--packing-fraction 0", "--packing-fraction 0.85", "-e 1.2", "-e -0.1",
-                                "--restitution-tangential 1.5", "--friction -1", "--dt 0", "--dt -1", "-N 1",
-                                "--elements velocity,bogus", "--compression 12", "--frames -3",
-                                "--config /nonexistent.toml"}) {
+  for (const std::string bad :
+       {"--packing-fraction 0", "--packing-fraction 0.85", "-e 1.2", "-e -0.1", "--restitution-tangential 1.5",
+        "--friction -1", "--dt 0", "--dt -1", "-N 1", "--elements velocity,bogus", "--compression 12", "--frames -3",
+        "--config /nonexistent.toml"}) {
     INFO(bad);
     CHECK(run(bad + out) == 2);
     CHECK(std::filesystem::is_empty(dir));
@@ -74,8 +76,9 @@ TEST_CASE("grancorr-sim: an interrupted run resumed with --resume gives the same
   const std::string dir = std::string(GRANCORR_BINARY_DIR) + "/test_sim_resume";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  const std::string common = " -N 200 --packing-fraction 0.72 --friction 0.2 --warmup-strain 0.2 --frames 30"
-                             " --record-every 4 --seed 5 --checkpoint-every 50";
+  const std::string common =
+      " -N 200 --packing-fraction 0.72 --friction 0.2 --warmup-strain 0.2 --frames 30"
+      " --record-every 4 --seed 5 --checkpoint-every 50";
   REQUIRE(run(common + " -o " + dir + "/full.h5") == 0);
   // Interrupted after step 157 (inside the recorded window, between periodic checkpoints).
   CHECK(run(common + " -o " + dir + "/cut.h5 --stop-after 157") == 128 + 2);

@@ -27,8 +27,8 @@ TEST_CASE("clusters are the connected components, contiguous, sharing no grain",
     c.j.push_back(edges[k].second);
     c.slot.push_back(static_cast<int>(k));
     c.round.push_back(-1);
-    for (auto* v : {&c.nx, &c.ny, &c.dist, &c.gap, &c.dy, &c.un_pre, &c.ut_pre, &c.target_n, &c.target_t, &c.arm_i, &c.arm_j, &c.wnn,
-                    &c.wtt, &c.pn, &c.pt})
+    for (auto* v : {&c.nx, &c.ny, &c.dist, &c.gap, &c.dy, &c.un_pre, &c.ut_pre, &c.target_n, &c.target_t, &c.arm_i,
+                    &c.arm_j, &c.wnn, &c.wtt, &c.pn, &c.pt})
       v->push_back(static_cast<double>(k));
   }
   Clusters cl;
@@ -127,8 +127,9 @@ namespace {
 // live contacts (stable by current position, the joined ones after) and permutes every row. The
 // network rule of solve_step (solve/solve_step.hpp) is a join before the first solve. `extended` tells
 // whether it applied.
-SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law, const SolverSettings& settings,
-                             grancorr::support::WorkerTeam& team, double live_gap, bool& extended) {
+SolveStats full_regroup_step(Grains& g, Contacts& c, Clusters& cl, const ContactLaw& law,
+                             const SolverSettings& settings, grancorr::support::WorkerTeam& team, double live_gap,
+                             bool& extended) {
   const std::size_t n = c.size();
   ThreadScratch scratch;
   std::vector<std::int32_t> order;
@@ -212,8 +213,10 @@ void check_same_contacts(Contacts a, Contacts b) {
   std::vector<std::vector<double>*> da, db;
   auto collect = [](auto& ints, auto& reals) {
     return [&](auto& v) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>) reals.push_back(&v);
-      else ints.push_back(&v);
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>)
+        reals.push_back(&v);
+      else
+        ints.push_back(&v);
     };
   };
   a.for_each_column(collect(ia, da));
@@ -301,7 +304,9 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   };
   std::vector<Variant> variants;
   for (const int threads : {1, 2})
-    for (const bool forced : {false, true}) variants.push_back({threads, forced, Clusters{}, StepSolveWork{}, std::make_unique<grancorr::support::WorkerTeam>(threads)});
+    for (const bool forced : {false, true})
+      variants.push_back(
+          {threads, forced, Clusters{}, StepSolveWork{}, std::make_unique<grancorr::support::WorkerTeam>(threads)});
   grancorr::support::WorkerTeam team(1);
   std::int64_t most_rounds = 0;
   int extended_steps = 0;
@@ -361,5 +366,6 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   // cluster fluctuates around that size, and whether it crosses it in these 6 steps depends on
   // the initial state (after the packing change of 19 Dec: not for μ = 0 with seed 17, while
   // μ = 0.3 did); both paths are checked bit for bit above whichever is taken.
-  else if (nu > 0.82) CHECK(extended_steps >= 1);
+  else if (nu > 0.82)
+    CHECK(extended_steps >= 1);
 }

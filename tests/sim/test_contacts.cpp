@@ -64,8 +64,7 @@ TEST_CASE("a pair that the free motion closes within the step is impacting: targ
   }
 }
 
-TEST_CASE("a pair that the free motion does not close is only kept from penetrating: target -g/dt",
-          "[sim][contacts]") {
+TEST_CASE("a pair that the free motion does not close is only kept from penetrating: target -g/dt", "[sim][contacts]") {
   // Approaching: g = 4e-3, u_n = −2, g + dt u_n = +2e-3: not impacting, τ_n = −g/dt = −4 whatever e.
   for (const double e : {0.0, 0.7}) {
     Pair p = make_pair(4e-3, -2.0, e, 1.1);
@@ -99,8 +98,7 @@ TEST_CASE("an overlapping pair gets the gap correction when it exceeds restituti
   CHECK(r.c.target_n[0] == Approx(3.0).margin(tol));
 }
 
-TEST_CASE("pairs at or beyond the alert distance are not candidates",
-          "[sim][contacts]") {
+TEST_CASE("pairs at or beyond the alert distance are not candidates", "[sim][contacts]") {
   Pair p = make_pair(0.6, -2.0, 0.5);
   build(p);
   CHECK(p.c.size() == 0);

@@ -49,10 +49,10 @@ TEST_CASE("valid_offsets: CSR offsets from 0, non-decreasing, ending at the row 
   CHECK(valid_offsets(Ints{0}, 0));
   const std::size_t parts[] = {0, 0, 3, 7};
   CHECK(valid_offsets(parts, 7));
-  CHECK_FALSE(valid_offsets(Ints{}, 0));          // no offsets at all
-  CHECK_FALSE(valid_offsets(Ints{1, 2, 5}, 5));   // not from 0
+  CHECK_FALSE(valid_offsets(Ints{}, 0));            // no offsets at all
+  CHECK_FALSE(valid_offsets(Ints{1, 2, 5}, 5));     // not from 0
   CHECK_FALSE(valid_offsets(Ints{0, 3, 2, 5}, 5));  // decreasing
-  CHECK_FALSE(valid_offsets(Ints{0, 2, 4}, 5));   // short of the rows
+  CHECK_FALSE(valid_offsets(Ints{0, 2, 4}, 5));     // short of the rows
 }
 
 TEST_CASE("valid_permutation, valid_inverse, valid_same_rows", "[sim][invariants]") {

@@ -1,4 +1,5 @@
-// Kinetic-theory checks of the whole simulator (docs/references.md#kinetic-theory-of-inelastic-hard-discs), monodisperse discs.
+// Kinetic-theory checks of the whole simulator (docs/references.md#kinetic-theory-of-inelastic-hard-discs),
+// monodisperse discs.
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -87,9 +88,9 @@ TEST_CASE("dilute sheared gas: steady temperature against kinetic theory", "[sim
     const double T = sumT / static_cast<double>(steps);
     INFO("nu " << nu << ": T " << T << ", leading-order theory " << T_theory << ", ratio " << T / T_theory << ", dt "
                << dt);
-    // docs/references.md#kinetic-theory-of-inelastic-hard-discs: the leading-order formula OVERESTIMATES T; exact event-driven runs at e = 0.9
-    // came out 12–15 % below it. Accepting [0.75, 0.97] × theory admits that offset plus ~±8 % for
-    // this run's statistics (600 grains over 16 strain units) and the discretisation (dt √T ≈ 3·10⁻³ σ).
+    // docs/references.md#kinetic-theory-of-inelastic-hard-discs: the leading-order formula OVERESTIMATES T; exact
+    // event-driven runs at e = 0.9 came out 12–15 % below it. Accepting [0.75, 0.97] × theory admits that offset plus
+    // ~±8 % for this run's statistics (600 grains over 16 strain units) and the discretisation (dt √T ≈ 3·10⁻³ σ).
     CHECK(T / T_theory > (test::sanitized ? 0.6 : 0.75));
     CHECK(T / T_theory < (test::sanitized ? 1.1 : 0.97));
   }

@@ -39,8 +39,10 @@ TEST_CASE("the 2x2 local Coulomb solve picks the right case and satisfies the la
       INFO("u0t = " << u0t);
       CHECK(un == Approx(0.0).margin(1e-14));
       CHECK(std::abs(p.pt) <= mu * p.pn * (1 + 1e-14));
-      if (std::abs(p.pt) < mu * p.pn * (1 - 1e-12)) CHECK(ut == Approx(0.0).margin(1e-13));  // stick
-      else CHECK(ut * p.pt <= 1e-14);                                                       // slip opposes
+      if (std::abs(p.pt) < mu * p.pn * (1 - 1e-12))
+        CHECK(ut == Approx(0.0).margin(1e-13));  // stick
+      else
+        CHECK(ut * p.pt <= 1e-14);  // slip opposes
     }
   }
 }
@@ -201,8 +203,10 @@ TEST_CASE("the team sweep of a giant cluster equals the one-thread sweep bit for
     for (const int way : {1, 0}) {
       INFO("threads = " << threads << ", way = " << (way ? "team" : "one thread per cluster"));
       const SolveStats st = solve(threads, way, g, c, team_solves);
-      if (way == 1) CHECK(team_solves >= 1);  // the team path ran (samples are team solves)
-      else CHECK(team_solves == 0);
+      if (way == 1)
+        CHECK(team_solves >= 1);  // the team path ran (samples are team solves)
+      else
+        CHECK(team_solves == 0);
       // Bit for bit: the bands commute and the norms are summed in the same blocks and order.
       CHECK(c.pn == c1.pn);
       CHECK(g.cx == g1.cx);
@@ -303,7 +307,7 @@ TEST_CASE("a compliant dense step ends at the solution of the compliant law", "[
     const double bound = std::max(t.impact, t.gap - law.compliance * c.wnn[k] * c.pn[k]);
     REQUIRE(c.pn[k] >= 0.0);
     REQUIRE(std::abs(c.pt[k]) <= mu * c.pn[k] * (1.0 + 1e-12));
-    worst = std::max(worst, bound - un);                           // violation
+    worst = std::max(worst, bound - un);                               // violation
     if (c.pn[k] > 0.0) worst = std::max(worst, std::abs(un - bound));  // complementarity
     if (c.pn[k] > 0.0 && t.gap - law.compliance * c.wnn[k] * c.pn[k] > t.impact) {
       ++compliant_binding;

@@ -71,7 +71,8 @@ Brute brute(const State& s, double max_overlap_start) {
     const double vx = s.g.cx[a], vy = s.g.cy[a];
     m += s.g.mass[a];
     mc2 += s.g.mass[a] * (vx * vx + vy * vy);
-    r.kinetic_energy += 0.5 * s.g.mass[a] * (vx * vx + vy * vy) + 0.5 * s.g.omega[a] * s.g.omega[a] / s.g.inv_inertia[a];
+    r.kinetic_energy +=
+        0.5 * s.g.mass[a] * (vx * vx + vy * vy) + 0.5 * s.g.omega[a] * s.g.omega[a] / s.g.inv_inertia[a];
     r.stress[0][0] += s.g.mass[a] * vx * vx / area;
     r.stress[0][1] += s.g.mass[a] * vx * vy / area;
     r.stress[1][0] += s.g.mass[a] * vy * vx / area;
@@ -135,9 +136,9 @@ TEST_CASE("observe()'s largest overlap: the start-of-step value when larger, 0 w
   // Grains shrunk until no candidate overlaps: the maximum of negative overlaps and +0 is +0.
   double shrink = 1.0;
   for (std::size_t k = 0; k < s.c.i.size(); ++k)
-    shrink = std::min(shrink, 0.5 * s.c.dist[k] /
-                                  (s.g.radius[static_cast<std::size_t>(s.c.i[k])] +
-                                   s.g.radius[static_cast<std::size_t>(s.c.j[k])]));
+    shrink = std::min(
+        shrink, 0.5 * s.c.dist[k] /
+                    (s.g.radius[static_cast<std::size_t>(s.c.i[k])] + s.g.radius[static_cast<std::size_t>(s.c.j[k])]));
   for (auto& r : s.g.radius) r *= shrink;
   REQUIRE(brute(s, 0.0).max_overlap == 0.0);
   const double o = observe(s.g, s.box, s.c, dt, 0.0).max_overlap;

@@ -19,8 +19,7 @@ double brute_min_gap(const Grains& g, const grancorr::formats::LeesEdwardsBox& b
 }
 }  // namespace
 
-TEST_CASE("packing reaches exactly nu without overlap, up to 0.84 with the paper's polydispersity",
-          "[sim][packing]") {
+TEST_CASE("packing reaches exactly nu without overlap, up to 0.84 with the paper's polydispersity", "[sim][packing]") {
   for (const double nu : {0.05, 0.5, 0.8, 0.84}) {
     Scene s;
     // Shaking near jamming costs more: 0.84 is tested on fewer grains.

@@ -73,7 +73,8 @@ TEST_CASE("recorded frames read back with the formats reader: positions, contact
     sum[2 * a] -= fx;
     sum[2 * a + 1] -= fy;
   }
-  for (std::size_t q = 0; q < sum.size(); ++q) CHECK(sum[q] == Approx(fr.force[q]).margin(1e-9 * (1 + std::abs(sum[q]))));
+  for (std::size_t q = 0; q < sum.size(); ++q)
+    CHECK(sum[q] == Approx(fr.force[q]).margin(1e-9 * (1 + std::abs(sum[q]))));
   std::filesystem::remove(path);
 }
 

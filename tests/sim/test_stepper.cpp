@@ -83,8 +83,7 @@ TEST_CASE("unsheared dilute gas with e = 1, mu = 0 conserves kinetic energy per 
   CHECK(worst < 1e-13);
 }
 
-TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in strain, bit for bit",
-          "[sim][stepper]") {
+TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in strain, bit for bit", "[sim][stepper]") {
   // With compliance too: η is dimensionless and the allowed overlap η W dt P is a length.
   const double eta = GENERATE(0.0, 0.01);
   for (const double mu : {0.0, 0.4}) {
@@ -249,8 +248,7 @@ DenseRun run_dense(Simulation& sim, std::int64_t steps) {
 // where it must hold for μ = 0; ν = 0.84 is tested with the contact compliance below. Frictional
 // discs jam at a lower ν (≈ 0.77–0.80 for μ = 0.5 in 2D), and at ν = 0.82 the μ = 0.5 run also
 // blows up (with compliance too); it is tested at ν = 0.76.
-TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-up, small overlap",
-          "[sim][stepper]") {
+TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-up, small overlap", "[sim][stepper]") {
   for (const double mu : {0.0, 0.5}) {
     Scene s;
     s.grains = test::sanitized ? 150 : 400;
@@ -261,8 +259,8 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
     s.solver.tolerance = 1e-4;
     Simulation sim(s);
     const DenseRun r = run_dense(sim, test::sanitized ? 50 : 250);  // strain ≈ 0.12 / 0.6
-    INFO("mu = " << mu << ": max overlap " << r.max_overlap << ", max T " << r.max_T << ", max iterations "
-                 << r.max_it << ", max residual " << r.max_res << ", capped " << sim.capped_total());
+    INFO("mu = " << mu << ": max overlap " << r.max_overlap << ", max T " << r.max_T << ", max iterations " << r.max_it
+                 << ", max residual " << r.max_res << ", capped " << sim.capped_total());
     // Overlaps come only from unconverged solves (tolerance 1e-4: the velocity error is ~1e-4 of
     // the impulse scale, times dt) and are removed the next step: bound 1e-3 σ.
     CHECK(r.max_overlap < 1e-3 * s.diameter_mean);
@@ -280,8 +278,7 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
 // flow stays bounded. Rigid, the same run (N = 400, seed 7, 500 steps) reached T = 8710,
 // p = 4·10⁸, overlaps 0.42 σ with every step capped; with η = 0.01: T ≤ 57, p ≤ 8·10⁵, overlaps
 // ≤ 0.030 σ, 6 % of the steps capped (measured with grancorr-sim, see the README section).
-TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded, small overlap",
-          "[sim][stepper]") {
+TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded, small overlap", "[sim][stepper]") {
   Scene s;
   s.grains = test::sanitized ? 150 : 400;
   s.packing_fraction = 0.84;

@@ -40,8 +40,9 @@ TEST_CASE("run_file_name: the documented form, and names that read back exactly"
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> nu(0.05, 0.84), e(0.0, 1.0), mu(0.0, 1.0);
   std::set<std::string> names;
-  std::vector<SweepPoint> points{{0.8, 0.5, 0.0}, {0.8000000000000002, 0.5, 0.0}, {0.80001, 0.5, 0.0},
-                                 {0.8, 0.5000001, 0.0}, {0.8, 0.5, 1e-12}, {0.84, 1.0, 2.0}};
+  std::vector<SweepPoint> points{{0.8, 0.5, 0.0},     {0.8000000000000002, 0.5, 0.0},
+                                 {0.80001, 0.5, 0.0}, {0.8, 0.5000001, 0.0},
+                                 {0.8, 0.5, 1e-12},   {0.84, 1.0, 2.0}};
   for (int k = 0; k < 2000; ++k) points.push_back({nu(rng), e(rng), mu(rng)});
   for (const SweepPoint& p : points) {
     const std::string n = run_file_name(p);

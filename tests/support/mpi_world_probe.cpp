@@ -35,8 +35,8 @@ int main(int argc, char** argv) {
     for (const auto& s : all_words) std::printf(" [%s]", s.c_str());
     std::printf("\nbroadcast");
     for (double v : b) std::printf(" %g", v);
-    std::printf("\nall_max %d\nall_max_v %d %d %d\nlaunch %d %d %d", mx, mxv[0], mxv[1], mxv[2], launch.rank, launch.size,
-                launch.under_mpirun ? 1 : 0);
+    std::printf("\nall_max %d\nall_max_v %d %d %d\nlaunch %d %d %d", mx, mxv[0], mxv[1], mxv[2], launch.rank,
+                launch.size, launch.under_mpirun ? 1 : 0);
     std::printf("\nfirst_error [%s] [%s]\nstreamed", none.c_str(), err.c_str());
     for (double v : streamed) std::printf(" %g", v);
     std::printf("\n");

@@ -58,8 +58,8 @@ TEST_CASE("integrated autocorrelation time of AR(1) series", "[support][blocks]"
 }
 
 TEST_CASE("the block length: at least 2 tau_int, whole frames, at least one", "[support][blocks]") {
-  CHECK(min_block_length(0.5) == 1.0);   // uncorrelated: single frames
-  CHECK(min_block_length(0.2) == 1.0);   // never below one frame
+  CHECK(min_block_length(0.5) == 1.0);  // uncorrelated: single frames
+  CHECK(min_block_length(0.2) == 1.0);  // never below one frame
   CHECK(min_block_length(1.5) == 3.0);
   CHECK(min_block_length(4.51) == 10.0);  // rounded up: a block of 9 would be shorter than 2 tau
   // From an AR(1) series (tau = 4.5): blocks of ~9-10 frames.
@@ -90,7 +90,8 @@ TEST_CASE("jackknife of a mean over equal groups equals the block standard error
     s2.add(row);
   }
   const auto g2 = group_blocks(s2, 100.0);
-  const auto j2 = jackknife(g2, [](std::span<const double> T, std::vector<double>& out) { out.assign(1, T[0] / T[1]); });
+  const auto j2 =
+      jackknife(g2, [](std::span<const double> T, std::vector<double>& out) { out.assign(1, T[0] / T[1]); });
   CHECK(j2.value[0] == Approx(mean).epsilon(1e-12));
   CHECK(j2.error[0] == Approx(se).epsilon(1e-9));
   // The true standard error of the mean of AR(1), ρ = 0.5: sqrt(2τ_int σ²/n), σ² = 1/(1−ρ²),
@@ -99,5 +100,6 @@ TEST_CASE("jackknife of a mean over equal groups equals the block standard error
   // One group: no error.
   const auto g1 = group_blocks(s2, 1e9);
   CHECK(g1.size() == 1);
-  CHECK(std::isnan(jackknife(g1, [](std::span<const double> T, std::vector<double>& out) { out.assign(1, T[0]); }).error[0]));
+  CHECK(std::isnan(
+      jackknife(g1, [](std::span<const double> T, std::vector<double>& out) { out.assign(1, T[0]); }).error[0]));
 }

@@ -60,8 +60,8 @@ TEST_CASE("child exits: code, signal, interrupted (the sweep's and the batch's r
   CHECK(killed.code_or_minus_signal() == -SIGKILL);
   CHECK_FALSE(killed.interrupted());
   CHECK(wait_for(start_exec(sh("kill -TERM $$"), {})).interrupted());  // ended by the signal
-  CHECK(wait_for(start_exec(sh("exit 130"), {})).interrupted());      // caught SIGINT, stopped cleanly
-  CHECK(wait_for(start_exec(sh("exit 143"), {})).interrupted());      // caught SIGTERM
+  CHECK(wait_for(start_exec(sh("exit 130"), {})).interrupted());       // caught SIGINT, stopped cleanly
+  CHECK(wait_for(start_exec(sh("exit 143"), {})).interrupted());       // caught SIGTERM
   CHECK_FALSE(wait_for(start_exec(sh("exit 1"), {})).interrupted());
   CHECK(ChildExit{}.code_or_minus_signal() == 0);
 }

@@ -100,11 +100,23 @@ std::string csv_text(const std::vector<BatchRow>& rows) {
 nlohmann::json derived_json(const BatchDerived& d) {
   nlohmann::json bc = nlohmann::json::array(), c = nlohmann::json::array();
   for (const auto& t : d.nu_bc)
-    bc.push_back({{"e", t.e}, {"mu", t.mu}, {"nu_bc", num(t.nu_bc)}, {"nu_bc_err", num(t.nu_bc_err)},
-                  {"points", t.points}, {"crossings", t.crossings}});
+    bc.push_back({{"e", t.e},
+                  {"mu", t.mu},
+                  {"nu_bc", num(t.nu_bc)},
+                  {"nu_bc_err", num(t.nu_bc_err)},
+                  {"points", t.points},
+                  {"crossings", t.crossings}});
   for (const auto& f : d.nu_c)
-    c.push_back({{"e", f.e}, {"mu", f.mu}, {"nu_c", num(f.nu_c)}, {"nu_c_err", num(f.nu_c_err)}, {"alpha", num(f.alpha)},
-                 {"alpha_err", num(f.alpha_err)}, {"chi2", num(f.chi2)}, {"chi2_dof", num(f.chi2_dof)}, {"points", f.points}, {"note", f.note}});
+    c.push_back({{"e", f.e},
+                 {"mu", f.mu},
+                 {"nu_c", num(f.nu_c)},
+                 {"nu_c_err", num(f.nu_c_err)},
+                 {"alpha", num(f.alpha)},
+                 {"alpha_err", num(f.alpha_err)},
+                 {"chi2", num(f.chi2)},
+                 {"chi2_dof", num(f.chi2_dof)},
+                 {"points", f.points},
+                 {"note", f.note}});
   return {{"nu_bc", bc}, {"nu_c", c}};
 }
 
@@ -124,7 +136,8 @@ std::string json_text(const std::vector<BatchRow>& rows, const BatchDerived& d,
 }  // namespace
 
 void write_batch_table(const TablePaths& paths, const std::vector<BatchRow>& rows, const BatchDerived& derived,
-                       const formats::Provenance& provenance, const std::vector<std::pair<std::string, std::string>>& notes) {
+                       const formats::Provenance& provenance,
+                       const std::vector<std::pair<std::string, std::string>>& notes) {
   const std::string csv = csv_text(rows), json = json_text(rows, derived, notes);
   {
     formats::BatchResults t;

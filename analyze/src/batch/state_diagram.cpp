@@ -123,7 +123,8 @@ TransitionEstimate transition_crossing(const std::vector<StatePoint>& group, dou
   t.nu_bc = root;
   const double a = s.y[i], b = s.y[i + 1], c = threshold, dnu = s.nu[i + 1] - s.nu[i];
   const double d2 = (b - a) * (b - a);
-  t.nu_bc_err = std::abs(dnu) * std::sqrt((c - b) * (c - b) * s.se[i] * s.se[i] + (c - a) * (c - a) * s.se[i + 1] * s.se[i + 1]) / d2;
+  t.nu_bc_err = std::abs(dnu) *
+                std::sqrt((c - b) * (c - b) * s.se[i] * s.se[i] + (c - a) * (c - a) * s.se[i + 1] * s.se[i + 1]) / d2;
   return t;
 }
 
@@ -255,8 +256,8 @@ DivergenceEstimate divergence_fit(const std::vector<StatePoint>& group, double t
   // A gap within 2 of its own errors (the same 2 σ as for α) means ν_c could be the last point
   // itself: the pinning of a fit without a divergence in the data, not an estimate.
   if (!(gap > 2 * gap_err)) {
-    d.note = fmt::format("nu_c - max nu = {:.2g} +- {:.2g}: the data do not bound nu_c above the last point (2 sigma)", gap,
-                         gap_err);
+    d.note = fmt::format("nu_c - max nu = {:.2g} +- {:.2g}: the data do not bound nu_c above the last point (2 sigma)",
+                         gap, gap_err);
     return d;
   }
   if (!(alpha > 2 * alpha_err)) {

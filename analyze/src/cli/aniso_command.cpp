@@ -45,13 +45,15 @@ const OptionTable<AnisoCommandOptions>& aniso_table() {
   using O = AnisoCommandOptions;
   static const OptionTable<O> table{
       {"input", &O::input, "Results file with a /corr group (from `grancorr-analyze corr`)", required},
-      {"--estimator", &O::estimator, "Estimator of xi(theta): integral_ratio, envelope, damped_oscillation, second_moment",
+      {"--estimator", &O::estimator,
+       "Estimator of xi(theta): integral_ratio, envelope, damped_oscillation, second_moment",
        parsed_by([](const std::string& s) {
          if (uses_structure_factor(parse_estimator(s)))
            throw std::invalid_argument(s + ": xi(theta) needs an estimator of C(l,theta), not of S(k)");
        })},
       {"--normalisation", &O::normalisation, "eq2 (C_theta) or pair (C_pair_theta)", one_of({"eq2", "pair"})},
-      {"--harmonics", &O::harmonics, "Highest harmonic n (cos 2n theta, sin 2n theta) of the extended fit", at_least(1)},
+      {"--harmonics", &O::harmonics, "Highest harmonic n (cos 2n theta, sin 2n theta) of the extended fit",
+       at_least(1)},
       {"--lmin", &O::lmin, "Lower end of the l range"},
       {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)"},
       {"--lmax-rule", &O::lmax_rule, "all or noise (see `xi --help`)",
@@ -100,9 +102,10 @@ AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string*
     }
     *blocks_note = fmt::format("{} block samples of {}", G, name);
   } else {
-    *blocks_note = fmt::format("no block samples of {} in the file: parametric bootstrap from the per-bin errors "
-                               "(ignores correlations between bins)",
-                               name);
+    *blocks_note = fmt::format(
+        "no block samples of {} in the file: parametric bootstrap from the per-bin errors "
+        "(ignores correlations between bins)",
+        name);
   }
   return ac;
 }
@@ -128,9 +131,7 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
 
   const std::string out = o.output.empty() ? o.input : o.output;
   {
-    const formats::Provenance p =
-        make_provenance("aniso", ctx.command_line, aniso_table().provenance(o),
-                        {o.input});
+    const formats::Provenance p = make_provenance("aniso", ctx.command_line, aniso_table().provenance(o), {o.input});
     formats::AnisoResults a;
     a.theta = r.theta;
     for (const auto& e : r.xi) {
@@ -144,8 +145,9 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
     a.not_applicable = r.not_applicable;
     a.error_method = r.error_method;
     a.blocks = blocks_note;
-    a.model = "xi(theta)/<xi> = 1 - a0 sin 2(theta - theta0), linear in a0 cos 2theta0, a0 sin 2theta0; weights 1/se^2 "
-              "of the ratios";
+    a.model =
+        "xi(theta)/<xi> = 1 - a0 sin 2(theta - theta0), linear in a0 cos 2theta0, a0 sin 2theta0; weights 1/se^2 "
+        "of the ratios";
     if (r.applicable()) {
       formats::AnisoFit f{.ratio = r.ratio,
                           .ratio_se = r.ratio_se,
@@ -178,8 +180,12 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
   }
 
   if (o.json) {
-    nlohmann::json j = {{"input", o.input}, {"output", out}, {"estimator", std::string(estimator_name(ao.estimator))},
-                        {"applicable", r.applicable()}, {"blocks", blocks_note}, {"error_method", r.error_method}};
+    nlohmann::json j = {{"input", o.input},
+                        {"output", out},
+                        {"estimator", std::string(estimator_name(ao.estimator))},
+                        {"applicable", r.applicable()},
+                        {"blocks", blocks_note},
+                        {"error_method", r.error_method}};
     if (!r.applicable()) {
       j["not_applicable"] = r.not_applicable;
     } else {
@@ -205,8 +211,9 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("%s: xi(theta) by %s from /corr/%s; %s\n", o.input.c_str(), std::string(estimator_name(ao.estimator)).c_str(),
-              o.normalisation == "pair" ? "C_pair_theta" : "C_theta", blocks_note.c_str());
+  std::printf("%s: xi(theta) by %s from /corr/%s; %s\n", o.input.c_str(),
+              std::string(estimator_name(ao.estimator)).c_str(), o.normalisation == "pair" ? "C_pair_theta" : "C_theta",
+              blocks_note.c_str());
   if (!r.applicable()) {
     std::printf("not applicable: %s\nwritten: %s /aniso\n", r.not_applicable.c_str(), out.c_str());
     return;
@@ -216,25 +223,28 @@ void run_aniso(const AnisoCommandOptions& o, const CommandContext& ctx) {
     std::printf("%10.4f %10.4g %10.3g %10.4f %10.3g\n", r.theta[j], *r.xi[j].value, r.xi[j].standard_error, r.ratio[j],
                 r.ratio_se[j]);
   std::printf("<xi> = %.4g ± %.2g\n", r.mean_xi, r.mean_xi_se);
-  std::printf("Eq. 5: a0 = %.4f ± %.4f (fit %.4f), theta0 = %.4f ± %.4f rad; chi2/dof = %.3g/%g, p = %.3g\n", r.a0, r.a0_se,
-              r.a0_fit_se, r.theta0, r.theta0_se, r.chi2, r.dof, r.p_value);
+  std::printf("Eq. 5: a0 = %.4f ± %.4f (fit %.4f), theta0 = %.4f ± %.4f rad; chi2/dof = %.3g/%g, p = %.3g\n", r.a0,
+              r.a0_se, r.a0_fit_se, r.theta0, r.theta0_se, r.chi2, r.dof, r.p_value);
   std::printf("max of xi at theta = %.4f ± %.4f rad (bin %.4f); offset from the compressional axis 3pi/4: %+.4f rad\n",
               r.theta_max, r.theta_max_se, r.theta_max_bin, r.compression_offset);
   for (const auto& h : r.harmonics)
     std::printf("harmonic n=%d (cos/sin %dtheta): amplitude %.4f ± %.4f (%.1f se)\n", h.n, 2 * h.n, h.amplitude,
                 h.amplitude_se, h.significance());
   std::printf("extended fit (n <= %zu): chi2/dof = %.3g/%g, p = %.3g\nerrors: %s\nwritten: %s /aniso\n",
-              r.harmonics.size(), r.extended_chi2, r.extended_dof, r.extended_p_value, r.error_method.c_str(), out.c_str());
+              r.harmonics.size(), r.extended_chi2, r.extended_dof, r.extended_p_value, r.error_method.c_str(),
+              out.c_str());
 }
 
 }  // namespace
 
 void add_aniso_command(CLI::App& app, CommandContext& ctx) {
-  add_table_command(app, ctx, "aniso",
+  add_table_command(
+      app, ctx, "aniso",
       "Anisotropy of the correlation length from stored C(l,theta) (/corr of `corr`): xi(theta) per angular bin\n"
       "(default estimator: integral_ratio), xi(theta)/<xi>, the Eq. 5 fit 1 - a0 sin 2(theta - theta0) with\n"
       "block-bootstrap errors, higher pi-periodic harmonics, and the angle of maximum xi against 3pi/4.\n"
-      "Writes /aniso (other groups kept). See docs/analyses/xi.md.", aniso_table(), run_aniso);
+      "Writes /aniso (other groups kept). See docs/analyses/xi.md.",
+      aniso_table(), run_aniso);
 }
 
 }  // namespace grancorr::analyze

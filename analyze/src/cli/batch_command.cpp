@@ -64,10 +64,14 @@ struct Outcome {
 
 const char* kind_name(Outcome::Kind k) {
   switch (k) {
-    case Outcome::Kind::computed: return "computed";
-    case Outcome::Kind::skipped: return "skipped";
-    case Outcome::Kind::failed: return "failed";
-    case Outcome::Kind::pending: break;
+    case Outcome::Kind::computed:
+      return "computed";
+    case Outcome::Kind::skipped:
+      return "skipped";
+    case Outcome::Kind::failed:
+      return "failed";
+    case Outcome::Kind::pending:
+      break;
   }
   return "pending";
 }
@@ -175,7 +179,8 @@ std::string progress_text(std::size_t done, std::size_t total, std::size_t faile
                           const std::string& current) {
   const double eta = done ? elapsed / static_cast<double>(done) * static_cast<double>(total - done)
                           : std::numeric_limits<double>::quiet_NaN();
-  return fmt::format("batch: {}/{} runs done ({} failed), ETA {}, now: {}", done, total, failed, duration(eta), current);
+  return fmt::format("batch: {}/{} runs done ({} failed), ETA {}, now: {}", done, total, failed, duration(eta),
+                     current);
 }
 
 Outcome run_in_process(const BatchRunSpec& spec) {
@@ -195,7 +200,8 @@ void run_forked(const std::vector<BatchRunSpec>& specs, const std::vector<std::s
   auto show = [&](const std::string& current) {
     if (progress.due())
       progress.show(progress_text(done, specs.size(), failed,
-                                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), current));
+                                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                                  current));
   };
   support::ChildLoop loop;
   loop.jobs = jobs;
@@ -240,7 +246,8 @@ void run_forked(const std::vector<BatchRunSpec>& specs, const std::vector<std::s
 void run_mpi(const support::MpiWorld& mpi, const std::vector<BatchRunSpec>& specs, const std::vector<std::size_t>& todo,
              std::vector<Outcome>& out) {
   std::vector<std::string> mine;
-  for (std::size_t k = static_cast<std::size_t>(mpi.rank()); k < todo.size(); k += static_cast<std::size_t>(mpi.size())) {
+  for (std::size_t k = static_cast<std::size_t>(mpi.rank()); k < todo.size();
+       k += static_cast<std::size_t>(mpi.size())) {
     const Outcome o = run_in_process(specs[todo[k]]);
     mine.push_back(fmt::format("{}\t{}\t{}", todo[k], kind_name(o.kind), o.error));
   }
@@ -291,8 +298,12 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   if (!o.manifest.empty())
     entries = read_manifest(o.manifest);
   else
-    for (const auto& r : o.runs) entries.push_back(ManifestEntry{r, "", std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()});
-  if (entries.empty()) throw std::runtime_error(o.manifest.empty() ? "no runs given" : "--manifest " + o.manifest + ": no runs");
+    for (const auto& r : o.runs)
+      entries.push_back(ManifestEntry{r, "", std::numeric_limits<double>::quiet_NaN(),
+                                      std::numeric_limits<double>::quiet_NaN(),
+                                      std::numeric_limits<double>::quiet_NaN()});
+  if (entries.empty())
+    throw std::runtime_error(o.manifest.empty() ? "no runs given" : "--manifest " + o.manifest + ": no runs");
   const auto analyses = parse_analyses(o.analyses);  // the options are checked as parsed (batch_table)
   // The cores this process may use (e.g. a batch allocation), not all of the node's.
   cpu_set_t cpus;
@@ -321,16 +332,19 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   };
   auto uses = [&](const char* a) { return std::find(analyses.begin(), analyses.end(), a) != analyses.end(); };
   if (!o.corr_args.empty() && uses("corr"))
-    check_subcommand_args(add_corr_command, with({"corr", probe_run, "-o", probe_out}, o.corr_args), "--corr-args '" + o.corr_args + "'");
+    check_subcommand_args(add_corr_command, with({"corr", probe_run, "-o", probe_out}, o.corr_args),
+                          "--corr-args '" + o.corr_args + "'");
   if (!o.xi_args.empty() && uses("xi"))
     check_subcommand_args(add_xi_command, with({"xi", probe_out}, o.xi_args), "--xi-args '" + o.xi_args + "'");
   if (!o.aniso_args.empty() && uses("aniso"))
-    check_subcommand_args(add_aniso_command, with({"aniso", probe_out}, o.aniso_args), "--aniso-args '" + o.aniso_args + "'");
+    check_subcommand_args(add_aniso_command, with({"aniso", probe_out}, o.aniso_args),
+                          "--aniso-args '" + o.aniso_args + "'");
   if (!o.forces_args.empty() && uses("forces"))
     check_subcommand_args(add_forces_command, with({"forces", probe_run, "-o", probe_out}, o.forces_args),
                           "--forces-args '" + o.forces_args + "'");
   // Several runs at once: one thread each; a single run at a time (-j 1, or one run) keeps corr's default.
-  const bool children_single_threaded = mpi ? false : std::min<std::size_t>(static_cast<std::size_t>(jobs), entries.size()) > 1;
+  const bool children_single_threaded =
+      mpi ? false : std::min<std::size_t>(static_cast<std::size_t>(jobs), entries.size()) > 1;
   const int threads = mpi ? std::max(1, cores / std::max(1, mpi->node_size())) : (children_single_threaded ? 1 : 0);
   std::vector<BatchRunSpec> specs;
   std::map<std::string, std::string> result_owner;
@@ -369,7 +383,8 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   } else {
     support::ProgressLine progress(!o.quiet, std::chrono::milliseconds(0));  // every start and end
     std::size_t done = specs.size() - todo.size(), failed = done;
-    run_forked(specs, todo, std::max(1, std::min<int>(jobs, static_cast<int>(todo.size()))), outcomes, progress, done, failed);
+    run_forked(specs, todo, std::max(1, std::min<int>(jobs, static_cast<int>(todo.size()))), outcomes, progress, done,
+               failed);
     progress.erase();
   }
 
@@ -417,19 +432,23 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
         if (std::filesystem::exists(s.run)) inputs.push_back(s.run);
       if (!o.manifest.empty()) inputs.push_back(o.manifest);
       const formats::Provenance p = make_provenance("batch", ctx.command_line, batch_table().provenance(o), inputs);
-      const std::string xi_el_source =
-          o.xi_el.empty() ? fmt::format("default: {} x the run's mean diameter (binary-collision estimate for "
-                                        "Delta = 0.26 sigma, docs/references.md#the-seed-paper; pass --xi-el for another size distribution)",
-                                        default_xi_el_over_sigma)
-                          : "--xi-el " + o.xi_el;
+      const std::string xi_el_source = o.xi_el.empty()
+                                           ? fmt::format(
+                                                 "default: {} x the run's mean diameter (binary-collision estimate for "
+                                                 "Delta = 0.26 sigma, docs/references.md#the-seed-paper; pass --xi-el "
+                                                 "for another size distribution)",
+                                                 default_xi_el_over_sigma)
+                                           : "--xi-el " + o.xi_el;
       write_batch_table(table, rows, derived, p,
                         {{"xi_el_source", xi_el_source},
-                         {"nu_bc_method", "first upward crossing of xi/xi_el = 1.25 along nu of the linear interpolant "
-                                          "(per e, mu); error propagated from the two bracketing points"},
-                         {"nu_c_method", "weighted fit xi = A (nu_c - nu)^-alpha (GSL multifit_nlinear) over the network points "
-                                         "(xi/xi_el >= 1.25), >= 4 of them; errors from the covariance, not rescaled "
-                                         "(chi2_dof reported); NaN with a note when nu_c - max nu <= 2x its error or "
-                                         "alpha < 2 sigma"}});
+                         {"nu_bc_method",
+                          "first upward crossing of xi/xi_el = 1.25 along nu of the linear interpolant "
+                          "(per e, mu); error propagated from the two bracketing points"},
+                         {"nu_c_method",
+                          "weighted fit xi = A (nu_c - nu)^-alpha (GSL multifit_nlinear) over the network points "
+                          "(xi/xi_el >= 1.25), >= 4 of them; errors from the covariance, not rescaled "
+                          "(chi2_dof reported); NaN with a note when nu_c - max nu <= 2x its error or "
+                          "alpha < 2 sigma"}});
       code = failed > 0 ? 1 : 0;
       if (o.json) {
         std::FILE* f = std::fopen(table.json.c_str(), "rb");
@@ -449,11 +468,13 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
                       std::isfinite(t.nu_bc) ? fmt::format("{:.4f} ± {:.4f}", t.nu_bc, t.nu_bc_err).c_str() : "none",
                       t.points);
         for (const auto& d : derived.nu_c)
-          std::printf("  e = %g, mu = %g: nu_c = %s\n", d.e, d.mu,
-                      std::isfinite(d.nu_c)
-                          ? fmt::format("{:.4f} ± {:.4f}, alpha = {:.3f} ± {:.3f}, chi2/dof = {:.3g} ({} network points)", d.nu_c,
-                                        d.nu_c_err, d.alpha, d.alpha_err, d.chi2_dof, d.points).c_str()
-                          : ("none (" + d.note + ")").c_str());
+          std::printf(
+              "  e = %g, mu = %g: nu_c = %s\n", d.e, d.mu,
+              std::isfinite(d.nu_c)
+                  ? fmt::format("{:.4f} ± {:.4f}, alpha = {:.3f} ± {:.3f}, chi2/dof = {:.3g} ({} network points)",
+                                d.nu_c, d.nu_c_err, d.alpha, d.alpha_err, d.chi2_dof, d.points)
+                        .c_str()
+                  : ("none (" + d.note + ")").c_str());
         std::printf("table: %s, %s, %s\n", table.h5.c_str(), table.csv.c_str(), table.json.c_str());
       }
     } catch (const std::exception& e) {
@@ -470,12 +491,14 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
 }  // namespace
 
 void add_batch_command(CLI::App& app, CommandContext& ctx) {
-  add_table_command(app, ctx, "batch",
+  add_table_command(
+      app, ctx, "batch",
       "The per-run analyses over many runs: for each run the subcommands corr, xi, aniso, forces exactly as\n"
       "a user calls them, into DIR/<run-stem>.results.h5 (skipped when up to date), then one table (HDF5, CSV,\n"
       "JSON) with a row per run and nu_bc, nu_c per (e, mu). Parallel: -j children, or the ranks of mpirun.\n"
       "Exit code 0: all runs ok; 1: some failed (their rows say why); 2: bad options, nothing done.\n"
-      "See docs/analyses/batch.md.", batch_table(), run_batch);
+      "See docs/analyses/batch.md.",
+      batch_table(), run_batch);
 }
 
 }  // namespace grancorr::analyze

@@ -40,10 +40,14 @@ bool has(const std::vector<std::string>& v, const char* s) { return std::find(v.
 }  // namespace
 
 std::string run_options_json(const BatchRunSpec& spec) {
-  nlohmann::json j = {{"analyses", spec.analyses},     {"corr_args", spec.corr_args}, {"xi_args", spec.xi_args},
-                      {"aniso_args", spec.aniso_args}, {"forces_args", spec.forces_args},
-                      {"xi_el", spec.xi_el.empty() ? fmt::format("default: {} x mean diameter", default_xi_el_over_sigma)
-                                                   : spec.xi_el}};
+  nlohmann::json j = {
+      {"analyses", spec.analyses},
+      {"corr_args", spec.corr_args},
+      {"xi_args", spec.xi_args},
+      {"aniso_args", spec.aniso_args},
+      {"forces_args", spec.forces_args},
+      {"xi_el",
+       spec.xi_el.empty() ? fmt::format("default: {} x mean diameter", default_xi_el_over_sigma) : spec.xi_el}};
   return j.dump();
 }
 

@@ -7,16 +7,17 @@
 namespace grancorr::analyze {
 
 // The paper's dilute limit in our normalisation: ξ_el = 1.013 σ (Maxwellian binary collisions with
-// Δ = 0.26σ, area-normalised C; docs/references.md#the-seed-paper), σ the run's mean diameter. Used when --xi-el is not given.
+// Δ = 0.26σ, area-normalised C; docs/references.md#the-seed-paper), σ the run's mean diameter. Used when --xi-el is not
+// given.
 inline constexpr double default_xi_el_over_sigma = 1.013;
 
 struct BatchRunSpec {
-  std::string run;      // trajectory
-  std::string results;  // DIR/<stem>.results.h5
+  std::string run;                    // trajectory
+  std::string results;                // DIR/<stem>.results.h5
   std::vector<std::string> analyses;  // in the order corr, xi, aniso, forces
   std::string corr_args, xi_args, aniso_args, forces_args;
-  std::string xi_el;    // VALUE or REF.h5 as given to --xi-el; "" = the default above
-  int threads = 0;      // corr --threads (0: its default, all cores)
+  std::string xi_el;         // VALUE or REF.h5 as given to --xi-el; "" = the default above
+  int threads = 0;           // corr --threads (0: its default, all cores)
   std::string command_line;  // of the batch, recorded in each group's provenance
 };
 

@@ -15,7 +15,7 @@ struct CommandContext {
   std::string command_line;  // recorded in the provenance of every result
   int exit_code = 0;         // a command may set a non-zero code without throwing (e.g. batch: some failed)
   const support::MpiWorld* mpi = nullptr;  // set by main; MPI-aware commands only (see main.cpp)
-  bool check_only = false;        // parse and check the options, do no work (batch's check of --corr-args etc.)
+  bool check_only = false;  // parse and check the options, do no work (batch's check of --corr-args etc.)
 };
 
 void add_info_command(CLI::App& app, CommandContext& ctx);

@@ -77,7 +77,8 @@ const OptionTable<CorrOptions>& corr_table() {
        at_least(0.0)},
       {"--dl", &O::dl, "bin width in |l| (0: mean diameter / 20)", at_least(0.0)},
       {"--ntheta", &O::ntheta, "angle bins in [0, pi)", at_least(1)},
-      {"--frames", &O::frames, "START:STOP:STRIDE", parsed_by([](const std::string& s) { (void)FrameSelection::parse(s); })},
+      {"--frames", &O::frames, "START:STOP:STRIDE",
+       parsed_by([](const std::string& s) { (void)FrameSelection::parse(s); })},
       {"--grid", &O::grid, "FFT grid size M (0: spacing <= dl/2 along the longer side, power of two)",
        parsed_by(
            [](const std::string& s) {
@@ -86,7 +87,8 @@ const OptionTable<CorrOptions>& corr_table() {
                throw std::invalid_argument("expected 0 (the default) or an even size >= 8, not " + s);
            },
            "0 OR EVEN >= 8")},
-      {"--assignment", &O::assignment, "FFT assignment window: ngp, cic, tsc or pcs", one_of({"ngp", "cic", "tsc", "pcs"})},
+      {"--assignment", &O::assignment, "FFT assignment window: ngp, cic, tsc or pcs",
+       one_of({"ngp", "cic", "tsc", "pcs"})},
       {"--interlace", &O::interlace, "FFT: interlace two grids shifted by half a cell"},
       {"--no-compensate", switch_off(&O::compensate), "FFT: do not divide by the window"},
       {"--threads", &O::threads,
@@ -126,9 +128,9 @@ void write_csv(const std::string& dir, const CorrelationResult& r, const std::op
     for (int il = 0; il < b.n_l; ++il)
       for (int it = 0; it < b.n_theta; ++it) {
         const auto k = b.index(il, it);
-        o << fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", b.l_center(il), b.theta_center(it),
-                         r.C_theta.value[k], r.C_theta.error[k], r.C_pair_theta.value[k], r.C_pair_theta.error[k],
-                         r.pair_count_theta.value[k]);
+        o << fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", b.l_center(il),
+                         b.theta_center(it), r.C_theta.value[k], r.C_theta.error[k], r.C_pair_theta.value[k],
+                         r.C_pair_theta.error[k], r.pair_count_theta.value[k]);
       }
     if (!o) throw std::runtime_error(dir + "/corr_l_theta.csv: write failed");
   }
@@ -248,7 +250,8 @@ nlohmann::json attributes_json(const formats::CorrResults& c) {
                       {"forces", c.forces},
                       {"normalisation_C", c.normalisation_C},
                       {"normalisation_C_pair", c.normalisation_C_pair}};
-  if (c.force_check_max_relative_deviation) j["force_check_max_relative_deviation"] = *c.force_check_max_relative_deviation;
+  if (c.force_check_max_relative_deviation)
+    j["force_check_max_relative_deviation"] = *c.force_check_max_relative_deviation;
   if (c.mpi_ranks) j["mpi_ranks"] = *c.mpi_ranks;
   if (c.hybrid) {
     j["split"] = c.hybrid->split;
@@ -340,13 +343,13 @@ class FrameForces {
 // The run's method and its parameters, fixed by the options and the first frame.
 struct CorrSetup {
   MethodPlan plan;
-  FftOptions fft;   // its grid: plan.grid
-  int threads = 0;  // resolved: never 0
+  FftOptions fft;      // its grid: plan.grid
+  int threads = 0;     // resolved: never 0
   double split = 0.0;  // resolved (default 5 σ)
 };
 
-CorrSetup corr_setup(const CorrOptions& o, const support::MpiWorld& world, const CorrelationBinning& binning, double sigma,
-                     const ForceFrame& first) {
+CorrSetup corr_setup(const CorrOptions& o, const support::MpiWorld& world, const CorrelationBinning& binning,
+                     double sigma, const ForceFrame& first) {
   CorrSetup s;
   s.fft.assignment = parse_assignment(o.assignment);
   s.fft.interlace = o.interlace;
@@ -373,8 +376,10 @@ CorrOptions as_run(CorrOptions o, const CorrelationBinning& binning, const CorrS
   return o;
 }
 
-void announce(const FrameSource& src, const CorrSetup& setup, const CorrelationBinning& binning, const support::MpiWorld& world) {
-  std::fprintf(stderr, "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
+void announce(const FrameSource& src, const CorrSetup& setup, const CorrelationBinning& binning,
+              const support::MpiWorld& world) {
+  std::fprintf(stderr,
+               "corr: %zu frames from %zu run(s), method %s (%s), l_max %.6g in %d bins of %.4g, %d angle bins\n",
                src.size(), src.runs(), method_name(setup.plan.method), setup.plan.reason.c_str(), binning.l_max(),
                binning.n_l, binning.dl, binning.n_theta);
   if (world.parallel()) std::fprintf(stderr, "corr: frame blocks on %d MPI ranks\n", world.size());
@@ -382,9 +387,9 @@ void announce(const FrameSource& src, const CorrSetup& setup, const CorrelationB
 
 // What a rank's block of frames adds up to besides its histograms.
 struct BlockSums {
-  double contacts = 0.0;         // contacts in the frames
-  double seconds_compute = 0.0;  // in Correlator::compute
-  double worst_deviation = 0.0;  // --check-forces
+  double contacts = 0.0;                      // contacts in the frames
+  double seconds_compute = 0.0;               // in Correlator::compute
+  double worst_deviation = 0.0;               // --check-forces
   std::vector<double> seconds_compute_ranks;  // after gather_sums, under MPI: each rank's share
 };
 
@@ -451,7 +456,8 @@ CorrRun corr_run(const CorrOptions& o, const CorrSetup& setup, const Correlator&
 
 // The summary on stdout: JSON (--json), or a table (unless --quiet).
 void print_summary(const CorrOptions& o, const CorrelationResult& r, const nlohmann::json& attrs,
-                   const nlohmann::json& options, const BlockSums& sums, double seconds, const support::MpiWorld& world) {
+                   const nlohmann::json& options, const BlockSums& sums, double seconds,
+                   const support::MpiWorld& world) {
   const auto& binning = r.binning;
   const double xi_C = integral_ratio(binning, r.C.value, binning.n_l);
   const double xi_pair = integral_ratio(binning, r.C_pair.value, binning.n_l);
@@ -504,8 +510,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   // The first frame: contacting grains for the cost model; also catches a file without contacts early.
   FrameForces forces(o);
   Frame first = src.load(0);
-  const CorrSetup setup =
-      corr_setup(o, world, binning, sigma, make_force_frame(first.box, first.position, forces(first), first.contacts.pair));
+  const CorrSetup setup = corr_setup(o, world, binning, sigma,
+                                     make_force_frame(first.box, first.position, forces(first), first.contacts.pair));
   const auto correlator = make_correlator(setup.plan.method, binning, setup.fft, setup.split, setup.threads, first.box);
   const bool talk = !o.quiet && !o.json && world.rank() == 0;
   if (talk) announce(src, setup, binning, world);
@@ -559,9 +565,10 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
 
 void add_corr_command(CLI::App& app, CommandContext& ctx) {
   add_table_command(app, ctx, "corr",
-                                 "Force-force correlation C(l), C(l,theta) (seed paper Eq. 2) by direct pair sums or FFT, "
-                                 "with block errors; see docs/analyses/corr.md. Under mpirun each rank takes a block of "
-                                 "the frames and rank 0 writes the results (equal to a serial run's)", corr_table(), run_corr);
+                    "Force-force correlation C(l), C(l,theta) (seed paper Eq. 2) by direct pair sums or FFT, "
+                    "with block errors; see docs/analyses/corr.md. Under mpirun each rank takes a block of "
+                    "the frames and rank 0 writes the results (equal to a serial run's)",
+                    corr_table(), run_corr);
 }
 
 }  // namespace grancorr::analyze

@@ -109,7 +109,9 @@ nlohmann::json summary_json(const ForceStatisticsResult& f, const NetworkResult&
   j["match_fraction"] = {num(f.match_fraction), num(f.match_fraction_error)};
   j["match_fraction_approaching"] = num(f.match_fraction_approaching);
   j["pdf_overflow_fraction"] = num(f.pdf.above);
-  j["coordination"] = {{"z", num(n.z)}, {"z_error", num(n.z_error)}, {"contacting_fraction", num(n.contacting_fraction)},
+  j["coordination"] = {{"z", num(n.z)},
+                       {"z_error", num(n.z_error)},
+                       {"contacting_fraction", num(n.contacting_fraction)},
                        {"degree_fraction", n.degree_fraction}};
   j["clusters"] = {{"per_frame", num(n.clusters_mean)},
                    {"mean_size", {num(n.mean_size), num(n.mean_size_error)}},
@@ -135,7 +137,9 @@ std::string verdict(const ModeEstimate& m) {
 }
 
 void print_summary(const ForceStatisticsResult& f, const NetworkResult& n, const ForcesCommandOptions& o) {
-  auto pm = [](double v, double e) { return std::isfinite(e) ? fmt::format("{:.4g} ± {:.2g}", v, e) : fmt::format("{:.4g}", v); };
+  auto pm = [](double v, double e) {
+    return std::isfinite(e) ? fmt::format("{:.4g} ± {:.2g}", v, e) : fmt::format("{:.4g}", v);
+  };
   std::printf("forces: %zu run%s, %zu frames, %zu contacts (%.1f %% approaching)\n", o.files.size(),
               o.files.size() == 1 ? "" : "s", f.frames, f.contacts, 100.0 * f.approaching_fraction);
   std::printf("  <F_n>  = %s    <F_bc> = %s    <f^2> = %.4g\n", pm(f.mean_force, f.mean_force_error).c_str(),
@@ -162,9 +166,10 @@ void print_summary(const ForceStatisticsResult& f, const NetworkResult& n, const
   std::printf("            R_g = %s; percolating (winding) clusters in %.2f %% of frames\n",
               pm(n.mean_rg, n.mean_rg_error).c_str(), 100.0 * n.wrapping_frame_fraction);
   if (f.has_friction) {
-    std::printf("  friction: sliding %s %% of %zu contacts (|F_t|/(mu F_n) = 1 within %.0e); Coulomb violations %.3f %%\n",
-                pm(100.0 * f.sliding_fraction, 100.0 * f.sliding_fraction_error).c_str(), f.frictional_contacts,
-                o.slip_tolerance, 100.0 * f.mobilisation.above);
+    std::printf(
+        "  friction: sliding %s %% of %zu contacts (|F_t|/(mu F_n) = 1 within %.0e); Coulomb violations %.3f %%\n",
+        pm(100.0 * f.sliding_fraction, 100.0 * f.sliding_fraction_error).c_str(), f.frictional_contacts,
+        o.slip_tolerance, 100.0 * f.mobilisation.above);
   }
   std::printf("  errors: block jackknife, tau_int = %.2f frames, %zu blocks of %.1f frames\n", f.blocks.tau_int,
               f.blocks.n_blocks, f.blocks.block_length);
@@ -226,13 +231,20 @@ formats::ForcesResults forces_results(const ForcesCommandOptions& o, const Force
   r.kde_density_bc = f.curve_density_bc;
   r.fmax = mode(f.fmax, o.confidence);
   r.fmax_bc = mode(f.fmax_bc, o.confidence);
-  r.comparison = {f.ks, f.hellinger, f.l1, f.match_fraction, f.match_fraction_error, f.match_fraction_approaching,
-                  o.bc_tolerance, f.approaching_fraction};
+  r.comparison = {f.ks,
+                  f.hellinger,
+                  f.l1,
+                  f.match_fraction,
+                  f.match_fraction_error,
+                  f.match_fraction_approaching,
+                  o.bc_tolerance,
+                  f.approaching_fraction};
   auto& c = r.coordination;
   c.z = n.z;
   c.z_error = n.z_error;
   c.contacting_fraction = n.contacting_fraction;
-  for (std::size_t i = 0; i < n.degree_fraction.size(); ++i) c.contacts_per_grain.push_back(static_cast<std::int64_t>(i));
+  for (std::size_t i = 0; i < n.degree_fraction.size(); ++i)
+    c.contacts_per_grain.push_back(static_cast<std::int64_t>(i));
   c.fraction = n.degree_fraction;
   auto& cl = r.clusters;
   cl.size = n.sizes;
@@ -295,7 +307,8 @@ void write_csv(const std::string& dir, const ForceStatisticsResult& f, const Net
   {
     auto out = open("kde.csv");
     out << "f,density,density_bc\n";
-    for (std::size_t k = 0; k < f.curve_f.size(); ++k) out << f.curve_f[k] << ',' << f.curve_density[k] << ',' << f.curve_density_bc[k] << '\n';
+    for (std::size_t k = 0; k < f.curve_f.size(); ++k)
+      out << f.curve_f[k] << ',' << f.curve_density[k] << ',' << f.curve_density_bc[k] << '\n';
   }
   {
     auto out = open("coordination.csv");
@@ -305,7 +318,8 @@ void write_csv(const std::string& dir, const ForceStatisticsResult& f, const Net
   {
     auto out = open("clusters.csv");
     out << "size,count_per_frame,rg_mean\n";
-    for (std::size_t k = 0; k < n.sizes.size(); ++k) out << n.sizes[k] << ',' << n.clusters_per_frame[k] << ',' << n.rg_by_size[k] << '\n';
+    for (std::size_t k = 0; k < n.sizes.size(); ++k)
+      out << n.sizes[k] << ',' << n.clusters_per_frame[k] << ',' << n.rg_by_size[k] << '\n';
   }
   if (f.has_friction) {
     auto out = open("mobilisation.csv");
@@ -331,9 +345,9 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
     params[r].friction = run.parameter("friction").value_or(0.0);
     const bool frictional = params[r].friction > 0.0 && run.frictional();
     if (o.friction && !frictional) {
-      throw std::invalid_argument(run.path() + ": friction statistics (--friction) asked of a frictionless run (friction = " +
-                                  fmt::format("{:g}", params[r].friction) +
-                                  (run.frictional() ? ")" : ", no tangential contact forces)"));
+      throw std::invalid_argument(
+          run.path() + ": friction statistics (--friction) asked of a frictionless run (friction = " +
+          fmt::format("{:g}", params[r].friction) + (run.frictional() ? ")" : ", no tangential contact forces)"));
     }
     all_frictional = all_frictional && frictional;
   }
@@ -384,11 +398,13 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
 }  // namespace
 
 void add_forces_command(CLI::App& app, CommandContext& ctx) {
-  auto* sub = add_table_command(app, ctx, "forces",
+  auto* sub = add_table_command(
+      app, ctx, "forces",
       "Contact-force statistics (seed paper, section on contact forces): P(f) with f = F_n/<F_n>, f_max\n"
       "(reflected KDE, block bootstrap, verdict 'at f = 0 within resolution'), binary-collision forces\n"
       "F_bc = (1+e) mu_ij (-u_n)/dt (Eq. 4) and their distance to P(f), coordination z, force-network\n"
-      "clusters (Lees-Edwards aware), friction mobilisation |F_t|/(mu F_n). Pools the selected frames of all runs.", forces_table(), run_forces);
+      "clusters (Lees-Edwards aware), friction mobilisation |F_t|/(mu F_n). Pools the selected frames of all runs.",
+      forces_table(), run_forces);
   sub->get_option("--friction")->excludes(sub->get_option("--no-friction"));
 }
 

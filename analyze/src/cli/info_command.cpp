@@ -112,8 +112,9 @@ void print_text(const nlohmann::json& j) {
 
 void add_info_command(CLI::App& app, CommandContext& /*ctx*/) {
   auto opt = std::make_shared<InfoOptions>();
-  auto* sub = app.add_subcommand("info", "Summarise trajectory files: grains, frames, steps, time and strain covered,\n"
-                                         "run parameters, datasets with shapes, types and sizes, contact counts.");
+  auto* sub = app.add_subcommand("info",
+                                 "Summarise trajectory files: grains, frames, steps, time and strain covered,\n"
+                                 "run parameters, datasets with shapes, types and sizes, contact counts.");
   sub->add_option("files", opt->files, "Trajectory files (H5MD, grancorr layout)")->required();
   sub->add_flag("--json", opt->json, "Print the same summary as JSON (an array, one object per file)");
   sub->callback([opt] {

@@ -32,11 +32,12 @@ int main(int argc, char** argv) {
     if (i) ctx.command_line += ' ';
     ctx.command_line += argv[i];
   }
-  CLI::App app{"grancorr-analyze: analyses of grancorr H5MD trajectories of granular shear flow\n"
-               "(force correlations, correlation lengths, contact-force statistics).",
-               "grancorr-analyze"};
-  app.set_version_flag("--version", std::string(grancorr::formats::version()) + " (" +
-                                        grancorr::formats::source_revision() + ")");
+  CLI::App app{
+      "grancorr-analyze: analyses of grancorr H5MD trajectories of granular shear flow\n"
+      "(force correlations, correlation lengths, contact-force statistics).",
+      "grancorr-analyze"};
+  app.set_version_flag("--version",
+                       std::string(grancorr::formats::version()) + " (" + grancorr::formats::source_revision() + ")");
   app.require_subcommand(1);
   add_info_command(app, ctx);
   add_snapshot_command(app, ctx);
@@ -64,7 +65,8 @@ int main(int argc, char** argv) {
     if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // once, not once per rank
     return 2;
   } catch (const std::exception& e) {
-    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see support/mpi_world.hpp, Errors
+    if (mpi->rank() == 0)
+      std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see support/mpi_world.hpp, Errors
     return 2;
   }
   return ctx.exit_code;

@@ -48,7 +48,8 @@ std::string provenance_key(const std::string& names, bool switch_off);
 // What a valid value is, checked by CLI11 on the text of the option as it is parsed.
 struct Check {
   Check() = default;
-  Check(CLI::Validator v) : validator(std::move(v)) {}  // NOLINT(google-explicit-constructor): table entries read better
+  Check(CLI::Validator v)
+      : validator(std::move(v)) {}  // NOLINT(google-explicit-constructor): table entries read better
   std::optional<CLI::Validator> validator;
   bool required = false;
 };
@@ -112,7 +113,8 @@ class OptionEntry {
   OptionEntry(std::string names, SwitchOff<O> off, std::string help)
       : names_(std::move(names)), key_(provenance_key(names_, true)) {
     add_ = [names = names_, field = off.field, help = std::move(help)](CLI::App& app, O& o) {
-      app.add_flag_callback(names, [&o, field] { o.*field = false; }, help);
+      app.add_flag_callback(
+          names, [&o, field] { o.*field = false; }, help);
     };
     record_ = [field = off.field](const O& o) { return nlohmann::json(o.*field); };
   }
@@ -125,14 +127,19 @@ class OptionEntry {
  private:
   template <class T>
   static bool shows_default(const T& v) {  // NaN and empty mean "not given": the help says what happens
-    if constexpr (std::is_floating_point_v<T>) return !std::isnan(v);
-    else if constexpr (requires { v.empty(); }) return !v.empty();
-    else return true;
+    if constexpr (std::is_floating_point_v<T>)
+      return !std::isnan(v);
+    else if constexpr (requires { v.empty(); })
+      return !v.empty();
+    else
+      return true;
   }
   template <class T>
   static nlohmann::json value_json(const T& v) {
-    if constexpr (std::is_floating_point_v<T>) return num(static_cast<double>(v));
-    else return nlohmann::json(v);
+    if constexpr (std::is_floating_point_v<T>)
+      return num(static_cast<double>(v));
+    else
+      return nlohmann::json(v);
   }
 
   std::string names_, key_;
@@ -184,8 +191,8 @@ class OptionTable {
 // parsed options unless the context only checks them (batch's check of --corr-args and the like).
 // Returns the subcommand, for relations between options (excludes) that a table does not express.
 template <class O, class Run>
-CLI::App* add_table_command(CLI::App& app, CommandContext& ctx, const std::string& name,
-                            const std::string& description, const OptionTable<O>& table, Run run) {
+CLI::App* add_table_command(CLI::App& app, CommandContext& ctx, const std::string& name, const std::string& description,
+                            const OptionTable<O>& table, Run run) {
   auto options = std::make_shared<O>();
   auto* sub = app.add_subcommand(name, description);
   table.add_to(*sub, *options);

@@ -152,8 +152,12 @@ void forces_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
   fig.log_y = true;
   const auto& p = forces.pdf_log;
   fig.series.push_back({p.centers, p.density, p.error, "P(f)", true, false});
-  fig.series.push_back({forces.pdf_bc_log.centers, forces.pdf_bc_log.density, {}, "P(f#dbc#u), binary collisions (Eq. 4)",
-                        false, false});
+  fig.series.push_back({forces.pdf_bc_log.centers,
+                        forces.pdf_bc_log.density,
+                        {},
+                        "P(f#dbc#u), binary collisions (Eq. 4)",
+                        false,
+                        false});
   const double fmax = forces.fmax.f_max;
   char label[48];
   std::snprintf(label, sizeof label, "f#dmax#u = %.3g", fmax);
@@ -176,9 +180,12 @@ void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
       "batch_fmax_nu), and the state diagram e against nu with runs coloured by regime and the nu_bc(e)\n"
       "and nu_c(e) lines (batch_state_diagram, one per mu when the table has several). Only runs with\n"
       "status ok are drawn; a figure with nothing to draw is left out with a note on stderr.");
-  sub->add_option("results", o->results, "Results file (from corr, xi, aniso, forces) or batch table (.h5)")->required();
+  sub->add_option("results", o->results, "Results file (from corr, xi, aniso, forces) or batch table (.h5)")
+      ->required();
   sub->add_option("--out", o->out, "Directory for the figures (created)")->capture_default_str();
-  sub->add_option("--format", o->format, "png, svg or pdf")->check(CLI::IsMember({"png", "svg", "pdf"}))->capture_default_str();
+  sub->add_option("--format", o->format, "png, svg or pdf")
+      ->check(CLI::IsMember({"png", "svg", "pdf"}))
+      ->capture_default_str();
   sub->add_option("--width", o->width, "Width in pixels")->check(CLI::Range(200, 10000))->capture_default_str();
   sub->add_option("--height", o->height, "Height in pixels")->check(CLI::Range(150, 10000))->capture_default_str();
   sub->callback([o] {
@@ -189,7 +196,8 @@ void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
     if (r.has(formats::ResultsGroup::forces)) forces_figures(r, figures);
     std::vector<std::string> skipped;
     if (r.has(formats::ResultsGroup::batch)) {
-      for (auto& b : batch_figures(formats::read_batch(r), skipped)) figures.push_back({std::move(b.name), std::move(b.figure)});
+      for (auto& b : batch_figures(formats::read_batch(r), skipped))
+        figures.push_back({std::move(b.name), std::move(b.figure)});
     }
     for (const auto& s : skipped) std::fprintf(stderr, "plot: %s: not drawn\n", s.c_str());
     if (figures.empty()) {

@@ -30,11 +30,11 @@ std::string numbered(const std::string& out, std::int64_t index) {
 
 void add_snapshot_command(CLI::App& app, CommandContext& /*ctx*/) {
   auto o = std::make_shared<SnapshotCommandOptions>();
-  auto* sub = app.add_subcommand(
-      "snapshot",
-      "Draw one frame: grains as discs coloured by |total force| (colour bar), contact-force lines\n"
-      "between centres with width proportional to the normal force (drawn through the Lees-Edwards\n"
-      "boundary), and the shear direction. Format from the extension: .png, .svg, .pdf.");
+  auto* sub =
+      app.add_subcommand("snapshot",
+                         "Draw one frame: grains as discs coloured by |total force| (colour bar), contact-force lines\n"
+                         "between centres with width proportional to the normal force (drawn through the Lees-Edwards\n"
+                         "boundary), and the shear direction. Format from the extension: .png, .svg, .pdf.");
   sub->add_option("run", o->run, "Trajectory file")->required();
   sub->add_option("--frame", o->frame, "Frame index to draw (default: the last frame)");
   sub->add_option("--frames", o->frames, "START:STOP:STRIDE: a numbered series (OUT_00000.png, ...) for an animation")
@@ -74,7 +74,8 @@ void add_snapshot_command(CLI::App& app, CommandContext& /*ctx*/) {
       in.contacts = f.contacts;
       SnapshotOptions opt;
       opt.width = o->width;
-      opt.title = "frame " + std::to_string(f.index) + "  step " + std::to_string(f.step) + "  t = " + std::to_string(f.time);
+      opt.title =
+          "frame " + std::to_string(f.index) + "  step " + std::to_string(f.step) + "  t = " + std::to_string(f.time);
       const std::string path = o->frames.empty() ? o->out : numbered(o->out, f.index);
       render_snapshot(in, opt, path);
       std::printf("%s\n", path.c_str());

@@ -55,7 +55,8 @@ const OptionTable<XiCommandOptions>& xi_table() {
        "Results file with a /corr group (from `grancorr-analyze corr`), or a trajectory: then C is computed first (as "
        "`corr` does) and stored with /xi in -o (default: RUN.results.h5)",
        required},
-      {"--corr-args", &O::corr_args, "Options for the corr step of a trajectory input, e.g. \"--method fft --dl 0.05\""},
+      {"--corr-args", &O::corr_args,
+       "Options for the corr step of a trajectory input, e.g. \"--method fft --dl 0.05\""},
       {"--estimators", &O::estimators,
        "Comma-separated list (integral_ratio|ratio, envelope|env, damped_oscillation|osc, ornstein_zernike|oz, "
        "second_moment|m2) or all",
@@ -64,7 +65,8 @@ const OptionTable<XiCommandOptions>& xi_table() {
        "Elastic reference: a length, or the results file of a dilute reference run (e.g. nu=0.05, e=0.9) analysed "
        "with the same binning",
        positive_or_path()},
-      {"--normalisation", &O::normalisation, "eq2 (C, Eq. 2 area-normalised) or pair (C_pair)", one_of({"eq2", "pair"})},
+      {"--normalisation", &O::normalisation, "eq2 (C, Eq. 2 area-normalised) or pair (C_pair)",
+       one_of({"eq2", "pair"})},
       {"--lmin", &O::lmin,
        "Lower end of the l range (default per estimator: 0 for the integrals, the largest |C| for the fits)"},
       {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)"},
@@ -188,7 +190,7 @@ std::vector<XiEstimate> estimate_all(const std::string& file, const XiCommandOpt
 // /xi when present, else computed from its /corr with the same options).
 struct XiEl {
   std::string source;
-  std::string warning;  // e.g. a reference binned differently
+  std::string warning;                                   // e.g. a reference binned differently
   std::vector<std::pair<double, double>> per_estimator;  // value, se (NaN: not available)
 };
 
@@ -239,9 +241,10 @@ XiEl resolve_xi_el(const XiCommandOptions& o, const std::vector<Estimator>& list
     if (ri.has(formats::ResultsGroup::corr) && rr.has(formats::ResultsGroup::corr)) {
       const double a = formats::read_corr(ri).dl, b = formats::read_corr(rr).dl;
       if (std::isfinite(a) && std::isfinite(b) && std::abs(a - b) > 1e-9 * std::max(std::abs(a), std::abs(b)))
-        el.warning = fmt::format("warning: the reference was binned with dl = {:g}, the input with dl = {:g}; "
-                                 "xi_el should come from the same binning",
-                                 b, a);
+        el.warning = fmt::format(
+            "warning: the reference was binned with dl = {:g}, the input with dl = {:g}; "
+            "xi_el should come from the same binning",
+            b, a);
     }
   }
   const auto ref = estimate_all(o.xi_el, o, list, nullptr, nullptr);
@@ -275,19 +278,22 @@ void print_table(const std::vector<Row>& rows, const XiCommandOptions& o, const 
                 fmt_num(e.fit_standard_error, 3).c_str(), fmt_num(rc, 3).c_str(), fmt_num(e.p_value, 2).c_str(),
                 fmt::format("[{}, {}]", fmt_num(e.range_min), fmt_num(e.range_max)).c_str(), e.points);
     if (r.ratio)
-      std::printf(" %14s  %s%s", fmt::format("{} ± {}", fmt_num(r.ratio->ratio, 4), fmt_num(r.ratio->standard_error, 2)).c_str(),
+      std::printf(" %14s  %s%s",
+                  fmt::format("{} ± {}", fmt_num(r.ratio->ratio, 4), fmt_num(r.ratio->standard_error, 2)).c_str(),
                   r.ratio->regime.c_str(), r.ratio->near_threshold ? " (within 2 se of 1.25)" : "");
     std::printf("\n");
   }
   for (const auto& r : rows) {
     if (r.est.estimator != Estimator::integral_ratio || !r.est.applicable()) continue;
-    std::printf("integral ratio cutoff sensitivity: xi(lmax/2) = %s, xi(3 lmax/4) = %s, xi(lmax = %s) = %s "
-                "(change over the last quarter %s %%)\n",
-                fmt_num(r.est.detail("xi_at_half_lmax")).c_str(), fmt_num(r.est.detail("xi_at_three_quarter_lmax")).c_str(),
-                fmt_num(r.est.range_max).c_str(), fmt_num(*r.est.value).c_str(),
-                fmt_num(100 * r.est.detail("relative_change_three_quarter_to_full"), 3).c_str());
+    std::printf(
+        "integral ratio cutoff sensitivity: xi(lmax/2) = %s, xi(3 lmax/4) = %s, xi(lmax = %s) = %s "
+        "(change over the last quarter %s %%)\n",
+        fmt_num(r.est.detail("xi_at_half_lmax")).c_str(), fmt_num(r.est.detail("xi_at_three_quarter_lmax")).c_str(),
+        fmt_num(r.est.range_max).c_str(), fmt_num(*r.est.value).c_str(),
+        fmt_num(100 * r.est.detail("relative_change_three_quarter_to_full"), 3).c_str());
   }
-  if (!el.source.empty()) std::printf("xi_el from %s; regime threshold xi/xi_el = 1.25 (seed paper, Eq. 3 ratio)\n", el.source.c_str());
+  if (!el.source.empty())
+    std::printf("xi_el from %s; regime threshold xi/xi_el = 1.25 (seed paper, Eq. 3 ratio)\n", el.source.c_str());
   if (!el.warning.empty()) std::printf("%s\n", el.warning.c_str());
   (void)scan;
   std::string method = "-";
@@ -422,8 +428,9 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
   const std::string out = o.output.empty() ? o.input : o.output;
   write_results(out, o, ctx, rows, el, scan);
   if (o.json) {
-    nlohmann::json j = {{"input", o.input}, {"output", out}, {"source", source_of(o)},
-                        {"blocks", blocks}, {"xi_el_source", el.source}, {"xi_el_warning", el.warning}};
+    nlohmann::json j = {{"input", o.input},          {"output", out},
+                        {"source", source_of(o)},    {"blocks", blocks},
+                        {"xi_el_source", el.source}, {"xi_el_warning", el.warning}};
     nlohmann::json a = nlohmann::json::array();
     for (const auto& r : rows) a.push_back(row_json(r));
     j["estimators"] = a;
@@ -437,11 +444,13 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
 }  // namespace
 
 void add_xi_command(CLI::App& app, CommandContext& ctx) {
-  add_table_command(app, ctx, "xi",
+  add_table_command(
+      app, ctx, "xi",
       "Correlation length xi from stored C(l) (the /corr group of `corr`), by five estimators side by side:\n"
       "integral_ratio (Eq. 3), envelope, damped_oscillation, ornstein_zernike (S(k), fft only), second_moment;\n"
       "each with a block-bootstrap error, fit quality and the range used. --xi-el adds xi/xi_el and the regime\n"
-      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See docs/analyses/xi.md.", xi_table(), run_xi);
+      "(binary-collision below 1.25, network above). Writes /xi (other groups kept). See docs/analyses/xi.md.",
+      xi_table(), run_xi);
 }
 
 }  // namespace grancorr::analyze

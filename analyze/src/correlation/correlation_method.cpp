@@ -13,9 +13,12 @@ namespace grancorr::analyze {
 
 const char* method_name(CorrelationMethod m) noexcept {
   switch (m) {
-    case CorrelationMethod::direct: return "direct";
-    case CorrelationMethod::fft: return "fft";
-    case CorrelationMethod::hybrid: return "hybrid";
+    case CorrelationMethod::direct:
+      return "direct";
+    case CorrelationMethod::fft:
+      return "fft";
+    case CorrelationMethod::hybrid:
+      return "hybrid";
   }
   return "?";
 }
@@ -58,9 +61,10 @@ MethodChoice choose_method(double grains, const CorrelationBinning& b, const for
     c.hybrid_grid = requested_grid > 0 ? requested_grid : hybrid_grid(b, box, l_split);
     c.hybrid_seconds = direct_cost(grains, c.split, box, T) + fft_cost(grains, c.hybrid_grid, fft, T);
     hybrid_ok = c.hybrid_seconds * kHybridMinSpeedup <= c.direct_seconds;
-    hybrid_note = fmt::format("; hybrid {:.3g} s/frame (direct below {:.3g}, grid {} beyond; chosen only if >= {:g}x "
-                              "faster than direct)",
-                              c.hybrid_seconds, c.split, c.hybrid_grid, kHybridMinSpeedup);
+    hybrid_note = fmt::format(
+        "; hybrid {:.3g} s/frame (direct below {:.3g}, grid {} beyond; chosen only if >= {:g}x "
+        "faster than direct)",
+        c.hybrid_seconds, c.split, c.hybrid_grid, kHybridMinSpeedup);
   }
   const double spacing = std::max(box.Lx, box.Ly) / c.grid;
   const bool fft_ok = spacing <= b.dl;  // bins narrower than a grid cell would hold no lag (NaN)
@@ -76,8 +80,8 @@ MethodChoice choose_method(double grains, const CorrelationBinning& b, const for
   c.reason = fmt::format(
       "estimated {:.3g} s/frame direct ({:.3g} pairs within l_max) vs {:.3g} s/frame fft (grid {}, {}{}, grid spacing "
       "{:.3g}, dl {:.3g}){}: {} is faster",
-      c.direct_seconds, pairs, c.fft_seconds, c.grid, assignment_name(fft.assignment), fft.interlace ? "+interlace" : "",
-      spacing, b.dl, hybrid_note, c.method());
+      c.direct_seconds, pairs, c.fft_seconds, c.grid, assignment_name(fft.assignment),
+      fft.interlace ? "+interlace" : "", spacing, b.dl, hybrid_note, c.method());
   return c;
 }
 
@@ -90,10 +94,13 @@ MethodPlan plan_method(const std::string& requested, double grains, const Correl
   const MethodChoice choice = choose_method(grains, b, box, fft, requested_grid, threads, l_split);
   const std::string name = is_auto ? choice.method() : requested;
   MethodPlan plan;
-  plan.method = name == "hybrid" ? CorrelationMethod::hybrid : name == "fft" ? CorrelationMethod::fft : CorrelationMethod::direct;
+  plan.method = name == "hybrid" ? CorrelationMethod::hybrid
+                : name == "fft"  ? CorrelationMethod::fft
+                                 : CorrelationMethod::direct;
   plan.reason = is_auto ? "auto: " + choice.reason : "requested";
-  plan.grid = plan.method == CorrelationMethod::hybrid ? (requested_grid > 0 ? requested_grid : hybrid_grid(b, box, l_split))
-                                                       : choice.grid;
+  plan.grid = plan.method == CorrelationMethod::hybrid
+                  ? (requested_grid > 0 ? requested_grid : hybrid_grid(b, box, l_split))
+                  : choice.grid;
   return plan;
 }
 

@@ -15,7 +15,8 @@ CorrelationBinning CorrelationBinning::make(double l_max, double dl, int n_theta
   if (n_theta < 1 || n_theta > 3600) throw std::invalid_argument("--ntheta must be in [1, 3600]");
   // A tolerance of 1e-9 relative keeps l_max = 10, dl = 0.1 at 100 bins despite rounding.
   const double n = std::floor(l_max / dl * (1.0 + 1e-9));
-  if (n < 1.0) throw std::invalid_argument("--dl (" + std::to_string(dl) + ") exceeds --lmax (" + std::to_string(l_max) + ")");
+  if (n < 1.0)
+    throw std::invalid_argument("--dl (" + std::to_string(dl) + ") exceeds --lmax (" + std::to_string(l_max) + ")");
   if (n > 1e7) throw std::invalid_argument("--lmax/--dl gives more than 10^7 bins");
   CorrelationBinning b;
   b.dl = dl;
@@ -190,7 +191,8 @@ CorrelationResult CorrelationAccumulator::finish() const {
   }
   // Block length from the slowest of the monitored per-frame scalars.
   double tau = 0.5;
-  for (const auto* s : {&frame_norm_, &frame_I0_, &frame_I1_}) tau = std::max(tau, support::integrated_autocorrelation_time(*s));
+  for (const auto* s : {&frame_norm_, &frame_I0_, &frame_I1_})
+    tau = std::max(tau, support::integrated_autocorrelation_time(*s));
   r.blocks.tau_int = tau;
   r.blocks.target_length = support::min_block_length(tau);
   r.blocks.stored_base_length = blocks_.base_length();

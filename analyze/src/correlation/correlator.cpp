@@ -23,7 +23,9 @@ class Fft final : public Correlator {
       : c_(b, fft), sk_(c_.sk_binning(box)) {
     c_.set_sk_binning(sk_);
   }
-  void compute(const ForceFrame& frame, FrameHistogram& h, FrameStructureFactor& sk) override { c_.compute(frame, h, &sk); }
+  void compute(const ForceFrame& frame, FrameHistogram& h, FrameStructureFactor& sk) override {
+    c_.compute(frame, h, &sk);
+  }
   [[nodiscard]] CorrelationMethod method() const noexcept override { return CorrelationMethod::fft; }
   [[nodiscard]] std::optional<StructureFactorBinning> structure_factor() const override { return sk_; }
   [[nodiscard]] const FftOptions* grid() const noexcept override { return &c_.options(); }
@@ -40,7 +42,9 @@ class Hybrid final : public Correlator {
       : c_(b, l_split, fft, threads), sk_(c_.sk_binning(box)) {
     c_.set_sk_binning(sk_);
   }
-  void compute(const ForceFrame& frame, FrameHistogram& h, FrameStructureFactor& sk) override { c_.compute(frame, h, &sk); }
+  void compute(const ForceFrame& frame, FrameHistogram& h, FrameStructureFactor& sk) override {
+    c_.compute(frame, h, &sk);
+  }
   [[nodiscard]] CorrelationMethod method() const noexcept override { return CorrelationMethod::hybrid; }
   [[nodiscard]] std::optional<StructureFactorBinning> structure_factor() const override { return sk_; }
   [[nodiscard]] const FftOptions* grid() const noexcept override { return &c_.fft_options(); }
@@ -57,9 +61,12 @@ std::unique_ptr<Correlator> make_correlator(CorrelationMethod method, const Corr
                                             const FftOptions& fft, double l_split, int threads,
                                             const formats::LeesEdwardsBox& box) {
   switch (method) {
-    case CorrelationMethod::fft: return std::make_unique<Fft>(binning, fft, box);
-    case CorrelationMethod::hybrid: return std::make_unique<Hybrid>(binning, fft, l_split, threads, box);
-    case CorrelationMethod::direct: break;
+    case CorrelationMethod::fft:
+      return std::make_unique<Fft>(binning, fft, box);
+    case CorrelationMethod::hybrid:
+      return std::make_unique<Hybrid>(binning, fft, l_split, threads, box);
+    case CorrelationMethod::direct:
+      break;
   }
   return std::make_unique<Direct>(binning, threads);
 }

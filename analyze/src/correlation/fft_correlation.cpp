@@ -29,10 +29,14 @@ Assignment parse_assignment(const std::string& name) {
 
 const char* assignment_name(Assignment a) noexcept {
   switch (a) {
-    case Assignment::ngp: return "ngp";
-    case Assignment::cic: return "cic";
-    case Assignment::tsc: return "tsc";
-    case Assignment::pcs: return "pcs";
+    case Assignment::ngp:
+      return "ngp";
+    case Assignment::cic:
+      return "cic";
+    case Assignment::tsc:
+      return "tsc";
+    case Assignment::pcs:
+      return "pcs";
   }
   return "?";
 }
@@ -53,7 +57,8 @@ StructureFactorAccumulator::StructureFactorAccumulator(const StructureFactorBinn
 
 void StructureFactorAccumulator::add(const FrameStructureFactor& f) {
   const std::size_t nb = binning_.bins();
-  if (f.sum.size() != nb || f.modes.size() != nb) throw std::invalid_argument("StructureFactorAccumulator: wrong binning");
+  if (f.sum.size() != nb || f.modes.size() != nb)
+    throw std::invalid_argument("StructureFactorAccumulator: wrong binning");
   const auto nk = static_cast<std::size_t>(binning_.n_k), nt = static_cast<std::size_t>(binning_.n_theta);
   std::vector<double> row(2 * nb + nk + 1, 0.0);
   for (std::size_t k = 0; k < nb; ++k) {
@@ -75,7 +80,8 @@ void StructureFactorAccumulator::add(const FrameStructureFactor& f) {
 }
 
 void StructureFactorAccumulator::merge(const StructureFactorAccumulator& later) {
-  if (!(later.binning_ == binning_)) throw std::invalid_argument("StructureFactorAccumulator::merge: different binning");
+  if (!(later.binning_ == binning_))
+    throw std::invalid_argument("StructureFactorAccumulator::merge: different binning");
   blocks_.merge(later.blocks_);
   frames_ += later.frames_;
 }
@@ -120,7 +126,8 @@ StructureFactorResult StructureFactorAccumulator::finish(double block_length) co
   }
   r.S.assign(j.value.begin(), j.value.begin() + static_cast<std::ptrdiff_t>(nk));
   r.S_err.assign(j.error.begin(), j.error.begin() + static_cast<std::ptrdiff_t>(nk));
-  r.S_theta.assign(j.value.begin() + static_cast<std::ptrdiff_t>(nk), j.value.begin() + static_cast<std::ptrdiff_t>(nk + nb));
+  r.S_theta.assign(j.value.begin() + static_cast<std::ptrdiff_t>(nk),
+                   j.value.begin() + static_cast<std::ptrdiff_t>(nk + nb));
   r.modes.assign(j.value.begin() + static_cast<std::ptrdiff_t>(nk + nb), j.value.end());
   return r;
 }
@@ -204,15 +211,15 @@ struct FftCorrelator::Impl {
   double* RF = nullptr;
   double* R1 = nullptr;
   fftw_plan r2c = nullptr, c2r = nullptr;
-  std::vector<double> comp;    // 1/W² per mode (or 1)
-  std::vector<cplx> phase;     // interlacing phase per mode
+  std::vector<double> comp;  // 1/W² per mode (or 1)
+  std::vector<cplx> phase;   // interlacing phase per mode
   // Self stencils: a grain's own-window autocorrelation is symmetric in each lag separately, so
   // only the lags 0..p−1 per axis are kept (p × p, grids 1 and 2 summed), for q = F·F and q = 1;
   // their transform is then a sum of cosines (cosw[k][l] = 1 for l = 0, 2 cos(2πkl/M) else).
   // Cross stencils (interlacing, grid 1 → grid 2): (2p+1)² with offset p, not symmetric.
   int S = 0;
   std::vector<double> sFh, s1h, xF12, x112;
-  std::vector<double> cosw;  // [M][p]
+  std::vector<double> cosw;       // [M][p]
   std::vector<cplx> cross_phase;  // interlacing only: [M][S], e^{−2πi k (l−p)/M}
   // lag map cache
   double cached_D = std::numeric_limits<double>::quiet_NaN();
@@ -425,7 +432,8 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
       for (std::size_t k2 = 0; k2 < h2; ++k2) {
         cplx s(0, 0);
         for (int l2 = 0; l2 < S; ++l2)
-          s += st[static_cast<std::size_t>(l1 * S + l2)] * E[k2 * static_cast<std::size_t>(S) + static_cast<std::size_t>(l2)];
+          s += st[static_cast<std::size_t>(l1 * S + l2)] *
+               E[k2 * static_cast<std::size_t>(S) + static_cast<std::size_t>(l2)];
         Tk[static_cast<std::size_t>(l1) * h2 + k2] = s;
       }
     return Tk;
@@ -464,7 +472,8 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
         const double kk = std::sqrt(kx * kx + ky * ky);
         const int j = static_cast<int>(std::floor(kk / I.skb.dk + 0.5));
         if (j >= I.skb.n_k) continue;
-        const int it = std::min(I.skb.n_theta - 1, static_cast<int>(folded_angle(kx, ky) * I.skb.n_theta / std::numbers::pi));
+        const int it =
+            std::min(I.skb.n_theta - 1, static_cast<int>(folded_angle(kx, ky) * I.skb.n_theta / std::numbers::pi));
         I.mode_bin[k1 * h2 + k2] = j * I.skb.n_theta + it;
       }
     }
@@ -484,7 +493,9 @@ void FftCorrelator::compute(const ForceFrame& f, FrameHistogram& h, FrameStructu
       const cplx* E1 = I.interlace ? E.data() + k1 * static_cast<std::size_t>(S) : nullptr;
       for (std::size_t k2 = 0; k2 < h2; ++k2) {
         const std::size_t m = k1 * h2 + k2;
-        auto at = [&](int fidx) { return cplx(I.spec[static_cast<std::size_t>(fidx)][m][0], I.spec[static_cast<std::size_t>(fidx)][m][1]); };
+        auto at = [&](int fidx) {
+          return cplx(I.spec[static_cast<std::size_t>(fidx)][m][0], I.spec[static_cast<std::size_t>(fidx)][m][1]);
+        };
         cplx X = at(0), Y = at(1), G = at(2);
         double selfF = 0.0, self1 = 0.0;
         for (std::size_t l1 = 0; l1 < P; ++l1) {

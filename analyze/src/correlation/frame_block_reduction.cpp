@@ -52,7 +52,8 @@ void FrameBlockReduction::unpack_and_add(const std::vector<double>& m) {
   while (p < m.size()) {
     if (m.size() - p < header) throw std::runtime_error("FrameBlockReduction: truncated frame message");
     const std::size_t nb = to_size(m[p]), nsk = to_size(m[p + 1]);
-    if (m.size() - p - header < 2 * nb + 2 * nsk) throw std::runtime_error("FrameBlockReduction: truncated frame message");
+    if (m.size() - p - header < 2 * nb + 2 * nsk)
+      throw std::runtime_error("FrameBlockReduction: truncated frame message");
     h_.norm = m[p + 2];
     h_.grains = m[p + 3];
     auto at = m.begin() + static_cast<std::ptrdiff_t>(p + header);

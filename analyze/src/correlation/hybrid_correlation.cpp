@@ -16,7 +16,7 @@ int hybrid_split_bins(const CorrelationBinning& b, double l_split) {
 
 int hybrid_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box, double l_split) {
   const int ns = hybrid_split_bins(b, l_split);
-  if (ns >= b.n_l) return 32;  // all direct: the grid only serves S(k)
+  if (ns >= b.n_l) return 32;       // all direct: the grid only serves S(k)
   const double a = b.bin_area(ns);  // the smallest (ℓ,θ) bin the FFT fills
   const double ls = b.dl * ns;
   int M = 32;
@@ -28,7 +28,8 @@ int hybrid_grid(const CorrelationBinning& b, const formats::LeesEdwardsBox& box,
   return M;
 }
 
-HybridCorrelator::HybridCorrelator(const CorrelationBinning& binning, double l_split, const FftOptions& fft, int threads)
+HybridCorrelator::HybridCorrelator(const CorrelationBinning& binning, double l_split, const FftOptions& fft,
+                                   int threads)
     : binning_(binning), n_split_(hybrid_split_bins(binning, l_split)), fft_(binning, fft) {
   if (n_split_ > 0) {
     CorrelationBinning near = binning;

@@ -52,10 +52,16 @@ inline double atan01(double t) noexcept {
   const bool red = t > 0.66;
   const double x = red ? (t - 1.0) / (t + 1.0) : t;
   const double z = x * x;
-  const double p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z -
-                    1.228866684490136173410e2) * z - 6.485021904942025371773e1;
-  const double q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z +
-                    4.853903996359136964868e2) * z + 1.945506571482613964425e2;
+  const double p =
+      (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z -
+       1.228866684490136173410e2) *
+          z -
+      6.485021904942025371773e1;
+  const double q =
+      ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z +
+       4.853903996359136964868e2) *
+          z +
+      1.945506571482613964425e2;
   const double a = x + x * z * p / q;
   return red ? a + 0.25 * std::numbers::pi : a;
 }
@@ -115,14 +121,22 @@ inline double octant_angle_bin(double dx, double dy, const double* t) noexcept {
 int octant_dispatch(double dx, double dy, const PairBinning& k) noexcept {
   const double* t = k.octant_tan;
   switch (k.nt / 4) {
-    case 1: return static_cast<int>(octant_angle_bin<1>(dx, dy, t));
-    case 2: return static_cast<int>(octant_angle_bin<2>(dx, dy, t));
-    case 3: return static_cast<int>(octant_angle_bin<3>(dx, dy, t));
-    case 4: return static_cast<int>(octant_angle_bin<4>(dx, dy, t));
-    case 5: return static_cast<int>(octant_angle_bin<5>(dx, dy, t));
-    case 6: return static_cast<int>(octant_angle_bin<6>(dx, dy, t));
-    case 7: return static_cast<int>(octant_angle_bin<7>(dx, dy, t));
-    default: return static_cast<int>(octant_angle_bin<8>(dx, dy, t));
+    case 1:
+      return static_cast<int>(octant_angle_bin<1>(dx, dy, t));
+    case 2:
+      return static_cast<int>(octant_angle_bin<2>(dx, dy, t));
+    case 3:
+      return static_cast<int>(octant_angle_bin<3>(dx, dy, t));
+    case 4:
+      return static_cast<int>(octant_angle_bin<4>(dx, dy, t));
+    case 5:
+      return static_cast<int>(octant_angle_bin<5>(dx, dy, t));
+    case 6:
+      return static_cast<int>(octant_angle_bin<6>(dx, dy, t));
+    case 7:
+      return static_cast<int>(octant_angle_bin<7>(dx, dy, t));
+    default:
+      return static_cast<int>(octant_angle_bin<8>(dx, dy, t));
   }
 }
 
@@ -224,7 +238,8 @@ inline void collect(const double* __restrict X, const double* __restrict Y, cons
     const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(Y + j), vyi);
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     const __mmask8 in = _mm512_mask_cmp_pd_mask(tail, r2, vR2, _CMP_LT_OQ);
-    const __m512d w = _mm512_add_pd(_mm512_mul_pd(vfx, _mm512_loadu_pd(FX + j)), _mm512_mul_pd(vfy, _mm512_loadu_pd(FY + j)));
+    const __m512d w =
+        _mm512_add_pd(_mm512_mul_pd(vfx, _mm512_loadu_pd(FX + j)), _mm512_mul_pd(vfy, _mm512_loadu_pd(FY + j)));
     _mm512_storeu_pd(B.dx + m, _mm512_maskz_compress_pd(in, dx));
     _mm512_storeu_pd(B.dy + m, _mm512_maskz_compress_pd(in, dy));
     _mm512_storeu_pd(B.w + m, _mm512_maskz_compress_pd(in, w));
@@ -261,7 +276,8 @@ void bin_batch(PairBatch& B, double inv_dl, double nl1, int nt, const Angle& ang
   std::int32_t* __restrict idx = B.idx;
   for (std::size_t j = 0; j < m8; ++j) {
     const double dx = DX[j], dy = DY[j];
-    idx[j] = static_cast<int>(std::min(std::sqrt(dx * dx + dy * dy) * inv_dl, nl1)) * nt + static_cast<int>(angle(dx, dy));
+    idx[j] =
+        static_cast<int>(std::min(std::sqrt(dx * dx + dy * dy) * inv_dl, nl1)) * nt + static_cast<int>(angle(dx, dy));
   }
 }
 
@@ -324,13 +340,13 @@ constexpr double kColumnsPerLmax = 8.0;
 
 // The sorted grains and their cells, as the pair pass sees them.
 struct Layout {
-  const double *X, *Y, *FX, *FY;          // sorted by cell, padded by kLanes
-  const std::int32_t* cell_start;         // M1·M2 + 1, row-major (row = s2 band, column = s1 band)
-  const std::int32_t *row_of, *col_of;    // per sorted grain
-  int M1 = 1, M2 = 1, n2 = 0;             // columns, rows, rows above searched
-  double Lx = 0, Ly = 0, D = 0, R = 0;    // lattice [[Lx, D], [0, Ly]], ℓ_max
-  double row_h = 0, cols_per_u = 0;       // Ly/M2, M1/Lx
-  const double *row_dlo, *row_dhi;        // per row: the range of D·s2 over it
+  const double *X, *Y, *FX, *FY;        // sorted by cell, padded by kLanes
+  const std::int32_t* cell_start;       // M1·M2 + 1, row-major (row = s2 band, column = s1 band)
+  const std::int32_t *row_of, *col_of;  // per sorted grain
+  int M1 = 1, M2 = 1, n2 = 0;           // columns, rows, rows above searched
+  double Lx = 0, Ly = 0, D = 0, R = 0;  // lattice [[Lx, D], [0, Ly]], ℓ_max
+  double row_h = 0, cols_per_u = 0;     // Ly/M2, M1/Lx
+  const double *row_dlo, *row_dhi;      // per row: the range of D·s2 over it
 };
 
 // Grains [i0, i1) against their half stencil, into hist; returns the distances evaluated.
@@ -407,14 +423,22 @@ PassFn choose_pass(const PairBinning& k) {
   if (k.nt <= 1) return &pair_pass<NoAngle>;
   if (k.octant) {
     switch (k.nt / 4) {
-      case 1: return &pair_pass<OctantAngle<1>>;
-      case 2: return &pair_pass<OctantAngle<2>>;
-      case 3: return &pair_pass<OctantAngle<3>>;
-      case 4: return &pair_pass<OctantAngle<4>>;
-      case 5: return &pair_pass<OctantAngle<5>>;
-      case 6: return &pair_pass<OctantAngle<6>>;
-      case 7: return &pair_pass<OctantAngle<7>>;
-      default: return &pair_pass<OctantAngle<8>>;
+      case 1:
+        return &pair_pass<OctantAngle<1>>;
+      case 2:
+        return &pair_pass<OctantAngle<2>>;
+      case 3:
+        return &pair_pass<OctantAngle<3>>;
+      case 4:
+        return &pair_pass<OctantAngle<4>>;
+      case 5:
+        return &pair_pass<OctantAngle<5>>;
+      case 6:
+        return &pair_pass<OctantAngle<6>>;
+      case 7:
+        return &pair_pass<OctantAngle<7>>;
+      default:
+        return &pair_pass<OctantAngle<8>>;
     }
   }
   if (k.nt <= 8) return &pair_pass<CountedAngle<7>>;
@@ -425,8 +449,7 @@ PassFn choose_pass(const PairBinning& k) {
 
 }  // namespace
 
-DirectCorrelator::DirectCorrelator(const CorrelationBinning& binning, int threads)
-    : binning_(binning), pb_(binning) {
+DirectCorrelator::DirectCorrelator(const CorrelationBinning& binning, int threads) : binning_(binning), pb_(binning) {
   threads_ = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   hist_.resize(static_cast<std::size_t>(threads_));
 }
@@ -454,8 +477,8 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   // At most ~4 cells per grain (memory and cell_start traffic), at least one row and column.
   const double max_cells = std::max(64.0, 4.0 * static_cast<double>(N));
   L.M2 = static_cast<int>(std::clamp(std::floor(L.Ly * kRowsPerLmax / L.R), 1.0, 4096.0));
-  L.M1 = static_cast<int>(std::clamp(std::floor(L.Lx * kColumnsPerLmax / L.R), 1.0,
-                                     std::max(1.0, std::floor(max_cells / L.M2))));
+  L.M1 = static_cast<int>(
+      std::clamp(std::floor(L.Lx * kColumnsPerLmax / L.R), 1.0, std::max(1.0, std::floor(max_cells / L.M2))));
   L.row_h = L.Ly / L.M2;
   L.cols_per_u = L.M1 / L.Lx;
   // Rows above whose lower edge can be within ℓ_max (the pass stops earlier when out of reach).
@@ -532,7 +555,8 @@ void DirectCorrelator::compute(const ForceFrame& f, FrameHistogram& h) {
   // were slower on two threads than on one; a simulated 6171-grain frame at 5σ (1.5·10⁵ pairs)
   // gained up to 1.5× (bench_corr). The count depends on the frame alone, so results stay
   // deterministic for a given --threads.
-  const double expected_pairs = 0.5 * static_cast<double>(N) * static_cast<double>(N) * std::numbers::pi * L.R * L.R / (L.Lx * L.Ly);
+  const double expected_pairs =
+      0.5 * static_cast<double>(N) * static_cast<double>(N) * std::numbers::pi * L.R * L.R / (L.Lx * L.Ly);
   const int T = static_cast<int>(std::clamp(std::floor(expected_pairs / 5e4), 1.0, static_cast<double>(threads_)));
   stats_.threads = T;
   const PassFn pass = choose_pass(pb_);

@@ -9,7 +9,8 @@ namespace grancorr::analyze {
 std::vector<double> binary_collision_forces(const formats::FrameContacts& contacts, const std::vector<double>& mass,
                                             const CollisionParameters& p) {
   if (!(p.time_step > 0.0) || !std::isfinite(p.time_step)) {
-    throw std::invalid_argument("binary-collision force: time_step must be > 0 (got " + std::to_string(p.time_step) + ")");
+    throw std::invalid_argument("binary-collision force: time_step must be > 0 (got " + std::to_string(p.time_step) +
+                                ")");
   }
   if (!(p.restitution >= 0.0 && p.restitution <= 1.0)) {
     throw std::invalid_argument("binary-collision force: restitution_normal must lie in [0, 1] (got " +

@@ -11,7 +11,18 @@ namespace grancorr::analyze {
 namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 // Per-frame row of ForceNetworkStatistics.
-enum Row : std::size_t { r_twok, r_contacting, r_grains, r_clusters, r_sum_s, r_sum_s2, r_sum_rg, r_n_rg, r_largest, r_wraps };
+enum Row : std::size_t {
+  r_twok,
+  r_contacting,
+  r_grains,
+  r_clusters,
+  r_sum_s,
+  r_sum_s2,
+  r_sum_rg,
+  r_n_rg,
+  r_largest,
+  r_wraps
+};
 }  // namespace
 
 FrameNetwork find_clusters(std::span<const std::int32_t> pair, std::size_t grains, std::span<const double> position,
@@ -33,7 +44,9 @@ FrameNetwork find_clusters(std::span<const std::int32_t> pair, std::size_t grain
       throw std::invalid_argument("force network: contact " + std::to_string(c) + " (" + std::to_string(i) + ", " +
                                   std::to_string(j) + ") outside the " + std::to_string(grains) + " grains");
     }
-    if (i == j) throw std::invalid_argument("force network: contact " + std::to_string(c) + " joins grain " + std::to_string(i) + " to itself");
+    if (i == j)
+      throw std::invalid_argument("force network: contact " + std::to_string(c) + " joins grain " + std::to_string(i) +
+                                  " to itself");
     ++net.degree[static_cast<std::size_t>(i)];
     ++net.degree[static_cast<std::size_t>(j)];
   }
@@ -104,8 +117,8 @@ FrameNetwork find_clusters(std::span<const std::int32_t> pair, std::size_t grain
 
 ForceNetworkStatistics::ForceNetworkStatistics(const NetworkOptions& options) : options_(options) {}
 
-void ForceNetworkStatistics::add(std::span<const std::int32_t> pair, std::size_t grains, std::span<const double> position,
-                                 const formats::LeesEdwardsBox& box) {
+void ForceNetworkStatistics::add(std::span<const std::int32_t> pair, std::size_t grains,
+                                 std::span<const double> position, const formats::LeesEdwardsBox& box) {
   add(find_clusters(pair, grains, position, box));
 }
 
@@ -172,11 +185,13 @@ NetworkResult ForceNetworkStatistics::finish() const {
     if (row[r_wraps] > 0) wrapping_frames += 1.0;
   }
   if (!(total[r_contacting] > 0.0)) throw std::invalid_argument("force network: no contacts in the selected frames");
-  const double tau = std::max(support::integrated_autocorrelation_time(twok), support::integrated_autocorrelation_time(s2));
+  const double tau =
+      std::max(support::integrated_autocorrelation_time(twok), support::integrated_autocorrelation_time(s2));
   r.blocks.tau_int = tau;
   r.blocks.target_length = support::min_block_length(tau);
   r.blocks.stored_base_length = series.base_length();
-  const support::BlockGroups groups = support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
+  const support::BlockGroups groups =
+      support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
   r.blocks.n_blocks = groups.size();
   r.blocks.block_length = static_cast<double>(r.frames) / static_cast<double>(std::max<std::size_t>(1, groups.size()));
   const auto jk = support::jackknife(groups, [](std::span<const double> t, std::vector<double>& out) {

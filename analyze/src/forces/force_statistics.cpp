@@ -147,8 +147,9 @@ void ForceStatistics::add(const formats::FrameContacts& contacts, const std::vec
                           const RunForceParameters& run) {
   const std::size_t k = contacts.size();
   if (k > 0 && contacts.velocity_normal_pre.size() != k) {
-    throw std::invalid_argument("force statistics: the contacts carry no pre-solve normal velocities "
-                                "(velocity_normal_pre), needed for the binary-collision forces");
+    throw std::invalid_argument(
+        "force statistics: the contacts carry no pre-solve normal velocities "
+        "(velocity_normal_pre), needed for the binary-collision forces");
   }
   if (options_.friction) {
     if (!(run.friction > 0.0)) {
@@ -159,7 +160,8 @@ void ForceStatistics::add(const formats::FrameContacts& contacts, const std::vec
       throw std::invalid_argument("force statistics: friction statistics need the tangential contact forces");
     }
   }
-  const std::vector<double> fbc = k > 0 ? binary_collision_forces(contacts, mass, run.collision) : std::vector<double>{};
+  const std::vector<double> fbc =
+      k > 0 ? binary_collision_forces(contacts, mass, run.collision) : std::vector<double>{};
   std::uint32_t matches = 0;
   for (std::size_t c = 0; c < k; ++c) {
     const double fn = contacts.force_normal[c];
@@ -186,7 +188,8 @@ void ForceStatistics::merge(const ForceStatistics& later) {
     v.insert(v.end(), lv.begin(), lv.end());
     for (auto e : lends) ends.push_back(base + e);
   };
-  if (later.options_.friction != options_.friction) throw std::invalid_argument("force statistics: merging different options");
+  if (later.options_.friction != options_.friction)
+    throw std::invalid_argument("force statistics: merging different options");
   append(force_, frame_end_, later.force_, later.frame_end_);
   append(force_bc_, frame_end_bc_, later.force_bc_, later.frame_end_bc_);
   append(mobilisation_, frame_end_mob_, later.mobilisation_, later.frame_end_mob_);
@@ -200,8 +203,9 @@ ForceStatisticsResult ForceStatistics::finish() const {
   r.approaching = force_bc_.size();
   if (r.contacts == 0) throw std::invalid_argument("force statistics: no contacts in the selected frames");
   if (r.approaching == 0) {
-    throw std::invalid_argument("force statistics: no approaching contact (velocity_normal_pre < 0) in the selected "
-                                "frames, so no binary-collision forces");
+    throw std::invalid_argument(
+        "force statistics: no approaching contact (velocity_normal_pre < 0) in the selected "
+        "frames, so no binary-collision forces");
   }
   if (options_.friction && mobilisation_.empty()) {
     throw std::invalid_argument("force statistics: friction statistics asked but no contact with F_n > 0");
@@ -267,11 +271,13 @@ ForceStatisticsResult ForceStatistics::finish() const {
   }
 
   // Block length from the correlation time of the per-frame totals.
-  const double tau = std::max(support::integrated_autocorrelation_time(per_frame_sum), support::integrated_autocorrelation_time(per_frame_n));
+  const double tau = std::max(support::integrated_autocorrelation_time(per_frame_sum),
+                              support::integrated_autocorrelation_time(per_frame_n));
   r.blocks.tau_int = tau;
   r.blocks.target_length = support::min_block_length(tau);
   r.blocks.stored_base_length = series.base_length();
-  const support::BlockGroups groups = support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
+  const support::BlockGroups groups =
+      support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
   r.blocks.n_blocks = groups.size();
   r.blocks.block_length = static_cast<double>(r.frames) / static_cast<double>(std::max<std::size_t>(1, groups.size()));
 
@@ -290,7 +296,8 @@ ForceStatisticsResult ForceStatistics::finish() const {
     }
     if (nbc > 0) {
       out[o_mean_bc] = tot[s_sum_bc] / nbc;
-      for (std::size_t b = 0; b < L.nlin; ++b) out[o_lin_bc + b] = tot[L.lin_bc + 1 + b] / (nbc * (lin[b + 1] - lin[b]));
+      for (std::size_t b = 0; b < L.nlin; ++b)
+        out[o_lin_bc + b] = tot[L.lin_bc + 1 + b] / (nbc * (lin[b + 1] - lin[b]));
       for (std::size_t b = 0; b < L.nlog; ++b) out[o_log_bc + b] = tot[L.log_bc + 1 + b] / (nbc * (lg[b + 1] - lg[b]));
     }
     if (nf > 0) {

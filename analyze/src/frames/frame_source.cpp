@@ -13,7 +13,8 @@ std::int64_t parse_int(const std::string& text, const std::string& whole, std::i
   std::int64_t v = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || ptr != text.data() + text.size()) {
-    throw std::invalid_argument("--frames '" + whole + "': '" + text + "' is not an integer (expected START:STOP:STRIDE)");
+    throw std::invalid_argument("--frames '" + whole + "': '" + text +
+                                "' is not an integer (expected START:STOP:STRIDE)");
   }
   return v;
 }

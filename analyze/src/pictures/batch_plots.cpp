@@ -9,7 +9,6 @@
 #include <numeric>
 #include <utility>
 
-
 namespace grancorr::analyze {
 
 namespace {

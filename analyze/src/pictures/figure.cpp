@@ -13,13 +13,14 @@ namespace grancorr::analyze {
 
 namespace {
 // PLplot colour-map-0 slots we set: 0 background, 1 axes/text, 2.. series.
-constexpr int series_colours[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {148, 103, 189},
+constexpr int series_colours[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44},   {148, 103, 189},
                                      {255, 127, 14}, {140, 86, 75}, {227, 119, 194}, {23, 190, 207}};
 constexpr int n_colours = 8;
 
 std::string device_for(const std::string& path) {
   auto ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".png") return "pngcairo";
   if (ext == ".svg") return "svgcairo";
   if (ext == ".pdf") return "pdfcairo";
@@ -89,7 +90,8 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
       ymax = std::max({ymax, p.y[i], p.hi[i]});
     }
   }
-  if (!std::isfinite(xmin) || !std::isfinite(ymin)) throw std::runtime_error(path + ": nothing to plot (no finite data)");
+  if (!std::isfinite(xmin) || !std::isfinite(ymin))
+    throw std::runtime_error(path + ": nothing to plot (no finite data)");
   if (f.polar) {
     const double r = std::max({std::abs(xmin), std::abs(xmax), std::abs(ymin), std::abs(ymax)}) * 1.1;
     xmin = ymin = -r;
@@ -219,10 +221,11 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
     }
     PLFLT lw = 0, lh = 0;
     const auto nl = static_cast<PLINT>(texts.size());
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE,
-             0.02, 0.02, 0.1, 0, 1, 1, 0, 0, nl, opt.data(), 1.0, 1.0, 2.0, 0.0, text_colors.data(),
-             text_ptrs.data(), nullptr, nullptr, nullptr, nullptr, line_colors.data(), line_styles.data(),
-             line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbol_ptrs.data());
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.02, 0.02, 0.1, 0, 1, 1, 0, 0, nl, opt.data(),
+             1.0, 1.0, 2.0, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr, nullptr, nullptr,
+             line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(), symbol_scales.data(),
+             symbol_numbers.data(), symbol_ptrs.data());
   }
   plend();
   std::error_code ec;

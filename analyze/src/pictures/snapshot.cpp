@@ -20,7 +20,8 @@ constexpr double bar_space = 90.0;  // colour bar and its labels on the right
 
 std::string extension_of(const std::string& path) {
   auto ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
@@ -82,7 +83,8 @@ void render_snapshot(const SnapshotInput& in, const SnapshotOptions& options, co
     throw std::runtime_error(path + ": unknown picture format '" + ext + "' (use .png, .svg or .pdf)");
   }
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) {
-    throw std::runtime_error(path + ": cannot create the picture: " + cairo_status_to_string(cairo_surface_status(surface.get())));
+    throw std::runtime_error(
+        path + ": cannot create the picture: " + cairo_status_to_string(cairo_surface_status(surface.get())));
   }
   std::unique_ptr<cairo_t, decltype(&cairo_destroy)> ctx(cairo_create(surface.get()), cairo_destroy);
   cairo_t* cr = ctx.get();

@@ -81,9 +81,12 @@ double BootstrapResult::standard_error(std::size_t s) const {
 
 std::string_view method_name(BootstrapMethod m) noexcept {
   switch (m) {
-    case BootstrapMethod::block: return "block bootstrap";
-    case BootstrapMethod::parametric: return "parametric bootstrap (independent Gaussian bins)";
-    case BootstrapMethod::none: return "none";
+    case BootstrapMethod::block:
+      return "block bootstrap";
+    case BootstrapMethod::parametric:
+      return "parametric bootstrap (independent Gaussian bins)";
+    case BootstrapMethod::none:
+      return "none";
   }
   return "none";
 }
@@ -150,14 +153,14 @@ BootstrapResult bootstrap(std::span<const ResampleInput> inputs, const Statistic
   for (std::size_t r = 0; r < options.replicates; ++r) {
     if (result.method == BootstrapMethod::block) {
       for (auto& i : idx) i = rng.uniform_index(K);
-      for (std::size_t c = 0; c < inputs.size(); ++c) curves[c] = resampled_mean(*inputs[c].blocks, idx, inputs[c].block_weights);
+      for (std::size_t c = 0; c < inputs.size(); ++c)
+        curves[c] = resampled_mean(*inputs[c].blocks, idx, inputs[c].block_weights);
     } else {
       for (std::size_t c = 0; c < inputs.size(); ++c) {
         const auto& m = *inputs[c].mean;
         const auto& se = *inputs[c].se;
         curves[c].resize(m.size());
-        for (std::size_t b = 0; b < m.size(); ++b)
-          curves[c][b] = m[b] + (se[b] > 0 ? rng.gaussian(se[b]) : 0.0);
+        for (std::size_t b = 0; b < m.size(); ++b) curves[c][b] = m[b] + (se[b] > 0 ? rng.gaussian(se[b]) : 0.0);
       }
     }
     auto values = statistic(curves);

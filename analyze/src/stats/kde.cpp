@@ -22,13 +22,16 @@ namespace {
 
 constexpr double kernel_reach = 7.0;  // φ(7) ≈ 9e-12: truncation error far below binning error
 
-double phi(double z) noexcept { return std::exp(-0.5 * z * z) * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2); }
+double phi(double z) noexcept {
+  return std::exp(-0.5 * z * z) * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2);
+}
 
 void check_values(const std::vector<double>& values) {
   if (values.empty()) throw std::invalid_argument("kernel density estimate: no data");
   for (double v : values) {
     if (!(v >= 0.0) || !std::isfinite(v)) {
-      throw std::invalid_argument("kernel density estimate: values must be finite and >= 0 (got " + std::to_string(v) + ")");
+      throw std::invalid_argument("kernel density estimate: values must be finite and >= 0 (got " + std::to_string(v) +
+                                  ")");
     }
   }
 }
@@ -86,7 +89,8 @@ ReflectedKde ReflectedKde::from_counts(std::vector<double> counts, double bandwi
 
 ReflectedKde::ReflectedKde(Binned, std::vector<double> counts, double bandwidth, double grid_step)
     : counts_(std::move(counts)), h_(bandwidth), delta_(grid_step) {
-  if (!(h_ > 0.0) || !(delta_ > 0.0)) throw std::invalid_argument("kernel density estimate: bandwidth and grid step must be > 0");
+  if (!(h_ > 0.0) || !(delta_ > 0.0))
+    throw std::invalid_argument("kernel density estimate: bandwidth and grid step must be > 0");
   if (counts_.size() < 2) throw std::invalid_argument("kernel density estimate: grid needs at least 2 points");
   n_ = 0.0;
   for (double c : counts_) n_ += c;
@@ -100,8 +104,10 @@ double ReflectedKde::operator()(double x) const {
   x = std::abs(x);
   const double inv = 1.0 / (n_ * h_);
   const auto last = static_cast<std::ptrdiff_t>(counts_.size()) - 1;
-  const auto lo = std::max<std::ptrdiff_t>(0, static_cast<std::ptrdiff_t>(std::floor((x - kernel_reach * h_) / delta_)));
-  const auto hi = std::min<std::ptrdiff_t>(last, static_cast<std::ptrdiff_t>(std::ceil((x + kernel_reach * h_) / delta_)));
+  const auto lo =
+      std::max<std::ptrdiff_t>(0, static_cast<std::ptrdiff_t>(std::floor((x - kernel_reach * h_) / delta_)));
+  const auto hi =
+      std::min<std::ptrdiff_t>(last, static_cast<std::ptrdiff_t>(std::ceil((x + kernel_reach * h_) / delta_)));
   double s = 0.0;
   for (std::ptrdiff_t g = lo; g <= hi; ++g) {
     const double xg = static_cast<double>(g) * delta_;
@@ -176,7 +182,8 @@ ModeEstimate estimate_mode(const std::vector<double>& values, const std::vector<
   // Blocks: as given, or contiguous chunks when too few were given; at most 100 groups.
   std::vector<std::size_t> ends = block_ends;
   if (ends.empty()) ends.push_back(n);
-  if (ends.back() != n) throw std::invalid_argument("kernel density estimate: block ends must finish at the sample size");
+  if (ends.back() != n)
+    throw std::invalid_argument("kernel density estimate: block ends must finish at the sample size");
   for (std::size_t b = 1; b < ends.size(); ++b) {
     if (ends[b] < ends[b - 1]) throw std::invalid_argument("kernel density estimate: block ends must be ascending");
   }

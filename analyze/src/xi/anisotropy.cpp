@@ -27,7 +27,8 @@ std::vector<double> weights_of(const std::vector<double>& sigma, std::size_t n) 
 }
 
 // Extended fit y = c0 + Σ_{n=1}^{N} (c_n cos 2nθ + s_n sin 2nθ): coefficients [c0, c1, s1, c2, s2, …].
-LinFit fit_fourier(const std::vector<double>& theta, const std::vector<double>& y, const std::vector<double>& w, int N) {
+LinFit fit_fourier(const std::vector<double>& theta, const std::vector<double>& y, const std::vector<double>& w,
+                   int N) {
   const std::size_t m = 1 + 2 * static_cast<std::size_t>(N);
   std::vector<double> X(theta.size() * m);
   for (std::size_t i = 0; i < theta.size(); ++i) {

@@ -101,13 +101,13 @@ ResolvedRange resolve_range(const Curve& c, const XiOptions& o, std::size_t defa
   } else if (o.lmax_rule == LmaxRule::noise) {
     auto l = noise_rule_last(c, first, o.noise_sigma, o.noise_run);
     if (!l) {
-      r.why = fmt::format("no bin above the noise floor ({:g} standard errors) from x = {:g}", o.noise_sigma,
-                          c.x[first]);
+      r.why =
+          fmt::format("no bin above the noise floor ({:g} standard errors) from x = {:g}", o.noise_sigma, c.x[first]);
       return r;
     }
     last = *l;
-    r.rule += fmt::format(" to the last bin above {:g} se before {} quiet bins (noise rule)", o.noise_sigma,
-                          o.noise_run);
+    r.rule +=
+        fmt::format(" to the last bin above {:g} se before {} quiet bins (noise rule)", o.noise_sigma, o.noise_run);
   } else {
     r.rule += " to the last bin (all)";
   }
@@ -259,8 +259,7 @@ struct CoreOut {
 // original = true on the data (decides applicability, fills details); false on replicates.
 using Core = std::function<CoreOut(const std::vector<double>& y, bool original, const std::vector<double>& start)>;
 
-XiEstimate run_estimator(Estimator e, const Curve& c, const XiOptions& o, const std::string& rule,
-                         const Core& core) {
+XiEstimate run_estimator(Estimator e, const Curve& c, const XiOptions& o, const std::string& rule, const Core& core) {
   XiEstimate est;
   est.estimator = e;
   est.rule = rule;
@@ -331,15 +330,16 @@ void Curve::validate(const std::string& what) const {
   const std::size_t n = x.size();
   if (n == 0) throw std::invalid_argument(what + ": the curve has no bins");
   if (y.size() != n || se.size() != n)
-    throw std::invalid_argument(fmt::format("{}: {} bin centres but {} values and {} standard errors", what, n,
-                                            y.size(), se.size()));
+    throw std::invalid_argument(
+        fmt::format("{}: {} bin centres but {} values and {} standard errors", what, n, y.size(), se.size()));
   if (!edges.empty() && edges.size() != n + 1)
     throw std::invalid_argument(fmt::format("{}: {} bins need {} edges, got {}", what, n, n + 1, edges.size()));
   if (edges.empty() && n < 2) throw std::invalid_argument(what + ": a single bin needs explicit edges");
   for (std::size_t b = 0; b < n; ++b) {
     if (!std::isfinite(x[b]) || !std::isfinite(y[b]))
       throw std::invalid_argument(fmt::format("{}: bin {} has a non-finite centre or value", what, b));
-    if (b && !(x[b] > x[b - 1])) throw std::invalid_argument(fmt::format("{}: bin centres not increasing at bin {}", what, b));
+    if (b && !(x[b] > x[b - 1]))
+      throw std::invalid_argument(fmt::format("{}: bin centres not increasing at bin {}", what, b));
     if (!(se[b] >= 0) && !std::isnan(se[b]))
       throw std::invalid_argument(fmt::format("{}: bin {} has a negative standard error", what, b));
   }
@@ -349,12 +349,12 @@ void Curve::validate(const std::string& what) const {
         throw std::invalid_argument(fmt::format("{}: bin {} centre {:g} not inside its edges [{:g}, {:g}]", what, b,
                                                 x[b], edges[b], edges[b + 1]));
   if (!block_weights.empty() && block_weights.size() != blocks.size())
-    throw std::invalid_argument(fmt::format("{}: {} block weights for {} blocks", what, block_weights.size(),
-                                            blocks.size()));
+    throw std::invalid_argument(
+        fmt::format("{}: {} block weights for {} blocks", what, block_weights.size(), blocks.size()));
   for (std::size_t k = 0; k < blocks.size(); ++k)
     if (blocks[k].size() != n)
-      throw std::invalid_argument(fmt::format("{}: block sample {} has {} bins, the curve {}", what, k,
-                                              blocks[k].size(), n));
+      throw std::invalid_argument(
+          fmt::format("{}: block sample {} has {} bins, the curve {}", what, k, blocks[k].size(), n));
 }
 
 std::vector<double> Curve::bin_edges() const {
@@ -376,11 +376,16 @@ double XiEstimate::detail(std::string_view name) const {
 
 std::string_view estimator_name(Estimator e) noexcept {
   switch (e) {
-    case Estimator::integral_ratio: return "integral_ratio";
-    case Estimator::envelope: return "envelope";
-    case Estimator::damped_oscillation: return "damped_oscillation";
-    case Estimator::ornstein_zernike: return "ornstein_zernike";
-    case Estimator::second_moment: return "second_moment";
+    case Estimator::integral_ratio:
+      return "integral_ratio";
+    case Estimator::envelope:
+      return "envelope";
+    case Estimator::damped_oscillation:
+      return "damped_oscillation";
+    case Estimator::ornstein_zernike:
+      return "ornstein_zernike";
+    case Estimator::second_moment:
+      return "second_moment";
   }
   return "?";
 }
@@ -393,10 +398,10 @@ Estimator parse_estimator(std::string_view s) {
   if (s == "osc") return Estimator::damped_oscillation;
   if (s == "oz") return Estimator::ornstein_zernike;
   if (s == "m2") return Estimator::second_moment;
-  throw std::invalid_argument(fmt::format(
-      "unknown estimator '{}' (integral_ratio|ratio, envelope|env, damped_oscillation|osc, "
-      "ornstein_zernike|oz, second_moment|m2, or all)",
-      s));
+  throw std::invalid_argument(
+      fmt::format("unknown estimator '{}' (integral_ratio|ratio, envelope|env, damped_oscillation|osc, "
+                  "ornstein_zernike|oz, second_moment|m2, or all)",
+                  s));
 }
 
 std::vector<Estimator> parse_estimator_list(std::string_view list) {
@@ -459,8 +464,7 @@ XiEstimate moment_estimator(Estimator which, const Curve& c, const XiOptions& o)
     out.points = br.size();
     const Moments m = moments(c.x, edges, y, c.se, br);
     if (original && std::abs(m.m0) < 2 * m.m0_se) {
-      out.why = fmt::format("∫C dℓ = {:.3g} ± {:.2g} is consistent with zero: the ratio is undefined", m.m0,
-                            m.m0_se);
+      out.why = fmt::format("∫C dℓ = {:.3g} ± {:.2g} is consistent with zero: the ratio is undefined", m.m0, m.m0_se);
       return out;
     }
     out.xi = value_of(m);
@@ -496,7 +500,8 @@ XiEstimate moment_estimator(Estimator which, const Curve& c, const XiOptions& o)
       }
       if (tail_significant && !(std::abs(change) <= o.max_cutoff_change)) {  // also when ξ(3ℓ_max/4) is undefined
         out.why = fmt::format(
-            "{} changes by {:.3g} % between the cutoffs {:.4g} and {:.4g} (limit {:.3g} %): not converged in the cutoff, "
+            "{} changes by {:.3g} % between the cutoffs {:.4g} and {:.4g} (limit {:.3g} %): not converged in the "
+            "cutoff, "
             "the correlations reach beyond what this box measures",
             ratio ? "∫ℓC/∫C" : "sqrt(∫ℓ²C/(2∫C))", 100 * change, 0.75 * L, L, 100 * o.max_cutoff_change);
         out.xi.reset();
@@ -550,12 +555,13 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
   const double k = o.noise_sigma;
   const std::size_t peak = peak_bin(c, k);
   ResolvedRange rr = resolve_range(c, o, peak, "from the largest significant |C|");
-  const std::string rule =
-      fmt::format("weighted line fit of log|C| (σ = se/|model|, refitted 3×) through the extrema of |C| (each refined by a parabola over its half-maximum bins) above "
-                  "{:g} se, one per lobe between sign changes (≥ 3 lobes), or through every bin from the "
-                  "peak to the first bin below {:g} se (no sign change); bins ",
-                  k, k) +
-      rr.rule;
+  const std::string rule = fmt::format(
+                               "weighted line fit of log|C| (σ = se/|model|, refitted 3×) through the extrema of |C| "
+                               "(each refined by a parabola over its half-maximum bins) above "
+                               "{:g} se, one per lobe between sign changes (≥ 3 lobes), or through every bin from the "
+                               "peak to the first bin below {:g} se (no sign change); bins ",
+                               k, k) +
+                           rr.rule;
   if (!rr.bins) {
     XiEstimate e;
     e.estimator = Estimator::envelope;
@@ -705,8 +711,8 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
     }
     out.points = px.size();
     if (px.size() < 3 || px.size() < std::min<std::size_t>(o.min_points, 3)) {
-      out.why = fmt::format("only {} envelope point(s) above the noise floor ({:g} se; {} mode); need 3", px.size(),
-                            k, mode);
+      out.why =
+          fmt::format("only {} envelope point(s) above the noise floor ({:g} se; {} mode); need 3", px.size(), k, mode);
       return out;
     }
     std::vector<double> ly(px.size()), w(px.size());
@@ -846,8 +852,8 @@ XiEstimate xi_damped_oscillation(const Curve& c, const XiOptions& o) {
       crossings.push_back(xs[i0] + (xs[i1] - xs[i0]) * a / (a - bb));
     }
     if (original && crossings.empty()) {
-      out.why = fmt::format("C has no sign change above the noise floor ({:g} se) in the range: no oscillation to fit",
-                            k);
+      out.why =
+          fmt::format("C has no sign change above the noise floor ({:g} se) in the range: no oscillation to fit", k);
       return out;
     }
     if (xs.size() < std::max<std::size_t>(o.min_points, 5)) {
@@ -1037,8 +1043,8 @@ XiEstimate xi_ornstein_zernike(const Curve& s, const XiOptions& o) {
     }
     const double xi = std::abs(fit.p[1]);
     if (original && !(fit.p[0] > 0)) {
-      out.why = fmt::format("S0 = {:.3g} ≤ 0: S(k) does not peak at k → 0 (anticorrelated forces), no OZ form",
-                            fit.p[0]);
+      out.why =
+          fmt::format("S0 = {:.3g} ≤ 0: S(k) does not peak at k → 0 (anticorrelated forces), no OZ form", fit.p[0]);
       return out;
     }
     if (!(xi > 0)) {
@@ -1067,11 +1073,16 @@ XiEstimate xi_ornstein_zernike(const Curve& s, const XiOptions& o) {
 
 XiEstimate estimate_xi(Estimator e, const Curve& c, const XiOptions& o) {
   switch (e) {
-    case Estimator::integral_ratio: return xi_integral_ratio(c, o);
-    case Estimator::envelope: return xi_envelope(c, o);
-    case Estimator::damped_oscillation: return xi_damped_oscillation(c, o);
-    case Estimator::ornstein_zernike: return xi_ornstein_zernike(c, o);
-    case Estimator::second_moment: return xi_second_moment(c, o);
+    case Estimator::integral_ratio:
+      return xi_integral_ratio(c, o);
+    case Estimator::envelope:
+      return xi_envelope(c, o);
+    case Estimator::damped_oscillation:
+      return xi_damped_oscillation(c, o);
+    case Estimator::ornstein_zernike:
+      return xi_ornstein_zernike(c, o);
+    case Estimator::second_moment:
+      return xi_second_moment(c, o);
   }
   throw std::logic_error("estimate_xi: unknown estimator");
 }

@@ -27,16 +27,24 @@ struct FitAttr {
   const char* name;
   double AnisoFit::*member;
 };
-constexpr FitAttr fit_attrs[] = {
-    {"mean_xi", &AnisoFit::mean_xi},       {"mean_xi_se", &AnisoFit::mean_xi_se},
-    {"a0", &AnisoFit::a0},                 {"a0_se", &AnisoFit::a0_se},
-    {"a0_fit_se", &AnisoFit::a0_fit_se},   {"theta0", &AnisoFit::theta0},
-    {"theta0_se", &AnisoFit::theta0_se},   {"theta0_fit_se", &AnisoFit::theta0_fit_se},
-    {"chi2", &AnisoFit::chi2},             {"dof", &AnisoFit::dof},
-    {"p_value", &AnisoFit::p_value},       {"extended_chi2", &AnisoFit::extended_chi2},
-    {"extended_dof", &AnisoFit::extended_dof}, {"extended_p_value", &AnisoFit::extended_p_value},
-    {"theta_max", &AnisoFit::theta_max},   {"theta_max_se", &AnisoFit::theta_max_se},
-    {"theta_max_bin", &AnisoFit::theta_max_bin}, {"compression_offset", &AnisoFit::compression_offset}};
+constexpr FitAttr fit_attrs[] = {{"mean_xi", &AnisoFit::mean_xi},
+                                 {"mean_xi_se", &AnisoFit::mean_xi_se},
+                                 {"a0", &AnisoFit::a0},
+                                 {"a0_se", &AnisoFit::a0_se},
+                                 {"a0_fit_se", &AnisoFit::a0_fit_se},
+                                 {"theta0", &AnisoFit::theta0},
+                                 {"theta0_se", &AnisoFit::theta0_se},
+                                 {"theta0_fit_se", &AnisoFit::theta0_fit_se},
+                                 {"chi2", &AnisoFit::chi2},
+                                 {"dof", &AnisoFit::dof},
+                                 {"p_value", &AnisoFit::p_value},
+                                 {"extended_chi2", &AnisoFit::extended_chi2},
+                                 {"extended_dof", &AnisoFit::extended_dof},
+                                 {"extended_p_value", &AnisoFit::extended_p_value},
+                                 {"theta_max", &AnisoFit::theta_max},
+                                 {"theta_max_se", &AnisoFit::theta_max_se},
+                                 {"theta_max_bin", &AnisoFit::theta_max_bin},
+                                 {"compression_offset", &AnisoFit::compression_offset}};
 struct HarmonicColumn {
   const char* path;
   double AnisoHarmonic::*member;
@@ -54,7 +62,8 @@ void write(ResultsWriter& w, const Provenance& provenance, const AnisoResults& r
   const std::uint64_t nt = r.theta.size();
   const std::uint64_t m = r.xi.size();
   if (m > nt) throw FormatError(w.path(), L::xi, "more values than angle bins");
-  if (r.xi_not_applicable.size() != m) throw FormatError(w.path(), L::xi_not_applicable, "one entry per value of xi expected");
+  if (r.xi_not_applicable.size() != m)
+    throw FormatError(w.path(), L::xi_not_applicable, "one entry per value of xi expected");
   w.write(L::theta, r.theta, {nt});
   w.write(L::xi, r.xi, {m});
   w.write(L::xi_se, r.xi_se, {m});
@@ -86,7 +95,9 @@ AnisoResults read_aniso(const ResultsReader& reader) {
   const std::uint64_t nt = r.theta.size();
   r.xi = in.doubles(L::xi);
   const std::uint64_t m = r.xi.size();
-  if (m > nt) in.fail(L::xi, "expected at most " + std::to_string(nt) + " values (one per angle bin), found " + std::to_string(m));
+  if (m > nt)
+    in.fail(L::xi,
+            "expected at most " + std::to_string(nt) + " values (one per angle bin), found " + std::to_string(m));
   r.xi_se = in.doubles(L::xi_se, {m});
   r.xi_not_applicable = in.strings(L::xi_not_applicable, m);
   for (const auto& t : text_sets) r.*t.member = in.string(t.path);

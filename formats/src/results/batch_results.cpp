@@ -19,13 +19,41 @@ const std::vector<std::string>& batch_string_columns() {
 }
 
 const std::vector<std::string>& batch_float_columns() {
-  static const std::vector<std::string> c = {
-      "nu", "e", "e_t", "mu", "N", "delta", "dt", "frames", "strain",
-      "xi_integral_ratio", "xi_integral_ratio_err", "xi_envelope", "xi_envelope_err",
-      "xi_damped_oscillation", "xi_damped_oscillation_err", "xi_ornstein_zernike", "xi_ornstein_zernike_err",
-      "xi_second_moment", "xi_second_moment_err", "xi_el", "xi_ratio", "xi_ratio_err",
-      "a0", "a0_err", "theta0", "theta0_err", "f_max", "f_max_err", "ks", "z", "cluster_mean",
-      "temperature", "pressure", "tau_over_p", "sigma"};
+  static const std::vector<std::string> c = {"nu",
+                                             "e",
+                                             "e_t",
+                                             "mu",
+                                             "N",
+                                             "delta",
+                                             "dt",
+                                             "frames",
+                                             "strain",
+                                             "xi_integral_ratio",
+                                             "xi_integral_ratio_err",
+                                             "xi_envelope",
+                                             "xi_envelope_err",
+                                             "xi_damped_oscillation",
+                                             "xi_damped_oscillation_err",
+                                             "xi_ornstein_zernike",
+                                             "xi_ornstein_zernike_err",
+                                             "xi_second_moment",
+                                             "xi_second_moment_err",
+                                             "xi_el",
+                                             "xi_ratio",
+                                             "xi_ratio_err",
+                                             "a0",
+                                             "a0_err",
+                                             "theta0",
+                                             "theta0_err",
+                                             "f_max",
+                                             "f_max_err",
+                                             "ks",
+                                             "z",
+                                             "cluster_mean",
+                                             "temperature",
+                                             "pressure",
+                                             "tau_over_p",
+                                             "sigma"};
   return c;
 }
 
@@ -35,8 +63,10 @@ struct StringColumn {
   const char* name;
   std::string BatchRun::*member;
 };
-constexpr StringColumn string_columns[] = {
-    {"path", &BatchRun::path}, {"status", &BatchRun::status}, {"error", &BatchRun::error}, {"regime", &BatchRun::regime}};
+constexpr StringColumn string_columns[] = {{"path", &BatchRun::path},
+                                           {"status", &BatchRun::status},
+                                           {"error", &BatchRun::error},
+                                           {"regime", &BatchRun::regime}};
 
 template <class T>
 struct Column {
@@ -47,11 +77,13 @@ constexpr Column<BatchTransition> transition_columns[] = {{L::e, &BatchTransitio
                                                           {L::mu, &BatchTransition::mu},
                                                           {L::nu_bc_value, &BatchTransition::nu_bc},
                                                           {L::nu_bc_err, &BatchTransition::nu_bc_err}};
-constexpr Column<BatchDivergence> divergence_columns[] = {
-    {L::e, &BatchDivergence::e},           {L::mu, &BatchDivergence::mu},
-    {L::nu_c_value, &BatchDivergence::nu_c}, {L::nu_c_err, &BatchDivergence::nu_c_err},
-    {L::alpha, &BatchDivergence::alpha},   {L::alpha_err, &BatchDivergence::alpha_err},
-    {L::chi2_dof, &BatchDivergence::chi2_dof}};
+constexpr Column<BatchDivergence> divergence_columns[] = {{L::e, &BatchDivergence::e},
+                                                          {L::mu, &BatchDivergence::mu},
+                                                          {L::nu_c_value, &BatchDivergence::nu_c},
+                                                          {L::nu_c_err, &BatchDivergence::nu_c_err},
+                                                          {L::alpha, &BatchDivergence::alpha},
+                                                          {L::alpha_err, &BatchDivergence::alpha_err},
+                                                          {L::chi2_dof, &BatchDivergence::chi2_dof}};
 
 template <class T, std::size_t N>
 void write_columns(ResultsWriter& w, const std::string& at, const std::vector<T>& items, const Column<T> (&cols)[N]) {

@@ -16,22 +16,22 @@ struct DoubleAttr {
   const char* name;
   double CorrResults::*member;
 };
-constexpr DoubleAttr double_attrs[] = {
-    {"l_max", &CorrResults::l_max},         {"dl", &CorrResults::dl},
-    {"box_limit", &CorrResults::box_limit}, {"mean_grains", &CorrResults::mean_grains},
-    {"mean_norm", &CorrResults::mean_norm}, {"mean_FF", &CorrResults::mean_FF},
-    {"tau_int", &CorrResults::tau_int},     {"block_length", &CorrResults::block_length},
-    {"block_target_length", &CorrResults::block_target_length}};
+constexpr DoubleAttr double_attrs[] = {{"l_max", &CorrResults::l_max},
+                                       {"dl", &CorrResults::dl},
+                                       {"box_limit", &CorrResults::box_limit},
+                                       {"mean_grains", &CorrResults::mean_grains},
+                                       {"mean_norm", &CorrResults::mean_norm},
+                                       {"mean_FF", &CorrResults::mean_FF},
+                                       {"tau_int", &CorrResults::tau_int},
+                                       {"block_length", &CorrResults::block_length},
+                                       {"block_target_length", &CorrResults::block_target_length}};
 struct IntAttr {
   const char* name;
   std::int64_t CorrResults::*member;
 };
-constexpr IntAttr int_attrs[] = {{"n_l", &CorrResults::n_l},
-                                 {"n_theta", &CorrResults::n_theta},
-                                 {"frames", &CorrResults::frames},
-                                 {"skipped_frames", &CorrResults::skipped_frames},
-                                 {"runs", &CorrResults::runs},
-                                 {"n_blocks", &CorrResults::n_blocks}};
+constexpr IntAttr int_attrs[] = {{"n_l", &CorrResults::n_l},       {"n_theta", &CorrResults::n_theta},
+                                 {"frames", &CorrResults::frames}, {"skipped_frames", &CorrResults::skipped_frames},
+                                 {"runs", &CorrResults::runs},     {"n_blocks", &CorrResults::n_blocks}};
 struct TextAttr {
   const char* name;
   std::string CorrResults::*member;
@@ -81,11 +81,16 @@ std::uint64_t u(std::int64_t v) { return v < 0 ? 0 : static_cast<std::uint64_t>(
 
 std::string dataset_path(CorrQuantity q) {
   switch (q) {
-    case CorrQuantity::C: return L::C;
-    case CorrQuantity::C_pair: return L::C_pair;
-    case CorrQuantity::C_theta: return L::C_theta;
-    case CorrQuantity::C_pair_theta: return L::C_pair_theta;
-    case CorrQuantity::S: return L::sk_S;
+    case CorrQuantity::C:
+      return L::C;
+    case CorrQuantity::C_pair:
+      return L::C_pair;
+    case CorrQuantity::C_theta:
+      return L::C_theta;
+    case CorrQuantity::C_pair_theta:
+      return L::C_pair_theta;
+    case CorrQuantity::S:
+      return L::sk_S;
   }
   return L::C;
 }
@@ -199,7 +204,8 @@ CorrResults read_corr(const ResultsReader& reader) {
     // S_theta [n_k][n]: its angle bins are S's own.
     const Shape st = in.shape(L::sk_S_theta);
     if (st.size() != 2 || st[0] != nk)
-      in.fail(L::sk_S_theta, "expected shape [" + std::to_string(nk) + ", n_theta], found " + results_io::shape_text(st));
+      in.fail(L::sk_S_theta,
+              "expected shape [" + std::to_string(nk) + ", n_theta], found " + results_io::shape_text(st));
     s.n_theta = static_cast<std::int64_t>(st[1]);
     s.S_theta = in.doubles(L::sk_S_theta, st);
     if (r.blocks && in.exists(L::blocks_S)) s.block_S = in.doubles(L::blocks_S, {r.blocks->frames.size(), nk});

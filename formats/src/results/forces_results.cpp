@@ -20,16 +20,14 @@ struct Attr {
   V T::*member;
 };
 
-constexpr Attr<ForcesResults, std::int64_t> top_ints[] = {
-    {"frames", &ForcesResults::frames}, {"contacts", &ForcesResults::contacts},
-    {"approaching", &ForcesResults::approaching}, {"blocks", &ForcesResults::blocks}};
+constexpr Attr<ForcesResults, std::int64_t> top_ints[] = {{"frames", &ForcesResults::frames},
+                                                          {"contacts", &ForcesResults::contacts},
+                                                          {"approaching", &ForcesResults::approaching},
+                                                          {"blocks", &ForcesResults::blocks}};
 constexpr Attr<ForcesResults, double> top_doubles[] = {
-    {"mean_force", &ForcesResults::mean_force},
-    {"mean_force_error", &ForcesResults::mean_force_error},
-    {"mean_force_bc", &ForcesResults::mean_force_bc},
-    {"mean_force_bc_error", &ForcesResults::mean_force_bc_error},
-    {"second_moment_f", &ForcesResults::second_moment_f},
-    {"block_tau_int", &ForcesResults::block_tau_int},
+    {"mean_force", &ForcesResults::mean_force},           {"mean_force_error", &ForcesResults::mean_force_error},
+    {"mean_force_bc", &ForcesResults::mean_force_bc},     {"mean_force_bc_error", &ForcesResults::mean_force_bc_error},
+    {"second_moment_f", &ForcesResults::second_moment_f}, {"block_tau_int", &ForcesResults::block_tau_int},
     {"block_length", &ForcesResults::block_length}};
 struct HistogramAt {
   const char* path;
@@ -41,17 +39,22 @@ constexpr HistogramAt histograms[] = {{L::pdf_linear, &ForcesResults::pdf_linear
                                       {L::pdf_bc_log, &ForcesResults::pdf_bc_log}};
 constexpr Attr<ForceHistogram, double> histogram_doubles[] = {{"fraction_below", &ForceHistogram::fraction_below},
                                                               {"fraction_above", &ForceHistogram::fraction_above}};
-constexpr Attr<ForceMode, double> mode_doubles[] = {
-    {"f_max", &ForceMode::f_max},         {"ci_low", &ForceMode::ci_low},
-    {"ci_high", &ForceMode::ci_high},     {"confidence", &ForceMode::confidence},
-    {"bootstrap_sd", &ForceMode::bootstrap_sd}, {"p_zero", &ForceMode::p_zero},
-    {"bandwidth", &ForceMode::bandwidth}, {"grid_step", &ForceMode::grid_step},
-    {"density_at_max", &ForceMode::density_at_max}, {"density_at_zero", &ForceMode::density_at_zero}};
+constexpr Attr<ForceMode, double> mode_doubles[] = {{"f_max", &ForceMode::f_max},
+                                                    {"ci_low", &ForceMode::ci_low},
+                                                    {"ci_high", &ForceMode::ci_high},
+                                                    {"confidence", &ForceMode::confidence},
+                                                    {"bootstrap_sd", &ForceMode::bootstrap_sd},
+                                                    {"p_zero", &ForceMode::p_zero},
+                                                    {"bandwidth", &ForceMode::bandwidth},
+                                                    {"grid_step", &ForceMode::grid_step},
+                                                    {"density_at_max", &ForceMode::density_at_max},
+                                                    {"density_at_zero", &ForceMode::density_at_zero}};
 constexpr Attr<ForceMode, std::int64_t> mode_ints[] = {{"replicates", &ForceMode::replicates},
                                                        {"blocks", &ForceMode::blocks}};
 constexpr Attr<ForceMode, bool> mode_flags[] = {{"at_zero", &ForceMode::at_zero},
                                                 {"blocks_were_chunks", &ForceMode::blocks_were_chunks}};
-constexpr Attr<ForceMode, std::string> mode_texts[] = {{"verdict", &ForceMode::verdict}, {"method", &ForceMode::method}};
+constexpr Attr<ForceMode, std::string> mode_texts[] = {{"verdict", &ForceMode::verdict},
+                                                       {"method", &ForceMode::method}};
 constexpr Attr<ForceComparison, double> comparison_doubles[] = {
     {"ks", &ForceComparison::ks},
     {"hellinger", &ForceComparison::hellinger},
@@ -62,7 +65,8 @@ constexpr Attr<ForceComparison, double> comparison_doubles[] = {
     {"match_tolerance", &ForceComparison::match_tolerance},
     {"approaching_fraction", &ForceComparison::approaching_fraction}};
 constexpr Attr<ForceCoordination, double> coordination_doubles[] = {
-    {"z", &ForceCoordination::z}, {"z_error", &ForceCoordination::z_error},
+    {"z", &ForceCoordination::z},
+    {"z_error", &ForceCoordination::z_error},
     {"contacting_fraction", &ForceCoordination::contacting_fraction}};
 constexpr Attr<ForceClusters, double> cluster_doubles[] = {
     {"per_frame", &ForceClusters::per_frame},

@@ -64,8 +64,9 @@ double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const
       const auto a = static_cast<std::size_t>(nl.pairs.i[s]), b = static_cast<std::size_t>(nl.pairs.j[s]);
       const double dx = pg.dx[s], dy = pg.dy[s], dist = pg.dist[s], gap = pg.gap[s];
       const double nx = dx / dist, ny = dy / dist;
-      // Relative lab velocity of j's image w.r.t. i: Δc + γ̇ d_y x̂ (docs/references.md#simple-shear-sllod-and-lees-edwards: the image
-      // across the boundary gains −kγ̇Ly x̂, and y_j − kLy − y_i = d_y).
+      // Relative lab velocity of j's image w.r.t. i: Δc + γ̇ d_y x̂
+      // (docs/references.md#simple-shear-sllod-and-lees-edwards: the image across the boundary gains −kγ̇Ly x̂, and y_j −
+      // kLy − y_i = d_y).
       const double ux = g.cx[b] - g.cx[a] + law.shear_rate * dy, uy = g.cy[b] - g.cy[a];
       const double un = ux * nx + uy * ny;
       const double tn = normal_target(normal_targets(gap, un, e, dt));
@@ -100,8 +101,10 @@ double build_contacts(const Grains& g, const formats::LeesEdwardsBox& box, const
       }
     }
   };
-  if (fric) fill(std::true_type{});
-  else fill(std::false_type{});
+  if (fric)
+    fill(std::true_type{});
+  else
+    fill(std::false_type{});
   return std::max(0.0, -min_gap);  // +0 when nothing overlaps, as the one-pass max from +0 gave
 }
 

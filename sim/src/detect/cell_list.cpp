@@ -57,8 +57,7 @@ void sort_into(const std::vector<std::vector<Candidate>>& parts, std::int32_t n,
 
 }  // namespace
 
-void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairList& out, int threads,
-                double scale) {
+void find_pairs(const Grains& g, const LeesEdwardsBox& box, double extra, PairList& out, int threads, double scale) {
   const auto n = static_cast<std::int32_t>(g.size());
   const double r_max = n > 0 ? *std::max_element(g.radius.begin(), g.radius.end()) : 0.0;
   const double w_min = 2.0 * scale * r_max + extra;
@@ -163,8 +162,7 @@ void NeighbourList::rebuild(Grains& g, const formats::LeesEdwardsBox& box, int t
   // Both lists are sorted by (i, j): a merge carries the warm start of persisting pairs.
   std::size_t o = 0;
   for (std::size_t k = 0; k < fresh.size(); ++k) {
-    while (o < pairs.size() && (pairs.i[o] < fresh.i[k] || (pairs.i[o] == fresh.i[k] && pairs.j[o] < fresh.j[k])))
-      ++o;
+    while (o < pairs.size() && (pairs.i[o] < fresh.i[k] || (pairs.i[o] == fresh.i[k] && pairs.j[o] < fresh.j[k]))) ++o;
     if (o < pairs.size() && pairs.i[o] == fresh.i[k] && pairs.j[o] == fresh.j[k]) {
       wn[k] = warm_n[o];
       wt[k] = warm_t[o];

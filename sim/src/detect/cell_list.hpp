@@ -38,17 +38,17 @@ struct PairList {
 
 // All pairs whose minimum-image distance is < r_i + r_j + extra (radii optionally scaled by
 // `scale`, used by the packing protocol). `threads` splits the cell rows; the result is sorted.
-void find_pairs(const Grains& g, const formats::LeesEdwardsBox& box, double extra, PairList& out,
-                int threads = 1, double scale = 1.0);
+void find_pairs(const Grains& g, const formats::LeesEdwardsBox& box, double extra, PairList& out, int threads = 1,
+                double scale = 1.0);
 
 // Verlet list: pairs within r_i + r_j + skin, with the last step's impulses of each pair (the warm
 // start), and the bookkeeping that says when it must be rebuilt.
 struct NeighbourList {
   PairList pairs;
   std::vector<double> warm_n, warm_t;  // impulses of the last step, per pair (0 if not in contact)
-  double skin = 0.0;        // skin of the next build
-  double built_skin = 0.0;  // skin the current list was built with
-  double strain_since_build = 0.0;  // γ̇ t accumulated since the build
+  double skin = 0.0;                   // skin of the next build
+  double built_skin = 0.0;             // skin the current list was built with
+  double strain_since_build = 0.0;     // γ̇ t accumulated since the build
   std::int64_t builds = 0;
 
   // True when some pair that was not listed might now be within r_i + r_j + alert: the relative

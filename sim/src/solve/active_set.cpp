@@ -9,8 +9,7 @@
 
 namespace grancorr::sim {
 
-ActiveSet::ActiveSet(const Grains& g, Contacts& c, ActiveSetWork& w)
-    : c_(c), w_(w), G_(g.size()), n_(c.size()) {
+ActiveSet::ActiveSet(const Grains& g, Contacts& c, ActiveSetWork& w) : c_(c), w_(w), G_(g.size()), n_(c.size()) {
   w_.id_of_row.resize(n_);
   std::iota(w_.id_of_row.begin(), w_.id_of_row.end(), 0);
   w_.row_of_id = w_.id_of_row;
@@ -54,8 +53,10 @@ void ActiveSet::install(const std::vector<std::int32_t>& start) {
   w_.comp_stay.assign(m, -1);
   next_key_ = static_cast<std::int32_t>(m);
   w_.stamp_base = base_ + 1;
-  if (2 * w_.layout.size() >= n_) regroup_all();
-  else place(base_);
+  if (2 * w_.layout.size() >= n_)
+    regroup_all();
+  else
+    place(base_);
   GRANCORR_ASSERT(valid(), "the active set's layout after the first round's install");
 }
 
@@ -120,7 +121,8 @@ void ActiveSet::find_components(std::int32_t stamp) {
   auto& order = w_.comp_order;
   order.resize(m);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return w_.comp_key[u(a)] < w_.comp_key[u(b)]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::int32_t a, std::int32_t b) { return w_.comp_key[u(a)] < w_.comp_key[u(b)]; });
   w_.comp_offset.resize(m);
   std::int32_t offset = 0;
   for (const std::int32_t k : order) {
@@ -181,8 +183,7 @@ void ActiveSet::place(std::int32_t stamp) {
     const std::int32_t now =
         bottom_ >= 0 && !bottom_touched ? w_.range[u(bottom_)].last - w_.range[u(bottom_)].first : 0;
     for (std::size_t k = 0; k < m; ++k)
-      if (w_.comp_stay[k] < 0 && w_.comp_size[k] > now &&
-          (bottom_k < 0 || w_.comp_size[k] > w_.comp_size[u(bottom_k)]))
+      if (w_.comp_stay[k] < 0 && w_.comp_size[k] > now && (bottom_k < 0 || w_.comp_size[k] > w_.comp_size[u(bottom_k)]))
         bottom_k = static_cast<std::int32_t>(k);
   }
   std::int32_t at_top = 0, bottom_end = f_;  // rows taken from h down; the bottom cluster's new end
@@ -340,8 +341,10 @@ void ActiveSet::regroup_all() {
     if (largest_new || q != largest) emit_old(q, false);
   for (const std::int32_t kk : w_.comp_order)
     if (!largest_new || kk != largest) emit_new(u(kk), false);
-  if (largest_new) emit_new(u(largest), true);
-  else if (largest >= 0) emit_old(largest, true);
+  if (largest_new)
+    emit_new(u(largest), true);
+  else if (largest >= 0)
+    emit_old(largest, true);
   f_ = static_cast<std::int32_t>(order.size());
   h_ = static_cast<std::int32_t>(n_);
   for (; dormant_row < n_; ++dormant_row)

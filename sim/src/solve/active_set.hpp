@@ -48,13 +48,13 @@ struct ActiveSetWork {
     std::int32_t key;          // rank of the cluster in the order of a full regrouping (above)
     std::int32_t lo, hi;       // its rooms: rows [lo, first) and [last, hi) hold dormant contacts only
   };
-  std::vector<Range> range;             // clusters of the step so far; merged ones get last = first
+  std::vector<Range> range;                    // clusters of the step so far; merged ones get last = first
   std::vector<std::int32_t> cluster_of_grain;  // live cluster holding a grain, −1: none
-  std::vector<std::int32_t> parent;     // union–find: grains, then one node per cluster
+  std::vector<std::int32_t> parent;            // union–find: grains, then one node per cluster
   std::vector<std::int32_t> comp_of_root;
-  std::vector<std::int32_t> id_of_row, row_of_id;  // contact identity = its row as built
-  std::vector<std::int32_t> joined;     // the round's joining contacts (identities, ascending)
-  std::vector<std::int32_t> layout;     // the rows of the new clusters, in key order
+  std::vector<std::int32_t> id_of_row, row_of_id;      // contact identity = its row as built
+  std::vector<std::int32_t> joined;                    // the round's joining contacts (identities, ascending)
+  std::vector<std::int32_t> layout;                    // the rows of the new clusters, in key order
   std::vector<std::int32_t> touched, nodes, dst, src;  // one round's lists
   std::vector<std::int32_t> comp_root, comp_key, comp_size, comp_order, comp_offset, comp_fill, comp_lo, comp_hi,
       comp_cluster;

@@ -16,8 +16,8 @@ constexpr std::size_t kSerialContacts = 256;
 }  // namespace
 
 SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std::int32_t, std::int32_t>>& ranges,
-                        const ContactLaw& law, const SolverSettings& settings, support::WorkerTeam& team, bool apply_warm,
-                        ThreadScratch& scratch) {
+                        const ContactLaw& law, const SolverSettings& settings, support::WorkerTeam& team,
+                        bool apply_warm, ThreadScratch& scratch) {
   if (scratch.size() < static_cast<std::size_t>(team.size())) scratch.resize(static_cast<std::size_t>(team.size()));
   const bool fric = law.frictional();
   const bool teamwork = team.size() > 1;
@@ -113,8 +113,8 @@ SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std:
 }
 
 SolveStats solve_clusters(Grains& g, Contacts& c, const Clusters& cl, const ContactLaw& law,
-                          const SolverSettings& settings, support::WorkerTeam& team, ThreadScratch& scratch, bool apply_warm,
-                          std::int32_t only_round) {
+                          const SolverSettings& settings, support::WorkerTeam& team, ThreadScratch& scratch,
+                          bool apply_warm, std::int32_t only_round) {
   std::vector<std::pair<std::int32_t, std::int32_t>> ranges;
   for (std::size_t q = 0; q < cl.count(); ++q) {
     const std::int32_t first = cl.start[q], last = cl.start[q + 1];

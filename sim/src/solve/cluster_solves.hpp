@@ -28,8 +28,8 @@ using ThreadScratch = std::vector<SolveScratch>;
 // apply_warm, the contacts' impulses are first added to the velocities (warm start); otherwise
 // they are assumed to be in the velocities already.
 SolveStats solve_ranges(Grains& g, Contacts& c, const std::vector<std::pair<std::int32_t, std::int32_t>>& ranges,
-                        const ContactLaw& law, const SolverSettings& settings, support::WorkerTeam& team, bool apply_warm,
-                        ThreadScratch& scratch);
+                        const ContactLaw& law, const SolverSettings& settings, support::WorkerTeam& team,
+                        bool apply_warm, ThreadScratch& scratch);
 
 // Solves the clusters of cl that contain a contact with round == only_round (every cluster when
 // only_round < 0); the others converged earlier and are left alone.

@@ -29,8 +29,8 @@
 //
 // Local solves: frictionless, the 1D projection P_n = max(0, P_n + (τ_n − u_n)/W_nn); frictional,
 // the 2D problem with the 2×2 Delassus block W solved by cases (no contact / stick / slip forward
-// / slip backward) — not a cone relaxation (docs/references.md#contact-dynamics-solvers). All inline: they are the body of the
-// sweeps' hot loops (solve/sweeps.hpp) and of the closed-form pairs (solve/cluster_solves.cpp).
+// / slip backward) — not a cone relaxation (docs/references.md#contact-dynamics-solvers). All inline: they are the body
+// of the sweeps' hot loops (solve/sweeps.hpp) and of the closed-form pairs (solve/cluster_solves.cpp).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -117,14 +117,14 @@ struct LocalImpulse {
 [[nodiscard]] inline LocalImpulse local_solve(const Contacts& c, std::size_t k, const ContactLaw& law, double u0n,
                                               double u0t) noexcept {
   if (law.compliance == 0.0) {
-    return law.frictional() ? local_solve_coulomb(u0n, u0t, c.target_n[k], c.target_t[k], c.wnn[k], 0.0, c.wtt[k],
-                                                  law.friction)
-                            : local_solve_normal(u0n, c.target_n[k], c.wnn[k]);
+    return law.frictional()
+               ? local_solve_coulomb(u0n, u0t, c.target_n[k], c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction)
+               : local_solve_normal(u0n, c.target_n[k], c.wnn[k]);
   }
   const NormalTargets t = normal_targets(c, k, law);
   if (!law.frictional()) return local_solve_normal_compliant(u0n, t, c.wnn[k], law.compliance);
-  LocalImpulse p = local_solve_coulomb(u0n, u0t, t.gap, c.target_t[k], c.wnn[k] * (1.0 + law.compliance), 0.0,
-                                       c.wtt[k], law.friction);
+  LocalImpulse p = local_solve_coulomb(u0n, u0t, t.gap, c.target_t[k], c.wnn[k] * (1.0 + law.compliance), 0.0, c.wtt[k],
+                                       law.friction);
   if (t.impact > t.gap - law.compliance * c.wnn[k] * p.pn) {  // the impact part binds at this P_n
     const LocalImpulse q =
         local_solve_coulomb(u0n, u0t, t.impact, c.target_t[k], c.wnn[k], 0.0, c.wtt[k], law.friction);
@@ -151,8 +151,8 @@ struct LocalImpulse {
 struct CompliantStep {
   double step, violation;
 };
-[[nodiscard]] inline CompliantStep compliant_step(double impact, double gap_target, double un, double old,
-                                                  double inv_w, double eta, double dt) noexcept {
+[[nodiscard]] inline CompliantStep compliant_step(double impact, double gap_target, double un, double old, double inv_w,
+                                                  double eta, double dt) noexcept {
   const double xb = (gap_target - un) * inv_w - eta * old;  // (τ_gap − u_n − η W P)/W
   return {std::max((impact - un) * inv_w, xb / (1.0 + eta)), dt * xb / inv_w};
 }

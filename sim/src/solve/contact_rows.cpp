@@ -11,8 +11,10 @@ namespace grancorr::sim {
 namespace {
 template <class T>
 std::array<std::vector<T>, kGatherBlock>& buffers_of(RowScratch& s) {
-  if constexpr (std::is_same_v<T, double>) return s.reals;
-  else return s.ints;
+  if constexpr (std::is_same_v<T, double>)
+    return s.reals;
+  else
+    return s.ints;
 }
 
 // Gathers rows [0, m) of the nb ≤ kGatherBlock columns by idx into the buffers (later rows
@@ -71,8 +73,10 @@ void permute_rows(Contacts& c, const std::vector<std::int32_t>& order, RowScratc
     }
   };
   c.for_each_column([&](auto& v) {
-    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, double>) add(reals, n_reals, v);
-    else add(ints, n_ints, v);
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, double>)
+      add(reals, n_reals, v);
+    else
+      add(ints, n_ints, v);
   });
   if (n_ints > 0) gather_block(ints.data(), n_ints, scratch.ints, idx, m);
   if (n_reals > 0) gather_block(reals.data(), n_reals, scratch.reals, idx, m);

@@ -21,8 +21,8 @@ namespace grancorr::sim {
 // union–find over the grains, a cluster id per root (−1 between calls), and per live row /
 // first-pass cluster / near row their labels; group_start the result's cluster offsets.
 struct FirstRoundWork {
-  std::vector<std::int32_t> near, uf, id_of_root, live_label, pass_root, pass_size, pass_label, pass_first,
-      near_label, final_root, grouped;
+  std::vector<std::int32_t> near, uf, id_of_root, live_label, pass_root, pass_size, pass_label, pass_first, near_label,
+      final_root, grouped;
   std::vector<std::int32_t> group_start;
 };
 

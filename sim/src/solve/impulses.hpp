@@ -54,8 +54,10 @@ inline void apply_impulses(Grains& g, const Contacts& c, std::size_t first, std:
   for (std::size_t k = first; k < last; ++k) {
     const double pn = c.pn[k], pt = frictional ? c.pt[k] : 0.0;
     if (pn == 0.0 && pt == 0.0) continue;
-    if (frictional) apply_impulse<true>(g, c, k, pn, pt);
-    else apply_impulse<false>(g, c, k, pn, pt);
+    if (frictional)
+      apply_impulse<true>(g, c, k, pn, pt);
+    else
+      apply_impulse<false>(g, c, k, pn, pt);
   }
 }
 

@@ -86,8 +86,8 @@ SolveStats iterate_parts(Scratch& w, std::size_t m, const ContactLaw& law, const
     for (int p = 0; p < kParts; ++p) accumulate(s, norms[p]);
     return s;
   };
-  return iterate_to_rule(m, law, settings, sweep, [&] { return residual_team(w, m, team, t, residual); },
-                         impulse_sums);
+  return iterate_to_rule(
+      m, law, settings, sweep, [&] { return residual_team(w, m, team, t, residual); }, impulse_sums);
 }
 
 // Runs iterate(team, t) on every thread of the team (or once without one); returns thread 0's.
@@ -162,8 +162,9 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
         w, m, law, settings, tm, t,
         [&](int p) {
           const std::size_t k0 = w.order.part_begin[p];
-          return sweep_coulomb(g, c, w.order.part_begin[p + 1] - k0,
-                               [&](std::size_t q) { return first + static_cast<std::size_t>(rows[k0 + q]); }, law);
+          return sweep_coulomb(
+              g, c, w.order.part_begin[p + 1] - k0,
+              [&](std::size_t q) { return first + static_cast<std::size_t>(rows[k0 + q]); }, law);
         },
         [&](std::size_t k0, std::size_t k1) { return jacobi_residual(g, c, first + k0, first + k1, law); },
         [&] { return impulse_sums(c, first, last); });
@@ -177,7 +178,8 @@ SolveStats solve_in_place(Grains& g, Contacts& c, std::size_t first, std::size_t
   return iterate_to_rule(
       last - first, law, settings,
       [&](std::int64_t) {
-        return fric        ? sweep_coulomb(g, c, last - first, [=](std::size_t q) { return first + q; }, law)
+        return fric ? sweep_coulomb(
+                          g, c, last - first, [=](std::size_t q) { return first + q; }, law)
                : compliant ? sweep_normal<true>(g, c, first, last, law, settings.relaxation)
                            : sweep_normal<false>(g, c, first, last, law, settings.relaxation);
       },
@@ -193,8 +195,7 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
   if (!law.frictional() && last - first >= kPackedContacts)
     return solve_packed(g, c, first, last, law, settings, scratch.impl(), large ? team : nullptr, apply_warm);
   if (apply_warm) apply_impulses(g, c, first, last, law.frictional());
-  if (law.frictional() && large)
-    return solve_banded_coulomb(g, c, first, last, law, settings, scratch.impl(), team);
+  if (law.frictional() && large) return solve_banded_coulomb(g, c, first, last, law, settings, scratch.impl(), team);
   return solve_in_place(g, c, first, last, law, settings);
 }
 

@@ -7,13 +7,13 @@
 namespace grancorr::sim {
 
 struct SolveStats {
-  std::int64_t iterations = 0;      // largest sweep count over the clusters of the step
-  std::int64_t contact_updates = 0; // local solves performed (all clusters)
-  std::int64_t capped_clusters = 0; // clusters that hit max_iterations
-  double residual = 0.0;            // largest final residual over clusters (relative to P̄)
-  double overlap = 0.0;             // largest predicted end-of-step overlap −(g + dt u_n) left (length)
-  std::int64_t rounds = 0;          // active-set rounds of the step (solve/solve_step.hpp)
-  std::int64_t largest_cluster = 0; // contacts in the largest cluster
+  std::int64_t iterations = 0;       // largest sweep count over the clusters of the step
+  std::int64_t contact_updates = 0;  // local solves performed (all clusters)
+  std::int64_t capped_clusters = 0;  // clusters that hit max_iterations
+  double residual = 0.0;             // largest final residual over clusters (relative to P̄)
+  double overlap = 0.0;              // largest predicted end-of-step overlap −(g + dt u_n) left (length)
+  std::int64_t rounds = 0;           // active-set rounds of the step (solve/solve_step.hpp)
+  std::int64_t largest_cluster = 0;  // contacts in the largest cluster
   void merge(const SolveStats& o) noexcept {
     iterations = std::max(iterations, o.iterations);
     contact_updates += o.contact_updates;

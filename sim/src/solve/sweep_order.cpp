@@ -77,8 +77,8 @@ void band_order(SweepOrder& w, const Grains& g, const Contacts& c, std::size_t f
 namespace {
 // The colouring of rows [r0, r1) (one part): w.dest[r] = r0 + its place among the part's rows.
 // Only the part's grains are cleared in w.used (not all of the cluster's, once per part).
-void colour_range(SweepOrder& w, const std::int32_t* __restrict la, const std::int32_t* __restrict lb,
-                  std::size_t r0, std::size_t r1) {
+void colour_range(SweepOrder& w, const std::int32_t* __restrict la, const std::int32_t* __restrict lb, std::size_t r0,
+                  std::size_t r1) {
   std::uint64_t* __restrict used = w.used.data();
   std::int32_t* __restrict colour = w.colour.data();
   for (std::size_t k = r0; k < r1; ++k) used[la[k]] = used[lb[k]] = 0;

@@ -33,14 +33,14 @@ inline constexpr std::size_t kTeamClusterContacts = 1024;
 inline constexpr int kParts = 3;
 
 struct SweepOrder {
-  std::vector<std::int32_t> order;    // sweep row r is the cluster's contact order[r]
-  std::vector<std::int32_t> part_of;  // the part of row r (band order: runs of 0, 1, 2)
+  std::vector<std::int32_t> order;          // sweep row r is the cluster's contact order[r]
+  std::vector<std::int32_t> part_of;        // the part of row r (band order: runs of 0, 1, 2)
   std::size_t part_begin[kParts + 1] = {};  // part p holds rows [part_begin[p], part_begin[p+1])
   std::vector<std::int32_t> colour, dest;   // colour_parts: each row's colour and its place
   // Working memory of band_order and colour_parts (nothing carried from call to call).
-  std::vector<double> yi;                   // grain i's height per contact
+  std::vector<double> yi;  // grain i's height per contact
   std::vector<std::int32_t> count, tmp;
-  std::vector<std::uint64_t> used;          // per local grain: colours of its contacts so far
+  std::vector<std::uint64_t> used;  // per local grain: colours of its contacts so far
 };
 
 // Orders the cluster's contacts [first, last) by part (band 0, band 1, seam), stable: order[r] is

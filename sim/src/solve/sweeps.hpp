@@ -109,8 +109,8 @@ inline Residual jacobi_residual(const Grains& g, const Contacts& c, std::size_t 
 
 // Frictionless, over m packed records (velocities v, inverse masses im of the local grains).
 template <bool Compliant>
-SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v,
-                        const double* __restrict im, double dt, double relax, double eta) {
+SweepNorms sweep_packed(PackedContact* __restrict pc, std::size_t m, double* __restrict v, const double* __restrict im,
+                        double dt, double relax, double eta) {
   SweepNorms s;
   for (std::size_t k = 0; k < m; ++k) {
     PackedContact& q = pc[k];

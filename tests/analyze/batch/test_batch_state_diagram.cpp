@@ -40,7 +40,8 @@ std::vector<StatePoint> linear_ratio_group(double e, double se) {
 
 }  // namespace
 
-TEST_CASE("nu_bc: the crossing of a linear xi/xi_el(nu) is found exactly, with the propagated error", "[batch][state]") {
+TEST_CASE("nu_bc: the crossing of a linear xi/xi_el(nu) is found exactly, with the propagated error",
+          "[batch][state]") {
   const auto g = linear_ratio_group(0.5, 0.01);
   const TransitionEstimate t = transition_crossing(g);
   // Brent on a linear interpolant: exact to the root test's 1e-14 absolute.
@@ -206,8 +207,7 @@ TEST_CASE("nu_c fit: on noisy two-regime data the estimates are unbiased and the
   CHECK(sum_chi2_dof / ok == Approx(1.0).margin(0.2));
 }
 
-TEST_CASE("nu_c fit: data without a divergence are declined with a note, not pinned at max nu",
-          "[batch][state]") {
+TEST_CASE("nu_c fit: data without a divergence are declined with a note, not pinned at max nu", "[batch][state]") {
   for (auto xi_of_nu : {&linear_xi, &saturating_xi}) {
     const auto exact = divergence_fit(no_divergence_group(xi_of_nu, 0.02, nullptr));
     CHECK(std::isnan(exact.nu_c));

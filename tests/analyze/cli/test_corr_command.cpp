@@ -25,7 +25,7 @@ namespace {
 const std::string exe = GRANCORR_ANALYZE_EXE;
 constexpr double L = 40.0;
 constexpr int pairs_per_side = 5;  // 25 isolated contacts, centres 8 apart (jitter ±0.5)
-constexpr int loose = 20;           // grains without contact, with large forces
+constexpr int loose = 20;          // grains without contact, with large forces
 constexpr int N = 2 * pairs_per_side * pairs_per_side + loose;
 constexpr double dcontact = 1.25;
 
@@ -211,8 +211,10 @@ TEST_CASE("corr command: fft and auto, pooled runs", "[corr][command]") {
   const auto a = write_run(dir, "a.h5", 6, force_and_contacts);
   const auto b = write_run(dir, "b.h5", 5, force_and_contacts, true, 100);
   const auto out = dir.file("r.h5");
-  auto r = test::run_command(exe + " corr " + a + " " + b + " --method fft --grid 128 --assignment pcs --interlace --lmax 6 "
-                                                            "--dl 0.5 --ntheta 2 -o " + out + " --json");
+  auto r = test::run_command(exe + " corr " + a + " " + b +
+                             " --method fft --grid 128 --assignment pcs --interlace --lmax 6 "
+                             "--dl 0.5 --ntheta 2 -o " +
+                             out + " --json");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   auto j = nlohmann::json::parse(r.output);

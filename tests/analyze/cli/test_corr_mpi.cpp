@@ -42,8 +42,9 @@ std::vector<std::string> corr_datasets(const std::string& path) {
   H5Lvisit(g, H5_INDEX_NAME, H5_ITER_INC, collect, &names);
   H5Gclose(g);
   H5Fclose(f);
-  names.erase(std::remove_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("provenance", 0) == 0; }),
-              names.end());
+  names.erase(
+      std::remove_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("provenance", 0) == 0; }),
+      names.end());
   return names;
 }
 
@@ -71,7 +72,8 @@ double serial_vs_mpi(const test::TempDir& dir, const std::string& options, int r
   const auto s = test::run_command(exe + " corr " + sample + " " + options + " -q -o " + serial);
   INFO(s.output);
   REQUIRE(s.exit_code == 0);
-  const auto m = test::run_command(test::mpirun_prefix(ranks) + exe + " corr " + sample + " " + options + " -q -o " + mpi);
+  const auto m =
+      test::run_command(test::mpirun_prefix(ranks) + exe + " corr " + sample + " " + options + " -q -o " + mpi);
   INFO(m.output);
   REQUIRE(m.exit_code == 0);
   const auto names = corr_datasets(serial);
@@ -79,7 +81,8 @@ double serial_vs_mpi(const test::TempDir& dir, const std::string& options, int r
   REQUIRE(names.size() >= 20);  // C, C_err, ..., blocks/*, frames/* (docs/analyses/corr.md)
   formats::ResultsReader rs(serial), rm(mpi);
   CHECK(std::get<std::int64_t>(rm.attribute("/corr", "mpi_ranks")) == ranks);
-  CHECK(std::get<std::int64_t>(rm.attribute("/corr", "frames")) == std::get<std::int64_t>(rs.attribute("/corr", "frames")));
+  CHECK(std::get<std::int64_t>(rm.attribute("/corr", "frames")) ==
+        std::get<std::int64_t>(rs.attribute("/corr", "frames")));
   double worst = 0.0;
   for (const auto& n : names) {
     const double d = relative_difference(rs.read("/corr/" + n), rm.read("/corr/" + n));
@@ -113,7 +116,8 @@ TEST_CASE("corr under mpirun: the FFT and hybrid methods equal serial to roundin
   CHECK(serial_vs_mpi(dir, "--method hybrid --grid 128 --threads 1", 2) < 1e-11);
 }
 
-TEST_CASE("corr under mpirun: a bad frame in the block of rank 1 is reported once with exit code 2 and no results file", "[corr][mpi]") {
+TEST_CASE("corr under mpirun: a bad frame in the block of rank 1 is reported once with exit code 2 and no results file",
+          "[corr][mpi]") {
   test::TempDir dir;
   const auto run = dir.file("run.h5");
   std::filesystem::copy_file(sample, run);
@@ -139,7 +143,8 @@ TEST_CASE("corr under mpirun: a bad frame in the block of rank 1 is reported onc
   INFO(r.output);
   CHECK(r.exit_code == 2);
   std::size_t lines = 0;
-  for (std::size_t p = r.output.find("grancorr-analyze: "); p != std::string::npos; p = r.output.find("grancorr-analyze: ", p + 1))
+  for (std::size_t p = r.output.find("grancorr-analyze: "); p != std::string::npos;
+       p = r.output.find("grancorr-analyze: ", p + 1))
     ++lines;
   CHECK(lines == 1);
   CHECK(r.output.find("non-finite value") != std::string::npos);

@@ -24,9 +24,9 @@ namespace {
 const std::string exe = GRANCORR_ANALYZE_EXE;
 
 struct SynthOptions {
-  int grains = 200;      // even: grain 2p and 2p+1 form pair p
+  int grains = 200;  // even: grain 2p and 2p+1 form pair p
   int frames = 40;
-  bool dense = false;    // F_n = F_bc W, W ~ Exp(1); else F_n = F_bc exactly
+  bool dense = false;  // F_n = F_bc W, W ~ Exp(1); else F_n = F_bc exactly
   bool frictional = false;
   bool contacts = true;  // false: frames without any contact
   bool velocities = true;
@@ -160,7 +160,8 @@ TEST_CASE("forces --json; dense run separates P(f) from P(f_bc); pooling adds fr
   CHECK(j["fmax_bc"]["at_zero"] == false);
   CHECK(j["match_fraction"][0].get<double>() < 0.01);
   CHECK(j["coordination"]["z"].get<double>() == 1.0);
-  const auto one = nlohmann::json::parse(test::run_command(exe + " forces --json --bootstrap 0 --frames 0:20 " + dense).output);
+  const auto one =
+      nlohmann::json::parse(test::run_command(exe + " forces --json --bootstrap 0 --frames 0:20 " + dense).output);
   CHECK(one["frames"] == 20);
 }
 
@@ -218,13 +219,13 @@ TEST_CASE("forces: bad input gives one line, exit code 2 and no output file", "[
   const auto no_vel = synth(dir, "novel.h5", novel);
   const auto no_e = synth(dir, "noe.h5", noe);
   const auto frictionless = synth(dir, "fl.h5", {});
-  for (const auto& [args, expect] : std::vector<std::pair<std::string, std::string>>{
-           {empty, "no contacts"},
-           {no_vel, "pre-solve"},
-           {no_e, "restitution_normal"},
-           {"--friction " + frictionless, "frictionless"},
-           {"--frames 0:99 " + frictionless, "outside"},
-           {dir.file("missing.h5"), "missing.h5"}}) {
+  for (const auto& [args, expect] :
+       std::vector<std::pair<std::string, std::string>>{{empty, "no contacts"},
+                                                        {no_vel, "pre-solve"},
+                                                        {no_e, "restitution_normal"},
+                                                        {"--friction " + frictionless, "frictionless"},
+                                                        {"--frames 0:99 " + frictionless, "outside"},
+                                                        {dir.file("missing.h5"), "missing.h5"}}) {
     const auto out = dir.file("out.h5");
     const auto r = test::run_command(exe + " forces -o " + out + " " + args);
     INFO(args << " -> " << r.output);

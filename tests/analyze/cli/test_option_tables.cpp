@@ -68,8 +68,8 @@ std::set<std::string> provenance_keys(const std::string& results, const std::str
 void check_table(const std::string& command, const std::string& results, const std::string& group) {
   INFO(command);
   const Table t = table_of(command);
-  CHECK(help_names(command) == t.names);               // no option registered outside the table
-  CHECK(provenance_keys(results, group) == t.keys);    // every option of the table recorded, nothing else
+  CHECK(help_names(command) == t.names);             // no option registered outside the table
+  CHECK(provenance_keys(results, group) == t.keys);  // every option of the table recorded, nothing else
 }
 
 std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
@@ -82,9 +82,9 @@ TEST_CASE("option tables: --help lists the table, the provenance records every o
   fs::copy_file(sample, run);
   const auto res = dir.file("res.h5");
   const std::string fast = " --bootstrap 20";
-  for (const std::string& args : {" corr " + run + " -q --method direct --threads 1 -o " + res,
-                                  " xi " + res + fast + " --json", " aniso " + res + fast + " --json",
-                                  " forces " + run + fast + " --json -o " + res}) {
+  for (const std::string& args :
+       {" corr " + run + " -q --method direct --threads 1 -o " + res, " xi " + res + fast + " --json",
+        " aniso " + res + fast + " --json", " forces " + run + fast + " --json -o " + res}) {
     const auto r = test::run_command(exe + args);
     INFO(args << "\n" << r.output);
     REQUIRE(r.exit_code == 0);

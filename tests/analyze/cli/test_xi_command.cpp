@@ -62,7 +62,8 @@ void write_corr(const std::string& path, double xi, double a0, double theta0, do
   // The isotropic C is a pure exponential with ξ (its own noise, independent of the angular one).
   std::vector<std::vector<double>> bi(K, std::vector<double>(nl));
   for (auto& row : bi)
-    for (int il = 0; il < nl; ++il) row[static_cast<std::size_t>(il)] = std::exp(-lc[static_cast<std::size_t>(il)] / xi) + g(rng);
+    for (int il = 0; il < nl; ++il)
+      row[static_cast<std::size_t>(il)] = std::exp(-lc[static_cast<std::size_t>(il)] / xi) + g(rng);
   std::vector<double> C, Ce, Ct, Cte;
   mean_se(bi, C, Ce);
   mean_se(bt, Ct, Cte);
@@ -151,8 +152,8 @@ TEST_CASE("xi on a results file: table, JSON, /xi group, xi_el and regime", "[cl
   REQUIRE(t.exit_code == 0);
   CHECK(t.output.find("integral_ratio") != std::string::npos);
   CHECK(t.output.find("not applicable: C has no sign change") != std::string::npos);  // damped oscillation
-  CHECK(t.output.find("no S(k)") != std::string::npos);                              // OZ without the FFT path
-  CHECK(t.output.find("network") != std::string::npos);                              // ξ/ξ_el ≈ 2
+  CHECK(t.output.find("no S(k)") != std::string::npos);                               // OZ without the FFT path
+  CHECK(t.output.find("network") != std::string::npos);                               // ξ/ξ_el ≈ 2
 
   const auto j = run_json(" xi " + res + " --bootstrap 100 --json --estimators ratio,env,m2");
   REQUIRE(j["estimators"].size() == 3);
@@ -316,8 +317,9 @@ TEST_CASE("xi and aniso on bad input: exit 2, one line, no output", "[cli][xi][a
     return !s.empty() && s.find('\n') == s.size() - 1 && s.rfind("grancorr-analyze: ", 0) == 0;
   };
   for (const std::string& args :
-       {std::string(" xi ") + dir.file("missing.h5") + " -o " + out, " xi " + res + " --estimators ratio,bogus -o " + out,
-        " xi " + res + " --xi-el -1 -o " + out, " xi " + res + " --xi-el " + dir.file("nope.h5") + " -o " + out,
+       {std::string(" xi ") + dir.file("missing.h5") + " -o " + out,
+        " xi " + res + " --estimators ratio,bogus -o " + out, " xi " + res + " --xi-el -1 -o " + out,
+        " xi " + res + " --xi-el " + dir.file("nope.h5") + " -o " + out,
         " xi " + res + " --lmax-rule sometimes -o " + out, " aniso " + res + " --estimator oz -o " + out,
         " aniso " + dir.file("missing.h5") + " -o " + out}) {
     const auto r = test::run_command(exe + args);

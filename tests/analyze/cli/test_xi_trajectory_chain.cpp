@@ -39,7 +39,8 @@ TEST_CASE("chain through files: smoothed force field trajectory -> corr -> xi re
     opt.elements = formats::parse_elements("force,contacts");
     formats::TrajectoryWriter w(run, desc, opt);
     for (int t = 0; t < 100; ++t) {
-      const auto f = grancorr::test::smooth_field_frame(n, L, std::fmod(0.13 * L * t, L), a, 500 + static_cast<std::uint64_t>(t));
+      const auto f =
+          grancorr::test::smooth_field_frame(n, L, std::fmod(0.13 * L * t, L), a, 500 + static_cast<std::uint64_t>(t));
       formats::FrameData fr;
       fr.step = t;
       fr.time = 0.01 * t;

@@ -53,7 +53,8 @@ TEST_CASE("fft: self pairs are removed exactly for every scheme, interlaced or n
         // A lone grain has no pair: what is left is FFT rounding (~1e-16 × M² terms) amplified by
         // the compensation (≤ 1/sinc^{2p}(π/2)² ≈ 6·10³ for PCS at the corner): 1e-9 of |F|².
         double worst = 0.0;
-        for (std::size_t k = 0; k < b.bins(); ++k) worst = std::max({worst, std::fabs(h.pair_sum[k]), std::fabs(h.pair_count[k])});
+        for (std::size_t k = 0; k < b.bins(); ++k)
+          worst = std::max({worst, std::fabs(h.pair_sum[k]), std::fabs(h.pair_count[k])});
         INFO(assignment_name(o.assignment) << " interlace " << il << " compensate " << comp);
         CHECK(worst < 1e-9 * 3.05);
       }
@@ -142,8 +143,8 @@ TEST_CASE("fft agrees with direct within the documented tolerance per scheme", "
         err[p][il][k++] = rel_l2(rf.C.value, rd.C.value);
         if (M == 256) CHECK(rel_l2(rf.C_pair.value, rd.C_pair.value) < 0.02);
       }
-      INFO(assignment_name(static_cast<Assignment>(p)) << " interlace " << il << " err64 " << err[p][il][0] << " err128 "
-                                                        << err[p][il][1] << " err256 " << err[p][il][2]);
+      INFO(assignment_name(static_cast<Assignment>(p)) << " interlace " << il << " err64 " << err[p][il][0]
+                                                       << " err128 " << err[p][il][1] << " err256 " << err[p][il][2]);
       CHECK(err[p][il][2] < 0.02);
       CHECK(err[p][il][2] < 0.5 * err[p][il][0]);
     }
@@ -151,7 +152,8 @@ TEST_CASE("fft agrees with direct within the documented tolerance per scheme", "
   // 2.9 → 1.7 %, TSC 2.4 → 1.7 %, PCS 2.2 → 1.7 %) it must beat the single grid by 10 %. With
   // the phase of the shifted grid reversed it makes things worse (4.4 %), and this fails.
   for (int p = 1; p <= 4; ++p) {
-    INFO(assignment_name(static_cast<Assignment>(p)) << " M=128 single " << err[p][0][1] << " interlaced " << err[p][1][1]);
+    INFO(assignment_name(static_cast<Assignment>(p))
+         << " M=128 single " << err[p][0][1] << " interlaced " << err[p][1][1]);
     CHECK(err[p][1][1] < 0.9 * err[p][0][1]);
   }
 }
@@ -230,7 +232,8 @@ TEST_CASE("fft is invariant under re-wrapping, the offset representation and rel
   }
 }
 
-TEST_CASE("auto: the cost model picks direct for paper-sized states, fft for huge coarse ones, and says why", "[corr][fft]") {
+TEST_CASE("auto: the cost model picks direct for paper-sized states, fft for huge coarse ones, and says why",
+          "[corr][fft]") {
   FftOptions o;
   const grancorr::formats::LeesEdwardsBox small{139.0, 139.0, 40.0}, huge{1400.0, 1400.0, 400.0};
   // 10⁴ grains, full range, dℓ = σ/20: the default grid (2048) costs more than ~0.05 s of pairs.
@@ -264,7 +267,8 @@ TEST_CASE("fft: block means of S(k) over the correlation's blocks average back t
   CorrelationAccumulator acc(b);
   StructureFactorAccumulator sacc(skb);
   for (int t = 0; t < 60; ++t) {
-    auto f = grancorr::test::random_frame(300, 24.0, 20.0, std::fmod(3.0 + 0.37 * t, 24.0), 100 + static_cast<std::uint64_t>(t));
+    auto f = grancorr::test::random_frame(300, 24.0, 20.0, std::fmod(3.0 + 0.37 * t, 24.0),
+                                          100 + static_cast<std::uint64_t>(t));
     FrameHistogram h;
     FrameStructureFactor sk;
     fc.compute(f, h, &sk);

@@ -91,13 +91,15 @@ TEST_CASE("hybrid agrees with direct on a smooth synthetic field within the docu
       ef += std::pow(rf.C.value[k] - rd.C.value[k], 2);
       n += rd.C.value[k] * rd.C.value[k];
     }
-    INFO(assignment_name(o.assignment) << " grid " << o.grid << " hybrid " << std::sqrt(e / n) << " fft " << std::sqrt(ef / n));
+    INFO(assignment_name(o.assignment) << " grid " << o.grid << " hybrid " << std::sqrt(e / n) << " fft "
+                                       << std::sqrt(ef / n));
     CHECK(std::sqrt(e / n) < (p == 1 ? 0.02 : 0.01));
     CHECK(std::sqrt(e / n) < std::sqrt(ef / n) / 3.0);
   }
 }
 
-TEST_CASE("hybrid agrees with direct on simulated frames (data-samples, dense) within the block errors", "[corr][hybrid]") {
+TEST_CASE("hybrid agrees with direct on simulated frames (data-samples, dense) within the block errors",
+          "[corr][hybrid]") {
   // 200 frames of the dense sample (300 grains, ν = 0.80): C averaged over frames, dℓ = σ/4.
   // Split at 3σ, default grid (64). Below the split the two are identical; beyond it the FFT's
   // deviation from direct, in units of direct's block error per bin (z), has an rms of 0.85–1.05

@@ -110,7 +110,8 @@ TEST_CASE("angle_bin (counted boundaries) equals floor(folded angle * ntheta / p
 
 TEST_CASE("cell-list direct equals the O(N^2) reference at offsets near 0, Lx/2 and Lx", "[corr][direct]") {
   const double Lx = 31.0, Ly = 24.0;
-  const double offsets[] = {0.0, 1e-9, 0.5 * Lx - 1e-9, 0.5 * Lx, 0.5 * Lx + 1e-7, 0.37 * Lx, Lx - 1e-9, Lx * (1 - 1e-16)};
+  const double offsets[] = {0.0,       1e-9,      0.5 * Lx - 1e-9, 0.5 * Lx, 0.5 * Lx + 1e-7,
+                            0.37 * Lx, Lx - 1e-9, Lx * (1 - 1e-16)};
   for (double off : offsets) {
     const auto f = random_frame(700, Lx, Ly, off, 17 + static_cast<std::uint64_t>(off * 1000));
     const double lim = f.box.max_unique_separation();
@@ -122,8 +123,8 @@ TEST_CASE("cell-list direct equals the O(N^2) reference at offsets near 0, Lx/2 
         DirectCorrelator d1(b, 1), d2(b, 2);
         d1.compute(f, got1);
         d2.compute(f, got2);
-        INFO("offset " << off << " lmax " << b.l_max() << " ntheta " << nt << " cells " << d1.last_stats().cells_x << "x"
-                       << d1.last_stats().cells_y << " stencil " << d1.last_stats().stencil_x << ","
+        INFO("offset " << off << " lmax " << b.l_max() << " ntheta " << nt << " cells " << d1.last_stats().cells_x
+                       << "x" << d1.last_stats().cells_y << " stencil " << d1.last_stats().stencil_x << ","
                        << d1.last_stats().stencil_y);
         REQUIRE(total(ref.pair_count) > 1000);  // the comparison has content
         require_same(got1, ref, ref);
@@ -158,7 +159,8 @@ TEST_CASE("direct rejects l_max beyond the box limit with one clear message", "[
   REQUIRE_THROWS_WITH(d.compute(f, h), Catch::Contains("exceeds the largest separation"));
 }
 
-TEST_CASE("direct is invariant under re-wrapping, offset representation, translation and relabelling", "[corr][direct]") {
+TEST_CASE("direct is invariant under re-wrapping, offset representation, translation and relabelling",
+          "[corr][direct]") {
   const double Lx = 20.0, Ly = 17.0, off = 13.0;
   const auto f = random_frame(500, Lx, Ly, off, 5);
   const auto b = CorrelationBinning::make(f.box.max_unique_separation(), 0.1, 6);

@@ -64,9 +64,9 @@ TEST_CASE("F_bc rejects missing velocities, bad indices and unphysical parameter
   c.force_normal = {1};
   CHECK_THROWS_AS(binary_collision_forces(c, {1, 1}, {0.5, 0.1}), std::invalid_argument);  // no velocities
   c.velocity_normal_pre = {-1};
-  CHECK_THROWS_AS(binary_collision_forces(c, {1}, {0.5, 0.1}), std::invalid_argument);      // grain 1 of 1
-  CHECK_THROWS_AS(binary_collision_forces(c, {1, 1}, {0.5, 0.0}), std::invalid_argument);   // dt = 0
-  CHECK_THROWS_AS(binary_collision_forces(c, {1, 1}, {1.5, 0.1}), std::invalid_argument);   // e > 1
+  CHECK_THROWS_AS(binary_collision_forces(c, {1}, {0.5, 0.1}), std::invalid_argument);     // grain 1 of 1
+  CHECK_THROWS_AS(binary_collision_forces(c, {1, 1}, {0.5, 0.0}), std::invalid_argument);  // dt = 0
+  CHECK_THROWS_AS(binary_collision_forces(c, {1, 1}, {1.5, 0.1}), std::invalid_argument);  // e > 1
   CHECK(binary_collision_forces(c, {1, 1}, {0.5, 0.1}).at(0) == Approx(7.5));
 }
 

@@ -152,7 +152,8 @@ TEST_CASE("a chain closed through the sheared boundary winds around the cell", "
   std::vector<std::pair<double, double>> un(n);
   std::vector<double> pos(2 * n);
   for (std::size_t k = 0; k < n; ++k) {
-    un[k] = {-3.0 + static_cast<double>(k) * box.offset / n, -0.5 * box.Ly + 0.25 + static_cast<double>(k) * box.Ly / n};
+    un[k] = {-3.0 + static_cast<double>(k) * box.offset / n,
+             -0.5 * box.Ly + 0.25 + static_cast<double>(k) * box.Ly / n};
     double x = un[k].first, y = un[k].second;
     box.wrap(x, y);
     pos[2 * k] = x;

@@ -141,10 +141,10 @@ TEST_CASE("dilute simulated flow: P(f) = P(f_bc); dense flow: they differ", "[fo
   // realisations), < 10 % matching (measured 0.8–3 %), z > 1.5 (measured 2.1–2.5), and P(f) with
   // its maximum at f = 0 (the paper's dense regime).
   // The dilute gas starts near its sheared steady temperature, T/(γ̇σ)² ≈ 26 at ν = 0.1, e = 0.75
-  // (docs/references.md#kinetic-theory-of-inelastic-hard-discs, leading order), so that collisions are frequent from the first step; dt =
-  // 1e-3 is ≪ the mean free time (≈ 0.4).
-  const auto dilute = sheared_run(0.1, 0.75, sanitized ? 400 : 1000, sanitized ? 200 : 500, sanitized ? 1000 : 3000,
-                                  50.0, 1e-3);
+  // (docs/references.md#kinetic-theory-of-inelastic-hard-discs, leading order), so that collisions are frequent from
+  // the first step; dt = 1e-3 is ≪ the mean free time (≈ 0.4).
+  const auto dilute =
+      sheared_run(0.1, 0.75, sanitized ? 400 : 1000, sanitized ? 200 : 500, sanitized ? 1000 : 3000, 50.0, 1e-3);
   // The dense run keeps its size and length under the sanitizers: the force network is still
   // developing over the first strain units (measured KS 0.055 after a warm-up of strain 0.2 and
   // 50 frames, 0.10 with 100 frames, 0.15 with 200).
@@ -208,7 +208,8 @@ TEST_CASE("grancorr-sim runs analysed by grancorr-analyze forces: dilute vs dens
   const std::string common = " -q -e 0.75 --elements contacts,contact_velocities";
   auto r = test::run_command(sim_exe + " run" + common + " -N " + (sanitized ? "300" : "600") +
                              " --packing-fraction 0.1 --dt 1e-3 --initial-temperature 50 --warmup-strain 0.5"
-                             " --record-every 1 --frames " + (sanitized ? "1000" : "3000") + " -o " + dilute);
+                             " --record-every 1 --frames " +
+                             (sanitized ? "1000" : "3000") + " -o " + dilute);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   // 200 grains under the sanitizers too: a 100-grain box (~12 σ) at 0.82 gave KS 0.04–0.05 with

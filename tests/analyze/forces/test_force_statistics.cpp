@@ -134,7 +134,8 @@ TEST_CASE("dense regime: a cluster term separates P(f) from P(f_bc)", "[force][s
   CHECK_FALSE(r.fmax_bc.at_zero);
   // Normalisation: f has mean 1 and the density integrates to 1 with the overflow.
   double integral = r.pdf.above;
-  for (std::size_t b = 0; b < r.pdf.density.size(); ++b) integral += r.pdf.density[b] * (r.pdf.edges[b + 1] - r.pdf.edges[b]);
+  for (std::size_t b = 0; b < r.pdf.density.size(); ++b)
+    integral += r.pdf.density[b] * (r.pdf.edges[b + 1] - r.pdf.edges[b]);
   CHECK(integral == Approx(1.0).epsilon(1e-12));
   double log_integral = r.log_pdf.below + r.log_pdf.above;
   for (std::size_t b = 0; b < r.log_pdf.density.size(); ++b)
@@ -226,7 +227,8 @@ TEST_CASE("friction: mobilisation distribution and sliding fraction", "[force][s
   }
 }
 
-TEST_CASE("friction: the Coulomb limit within tolerance slides, beyond it is a violation", "[force][statistics][friction]") {
+TEST_CASE("friction: the Coulomb limit within tolerance slides, beyond it is a violation",
+          "[force][statistics][friction]") {
   // Mobilisations 0.2, 1, 1 + 5e-5 (inside the 1e-4 tolerance), 1.5: two slide, one violates.
   ForceOptions o;
   o.friction = true;
@@ -242,9 +244,10 @@ TEST_CASE("friction: the Coulomb limit within tolerance slides, beyond it is a v
   CHECK(r.mobilisation.count.back() == 2.0);
 }
 
-TEST_CASE("bad input: no contacts, no pre-solve velocities, friction asked of a frictionless run", "[force][statistics]") {
+TEST_CASE("bad input: no contacts, no pre-solve velocities, friction asked of a frictionless run",
+          "[force][statistics]") {
   ForceStatistics empty;
-  empty.add(FrameContacts{}, {}, run);  // a frame without contacts is fine…
+  empty.add(FrameContacts{}, {}, run);                     // a frame without contacts is fine…
   CHECK_THROWS_AS(empty.finish(), std::invalid_argument);  // …but nothing to analyse
   ForceStatistics s;
   auto c = make_frame({1.0}, {-1.0});

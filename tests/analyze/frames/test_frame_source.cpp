@@ -7,7 +7,8 @@
 
 using namespace grancorr::analyze;
 
-TEST_CASE("FrameSource exposes the selected (run, frame) ids and boxes, equal to the loaded frames'", "[frame_source]") {
+TEST_CASE("FrameSource exposes the selected (run, frame) ids and boxes, equal to the loaded frames'",
+          "[frame_source]") {
   const std::string a = std::string(GRANCORR_SOURCE_DIR) + "/data-samples/dense_nu0.80_e0.5_mu0.h5";
   const std::string b = std::string(GRANCORR_SOURCE_DIR) + "/data-samples/transition_nu0.70_e0.5_mu0.h5";
   FrameSource src({a, b}, FrameSelection::parse("3:50:7"), FrameNeeds{});

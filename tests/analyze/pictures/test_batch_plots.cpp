@@ -37,7 +37,8 @@ class Image {
       for (int x = static_cast<int>(at[0]) - radius; x <= static_cast<int>(at[0]) + radius; ++x) {
         if (x < 0 || y < 0 || x >= width() || y >= height()) continue;
         const auto v = *reinterpret_cast<const std::uint32_t*>(d + y * stride + 4 * x);  // ARGB32, native order
-        const int r = static_cast<int>((v >> 16) & 0xff), g = static_cast<int>((v >> 8) & 0xff), b = static_cast<int>(v & 0xff);
+        const int r = static_cast<int>((v >> 16) & 0xff), g = static_cast<int>((v >> 8) & 0xff),
+                  b = static_cast<int>(v & 0xff);
         if (std::abs(r - c[0]) <= tol && std::abs(g - c[1]) <= tol && std::abs(b - c[2]) <= tol) return true;
       }
     return false;
@@ -88,10 +89,11 @@ TEST_CASE("batch figures: the known points are drawn where they belong in their 
     CHECK(img.near(frame.pixel(0.7, 3.0, true), series_colour(0)));
     CHECK(img.near(frame.pixel(0.7, 1.8, true), series_colour(1)));
     // Not a linear axis: on a linear map ξ/σ = 3.0 would sit elsewhere.
-    CHECK_FALSE(img.near({frame.left + (0.7 - frame.xmin) / (frame.xmax - frame.xmin) * (frame.right - frame.left),
-                          frame.bottom - (3.0 - std::pow(10.0, frame.ymin)) / (std::pow(10.0, frame.ymax) - std::pow(10.0, frame.ymin)) *
-                                             (frame.bottom - frame.top)},
-                         series_colour(0)));
+    CHECK_FALSE(img.near(
+        {frame.left + (0.7 - frame.xmin) / (frame.xmax - frame.xmin) * (frame.right - frame.left),
+         frame.bottom - (3.0 - std::pow(10.0, frame.ymin)) / (std::pow(10.0, frame.ymax) - std::pow(10.0, frame.ymin)) *
+                            (frame.bottom - frame.top)},
+        series_colour(0)));
   }
   SECTION("nu_bc against e with error bars") {
     const auto [frame, file] = render("batch_nu_bc");
@@ -117,9 +119,9 @@ TEST_CASE("batch figures: the known points are drawn where they belong in their 
     CHECK(f.series[1].x.size() == 4);
     const auto [frame, file] = render("batch_state_diagram");
     const Image img(file);
-    CHECK(img.near(frame.pixel(0.3, 0.5, false), series_colour(0)));   // binary-collision
+    CHECK(img.near(frame.pixel(0.3, 0.5, false), series_colour(0)));  // binary-collision
     CHECK(img.near(frame.pixel(0.5, 0.9, false), series_colour(0)));
-    CHECK(img.near(frame.pixel(0.7, 0.5, false), series_colour(1)));   // network
+    CHECK(img.near(frame.pixel(0.7, 0.5, false), series_colour(1)));  // network
     CHECK_FALSE(img.near(frame.pixel(0.3, 0.5, false), series_colour(1)));
     // ν_bc(e): the segment from (0.6, 0.5) to (0.65, 0.9), at its middle.
     CHECK(img.near(frame.pixel(0.625, 0.7, false), series_colour(2), 2));

@@ -104,7 +104,8 @@ TEST_CASE("snapshot: svg and pdf are written; an unknown format leaves no file",
     analyze::render_snapshot(scene(0.0), opt, p);
     CHECK(std::filesystem::file_size(p) > 1000);
   }
-  CHECK_THROWS_WITH(analyze::render_snapshot(scene(0.0), opt, dir.file("s.bmp")), Catch::Contains("unknown picture format"));
+  CHECK_THROWS_WITH(analyze::render_snapshot(scene(0.0), opt, dir.file("s.bmp")),
+                    Catch::Contains("unknown picture format"));
   CHECK_FALSE(std::filesystem::exists(dir.file("s.bmp")));
   CHECK_FALSE(std::filesystem::exists(dir.file("s.bmp.tmp")));
 }

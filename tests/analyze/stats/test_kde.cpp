@@ -43,7 +43,8 @@ TEST_CASE("reflected KDE integrates to one and matches its exact expectation for
   const double h = 0.08;
   const ReflectedKde kde(v, h, h / 20.0);
   for (double x : {0.0, 0.02, 0.1, 0.3, 0.7, 1.5, 3.0}) {
-    const double expect = std::exp(0.5 * h * h) * (std::exp(-x) * normal_cdf(x / h - h) + std::exp(x) * normal_cdf(-x / h - h));
+    const double expect =
+        std::exp(0.5 * h * h) * (std::exp(-x) * normal_cdf(x / h - h) + std::exp(x) * normal_cdf(-x / h - h));
     const double sd = std::sqrt(2.0 * std::exp(-x) / (2.0 * std::sqrt(M_PI)) / (static_cast<double>(n) * h));
     INFO("x = " << x);
     CHECK(std::abs(kde(x) - expect) <= 5.0 * sd + 0.0025 * expect);
@@ -70,7 +71,8 @@ TEST_CASE("f_max of a gamma density with a positive mode is recovered, tolerance
     o.bootstrap = n > 200000 ? 40 : 100;
     const auto m = estimate_mode(v, {}, o);
     const double tol = 1.2 * std::pow(static_cast<double>(n), -0.2);
-    INFO("n = " << n << " mode = " << m.mode << " h = " << m.bandwidth << " CI [" << m.ci_low << ", " << m.ci_high << "]");
+    INFO("n = " << n << " mode = " << m.mode << " h = " << m.bandwidth << " CI [" << m.ci_low << ", " << m.ci_high
+                << "]");
     CHECK(std::abs(m.mode - 0.5) <= tol);
     CHECK_FALSE(m.at_zero);
     CHECK(m.p_zero < 0.05);

@@ -30,11 +30,12 @@ TEST_CASE("block bootstrap of a mean reproduces the block standard error", "[boo
   ResampleInput in{&mean, &se, &blocks};
   BootstrapOptions o;
   o.replicates = 4000;
-  BootstrapResult r = bootstrap(std::span<const ResampleInput>(&in, 1),
-                                [](const std::vector<std::vector<double>>& c) {
-                                  return std::optional<std::vector<double>>(std::vector<double>{c[0][0], c[0][2]});
-                                },
-                                o);
+  BootstrapResult r = bootstrap(
+      std::span<const ResampleInput>(&in, 1),
+      [](const std::vector<std::vector<double>>& c) {
+        return std::optional<std::vector<double>>(std::vector<double>{c[0][0], c[0][2]});
+      },
+      o);
   REQUIRE(r.method == BootstrapMethod::block);
   CHECK(r.blocks == K);
   CHECK(r.succeeded == 4000);
@@ -75,12 +76,13 @@ TEST_CASE("replicates where the statistic does not apply are counted, not used",
   ResampleInput in{&mean, nullptr, &blocks};
   BootstrapOptions o;
   o.replicates = 500;
-  BootstrapResult r = bootstrap(std::span<const ResampleInput>(&in, 1),
-                                [](const std::vector<std::vector<double>>& c) -> std::optional<std::vector<double>> {
-                                  if (c[0][0] < 3.0) return std::nullopt;
-                                  return std::vector<double>{c[0][0]};
-                                },
-                                o);
+  BootstrapResult r = bootstrap(
+      std::span<const ResampleInput>(&in, 1),
+      [](const std::vector<std::vector<double>>& c) -> std::optional<std::vector<double>> {
+        if (c[0][0] < 3.0) return std::nullopt;
+        return std::vector<double>{c[0][0]};
+      },
+      o);
   CHECK(r.succeeded < r.requested);
   CHECK(r.succeeded > 0);
   CHECK(r.samples[0].size() == r.succeeded);
@@ -95,7 +97,9 @@ TEST_CASE("weighted blocks and inconsistent shapes", "[bootstrap]") {
   std::vector<double> mean{1.0, 2.0};
   BlockSamples bad{{1.0, 2.0}, {1.0}, {1.0, 2.0}, {1.0, 2.0}};
   ResampleInput in{&mean, nullptr, &bad};
-  auto stat = [](const std::vector<std::vector<double>>&) { return std::optional<std::vector<double>>(std::vector<double>{0.0}); };
+  auto stat = [](const std::vector<std::vector<double>>&) {
+    return std::optional<std::vector<double>>(std::vector<double>{0.0});
+  };
   CHECK_THROWS_WITH(bootstrap(std::span<const ResampleInput>(&in, 1), stat, BootstrapOptions{}),
                     Catch::Contains("block sample has 1 bins"));
 }

@@ -50,7 +50,8 @@ TEST_CASE("chain: Gaussian-smoothed force field -> direct C(l) -> integral ratio
   c.se = r.C.error;
   const std::size_t nl = c.x.size(), K = r.block_frames.size();
   REQUIRE(r.block_C.size() == K * nl);
-  for (std::size_t k = 0; k < K; ++k) c.blocks.emplace_back(r.block_C.begin() + k * nl, r.block_C.begin() + (k + 1) * nl);
+  for (std::size_t k = 0; k < K; ++k)
+    c.blocks.emplace_back(r.block_C.begin() + k * nl, r.block_C.begin() + (k + 1) * nl);
   c.block_weights = r.block_frames;
   REQUIRE(K >= 4);
 

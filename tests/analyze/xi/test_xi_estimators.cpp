@@ -171,8 +171,8 @@ TEST_CASE("estimators that do not apply say so and return no number", "[xi][na]"
     Curve c = make_curve(s, xi_test::exponential(1.0));
     for (auto& v : c.y) v = 0.0;
     c.se.assign(c.y.size(), 0.01);
-    for (Estimator e : {Estimator::integral_ratio, Estimator::envelope, Estimator::damped_oscillation,
-                        Estimator::second_moment}) {
+    for (Estimator e :
+         {Estimator::integral_ratio, Estimator::envelope, Estimator::damped_oscillation, Estimator::second_moment}) {
       XiEstimate r = estimate_xi(e, c, no_boot());
       INFO(estimator_name(e));
       CHECK_FALSE(r.applicable());
@@ -185,7 +185,7 @@ TEST_CASE("estimators that do not apply say so and return no number", "[xi][na]"
     for (int b = 0; b < 40; ++b) {
       c.x.push_back(0.05 * (b + 0.5));
       c.y.push_back(std::exp(-c.x.back() / 0.05));  // 0.61, 0.22, 0.08, …
-      c.se.push_back(0.05);                          // floor 3·se = 0.15: two bins above it
+      c.se.push_back(0.05);                         // floor 3·se = 0.15: two bins above it
     }
     XiEstimate e = xi_envelope(c, no_boot());
     CHECK_FALSE(e.applicable());

@@ -16,13 +16,13 @@ namespace xi_test {
 using grancorr::analyze::Curve;
 
 struct Spec {
-  double dx = 0.05;          // bin width
-  double x_max = 12.0;       // last edge
-  double x_first = 0.0;      // first edge
-  std::size_t blocks = 16;   // K
-  double noise = 0.0;        // standard deviation of the MEAN per bin (blocks get noise·sqrt(K))
+  double dx = 0.05;         // bin width
+  double x_max = 12.0;      // last edge
+  double x_first = 0.0;     // first edge
+  std::size_t blocks = 16;  // K
+  double noise = 0.0;       // standard deviation of the MEAN per bin (blocks get noise·sqrt(K))
   std::uint64_t seed = 1;
-  double smooth = 0.0;       // > 0: block noise correlated between bins (exponential filter, in x units)
+  double smooth = 0.0;  // > 0: block noise correlated between bins (exponential filter, in x units)
 };
 
 // x = bin centres of [x_first, x_max] in steps dx; y = mean over blocks of truth + noise.

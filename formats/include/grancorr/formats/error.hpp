@@ -9,9 +9,7 @@ namespace grancorr::formats {
 class FormatError : public std::runtime_error {
  public:
   FormatError(std::string file, std::string object, const std::string& problem)
-      : std::runtime_error(compose(file, object, problem)),
-        file_(std::move(file)),
-        object_(std::move(object)) {}
+      : std::runtime_error(compose(file, object, problem)), file_(std::move(file)), object_(std::move(object)) {}
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
   [[nodiscard]] const std::string& object() const noexcept { return object_; }

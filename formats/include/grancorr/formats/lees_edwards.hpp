@@ -37,10 +37,10 @@ struct LeesEdwardsBox {
   double Ly = 1.0;
   double offset = 0.0;  // Δ, kept in [0, Lx)
 
-  // Minimum image of d = r_j − r_i (docs/references.md#simple-shear-sllod-and-lees-edwards): the y image first, then x with its shift.
-  // It is the shortest lattice image whenever that image has |d_y| < Ly/2 and |d_x| < Lx/2 — always
-  // the case for contacts and cell-list neighbours; for separations approaching
-  // max_unique_separation() in a flat or strongly sheared box it may not be: use shortest_image().
+  // Minimum image of d = r_j − r_i (docs/references.md#simple-shear-sllod-and-lees-edwards): the y image first, then x
+  // with its shift. It is the shortest lattice image whenever that image has |d_y| < Ly/2 and |d_x| < Lx/2 — always the
+  // case for contacts and cell-list neighbours; for separations approaching max_unique_separation() in a flat or
+  // strongly sheared box it may not be: use shortest_image().
   [[nodiscard]] Vec2 minimum_image(double dx, double dy) const noexcept {
     const double k = std::nearbyint(dy / Ly);
     dx -= k * offset;
@@ -88,9 +88,7 @@ struct LeesEdwardsBox {
     const double sy = y / Ly;
     return {(x - offset * sy) / Lx, sy};
   }
-  [[nodiscard]] Vec2 from_fractional(double sx, double sy) const noexcept {
-    return {Lx * sx + offset * sy, Ly * sy};
-  }
+  [[nodiscard]] Vec2 from_fractional(double sx, double sy) const noexcept { return {Lx * sx + offset * sy, Ly * sy}; }
 
   [[nodiscard]] double area() const noexcept { return Lx * Ly; }
 

@@ -23,7 +23,7 @@ class ResultsAccess;  // the typed readers' access to the open file (formats/src
 // The analysis groups of a results file, one per grancorr-analyze subcommand (batch_run: the
 // record of which groups a batch step computed, beside them in each run's results file).
 enum class ResultsGroup { corr, xi, aniso, forces, batch, batch_run };
-[[nodiscard]] std::string_view group_name(ResultsGroup g) noexcept;  // "corr", "xi", ...
+[[nodiscard]] std::string_view group_name(ResultsGroup g) noexcept;                       // "corr", "xi", ...
 [[nodiscard]] std::optional<ResultsGroup> results_group(std::string_view name) noexcept;  // its inverse
 
 // Identity of an input file: enough to tell whether a stored result is still up to date.
@@ -36,9 +36,9 @@ struct InputIdentity {
 };
 
 struct Provenance {
-  std::string analysis;       // e.g. "corr"
+  std::string analysis;  // e.g. "corr"
   std::string command_line;
-  std::string options_json;   // every option of the analysis, as JSON
+  std::string options_json;  // every option of the analysis, as JSON
   std::vector<InputIdentity> inputs;
 };
 
@@ -55,7 +55,8 @@ class ResultsWriter {
   void begin_group(const std::string& name, const Provenance& provenance);
   // Datasets and attributes by absolute path; intermediate groups are created.
   void write(const std::string& dataset, const std::vector<double>& data, const std::vector<std::uint64_t>& shape);
-  void write(const std::string& dataset, const std::vector<std::int64_t>& data, const std::vector<std::uint64_t>& shape);
+  void write(const std::string& dataset, const std::vector<std::int64_t>& data,
+             const std::vector<std::uint64_t>& shape);
   void write_strings(const std::string& dataset, const std::vector<std::string>& data);
   void attribute(const std::string& object, const std::string& name, const ParameterValue& value);
   void commit();

@@ -14,8 +14,8 @@ namespace grancorr::formats {
 enum class Element : unsigned {
   velocity = 1u << 0,
   force = 1u << 1,
-  angular_velocity = 1u << 2,  // only meaningful when friction > 0
-  contacts = 1u << 3,          // pair, normal, force_normal (+ force_tangential when frictional)
+  angular_velocity = 1u << 2,    // only meaningful when friction > 0
+  contacts = 1u << 3,            // pair, normal, force_normal (+ force_tangential when frictional)
   contact_velocities = 1u << 4,  // velocity_normal_pre, velocity_tangential_pre
   observables = 1u << 5,
 };
@@ -32,9 +32,9 @@ using Parameters = std::map<std::string, ParameterValue>;
 
 // The scalar observables the simulator records per frame, in /observables/NAME (value [T]).
 // The stress tensor is /observables/stress (value [T][2][2]).
-inline constexpr const char* scalar_observables[] = {
-    "temperature", "kinetic_energy", "contact_count", "coordination",
-    "solver_iterations", "solver_residual", "max_overlap", "solver_capped", "candidate_contacts"};
+inline constexpr const char* scalar_observables[] = {"temperature",  "kinetic_energy",    "contact_count",
+                                                     "coordination", "solver_iterations", "solver_residual",
+                                                     "max_overlap",  "solver_capped",     "candidate_contacts"};
 inline constexpr int n_scalar_observables = 9;
 // Observables stored as int64 (counts); the others are floating point.
 inline bool integer_observable(const std::string& name) {
@@ -47,16 +47,16 @@ inline bool integer_observable(const std::string& name) {
 struct FrameData {
   std::int64_t step = 0;
   double time = 0.0;
-  double offset = 0.0;  // Lees–Edwards offset Δ in [0, Lx)
+  double offset = 0.0;                   // Lees–Edwards offset Δ in [0, Lx)
   std::vector<double> position;          // wrapped into [−Lx/2, Lx/2) × [−Ly/2, Ly/2)
   std::vector<double> velocity;          // lab frame
   std::vector<double> force;             // total contact force on each grain during the step
   std::vector<double> angular_velocity;  // frictional runs only
   // Contacts active during the step (normal impulse > 0).
-  std::vector<std::int32_t> pair;        // 2K: i, j
-  std::vector<double> normal;            // 2K: unit vector from i to j (minimum image)
-  std::vector<double> force_normal;      // K, ≥ 0
-  std::vector<double> force_tangential;  // K, along t = (−n_y, n_x); frictional runs only
+  std::vector<std::int32_t> pair;               // 2K: i, j
+  std::vector<double> normal;                   // 2K: unit vector from i to j (minimum image)
+  std::vector<double> force_normal;             // K, ≥ 0
+  std::vector<double> force_tangential;         // K, along t = (−n_y, n_x); frictional runs only
   std::vector<double> velocity_normal_pre;      // K: (v_j − v_i)·n before the solve, lab frame
   std::vector<double> velocity_tangential_pre;  // K: (v_j − v_i)·t before the solve
   // Observables

@@ -15,9 +15,9 @@
 namespace grancorr::formats {
 
 struct ElementInfo {
-  std::string path;               // e.g. /particles/grains/position/value
+  std::string path;  // e.g. /particles/grains/position/value
   std::vector<std::uint64_t> shape;
-  std::string type;               // "float32", "float64", "int32", "int64"
+  std::string type;  // "float32", "float64", "int32", "int64"
   std::uint64_t storage_bytes = 0;
 };
 

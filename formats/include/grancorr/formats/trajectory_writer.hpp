@@ -12,13 +12,13 @@
 namespace grancorr::formats {
 
 struct WriterOptions {
-  bool single_precision = false;     // float32 per-frame data (positions, velocities, forces, contacts)
-  int compression = 0;               // gzip level 0–9 (0: none); shuffle is on whenever gzip is
+  bool single_precision = false;        // float32 per-frame data (positions, velocities, forces, contacts)
+  int compression = 0;                  // gzip level 0–9 (0: none); shuffle is on whenever gzip is
   ElementMask elements = all_elements;  // what to write; angular_velocity/force_tangential need frictional
-  int flush_interval = 16;           // flush every this many frames (≥ 1); also on close
-  bool frictional = false;           // write angular_velocity and force_tangential
+  int flush_interval = 16;              // flush every this many frames (≥ 1); also on close
+  bool frictional = false;              // write angular_velocity and force_tangential
   std::string author = "grancorr user";
-  bool resume = false;               // open an existing file and append (after truncate_to)
+  bool resume = false;  // open an existing file and append (after truncate_to)
 };
 
 struct RunDescription {

@@ -30,10 +30,10 @@ struct ContactLaw {
 // Structure of arrays, one row per candidate contact of the step.
 struct Contacts {
   std::vector<std::int32_t> i, j;
-  std::vector<std::int32_t> slot;    // index in the neighbour list (warm-start storage)
-  std::vector<double> nx, ny;        // unit normal from i to j (minimum image)
-  std::vector<double> dist, gap;     // |d| and g at the start of the step
-  std::vector<double> dy;            // d_y of the minimum image (affine relative velocity γ̇ d_y x̂)
+  std::vector<std::int32_t> slot;      // index in the neighbour list (warm-start storage)
+  std::vector<double> nx, ny;          // unit normal from i to j (minimum image)
+  std::vector<double> dist, gap;       // |d| and g at the start of the step
+  std::vector<double> dy;              // d_y of the minimum image (affine relative velocity γ̇ d_y x̂)
   std::vector<double> un_pre, ut_pre;  // u⁻_n, u⁻_t (lab frame, free velocities)
   std::vector<double> target_n, target_t;
   std::vector<double> arm_i, arm_j;  // lever arms of the contact point, summing to |d|

@@ -8,12 +8,12 @@
 namespace grancorr::sim {
 
 struct Grains {
-  std::vector<double> x, y;        // positions, wrapped into [−Lx/2, Lx/2) × [−Ly/2, Ly/2)
-  std::vector<double> cx, cy;      // peculiar velocities
-  std::vector<double> omega;       // angular velocities (stay 0 when μ = 0)
+  std::vector<double> x, y;    // positions, wrapped into [−Lx/2, Lx/2) × [−Ly/2, Ly/2)
+  std::vector<double> cx, cy;  // peculiar velocities
+  std::vector<double> omega;   // angular velocities (stay 0 when μ = 0)
   std::vector<double> radius;
   std::vector<double> mass, inv_mass, inv_inertia;  // m = ρ π r² with ρ = 1; I = m r²/2
-  std::vector<double> px, py;      // peculiar displacement ∫c dt since the last neighbour-list build
+  std::vector<double> px, py;                       // peculiar displacement ∫c dt since the last neighbour-list build
 
   [[nodiscard]] std::size_t size() const noexcept { return x.size(); }
 

@@ -41,19 +41,19 @@ struct SolverSettings {
 };
 
 struct Scene {
-  std::int64_t grains = 2500;            // N
-  double packing_fraction = 0.8;         // ν = Σ π d²/4 / (Lx Ly)
-  double diameter_mean = 1.4;            // σ
+  std::int64_t grains = 2500;              // N
+  double packing_fraction = 0.8;           // ν = Σ π d²/4 / (Lx Ly)
+  double diameter_mean = 1.4;              // σ
   double diameter_halfwidth = 0.26 * 1.4;  // Δ: diameters uniform in [σ − Δ, σ + Δ]
-  double restitution_normal = 0.5;       // e ∈ [0, 1]
-  double restitution_tangential = 0.0;   // e_t ∈ [−1, 1]
-  double friction = 0.0;                 // μ ≥ 0
-  double shear_rate = 1.0;               // γ̇ ≥ 0 (flow along x, gradient along y)
-  std::optional<double> time_step;       // dt > 0; unset: default_time_step()
+  double restitution_normal = 0.5;         // e ∈ [0, 1]
+  double restitution_tangential = 0.0;     // e_t ∈ [−1, 1]
+  double friction = 0.0;                   // μ ≥ 0
+  double shear_rate = 1.0;                 // γ̇ ≥ 0 (flow along x, gradient along y)
+  std::optional<double> time_step;         // dt > 0; unset: default_time_step()
   std::uint64_t seed = 1;
   std::optional<double> initial_temperature;  // T0 ≥ 0 of the initial Maxwellian; unset: (γ̇σ)²/10
-  std::optional<double> skin;            // Verlet-list skin > 0; unset: 0.3 σ
-  int threads = 1;                       // worker threads (results depend only on the count)
+  std::optional<double> skin;                 // Verlet-list skin > 0; unset: 0.3 σ
+  int threads = 1;                            // worker threads (results depend only on the count)
   SolverSettings solver;
 };
 

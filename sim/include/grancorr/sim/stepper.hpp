@@ -106,7 +106,7 @@ class Simulation {
   Contacts c_;
   std::unique_ptr<SimulationState> state_;
   mutable Observables obs_;
-  mutable std::int64_t obs_step_ = -1;        // the step obs_ belongs to
+  mutable std::int64_t obs_step_ = -1;          // the step obs_ belongs to
   mutable std::vector<unsigned char> touched_;  // observe's scratch
   double d_max_ = 0.0;
   double alert_ = 0.0;

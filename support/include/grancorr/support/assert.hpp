@@ -6,14 +6,14 @@
 #include <cstdlib>
 
 #if defined(GRANCORR_ENABLE_ASSERT)
-#define GRANCORR_ASSERT(cond, what)                                                                         \
-  do {                                                                                                      \
-    if (!(cond)) ::grancorr::support::assert_failed(#cond, what, __FILE__, __LINE__);                       \
+#define GRANCORR_ASSERT(cond, what)                                                   \
+  do {                                                                                \
+    if (!(cond)) ::grancorr::support::assert_failed(#cond, what, __FILE__, __LINE__); \
   } while (false)
 #else
 // Not evaluated, but still compiled (names stay checked) and without side effects.
-#define GRANCORR_ASSERT(cond, what)  \
-  do {                               \
+#define GRANCORR_ASSERT(cond, what)     \
+  do {                                  \
     if (false) static_cast<void>(cond); \
   } while (false)
 #endif

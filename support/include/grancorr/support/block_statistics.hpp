@@ -68,16 +68,14 @@ class BlockSeries {
   [[nodiscard]] std::size_t blocks() const noexcept { return counts_.size(); }
   [[nodiscard]] double frames() const noexcept;
   [[nodiscard]] double base_length() const noexcept { return base_; }
-  [[nodiscard]] std::span<const double> block_sum(std::size_t b) const {
-    return {sums_.data() + b * width_, width_};
-  }
+  [[nodiscard]] std::span<const double> block_sum(std::size_t b) const { return {sums_.data() + b * width_, width_}; }
   [[nodiscard]] double block_frames(std::size_t b) const { return counts_.at(b); }
 
  private:
   void coarsen();
   std::size_t width_ = 0;
   std::size_t max_blocks_ = 2;
-  double base_ = 1.0;  // target frames per block
+  double base_ = 1.0;           // target frames per block
   std::vector<double> sums_;    // blocks × width
   std::vector<double> counts_;  // frames per block
 };
@@ -101,9 +99,9 @@ JackknifeResult jackknife(const BlockGroups& groups,
 
 // What block errors used, for reporting.
 struct BlockErrorInfo {
-  double tau_int = 0.5;         // frames, the largest over the monitored per-frame scalars
-  double target_length = 1.0;   // frames: min_block_length(tau_int)
-  double block_length = 1.0;    // mean frames per block actually used
+  double tau_int = 0.5;        // frames, the largest over the monitored per-frame scalars
+  double target_length = 1.0;  // frames: min_block_length(tau_int)
+  double block_length = 1.0;   // mean frames per block actually used
   std::size_t n_blocks = 0;
   double stored_base_length = 1.0;  // length of the stored blocks (memory bound)
 };

@@ -14,9 +14,10 @@ namespace grancorr::analyze {
 struct BatchRow {
   std::string path;
   std::string status = "failed";  // "ok" or "failed"
-  std::string error;               // "" when ok
-  std::string regime;              // "binary-collision", "network" or ""
-  std::vector<double> values = std::vector<double>(formats::batch_float_columns().size(), std::numeric_limits<double>::quiet_NaN());
+  std::string error;              // "" when ok
+  std::string regime;             // "binary-collision", "network" or ""
+  std::vector<double> values =
+      std::vector<double>(formats::batch_float_columns().size(), std::numeric_limits<double>::quiet_NaN());
 
   [[nodiscard]] double get(const std::string& column) const;  // throws on an unknown column
   void set(const std::string& column, double v);

@@ -27,6 +27,7 @@ TablePaths table_paths(const std::string& output);
 
 // Writes all three. `notes` go to the HDF5 /batch attributes and the JSON top level (e.g. the ξ_el source).
 void write_batch_table(const TablePaths& paths, const std::vector<BatchRow>& rows, const BatchDerived& derived,
-                       const formats::Provenance& provenance, const std::vector<std::pair<std::string, std::string>>& notes);
+                       const formats::Provenance& provenance,
+                       const std::vector<std::pair<std::string, std::string>>& notes);
 
 }  // namespace grancorr::analyze

@@ -32,8 +32,8 @@ struct DivergenceEstimate {
   double chi2 = std::numeric_limits<double>::quiet_NaN();
   double chi2_dof = std::numeric_limits<double>::quiet_NaN();  // χ²/(points − 3), the fit quality
   std::size_t points = 0;  // network-regime points used in the fit (ξ/ξ_el ≥ threshold)
-  std::string note;  // why there is no estimate (too few points, no convergence, ν_c or α not
-                     // constrained), empty when there is
+  std::string note;        // why there is no estimate (too few points, no convergence, ν_c or α not
+                           // constrained), empty when there is
 };
 
 // Groups by exact (e, μ), in order of first appearance.

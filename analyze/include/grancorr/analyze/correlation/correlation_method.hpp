@@ -18,7 +18,7 @@ enum class CorrelationMethod { direct, fft, hybrid };
 struct MethodChoice {
   bool fft = false;
   bool hybrid = false;
-  int grid = 0;  // the grid the FFT would use
+  int grid = 0;         // the grid the FFT would use
   int hybrid_grid = 0;  // the grid the hybrid's FFT part would use
   double split = 0.0;   // the hybrid's split ℓ_s (0: hybrid not considered)
   double direct_seconds = 0.0;

@@ -46,7 +46,9 @@ struct CorrelationBinning {
   static CorrelationBinning make(double l_max, double dl, int n_theta);
 
   [[nodiscard]] double l_max() const noexcept { return dl * n_l; }
-  [[nodiscard]] std::size_t bins() const noexcept { return static_cast<std::size_t>(n_l) * static_cast<std::size_t>(n_theta); }
+  [[nodiscard]] std::size_t bins() const noexcept {
+    return static_cast<std::size_t>(n_l) * static_cast<std::size_t>(n_theta);
+  }
   [[nodiscard]] std::size_t index(int il, int it) const noexcept {
     return static_cast<std::size_t>(il) * static_cast<std::size_t>(n_theta) + static_cast<std::size_t>(it);
   }
@@ -110,8 +112,8 @@ struct CorrelationResult {
   double mean_norm = 0.0;           // Σ F·F per frame
   double mean_FF = 0.0;             // ⟨F·F⟩ per contacting grain
   // Isotropic [n_l] and anisotropic [n_l × nθ, ℓ-major] estimates.
-  Estimate C, C_theta;              // Eq. 2 (area-normalised, mean over frames)
-  Estimate C_pair, C_pair_theta;    // per-pair ⟨F^i·F^j⟩_bin/⟨F·F⟩
+  Estimate C, C_theta;                    // Eq. 2 (area-normalised, mean over frames)
+  Estimate C_pair, C_pair_theta;          // per-pair ⟨F^i·F^j⟩_bin/⟨F·F⟩
   Estimate pair_count, pair_count_theta;  // unordered pairs per frame
   Estimate pair_sum, pair_sum_theta;      // Σ F^i·F^j per frame
   // Block errors: what was used.

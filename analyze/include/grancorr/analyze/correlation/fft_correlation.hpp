@@ -1,9 +1,9 @@
 #pragma once
-// The FFT method (docs/references.md#fft-correlation-on-a-grid): F_x, F_y and the contact indicator are deposited on an M × M
-// grid in the fractional coordinates s = h⁻¹r of the lattice h = [[Lx, Δ'],[0, Ly]] (Δ' the offset
-// in [−Lx/2, Lx/2)), with an assignment window of order p (NGP 1, CIC 2, TSC 3, PCS 4; separable
-// B-splines). Real-to-complex FFTs (FFTW plans made once, reused for every field and frame) give
-// ρ̂(k); |F̂_x|² + |F̂_y|² and |Î|² are the spectra of the ordered-pair sums.
+// The FFT method (docs/references.md#fft-correlation-on-a-grid): F_x, F_y and the contact indicator are deposited on an
+// M × M grid in the fractional coordinates s = h⁻¹r of the lattice h = [[Lx, Δ'],[0, Ly]] (Δ' the offset in [−Lx/2,
+// Lx/2)), with an assignment window of order p (NGP 1, CIC 2, TSC 3, PCS 4; separable B-splines). Real-to-complex FFTs
+// (FFTW plans made once, reused for every field and frame) give ρ̂(k); |F̂_x|² + |F̂_y|² and |Î|² are the spectra of the
+// ordered-pair sums.
 //  - Self pairs (i = j) are removed exactly: grain i's own contribution to the grid
 //    autocorrelation is the autocorrelation of its window, a (2p−1)² stencil around lag 0 that
 //    depends only on its sub-cell position; their sum over grains is Fourier transformed and
@@ -46,7 +46,9 @@ struct StructureFactorBinning {
   int n_k = 0;
   int n_theta = 1;
   static StructureFactorBinning make(double Lx, double Ly, int grid, int n_theta);
-  [[nodiscard]] std::size_t bins() const noexcept { return static_cast<std::size_t>(n_k) * static_cast<std::size_t>(n_theta); }
+  [[nodiscard]] std::size_t bins() const noexcept {
+    return static_cast<std::size_t>(n_k) * static_cast<std::size_t>(n_theta);
+  }
   [[nodiscard]] double edge(int j) const noexcept { return j == 0 ? 0.0 : (j - 0.5) * dk; }
   friend bool operator==(const StructureFactorBinning&, const StructureFactorBinning&) = default;
 };

@@ -42,7 +42,7 @@ class FrameBlockReduction {
   StructureFactorAccumulator* sk_;
   std::vector<std::vector<double>> pending_;  // ranks > 0: messages of whole frames, in order
   std::size_t frames_ = 0;
-  FrameHistogram h_;            // scratch for unpacking on rank 0
+  FrameHistogram h_;  // scratch for unpacking on rank 0
   FrameStructureFactor fsk_;
 };
 

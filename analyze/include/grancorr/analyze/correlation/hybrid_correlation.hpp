@@ -40,7 +40,9 @@ class HybridCorrelator {
   void compute(const ForceFrame& frame, FrameHistogram& h, FrameStructureFactor* sk = nullptr);
   [[nodiscard]] int split_bins() const noexcept { return n_split_; }
   [[nodiscard]] double split_length() const noexcept { return binning_.dl * n_split_; }
-  [[nodiscard]] StructureFactorBinning sk_binning(const formats::LeesEdwardsBox& box) const { return fft_.sk_binning(box); }
+  [[nodiscard]] StructureFactorBinning sk_binning(const formats::LeesEdwardsBox& box) const {
+    return fft_.sk_binning(box);
+  }
   void set_sk_binning(const StructureFactorBinning& b) { fft_.set_sk_binning(b); }
   [[nodiscard]] const FftOptions& fft_options() const noexcept { return fft_.options(); }
 

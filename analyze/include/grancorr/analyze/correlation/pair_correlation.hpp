@@ -35,17 +35,17 @@ inline constexpr int kMaxCountedAngles = 32;
 
 // Constants of the per-pair binning, shared by the kernel and the brute-force reference.
 struct PairBinning {
-  double R2 = 0.0;       // ℓ_max²
+  double R2 = 0.0;  // ℓ_max²
   double inv_dl = 0.0;
-  double nl1 = 0.0;      // n_l − 1
+  double nl1 = 0.0;          // n_l − 1
   double theta_scale = 0.0;  // nθ/π
-  double nt1 = 0.0;      // nθ − 1
+  double nt1 = 0.0;          // nθ − 1
   int nt = 1;
-  int nb = 0;            // bins; indices ≥ nb are the out-of-range sinks
+  int nb = 0;                // bins; indices ≥ nb are the out-of-range sinks
   bool count_angle = false;  // 1 < nθ ≤ kMaxCountedAngles: bin θ by counting boundaries
   bool octant = false;       // nθ a multiple of 4 (≤ kMaxCountedAngles): count only one octant's boundaries
   double octant_tan[kMaxCountedAngles / 4] = {};  // tan(jπ/nθ), j = 1..nθ/4 (the last exactly 1)
-  double bound_cos[kMaxCountedAngles] = {};  // cos, sin of the boundaries θ_k = kπ/nθ, k = 1..nθ−1
+  double bound_cos[kMaxCountedAngles] = {};       // cos, sin of the boundaries θ_k = kπ/nθ, k = 1..nθ−1
   double bound_sin[kMaxCountedAngles] = {};
   explicit PairBinning(const CorrelationBinning& b);
 };
@@ -97,7 +97,7 @@ class DirectCorrelator {
   // per frame cost page faults: ~10 % at 10⁵ grains).
   std::vector<double> X_, Y_, FX_, FY_, s1_, s2_, row_dlo_, row_dhi_;
   std::vector<std::int32_t> cell_start_, cell_of_, row_of_, col_of_, fill_;
-  std::vector<std::vector<double>> hist_;  // per thread, interleaved {sum, count}, nb + 8 bins
+  std::vector<std::vector<double>> hist_;         // per thread, interleaved {sum, count}, nb + 8 bins
   std::unique_ptr<support::WorkerTeam> helpers_;  // made at the first frame that uses more than one thread
 };
 

@@ -29,16 +29,16 @@
 namespace grancorr::analyze {
 
 struct ForceOptions {
-  std::size_t bins = 50;            // linear bins of P(f) on [0, range]
-  double range = 5.0;               // upper edge of the linear bins (f beyond: overflow)
-  std::size_t log_bins = 30;        // log bins from log_min to the largest f (of f and f_bc)
+  std::size_t bins = 50;      // linear bins of P(f) on [0, range]
+  double range = 5.0;         // upper edge of the linear bins (f beyond: overflow)
+  std::size_t log_bins = 30;  // log bins from log_min to the largest f (of f and f_bc)
   double log_min = 1e-3;
-  double bc_tolerance = 1e-4;       // |F_n − F_bc| ≤ tol F_bc counts as "equals its binary force"
-  bool friction = false;            // compute the mobilisation statistics (needs μ > 0 and F_t)
-  std::size_t friction_bins = 20;   // bins of |F_t|/(μF_n) on [0, 1]
-  double slip_tolerance = 1e-4;     // |mobilisation − 1| ≤ tol: sliding; > 1 + tol: Coulomb violation
-  std::size_t curve_points = 201;   // KDE curves stored on [0, range]
-  std::size_t max_blocks = 512;     // stored frame blocks (memory bound of the block errors)
+  double bc_tolerance = 1e-4;      // |F_n − F_bc| ≤ tol F_bc counts as "equals its binary force"
+  bool friction = false;           // compute the mobilisation statistics (needs μ > 0 and F_t)
+  std::size_t friction_bins = 20;  // bins of |F_t|/(μF_n) on [0, 1]
+  double slip_tolerance = 1e-4;    // |mobilisation − 1| ≤ tol: sliding; > 1 + tol: Coulomb violation
+  std::size_t curve_points = 201;  // KDE curves stored on [0, range]
+  std::size_t max_blocks = 512;    // stored frame blocks (memory bound of the block errors)
   KdeOptions kde;
 };
 
@@ -66,13 +66,13 @@ struct ForceStatisticsResult {
   double mean_force = 0.0, mean_force_error = 0.0;        // ⟨F_n⟩ (block-jackknife error of the frame-pooled mean)
   double mean_force_bc = 0.0, mean_force_bc_error = 0.0;  // ⟨F_bc⟩ over approaching contacts
   double second_moment = 0.0;                             // ⟨f²⟩
-  Histogram pdf, pdf_bc;          // linear bins
-  Histogram log_pdf, log_pdf_bc;  // log bins
+  Histogram pdf, pdf_bc;                                  // linear bins
+  Histogram log_pdf, log_pdf_bc;                          // log bins
   ModeEstimate fmax, fmax_bc;
   std::vector<double> curve_f, curve_density, curve_density_bc;  // KDE curves
-  double ks = 0.0;         // sup |CDF_f − CDF_fbc|
-  double hellinger = 0.0;  // sqrt(1 − Σ sqrt(p q)) over linear bins + overflow
-  double l1 = 0.0;         // Σ |p − q|
+  double ks = 0.0;                                               // sup |CDF_f − CDF_fbc|
+  double hellinger = 0.0;                                        // sqrt(1 − Σ sqrt(p q)) over linear bins + overflow
+  double l1 = 0.0;                                               // Σ |p − q|
   double approaching_fraction = 0.0;
   double match_fraction = 0.0, match_fraction_error = 0.0;  // over all contacts
   double match_fraction_approaching = 0.0;                  // over approaching contacts

@@ -32,14 +32,14 @@ struct FrameNeeds {
 
 // One frame of one run, with what was asked.
 struct Frame {
-  std::size_t run = 0;         // index into the source's runs
-  std::int64_t index = 0;      // frame index in that run
+  std::size_t run = 0;     // index into the source's runs
+  std::int64_t index = 0;  // frame index in that run
   std::int64_t step = 0;
   double time = 0.0;
   formats::LeesEdwardsBox box;
-  std::vector<double> position;  // 2N
-  std::vector<double> force;     // 2N, if asked
-  std::vector<double> velocity;  // 2N, if asked
+  std::vector<double> position;     // 2N
+  std::vector<double> force;        // 2N, if asked
+  std::vector<double> velocity;     // 2N, if asked
   formats::FrameContacts contacts;  // if asked
 };
 

@@ -28,8 +28,8 @@ struct Figure {
   std::string title;
   std::string xlabel;  // UTF-8 (ℓ, ξ, θ ...); PLplot escapes #u/#d for super-/subscripts
   std::string ylabel;
-  bool log_y = false;  // plot log10 y (non-positive values are dropped)
-  bool polar = false;  // series are (θ, r): drawn as r(θ) in the plane, θ over [0, 2π) by π-periodicity
+  bool log_y = false;     // plot log10 y (non-positive values are dropped)
+  bool polar = false;     // series are (θ, r): drawn as r(θ) in the plane, θ over [0, 2π) by π-periodicity
   double pad_x = 0.0;     // margin left and right, a fraction of the x range (points off the frame)
   double headroom = 0.0;  // extra room on top, a fraction of the y range (the legend above the data)
   std::vector<Series> series;

@@ -15,9 +15,9 @@ namespace grancorr::analyze {
 
 struct SnapshotInput {
   formats::LeesEdwardsBox box;
-  std::vector<double> position;  // 2N, wrapped into the cell
-  std::vector<double> diameter;  // N
-  std::vector<double> force;     // 2N total force per grain; empty: discs drawn uncoloured
+  std::vector<double> position;     // 2N, wrapped into the cell
+  std::vector<double> diameter;     // N
+  std::vector<double> force;        // 2N total force per grain; empty: discs drawn uncoloured
   formats::FrameContacts contacts;  // pair, normal, force_normal are used
 };
 
@@ -28,9 +28,9 @@ struct SnapshotOptions {
 
 // Where a point of the cell lands in the picture (pixels from the top-left corner).
 struct SnapshotGeometry {
-  double scale = 1.0;    // pixels per length unit
-  double origin_x = 0;   // pixel of x = −Lx/2
-  double origin_y = 0;   // pixel of y = +Ly/2 (top edge)
+  double scale = 1.0;   // pixels per length unit
+  double origin_x = 0;  // pixel of x = −Lx/2
+  double origin_y = 0;  // pixel of y = +Ly/2 (top edge)
   int width = 0;
   int height = 0;
   [[nodiscard]] double px(double x, double Lx) const { return origin_x + (x + 0.5 * Lx) * scale; }

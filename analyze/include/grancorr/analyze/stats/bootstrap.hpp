@@ -50,8 +50,8 @@ class Rng {
 // per-block samples.
 struct ResampleInput {
   const std::vector<double>* mean = nullptr;
-  const std::vector<double>* se = nullptr;      // for the parametric fallback
-  const BlockSamples* blocks = nullptr;         // null or empty: no block samples
+  const std::vector<double>* se = nullptr;  // for the parametric fallback
+  const BlockSamples* blocks = nullptr;     // null or empty: no block samples
   // Optional weight of each block (e.g. its frame count, when blocks differ in length): a replicate
   // is then the weighted mean of the drawn blocks. Null: equal weights.
   const std::vector<double>* block_weights = nullptr;
@@ -69,9 +69,9 @@ enum class BootstrapMethod { block, parametric, none };
 // a replicate).
 struct BootstrapResult {
   BootstrapMethod method = BootstrapMethod::none;
-  std::size_t blocks = 0;      // K, for the block method
-  std::size_t requested = 0;   // replicates drawn
-  std::size_t succeeded = 0;   // replicates where the statistic applied
+  std::size_t blocks = 0;                    // K, for the block method
+  std::size_t requested = 0;                 // replicates drawn
+  std::size_t succeeded = 0;                 // replicates where the statistic applied
   std::vector<std::vector<double>> samples;  // samples[s][r]: statistic s of successful replicate r
   // Standard error of statistic s (NaN with fewer than 2 successful replicates).
   [[nodiscard]] double standard_error(std::size_t s) const;

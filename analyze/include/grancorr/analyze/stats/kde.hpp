@@ -23,30 +23,30 @@
 namespace grancorr::analyze {
 
 struct KdeOptions {
-  double bandwidth = 0.0;           // > 0: use this h; 0: Silverman's rule
-  double grid_per_bandwidth = 20.0; // grid points per bandwidth (δ = h / this)
-  std::size_t max_grid = 1u << 17;  // cap on grid points (δ grows beyond it; reported)
-  int bootstrap = 200;              // replicates (0: no interval)
-  double confidence = 0.95;         // of the percentile interval
-  std::uint64_t seed = 20260401;    // gsl_rng mt19937 seed
-  std::size_t min_blocks = 10;      // with fewer blocks, the sample is cut into this many chunks (treated as exchangeable)
+  double bandwidth = 0.0;            // > 0: use this h; 0: Silverman's rule
+  double grid_per_bandwidth = 20.0;  // grid points per bandwidth (δ = h / this)
+  std::size_t max_grid = 1u << 17;   // cap on grid points (δ grows beyond it; reported)
+  int bootstrap = 200;               // replicates (0: no interval)
+  double confidence = 0.95;          // of the percentile interval
+  std::uint64_t seed = 20260401;     // gsl_rng mt19937 seed
+  std::size_t min_blocks = 10;  // with fewer blocks, the sample is cut into this many chunks (treated as exchangeable)
 };
 
 struct ModeEstimate {
   std::size_t n = 0;
   double bandwidth = 0.0;
   double grid_step = 0.0;
-  double mode = 0.0;              // position of the maximum of f̂
+  double mode = 0.0;  // position of the maximum of f̂
   double density_at_mode = 0.0;
   double density_at_zero = 0.0;
-  bool at_zero = false;           // mode ≤ bandwidth: maximum at 0 within resolution
+  bool at_zero = false;  // mode ≤ bandwidth: maximum at 0 within resolution
   // Bootstrap
   int replicates = 0;
-  std::size_t blocks = 0;         // blocks resampled
-  bool blocks_were_chunks = false;  // the caller gave fewer than min_blocks blocks
+  std::size_t blocks = 0;              // blocks resampled
+  bool blocks_were_chunks = false;     // the caller gave fewer than min_blocks blocks
   double ci_low = 0.0, ci_high = 0.0;  // NaN when replicates == 0
   double bootstrap_sd = 0.0;
-  double p_zero = 0.0;            // fraction of replicates with mode ≤ bandwidth
+  double p_zero = 0.0;  // fraction of replicates with mode ≤ bandwidth
 };
 
 // Silverman's rule of thumb for `sorted` (ascending). Throws std::invalid_argument when n < 2 or
@@ -61,9 +61,9 @@ class ReflectedKde {
   // From counts already binned on the grid {0, δ, 2δ, ...} (total weight n = Σ counts).
   [[nodiscard]] static ReflectedKde from_counts(std::vector<double> counts, double bandwidth, double grid_step);
 
-  [[nodiscard]] double operator()(double x) const;          // f̂(x), x ≥ 0 (reflection for x < 0)
-  [[nodiscard]] std::vector<double> on_grid() const;         // f̂ at the grid points
-  [[nodiscard]] double mode() const;                         // argmax f̂ (grid argmax refined by Brent)
+  [[nodiscard]] double operator()(double x) const;    // f̂(x), x ≥ 0 (reflection for x < 0)
+  [[nodiscard]] std::vector<double> on_grid() const;  // f̂ at the grid points
+  [[nodiscard]] double mode() const;                  // argmax f̂ (grid argmax refined by Brent)
   [[nodiscard]] double bandwidth() const noexcept { return h_; }
   [[nodiscard]] double grid_step() const noexcept { return delta_; }
   [[nodiscard]] double total_weight() const noexcept { return n_; }

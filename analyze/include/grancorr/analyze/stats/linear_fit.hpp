@@ -15,6 +15,7 @@ struct LinFit {
   double chi2 = std::numeric_limits<double>::quiet_NaN();
 };
 
-LinFit linear_fit(const std::vector<double>& X, std::size_t m, const std::vector<double>& y, const std::vector<double>& w);
+LinFit linear_fit(const std::vector<double>& X, std::size_t m, const std::vector<double>& y,
+                  const std::vector<double>& w);
 
 }  // namespace grancorr::analyze

@@ -44,8 +44,8 @@ struct AnisotropyResult {
   std::string not_applicable;  // non-empty: no numbers below are meaningful
   std::string error_method;
   std::vector<double> theta;
-  std::vector<XiEstimate> xi;               // per bin; standard_error from the joint bootstrap
-  std::vector<double> ratio, ratio_se;      // ξ(θ_j)/⟨ξ⟩
+  std::vector<XiEstimate> xi;           // per bin; standard_error from the joint bootstrap
+  std::vector<double> ratio, ratio_se;  // ξ(θ_j)/⟨ξ⟩
   double mean_xi = 0, mean_xi_se = 0;
   // Eq. 5
   double a0 = 0, a0_se = 0, a0_fit_se = 0;              // bootstrap / fit covariance

@@ -27,11 +27,11 @@ namespace grancorr::analyze {
 
 // A binned curve: C(ℓ) with x = ℓ (bin centres), or S(k) with x = k.
 struct Curve {
-  std::vector<double> x;      // n bin centres, increasing
-  std::vector<double> edges;  // n+1 bin edges; empty: midpoints between centres (ends mirrored, ≥ 0)
-  std::vector<double> y;      // n values
-  std::vector<double> se;     // n standard errors (> 0 and finite where the bin is usable)
-  BlockSamples blocks;        // optional per-block samples of y, [K][n], for the block bootstrap
+  std::vector<double> x;              // n bin centres, increasing
+  std::vector<double> edges;          // n+1 bin edges; empty: midpoints between centres (ends mirrored, ≥ 0)
+  std::vector<double> y;              // n values
+  std::vector<double> se;             // n standard errors (> 0 and finite where the bin is usable)
+  BlockSamples blocks;                // optional per-block samples of y, [K][n], for the block bootstrap
   std::vector<double> block_weights;  // optional, K: frames per block (blocks of unequal length)
 
   // Throws std::invalid_argument (one line naming `what`) on inconsistent sizes, non-increasing
@@ -52,9 +52,7 @@ inline constexpr Estimator all_estimators[] = {Estimator::integral_ratio, Estima
 // "all" or a comma-separated list; throws std::invalid_argument naming the bad word.
 [[nodiscard]] std::vector<Estimator> parse_estimator_list(std::string_view list);
 // Whether the estimator reads S(k) (Ornstein–Zernike) rather than C(ℓ).
-[[nodiscard]] constexpr bool uses_structure_factor(Estimator e) noexcept {
-  return e == Estimator::ornstein_zernike;
-}
+[[nodiscard]] constexpr bool uses_structure_factor(Estimator e) noexcept { return e == Estimator::ornstein_zernike; }
 
 // How the upper end of the ℓ range is chosen when x_max is not given.
 enum class LmaxRule {
@@ -71,9 +69,9 @@ struct XiOptions {
   double x_min = std::numeric_limits<double>::quiet_NaN();
   double x_max = std::numeric_limits<double>::quiet_NaN();
   LmaxRule lmax_rule = LmaxRule::all;
-  double noise_sigma = 3.0;        // noise floor of |C| in units of its standard error
-  std::size_t noise_run = 10;      // for LmaxRule::noise
-  std::size_t min_points = 4;      // fewer usable points than this: not applicable
+  double noise_sigma = 3.0;    // noise floor of |C| in units of its standard error
+  std::size_t noise_run = 10;  // for LmaxRule::noise
+  std::size_t min_points = 4;  // fewer usable points than this: not applicable
   // Integral ratio and second moment: not applicable when the value changes by more than this
   // (relative) between the cutoffs 3ℓ_max/4 and ℓ_max. A truncated exponential never changes by
   // more than 25 % (the limit L → 0, where ξ(L) → L/2), and noise in the tail moves it by tens of
@@ -81,28 +79,28 @@ struct XiOptions {
   // C changing sign or not decayed within the box (the paper's "ξ too large to be measured"),
   // and only when the last quarter's ∫C or ∫ℓC differs from zero by more than 3 standard errors.
   double max_cutoff_change = 0.5;
-  bool oz_background = true;       // fit S0/(1+k²ξ²) + B (true) or without B
-  double oz_kxi_max = 3.0;         // default k range of the OZ fit: k ≤ oz_kxi_max/ξ, self-consistently
+  bool oz_background = true;  // fit S0/(1+k²ξ²) + B (true) or without B
+  double oz_kxi_max = 3.0;    // default k range of the OZ fit: k ≤ oz_kxi_max/ξ, self-consistently
   bool bootstrap = true;
   BootstrapOptions bootstrap_options;
 };
 
 struct XiEstimate {
   Estimator estimator = Estimator::integral_ratio;
-  std::optional<double> value;     // ξ; empty when the estimator does not apply
-  std::string not_applicable;      // why, when value is empty
+  std::optional<double> value;                                       // ξ; empty when the estimator does not apply
+  std::string not_applicable;                                        // why, when value is empty
   double standard_error = std::numeric_limits<double>::quiet_NaN();  // bootstrap
-  std::string error_method;        // e.g. "block bootstrap, 20 blocks, 400 replicates"
-  std::size_t replicates = 0;      // bootstrap replicates drawn
+  std::string error_method;    // e.g. "block bootstrap, 20 blocks, 400 replicates"
+  std::size_t replicates = 0;  // bootstrap replicates drawn
   std::size_t replicates_applicable = 0;
   double fit_standard_error = std::numeric_limits<double>::quiet_NaN();  // from the fit covariance
-  double chi2 = std::numeric_limits<double>::quiet_NaN();  // goodness of fit (fits only)
+  double chi2 = std::numeric_limits<double>::quiet_NaN();                // goodness of fit (fits only)
   double dof = std::numeric_limits<double>::quiet_NaN();
   double p_value = std::numeric_limits<double>::quiet_NaN();
   double range_min = std::numeric_limits<double>::quiet_NaN();  // x range actually used
   double range_max = std::numeric_limits<double>::quiet_NaN();
-  std::size_t points = 0;          // bins (or envelope points) used
-  std::string rule;                // one line: integration rule / model, and how the range was chosen
+  std::size_t points = 0;  // bins (or envelope points) used
+  std::string rule;        // one line: integration rule / model, and how the range was chosen
   std::vector<std::pair<std::string, double>> details;  // other parameters, sensitivities
 
   [[nodiscard]] bool applicable() const noexcept { return value.has_value(); }
@@ -129,8 +127,8 @@ inline constexpr double network_threshold = 1.25;
 struct XiRatio {
   double ratio = std::numeric_limits<double>::quiet_NaN();
   double standard_error = std::numeric_limits<double>::quiet_NaN();  // propagated, independent errors
-  std::string regime;        // "binary-collision" or "network"
-  bool near_threshold = false;  // 1.25 lies within 2 standard errors of the ratio
+  std::string regime;                                                // "binary-collision" or "network"
+  bool near_threshold = false;                                       // 1.25 lies within 2 standard errors of the ratio
 };
 XiRatio xi_ratio(double xi, double xi_se, double xi_el, double xi_el_se);
 

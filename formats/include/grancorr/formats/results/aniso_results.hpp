@@ -28,7 +28,7 @@ struct AnisoFit {
   double chi2 = 0.0, dof = 0.0, p_value = 0.0;
   double extended_chi2 = 0.0, extended_dof = 0.0, extended_p_value = 0.0;
   double theta_max = 0.0, theta_max_se = 0.0, theta_max_bin = 0.0;  // radians
-  double compression_offset = 0.0;  // theta_max − 3π/4
+  double compression_offset = 0.0;                                  // theta_max − 3π/4
   std::vector<AnisoHarmonic> harmonics;
   friend bool operator==(const AnisoFit&, const AnisoFit&) = default;
 };

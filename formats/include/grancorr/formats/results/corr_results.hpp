@@ -29,13 +29,13 @@ struct CorrBlocks {
 
 // The structure factor of the force field (/corr/sk; FFT and hybrid methods only).
 struct CorrStructureFactor {
-  std::int64_t n_theta = 1;        // angle bins of S_theta
-  std::vector<double> k_edges;     // [n_k + 1]
-  std::vector<double> k_centers;   // [n_k]
-  std::vector<double> S, S_err;    // [n_k]
-  std::vector<double> S_theta;     // [n_k][n_theta]
-  std::vector<double> modes;       // [n_k] modes per frame
-  std::vector<double> block_S;     // [G][n_k] (/corr/blocks/S); empty when not stored
+  std::int64_t n_theta = 1;       // angle bins of S_theta
+  std::vector<double> k_edges;    // [n_k + 1]
+  std::vector<double> k_centers;  // [n_k]
+  std::vector<double> S, S_err;   // [n_k]
+  std::vector<double> S_theta;    // [n_k][n_theta]
+  std::vector<double> modes;      // [n_k] modes per frame
+  std::vector<double> block_S;    // [G][n_k] (/corr/blocks/S); empty when not stored
   friend bool operator==(const CorrStructureFactor&, const CorrStructureFactor&) = default;
 };
 
@@ -63,34 +63,34 @@ struct CorrResults {
   double dl = 0.0;
   std::int64_t n_l = 0;
   std::int64_t n_theta = 0;
-  double box_limit = 0.0;     // the largest separation the sheared box allows
+  double box_limit = 0.0;           // the largest separation the sheared box allows
   std::int64_t frames = 0;          // frames accumulated
   std::int64_t skipped_frames = 0;  // frames without contacting grains
   std::int64_t runs = 0;
-  double mean_grains = 0.0;  // contacting grains per frame
-  double mean_norm = 0.0;    // Σ F·F per frame
-  double mean_FF = 0.0;      // ⟨F·F⟩ per contacting grain
+  double mean_grains = 0.0;          // contacting grains per frame
+  double mean_norm = 0.0;            // Σ F·F per frame
+  double mean_FF = 0.0;              // ⟨F·F⟩ per contacting grain
   double tau_int = 0.0;              // frames
   double block_length = 0.0;         // mean frames per block
   double block_target_length = 0.0;  // frames
   std::int64_t n_blocks = 0;
-  std::string forces;                // grain or contacts: where the forces came from
+  std::string forces;  // grain or contacts: where the forces came from
   std::string normalisation_C, normalisation_C_pair;
   std::optional<double> force_check_max_relative_deviation;  // corr --check-forces
-  std::optional<std::int64_t> mpi_ranks;                      // runs under mpirun
-  std::optional<CorrHybridSettings> hybrid;                   // method hybrid
-  std::optional<CorrFftSettings> fft;                         // methods fft and hybrid
+  std::optional<std::int64_t> mpi_ranks;                     // runs under mpirun
+  std::optional<CorrHybridSettings> hybrid;                  // method hybrid
+  std::optional<CorrFftSettings> fft;                        // methods fft and hybrid
 
   // Datasets.
-  std::vector<double> l_edges;        // [n_l + 1]
-  std::vector<double> l_centers;      // [n_l]
-  std::vector<double> theta_edges;    // [n_theta + 1]
-  std::vector<double> theta_centers;  // [n_theta]
-  BinnedEstimate C, C_pair;                          // [n_l]
-  BinnedEstimate C_theta, C_pair_theta;              // [n_l][n_theta]
-  BinnedEstimate pair_count, pair_sum;               // [n_l], per frame
+  std::vector<double> l_edges;                           // [n_l + 1]
+  std::vector<double> l_centers;                         // [n_l]
+  std::vector<double> theta_edges;                       // [n_theta + 1]
+  std::vector<double> theta_centers;                     // [n_theta]
+  BinnedEstimate C, C_pair;                              // [n_l]
+  BinnedEstimate C_theta, C_pair_theta;                  // [n_l][n_theta]
+  BinnedEstimate pair_count, pair_sum;                   // [n_l], per frame
   std::vector<double> pair_count_theta, pair_sum_theta;  // [n_l][n_theta], per frame (no errors)
-  std::optional<CorrBlocks> blocks;   // always written by corr; absent in a file without blocks
+  std::optional<CorrBlocks> blocks;                      // always written by corr; absent in a file without blocks
   std::vector<double> frame_norm, frame_grains, frame_I0, frame_I1;  // [F] per accumulated frame
   std::optional<CorrStructureFactor> sk;
 

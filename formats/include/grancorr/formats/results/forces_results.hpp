@@ -31,7 +31,7 @@ struct ForceMode {
   double bootstrap_sd = 0.0;
   bool at_zero = false;  // f_max ≤ bandwidth: the maximum is at 0 within resolution
   std::string verdict;
-  double p_zero = 0.0;   // fraction of replicates at zero
+  double p_zero = 0.0;  // fraction of replicates at zero
   double bandwidth = 0.0, grid_step = 0.0;
   double density_at_max = 0.0, density_at_zero = 0.0;
   std::int64_t replicates = 0, blocks = 0;
@@ -56,9 +56,9 @@ struct ForceCoordination {
 };
 
 struct ForceClusters {
-  std::vector<std::int64_t> size;        // [S] the cluster sizes present, ascending
-  std::vector<double> count_per_frame;   // [S]
-  std::vector<double> rg_mean;           // [S] mean R_g of non-wrapping clusters; NaN if all wrap
+  std::vector<std::int64_t> size;       // [S] the cluster sizes present, ascending
+  std::vector<double> count_per_frame;  // [S]
+  std::vector<double> rg_mean;          // [S] mean R_g of non-wrapping clusters; NaN if all wrap
   double per_frame = 0.0;
   double mean_size = 0.0, mean_size_error = 0.0;
   double weighted_size = 0.0, weighted_size_error = 0.0;

@@ -26,7 +26,7 @@ struct XiRatioResult {
 struct XiEstimatorResult {
   std::string name;  // integral_ratio, envelope, damped_oscillation, ornstein_zernike, second_moment
   bool applicable = false;
-  double value = std::numeric_limits<double>::quiet_NaN();  // ξ, length; NaN when not applicable
+  double value = std::numeric_limits<double>::quiet_NaN();           // ξ, length; NaN when not applicable
   double standard_error = std::numeric_limits<double>::quiet_NaN();  // block bootstrap
   double fit_standard_error = std::numeric_limits<double>::quiet_NaN();
   double chi2 = std::numeric_limits<double>::quiet_NaN();
