@@ -4,7 +4,8 @@
 # clang-format: every C++ file must be formatted as .clang-format says (--fix applies it).
 # clang-tidy (.clang-tidy: checks that find bugs) needs BUILD_DIR's compile_commands.json (default
 # build/ci). It runs on formats/ and support/ by default: the contract and the shared base, a few
-# minutes on 2 cores; --tidy-all checks every library and program source (about half an hour).
+# minutes on 2 cores (GCC-only warning flags of the compile database are not clang-tidy's business:
+# -Wno-unknown-warning-option); --tidy-all checks every library and program source (about half an hour).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fix=0 all=0 build=build/ci
@@ -30,7 +31,7 @@ if ((all)); then
 else
   mapfile -t tidy < <(git ls-files 'formats/src/*.cpp' 'support/src/*.cpp')
 fi
-out=$(printf '%s\n' "${tidy[@]}" | xargs -P 2 -n 4 clang-tidy -p "$build" --quiet 2>/dev/null || true)
+out=$(printf '%s\n' "${tidy[@]}" | xargs -P 2 -n 4 clang-tidy -p "$build" --quiet --extra-arg=-Wno-unknown-warning-option 2>/dev/null || true)
 if grep -qE '(warning|error):' <<<"$out"; then
   echo "$out"
   echo "lint: clang-tidy found the problems above"
