@@ -60,8 +60,10 @@ struct Scene {
 // Throws std::invalid_argument with one line naming the parameter, its value and the allowed range.
 void validate(const Scene& s);
 
-// dt used when time_step is unset: a strain of 2·10⁻³ per step at ν ≥ 0.6, growing as the gas gets
-// dilute (mean free time grows), capped at 10⁻² strain. A documented choice, not a stability limit.
+// dt used when time_step is unset: a strain γ̇·dt of 2·10⁻³ per step at ν ≥ 0.5 and e = 0.5, scaled
+// by min(1, ν/0.5)·√((1 − e²)/0.75) (1 − e² floored at 0.05), so that dt·√T stays ≈ constant as the
+// sheared gas heats up (dilute or nearly elastic); without shear, 2·10⁻³ σ/√T0 · min(1, ν/0.5).
+// A documented choice (docs/physics.md), not a stability limit.
 double default_time_step(const Scene& s);
 
 // Fills the unset derived values (time_step, initial_temperature, skin) of a validated scene.
