@@ -1,5 +1,8 @@
 #include "grancorr/formats/trajectory_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -258,17 +261,15 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const WriterOptions&
   if (!std::filesystem::exists(path)) m.ctx.fail("", "no such file to resume");
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
-  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl);
-  if (id < 0) {
-    // A writer killed in SWMR mode leaves the superblock marked open; clearing it needs the SWMR flag.
-    H5Eclear2(H5E_DEFAULT);
-    id = H5Fopen(path.c_str(), H5F_ACC_RDWR | H5F_ACC_SWMR_WRITE, fapl);
-    if (id >= 0) {
-      H5Fclose(id);
-      id = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl);
-    }
-  }
-  m.file = Handle(m.ctx.check(id, "", "cannot open file to resume"));
+  // A writer killed in SWMR mode leaves the superblock's open-for-write mark, and HDF5 1.10 then
+  // refuses every open (even with H5F_ACC_SWMR_WRITE). The caller has made sure that no writer of
+  // the file is alive (grancorr-sim holds OUTPUT.lock), so the mark is stale: clear it on open as
+  // `h5clear -s` does, through the file-access property HDF5 registers for exactly that
+  // ("clear_status_flags", H5F_ACS_CLEAR_STATUS_FLAGS_NAME, not in the public headers; there is no
+  // public call that does it). The datasets are cut back to the caller's frame count below.
+  hbool_t clear = true;
+  m.ctx.check(H5Pset(fapl, "clear_status_flags", &clear), "", "cannot ask HDF5 to clear a killed writer's mark");
+  m.file = Handle(m.ctx.check(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl), "", "cannot open file to resume"));
   m.open_series();
   if (keep_frames < 0 || static_cast<std::uint64_t>(keep_frames) > m.step.rows) {
     m.ctx.fail(L::position,
@@ -402,7 +403,22 @@ void TrajectoryWriter::close() {
   auto& m = *impl_;
   if (m.closed) return;
   m.closed = true;
-  m.ctx.check(H5Fflush(m.file, H5F_SCOPE_LOCAL), "", "cannot flush");
+  const herr_t flushed = H5Fflush(m.file, H5F_SCOPE_LOCAL);
+  if (flushed < 0) {
+    // The file cannot be written (e.g. a full disk). HDF5 1.10 cannot close such a file (the close
+    // fails half-way and the library's exit handler crashes on it, SIGSEGV), so abandon it as a
+    // killed writer would: its descriptor now points at /dev/null, the closes below succeed, and
+    // the file keeps what was written before the fault.
+    void* handle = nullptr;
+    if (H5Fget_vfd_handle(m.file, H5P_DEFAULT, &handle) >= 0 && handle != nullptr) {
+      const int null_fd = ::open("/dev/null", O_RDWR | O_CLOEXEC);
+      if (null_fd >= 0) {
+        ::dup2(null_fd, *static_cast<int*>(handle));
+        ::close(null_fd);
+      }
+    }
+  }
+  m.ctx.check(flushed, "", "cannot flush");
   // Close every dataset before the file so the superblock's SWMR mark is cleared on close.
   for (Series* s : {&m.step, &m.time, &m.edges, &m.position, &m.offset, &m.velocity, &m.force, &m.angular_velocity,
                     &m.c_offset, &m.c_pair, &m.c_normal, &m.c_fn, &m.c_ft, &m.c_vn, &m.c_vt, &m.stress}) {

@@ -1,6 +1,7 @@
 #include "grancorr/sim/checkpoint.hpp"
 
 #include "detect/cell_list.hpp"
+#include "test_kill.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +11,8 @@
 namespace grancorr::sim {
 
 namespace {
-constexpr char magic[8] = {'G', 'R', 'C', 'K', 'P', 'T', '0', '1'};
+// 02: the run's recording options were added (a 01 checkpoint is refused as not a checkpoint).
+constexpr char magic[8] = {'G', 'R', 'C', 'K', 'P', 'T', '0', '2'};
 
 struct Out {
   std::ofstream f;
@@ -95,10 +97,21 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunP
     o.pod(progress.iterations_max);
     o.pod(progress.max_overlap);
     o.str(progress.output_part);
+    o.pod(static_cast<std::uint64_t>(progress.recording.size()));
+    for (const auto& [option, value] : progress.recording) {
+      o.str(option);
+      o.str(value);
+    }
     o.f.write(magic, sizeof magic);  // trailer: a complete file ends with the magic again
     o.f.flush();
-    if (!o.f) throw std::runtime_error(tmp + ": cannot write checkpoint");
+    if (!o.f) {
+      // E.g. a full disk: the previous checkpoint stays; no half-written temporary is left.
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error(tmp + ": cannot write checkpoint (disk full?)");
+    }
   }
+  test_kill_point("checkpoint", sim.step_count());
   std::filesystem::rename(tmp, path);
 }
 
@@ -150,6 +163,13 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
   progress.iterations_max = in.pod<std::int64_t>();
   progress.max_overlap = in.pod<double>();
   progress.output_part = in.str();
+  const auto n_recording = in.pod<std::uint64_t>();
+  if (n_recording > 64) throw std::runtime_error(path + ": corrupt checkpoint (recording options)");
+  progress.recording.clear();
+  for (std::uint64_t k = 0; k < n_recording; ++k) {
+    std::string option = in.str();
+    progress.recording.emplace_back(std::move(option), in.str());
+  }
   in.f.read(m, sizeof m);
   in.check();
   if (!std::equal(m, m + 8, magic)) throw std::runtime_error(path + ": incomplete checkpoint");

@@ -1,6 +1,6 @@
 // grancorr-sim: Contact Dynamics simulations of rigid discs in Lees–Edwards simple shear.
 // `run` does one simulation (run_command.cpp), `sweep` a grid of them (sweep_command.cpp).
-// Bad input gets one line on stderr and exit code 2 before any work; other errors exit 1.
+// Bad input gets one line on stderr and exit code 2 before any work; faults (a full disk) the same.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -45,8 +45,8 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "grancorr-sim: %s\n", e.what());
     return 2;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // a fault (e.g. a full disk): the same one line and exit code
     std::fprintf(stderr, "grancorr-sim: %s\n", e.what());
-    return 1;
+    return 2;
   }
 }

@@ -1,11 +1,18 @@
 // `grancorr-sim run`: one simulation, from options to the trajectory file and the summary.
 // Bad input gets std::invalid_argument before any work; SIGINT/SIGTERM write a checkpoint and
-// return 128 + signal; `--resume` continues bit-identically.
+// return 128 + signal; `--resume` continues bit-identically, also after SIGKILL.
 #include "run_command.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -19,7 +26,9 @@
 #include "grancorr/sim/checkpoint.hpp"
 #include "grancorr/sim/recorder.hpp"
 #include "grancorr/sim/stepper.hpp"
+#include "grancorr/sim/sweep.hpp"
 #include "grancorr/support/progress_line.hpp"
+#include "test_kill.hpp"
 
 namespace grancorr::sim {
 
@@ -31,13 +40,73 @@ extern "C" void on_signal(int s) { g_signal = s; }
 
 [[noreturn]] void bad_input(const std::string& what) { throw std::invalid_argument(what); }
 
-void check_writable(const std::string& path) {
-  namespace fs = std::filesystem;
+namespace fs = std::filesystem;
+
+void check_writable(const std::string& path, const char* option) {
   const fs::path p(path);
+  if (!p.has_filename()) bad_input(fmt::format("{} '{}': not a file name", option, path));
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) bad_input(fmt::format("{}: directory does not exist", dir.string()));
   if (access(dir.c_str(), W_OK) != 0) bad_input(fmt::format("{}: directory is not writable", dir.string()));
   if (fs::is_directory(p)) bad_input(fmt::format("{}: is a directory", path));
+}
+
+// Creates (and removes) the file, or opens it for writing if it exists: proves before any work
+// that it can be written there, which access(W_OK) cannot (it says yes to root, even on /proc).
+void probe_writable(const std::string& path, const char* option) {
+  std::error_code ec;
+  const bool existed = fs::exists(path, ec);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) bad_input(fmt::format("{} {}: cannot be written ({})", option, path, std::strerror(errno)));
+  ::close(fd);
+  if (!existed) ::unlink(path.c_str());
+}
+
+// OUTPUT.lock, held (flock) for the whole run: a resume must know that no writer of the .part is
+// alive before it clears the file's open-for-write mark, and two runs must not write one output.
+// The kernel drops the lock however its holder dies; a killed run's unlocked file is taken over.
+class WriterLock {
+ public:
+  explicit WriterLock(std::string path) : path_(std::move(path)) {
+    for (;;) {
+      fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd_ < 0) bad_input(fmt::format("{}: cannot create the run's lock file ({})", path_, std::strerror(errno)));
+      if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+        ::close(fd_);
+        bad_input(fmt::format("{}: another grancorr-sim run is writing this output", path_));
+      }
+      // A holder that finished may have removed the file after we opened it: lock the one in place.
+      struct stat held {};
+      struct stat named {};
+      if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+          held.st_dev == named.st_dev)
+        return;
+      ::close(fd_);
+    }
+  }
+  ~WriterLock() {
+    ::unlink(path_.c_str());  // while still locked, so nobody takes a file about to vanish
+    ::close(fd_);
+  }
+  WriterLock(const WriterLock&) = delete;
+  WriterLock& operator=(const WriterLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+// The first non-finite value of the state (positions, velocities, spins, the box offset), if any:
+// a blow-up (e.g. --dt far too large) stops the run at the step it appears.
+std::optional<std::string> non_finite_state(const Simulation& sim) {
+  const Grains& g = sim.grains();
+  if (!std::isfinite(sim.box().offset)) return fmt::format("box offset = {}", sim.box().offset);
+  const std::pair<const char*, const std::vector<double>*> arrays[] = {
+      {"x", &g.x}, {"y", &g.y}, {"velocity x", &g.cx}, {"velocity y", &g.cy}, {"angular velocity", &g.omega}};
+  for (const auto& [name, v] : arrays)
+    for (std::size_t a = 0; a < v->size(); ++a)
+      if (!std::isfinite((*v)[a])) return fmt::format("grain {} {} = {}", a, name, (*v)[a]);
+  return std::nullopt;
 }
 
 double mean(const std::vector<double>& v, std::size_t a, std::size_t b) {
@@ -92,13 +161,22 @@ Scene build_scene(const RunOptions& o) {
   return resolved(s);
 }
 
+// Step counts stay far below 2^53 (exact in a double, no int64 overflow in their sums).
+constexpr double max_steps = 1e15;
+
 void validate_recording(const RunOptions& o) {
   if (o.record_every < 1) bad_input(fmt::format("--record-every = {}: must be >= 1", o.record_every));
-  if (o.frames < 0) bad_input(fmt::format("--frames = {}: must be >= 0", o.frames));
-  if (!(o.warmup_strain >= 0.0)) bad_input(fmt::format("--warmup-strain = {}: must be >= 0", o.warmup_strain));
+  // A file of no frames is no trajectory (readers refuse it): a run records at least one.
+  if (o.frames < 1) bad_input(fmt::format("--frames = {}: must be >= 1", o.frames));
+  if (static_cast<double>(o.frames) * static_cast<double>(o.record_every) > max_steps)
+    bad_input(
+        fmt::format("--frames {} x --record-every {}: more than {:g} steps", o.frames, o.record_every, max_steps));
+  if (!(o.warmup_strain >= 0.0) || !std::isfinite(o.warmup_strain))
+    bad_input(fmt::format("--warmup-strain = {}: must be finite and >= 0", o.warmup_strain));
   if (o.compression < 0 || o.compression > 9)
     bad_input(fmt::format("--compression = {}: must be in 0..9", o.compression));
-  if (o.checkpoint_every < 0) bad_input("--checkpoint-every: must be >= 0");
+  if (o.checkpoint_every < 0) bad_input(fmt::format("--checkpoint-every = {}: must be >= 0", o.checkpoint_every));
+  if (o.stop_after < 0) bad_input(fmt::format("--stop-after = {}: must be >= 0", o.stop_after));
   parsed_elements(o);
 }
 
@@ -247,15 +325,61 @@ formats::Parameters run_parameters(const Scene& s, const RunOptions& o) {
           {"frames_requested", o.frames}};
 }
 
+namespace {
+
+// The options that shape the file besides the scene, as the checkpoint stores them (--threads,
+// --author and the checkpoint options do not change what is recorded).
+std::vector<std::pair<std::string, std::string>> recording_options(const RunOptions& o) {
+  return {{"--warmup-strain", number_text(o.warmup_strain)},
+          {"--record-every", std::to_string(o.record_every)},
+          {"--frames", std::to_string(o.frames)},
+          {"--elements", formats::element_names(parsed_elements(o))},
+          {"--float32", o.float32 ? "on" : "off"},
+          {"--compression", std::to_string(o.compression)}};
+}
+
+void check_same_recording(const std::string& ckpt, const std::vector<std::pair<std::string, std::string>>& saved,
+                          const RunOptions& o) {
+  const auto now = recording_options(o);
+  for (const auto& [option, value] : saved) {
+    const auto it = std::find_if(now.begin(), now.end(), [&](const auto& p) { return p.first == option; });
+    const std::string given = it == now.end() ? std::string("(none)") : it->second;
+    if (given != value)
+      bad_input(fmt::format("{}: the checkpoint's run has {} {}, this command {} (a resumed run records as it began)",
+                            ckpt, option, value, given));
+  }
+}
+
+std::int64_t warmup_steps(const Scene& scene, const RunOptions& o) {
+  const double dt = *scene.time_step;
+  const double steps = scene.shear_rate > 0.0 ? o.warmup_strain / (scene.shear_rate * dt) : o.warmup_strain / dt;
+  if (!(steps <= max_steps))
+    bad_input(fmt::format("--warmup-strain = {}: {:.3g} steps of dt = {}, more than {:g}", o.warmup_strain, steps, dt,
+                          max_steps));
+  return static_cast<std::int64_t>(std::llround(steps));
+}
+
+}  // namespace
+
 int run_simulation(const RunOptions& o, const std::string& command_line) {
   const Scene scene = build_scene(o);
   validate_recording(o);
   const formats::ElementMask elements = parsed_elements(o);
-  check_writable(o.output);
+  check_writable(o.output, "--output");
   const std::string part = o.output + ".part";
   const std::string ckpt = o.checkpoint.empty() ? o.output + ".ckpt" : o.checkpoint;
-  check_writable(ckpt);
-  if (o.resume && !std::filesystem::exists(ckpt)) bad_input(fmt::format("{}: no checkpoint to resume from", ckpt));
+  check_writable(ckpt, "--checkpoint");
+  if (o.resume && !fs::exists(ckpt)) bad_input(fmt::format("{}: no checkpoint to resume from", ckpt));
+  const double dt = *scene.time_step;
+  const std::int64_t warm_steps = warmup_steps(scene, o);
+  const std::int64_t total_steps = warm_steps + o.frames * o.record_every;
+  // Every file the run will write, tried before any work; then the lock, so that no other writer
+  // of this output is alive from here on.
+  if (!o.resume) probe_writable(part, "--output");
+  probe_writable(ckpt + ".tmp", "--checkpoint");
+  const WriterLock lock(o.output + ".lock");
+  // A new run overwrites the .part: a checkpoint of an earlier attempt describes nothing any more.
+  if (!o.resume) fs::remove(ckpt);
 
   formats::WriterOptions wo;
   wo.single_precision = o.float32;
@@ -282,16 +406,29 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
       bad_input(
           fmt::format("{}: the checkpoint's scene differs from this command's (only --threads may change)", ckpt));
     sim_holder->set_threads(scene.threads);
-    if (prog.frames_recorded > 0 || std::filesystem::exists(part))
+    check_same_recording(ckpt, prog.recording, o);
+    if (!fs::exists(part) && fs::exists(o.output)) {
+      // Killed between the final rename and the checkpoint's removal: the run is done if the
+      // file is this run's, whole.
+      const auto why = check_run_file(o.output, run_parameters(scene, o), o.frames);
+      if (why && !why->empty()) bad_input(fmt::format("{}: no {} to resume, and {}", ckpt, part, *why));
+      fs::remove(ckpt);
+      std::printf("grancorr-sim: %s: already complete (the finished run's stale checkpoint %s is removed)\n",
+                  o.output.c_str(), ckpt.c_str());
+      return 0;
+    }
+    if (prog.frames_recorded > 0) {
       rec = std::make_unique<Recorder>(part, wo, prog.frames_recorded);
+    } else {
+      // Nothing recorded is needed (e.g. killed before the .part's first flush left it empty):
+      // the file is laid out anew at the first frame.
+      fs::remove(part);
+    }
   } else {
     sim_holder.emplace(scene);
   }
+  prog.recording = recording_options(o);
   Simulation& sim = *sim_holder;
-  const double dt = *scene.time_step;
-  const auto warm_steps = static_cast<std::int64_t>(
-      std::llround(scene.shear_rate > 0.0 ? o.warmup_strain / (scene.shear_rate * dt) : o.warmup_strain / dt));
-  const std::int64_t total_steps = warm_steps + o.frames * o.record_every;
 
   formats::Parameters params = run_parameters(scene, o);
   params.insert({
@@ -311,50 +448,81 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   support::ProgressLine progress(!o.quiet);
   const std::int64_t first_step = sim.step_count();
   prog.output_part = part;
-  while (sim.step_count() < total_steps) {
-    sim.step();
-    const std::int64_t s = sim.step_count();
-    if (s > warm_steps && (s - warm_steps) % o.record_every == 0) {
-      if (!rec) rec = std::make_unique<Recorder>(part, sim, params, wo);
-      rec->record(sim);
-      const auto& ob = sim.observables();
-      prog.temperature.push_back(ob.temperature);
-      prog.pressure.push_back(ob.pressure());
-      prog.shear_stress.push_back(ob.shear_stress());
-      prog.coordination.push_back(ob.coordination);
-      prog.iterations_sum += ob.solver_iterations;
-      prog.iterations_max = std::max(prog.iterations_max, ob.solver_iterations);
-      prog.max_overlap = std::max(prog.max_overlap, ob.max_overlap);
-      prog.frames_recorded = rec->frames();
-    }
-    const bool periodic = o.checkpoint_every > 0 && s % o.checkpoint_every == 0;
-    if (o.stop_after > 0 && s == o.stop_after) g_signal = SIGINT;  // test hook: an interruption at a known step
-    if (periodic || g_signal != 0) {
-      if (rec) rec->flush();
-      write_checkpoint(ckpt, sim, prog);
-      if (g_signal != 0) {
-        if (rec) rec->close();
-        progress.end();
-        std::fprintf(stderr, "grancorr-sim: interrupted at step %lld; checkpoint %s (continue with --resume)\n",
-                     static_cast<long long>(s), ckpt.c_str());
-        return 128 + g_signal;
+  // A write that fails (e.g. a full disk) ends the run with one line and exit code 2.
+  try {
+    while (sim.step_count() < total_steps) {
+      sim.step();
+      const std::int64_t s = sim.step_count();
+      test_kill_point("step", s);
+      if (const auto bad = non_finite_state(sim)) {
+        // The run can never finish (a resume would reach the same state): nothing of it is kept.
+        rec.reset();
+        std::error_code ec;
+        fs::remove(part, ec);
+        fs::remove(ckpt, ec);
+        bad_input(fmt::format(
+            "step {}: the state is no longer finite ({}); the time step --dt = {} is probably too large", s, *bad, dt));
+      }
+      if (s > warm_steps && (s - warm_steps) % o.record_every == 0) {
+        if (!rec) {
+          rec = std::make_unique<Recorder>(part, sim, params, wo);
+          test_kill_point("part-created", s);
+        }
+        rec->record(sim);
+        const auto& ob = sim.observables();
+        prog.temperature.push_back(ob.temperature);
+        prog.pressure.push_back(ob.pressure());
+        prog.shear_stress.push_back(ob.shear_stress());
+        prog.coordination.push_back(ob.coordination);
+        prog.iterations_sum += ob.solver_iterations;
+        prog.iterations_max = std::max(prog.iterations_max, ob.solver_iterations);
+        prog.max_overlap = std::max(prog.max_overlap, ob.max_overlap);
+        prog.frames_recorded = rec->frames();
+      }
+      const bool periodic = o.checkpoint_every > 0 && s % o.checkpoint_every == 0;
+      if (o.stop_after > 0 && s == o.stop_after) g_signal = SIGINT;  // test hook: an interruption at a known step
+      if (periodic || g_signal != 0) {
+        if (rec) rec->flush();
+        write_checkpoint(ckpt, sim, prog);
+        if (g_signal != 0) {
+          if (rec) rec->close();
+          progress.end();
+          std::fprintf(stderr, "grancorr-sim: interrupted at step %lld; checkpoint %s (continue with --resume)\n",
+                       static_cast<long long>(s), ckpt.c_str());
+          return 128 + g_signal;
+        }
+      }
+      if (progress.due(s == total_steps)) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        const double rate = static_cast<double>(s - first_step) / std::max(el, 1e-9);
+        const double eta = static_cast<double>(total_steps - s) / std::max(rate, 1e-9);
+        progress.show(fmt::format("strain {:.3f}/{:.3f}  {:.0f} steps/s  ETA {:.0f} s  T {:.4g}  z {:.3f}",
+                                  sim.strain(), scene.shear_rate * dt * static_cast<double>(total_steps), rate, eta,
+                                  sim.observables().temperature, sim.observables().coordination));
       }
     }
-    if (progress.due(s == total_steps)) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      const double rate = static_cast<double>(s - first_step) / std::max(el, 1e-9);
-      const double eta = static_cast<double>(total_steps - s) / std::max(rate, 1e-9);
-      progress.show(fmt::format("strain {:.3f}/{:.3f}  {:.0f} steps/s  ETA {:.0f} s  T {:.4g}  z {:.3f}", sim.strain(),
-                                scene.shear_rate * dt * static_cast<double>(total_steps), rate, eta,
-                                sim.observables().temperature, sim.observables().coordination));
-    }
+    progress.end();
+    rec->close();
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::exception& e) {
+    // HDF5 cannot reopen a file whose last writes failed (its superblock may claim more than the
+    // disk holds), so nothing of the run can be resumed: its files go, an existing OUTPUT stays.
+    rec.reset();
+    progress.end();
+    std::error_code ec;
+    fs::remove(part, ec);
+    fs::remove(ckpt, ec);
+    fs::remove(ckpt + ".tmp", ec);
+    std::string what = e.what();  // HDF5's messages may span lines: one line
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    throw std::runtime_error(fmt::format("{} (the run is stopped; its .part and checkpoint are removed)", what));
   }
-  progress.end();
-  if (!rec) rec = std::make_unique<Recorder>(part, sim, params, wo);  // no frames requested: an empty trajectory
-  rec->close();
-  std::filesystem::rename(part, o.output);
+  fs::rename(part, o.output);
+  test_kill_point("renamed", sim.step_count());
   std::error_code ec;
-  std::filesystem::remove(ckpt, ec);
+  fs::remove(ckpt, ec);
+  fs::remove(ckpt + ".tmp", ec);  // left by a kill during a checkpoint's write
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const std::size_t nf = prog.temperature.size();

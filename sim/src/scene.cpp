@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <toml++/toml.h>
@@ -17,6 +19,10 @@ namespace {
 
 void validate(const Scene& s) {
   if (s.grains < 2) bad(fmt::format("grains = {}: need at least 2", s.grains));
+  // Contact pairs are 32-bit grain indices in the file (formats/FORMAT.md).
+  if (s.grains > std::numeric_limits<std::int32_t>::max())
+    bad(fmt::format("grains = {}: at most {} (32-bit grain indices)", s.grains,
+                    std::numeric_limits<std::int32_t>::max()));
   if (!(s.packing_fraction > 0.0) || !(s.packing_fraction <= 0.84))
     bad(fmt::format("packing_fraction = {}: must be in (0, 0.84]", s.packing_fraction));
   if (!(s.diameter_mean > 0.0) || !std::isfinite(s.diameter_mean))
@@ -165,6 +171,8 @@ Scene scene_from_toml(const std::string& text, Scene s) {
 }
 
 Scene scene_from_toml_file(const std::string& path, Scene base) {
+  // A directory opens as a stream that reads nothing, which would be the default scene.
+  if (std::filesystem::is_directory(path)) bad(fmt::format("{}: is a directory, not a scene file", path));
   std::ifstream in(path);
   if (!in) bad(fmt::format("{}: cannot read the scene file", path));
   std::stringstream ss;

@@ -33,3 +33,7 @@ if(GRANCORR_WITH_MPI AND GRANCORR_MPIEXEC)  # the mpirun -n 2 case
   target_compile_definitions(test_cli_batch PRIVATE GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
 endif()
 add_dependencies(test_cli_batch grancorr-analyze)
+
+grancorr_add_test(test_cli_run_faults SOURCES test_cli_run_faults.cpp LIBS grancorr_formats)
+target_compile_definitions(test_cli_run_faults PRIVATE GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
+add_dependencies(test_cli_run_faults grancorr-sim)

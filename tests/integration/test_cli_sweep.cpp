@@ -1,5 +1,6 @@
 // grancorr-sim sweep end to end: files equal to the same `run` invocations, a second sweep
-// skipping everything, bad grids, resuming after SIGTERM and SIGKILL, a failing run.
+// skipping everything, bad grids, resuming after SIGTERM and SIGKILL (of the sweep or of its
+// runs), a failing run.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -169,6 +170,28 @@ TEST_CASE("sweep: killed with SIGTERM or SIGKILL, it resumes from the runs' chec
   }
 }
 
+TEST_CASE("sweep: runs killed with SIGKILL are marked failed, and the next sweep resumes them to the same files",
+          "[integration][sweep]") {
+  TempDir tmp;
+  const std::string ref = tmp.file("ref"), dir = tmp.file("killed");
+  REQUIRE(run_command(sweep_command(ref, " -j 2")).exit_code == 0);
+  // Every run kills itself mid-recording (step 230 of 450; checkpoint of step 220): what an OOM
+  // killer or a node failure does to a run, which no signal handler sees.
+  const auto killed = run_command("GRANCORR_TEST_KILL_AT=step@230 " + sweep_command(dir, " -j 2"));
+  INFO(killed.output);
+  CHECK(killed.exit_code == 1);
+  for (const auto& run : formats::read_sweep_manifest(dir + "/sweep.json").runs)
+    CHECK(run.status == formats::SweepRunStatus::failed);
+  const auto r = run_command(sweep_command(dir, " -j 2"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  for (const char* n : sweep_names) {
+    check_same_run(ref + "/" + n, dir + "/" + n);
+    CHECK(count(read_text(fs::path(dir + "/" + n).replace_extension(".log").string()), " resuming: ") == 1);
+  }
+  CHECK_FALSE(any_checkpoint(dir));
+}
+
 TEST_CASE("sweep: a failing run is marked failed, the others complete, the exit code says how many",
           "[integration][sweep]") {
   TempDir tmp;
@@ -188,7 +211,7 @@ TEST_CASE("sweep: a failing run is marked failed, the others complete, the exit 
     CHECK(fs::exists(dir + "/" + sweep_names[i]));
   }
   CHECK(m.runs[3].status == formats::SweepRunStatus::failed);
-  CHECK_THAT(m.runs[3].message, Catch::Contains("exit code 1") && Catch::Contains("checkpoint"));
+  CHECK_THAT(m.runs[3].message, Catch::Contains("exit code 2") && Catch::Contains("checkpoint"));
   CHECK_FALSE(fs::exists(dir + "/" + sweep_names[3]));
   // Once the cause is gone, the next sweep does the failed run only.
   fs::remove(bad);

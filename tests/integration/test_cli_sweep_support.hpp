@@ -1,9 +1,10 @@
 #pragma once
 // Shared by the sweep's end-to-end tests: small runs (200 grains, 60 frames: about a second
-// each), the executable, and a bit-for-bit comparison of two trajectories.
+// each), the executable, and a bit-for-bit comparison of two runs.
 #include <catch2/catch.hpp>
 #include <string>
 
+#include "common/same_trajectory.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 
 namespace grancorr::test {
@@ -17,20 +18,10 @@ inline const std::string sweep_grid = " --nu 0.70,0.76 --e 0.5 --mu 0,0.3";
 inline const char* const sweep_names[] = {"nu0.700_e0.50_mu0.00.h5", "nu0.700_e0.50_mu0.30.h5",
                                           "nu0.760_e0.50_mu0.00.h5", "nu0.760_e0.50_mu0.30.h5"};
 
-// Same frames, steps, positions, velocities, forces and contact forces, bit for bit.
+// Both hold the sweep's 60 frames, the same bit for bit (common/same_trajectory.hpp).
 inline void check_same_run(const std::string& a_path, const std::string& b_path) {
-  INFO(a_path << " vs " << b_path);
-  const formats::TrajectoryReader a(a_path), b(b_path);
-  REQUIRE(a.frames() == 60);
-  REQUIRE(b.frames() == a.frames());
-  CHECK(a.steps() == b.steps());
-  CHECK(a.diameter() == b.diameter());
-  for (std::int64_t f = 0; f < a.frames(); ++f) {
-    CHECK(a.position(f) == b.position(f));
-    CHECK(a.velocity(f) == b.velocity(f));
-    CHECK(a.force(f) == b.force(f));
-    CHECK(a.contacts(f).force_normal == b.contacts(f).force_normal);
-  }
+  REQUIRE(formats::TrajectoryReader(a_path).frames() == 60);
+  check_same_trajectory(a_path, b_path);
 }
 
 }  // namespace grancorr::test

@@ -35,6 +35,8 @@ class TrajectoryWriter {
   // starts, because SWMR forbids creating objects afterwards.
   TrajectoryWriter(const std::string& path, const RunDescription& run, const WriterOptions& options);
   // For resume: keep only the first `frames` frames of an existing file, then append from there.
+  // The file may be one whose writer was killed (its open-for-write mark is cleared): the caller
+  // must make sure that no writer of it is alive.
   TrajectoryWriter(const std::string& path, const WriterOptions& options, std::int64_t keep_frames);
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;

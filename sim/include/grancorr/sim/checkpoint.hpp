@@ -6,6 +6,7 @@
 // to PATH.tmp and renamed, so a kill during the write leaves the previous checkpoint intact.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grancorr/sim/stepper.hpp"
@@ -18,6 +19,9 @@ struct RunProgress {
   std::int64_t iterations_sum = 0, iterations_max = 0;                    // over recorded steps
   double max_overlap = 0.0;
   std::string output_part;  // the temporary trajectory file being written
+  // The run's recording options (option, value as text), which shape the file as much as the
+  // scene does: a resume refuses any that differ.
+  std::vector<std::pair<std::string, std::string>> recording;
 };
 
 void write_checkpoint(const std::string& path, const Simulation& sim, const RunProgress& progress);
