@@ -80,6 +80,16 @@ std::vector<std::string> listing(const fs::path& dir) {
   return v;
 }
 
+// A finished run (full.h5) and the same run killed at `kill_at` (cut.h5.part and its checkpoint).
+struct KilledRun {
+  TempDir tmp;
+  std::string full = tmp.file("full.h5"), cut = tmp.file("cut.h5"), log = tmp.file("log");
+  explicit KilledRun(const std::string& kill_at) {
+    REQUIRE(sim_run(scene + recording + " -o " + full, log).code == 0);
+    REQUIRE(sim_run(scene + recording + " -o " + cut, log, kill_at).code == -SIGKILL);
+  }
+};
+
 }  // namespace
 
 TEST_CASE("run: killed with SIGKILL at any moment, --resume gives the uninterrupted file", "[integration][run]") {
@@ -121,10 +131,8 @@ TEST_CASE("run: killed with SIGKILL at any moment, --resume gives the uninterrup
 
 TEST_CASE("run: an empty .part left by a kill at its creation is laid out again when no frame is needed",
           "[integration][run]") {
-  TempDir tmp;
-  const std::string full = tmp.file("full.h5"), cut = tmp.file("cut.h5"), log = tmp.file("log");
-  REQUIRE(sim_run(scene + recording + " -o " + full, log).code == 0);
-  REQUIRE(sim_run(scene + recording + " -o " + cut, log, "part-created").code == -SIGKILL);
+  const KilledRun k("part-created");
+  const std::string &full = k.full, &cut = k.cut, &log = k.log;
   // What a kill right after H5Fcreate leaves: a 0-byte .part (the checkpoint of step 90 has 0 frames).
   fs::resize_file(cut + ".part", 0);
   const Result r = sim_run(scene + recording + " -o " + cut + " --resume", log);
@@ -134,10 +142,8 @@ TEST_CASE("run: an empty .part left by a kill at its creation is laid out again 
 }
 
 TEST_CASE("run: --resume refuses while a writer of the output is alive", "[integration][run]") {
-  TempDir tmp;
-  const std::string full = tmp.file("full.h5"), cut = tmp.file("cut.h5"), log = tmp.file("log");
-  REQUIRE(sim_run(scene + recording + " -o " + full, log).code == 0);
-  REQUIRE(sim_run(scene + recording + " -o " + cut, log, "step@133").code == -SIGKILL);
+  const KilledRun k("step@133");
+  const std::string &full = k.full, &cut = k.cut, &log = k.log;
   {
     // A live writer holds OUTPUT.lock (flock): held here, as a running grancorr-sim would.
     const int fd = ::open((cut + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
@@ -159,10 +165,8 @@ TEST_CASE("run: --resume refuses while a writer of the output is alive", "[integ
 
 TEST_CASE("run: --resume refuses recording options other than the checkpoint's, naming the option",
           "[integration][run]") {
-  TempDir tmp;
-  const std::string full = tmp.file("full.h5"), cut = tmp.file("cut.h5"), log = tmp.file("log");
-  REQUIRE(sim_run(scene + recording + " -o " + full, log).code == 0);
-  REQUIRE(sim_run(scene + recording + " -o " + cut, log, "step@133").code == -SIGKILL);
+  const KilledRun k("step@133");
+  const std::string &full = k.full, &cut = k.cut, &log = k.log;
   const std::vector<std::pair<std::string, std::string>> other = {
       {"--record-every", " --warmup-strain 0.2 --frames 20 --record-every 2"},
       {"--warmup-strain", " --warmup-strain 3 --frames 20 --record-every 4"},
