@@ -1,5 +1,5 @@
 // A writer killed with SIGKILL leaves a file readable up to its last flushed frame, and a file
-// being written can be read while the writer runs (SWMR).
+// being written can be read while the writer runs (SWMR), and reopened to resume.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -67,14 +67,35 @@ TEST_CASE("a SIGKILLed writer's file is readable up to the last flushed frame", 
   CHECK(WIFSIGNALED(status));
   CHECK(read_while_writing);
 
-  formats::TrajectoryReader r(path);
-  // At least every flushed frame; frames written after the last flush may or may not be there.
-  REQUIRE(r.frames() >= flushed);
-  for (std::int64_t t = 0; t < flushed; ++t) {
+  {
+    formats::TrajectoryReader r(path);
+    // At least every flushed frame; frames written after the last flush may or may not be there.
+    REQUIRE(r.frames() >= flushed);
+    for (std::int64_t t = 0; t < flushed; ++t) {
+      const auto f = test::random_frame(N, t);
+      REQUIRE(r.steps()[static_cast<std::size_t>(t)] == f.step);
+      REQUIRE(r.position(t) == f.position);
+      REQUIRE(r.force(t) == f.force);
+      REQUIRE(r.contacts(t, true).force_normal == f.force_normal);
+    }
+  }  // the reader closes the file
+  // Resume (D1 of issue 19): the killed writer's open-for-write mark no longer stops a reopen
+  // (HDF5 1.10 refused it: "file is already open for write/SWMR write"); the datasets are cut
+  // back to the frames kept and the appended ones follow them.
+  {
+    formats::WriterOptions opt;
+    opt.resume = true;
+    formats::TrajectoryWriter w(path, opt, 20);
+    CHECK(w.frames() == 20);
+    for (std::int64_t t = 20; t < 25; ++t) w.append(test::random_frame(N, t));
+    w.close();
+  }
+  formats::TrajectoryReader resumed(path);
+  REQUIRE(resumed.frames() == 25);
+  for (std::int64_t t = 0; t < 25; ++t) {
     const auto f = test::random_frame(N, t);
-    REQUIRE(r.steps()[static_cast<std::size_t>(t)] == f.step);
-    REQUIRE(r.position(t) == f.position);
-    REQUIRE(r.force(t) == f.force);
-    REQUIRE(r.contacts(t, true).force_normal == f.force_normal);
+    CHECK(resumed.steps()[static_cast<std::size_t>(t)] == f.step);
+    CHECK(resumed.position(t) == f.position);
+    CHECK(resumed.contacts(t, true).force_normal == f.force_normal);
   }
 }
