@@ -4,6 +4,7 @@
 #include <cstring>
 #include <functional>
 #include <mutex>
+#include <optional>
 
 namespace grancorr::formats::h5 {
 
@@ -11,6 +12,8 @@ void silence_errors() {
   static std::once_flag once;
   std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
 }
+
+const char* const corrupted = "checksum mismatch: the stored data are corrupted";
 
 namespace {
 herr_t walk_cb(unsigned n, const H5E_error2_t* err, void* client) {
@@ -32,6 +35,9 @@ std::string last_error() {
   std::string out;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk_cb, &out);
   H5Eclear2(H5E_DEFAULT);
+  // HDF5 words a checksum mismatch differently for raw data (Fletcher32 filter) and metadata; say
+  // what it means for the user once, in the same words everywhere.
+  if (out.find("checksum") != std::string::npos) return corrupted;
   return out;
 }
 
@@ -299,15 +305,38 @@ std::vector<std::string> attr_names(hid_t obj) {
   return names;
 }
 
+namespace {
+void set_checksummed_chunks(const Ctx& c, hid_t dcpl, const std::string& path,
+                            const std::vector<std::uint64_t>& chunk) {
+  const std::vector<hsize_t> dims(chunk.begin(), chunk.end());
+  c.check(H5Pset_chunk(dcpl, static_cast<int>(dims.size()), dims.data()), path, "cannot set chunking");
+  // Last in the pipeline, so that it checks the bytes as stored (after shuffle and deflate): a
+  // flipped bit is reported as corruption before decompression can fail on it.
+  c.check(H5Pset_fletcher32(dcpl), path, "cannot set the Fletcher32 checksum");
+}
+}  // namespace
+
 void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_type, hid_t mem_type, const void* data,
                    const std::vector<std::uint64_t>& shape_) {
   Handle space = simple_space(shape_);
+  c.check(space.get(), path, "cannot create dataspace");
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
   H5Pset_create_intermediate_group(lcpl, 1);
-  Handle d(c.check(H5Dcreate2(loc, path.c_str(), file_type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT), path,
-                   "cannot create dataset"));
   std::uint64_t n = 1;
   for (auto s : shape_) n *= s;
+  // Checksummed numeric data need chunked storage; an empty dataset has no chunk, and a filter on
+  // variable-length strings would cover only their heap references, so those stay contiguous.
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  if (n > 0 && !shape_.empty() && H5Tdetect_class(file_type, H5T_VLEN) <= 0 && H5Tis_variable_str(file_type) <= 0) {
+    std::vector<std::uint64_t> chunk(shape_);
+    // About 1 MiB per chunk (HDF5's default chunk cache), whole rows along the first dimension.
+    const std::uint64_t row_bytes = H5Tget_size(file_type) * (n / shape_[0]);
+    chunk[0] =
+        std::clamp<std::uint64_t>((std::uint64_t{1} << 20) / std::max<std::uint64_t>(1, row_bytes), 1, shape_[0]);
+    set_checksummed_chunks(c, dcpl, path, chunk);
+  }
+  Handle d(
+      c.check(H5Dcreate2(loc, path.c_str(), file_type, space, lcpl, dcpl, H5P_DEFAULT), path, "cannot create dataset"));
   if (n > 0) c.check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path, "cannot write dataset");
 }
 
@@ -339,12 +368,12 @@ Handle create_extendible(const Ctx& c, hid_t loc, const std::string& path, hid_t
   }
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()));
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
-  c.check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), path, "cannot set chunking");
   if (gzip > 0) {
-    H5Pset_shuffle(dcpl);
-    H5Pset_deflate(dcpl, static_cast<unsigned>(gzip));
+    c.check(H5Pset_shuffle(dcpl), path, "cannot set the shuffle filter");
+    c.check(H5Pset_deflate(dcpl, static_cast<unsigned>(gzip)), path, "cannot set compression");
   }
-  if (fill) H5Pset_fill_value(dcpl, file_type, fill);
+  set_checksummed_chunks(c, dcpl, path, {chunk.begin(), chunk.end()});
+  if (fill) c.check(H5Pset_fill_value(dcpl, file_type, fill), path, "cannot set the fill value");
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
   H5Pset_create_intermediate_group(lcpl, 1);
   return Handle(
@@ -383,20 +412,59 @@ void set_rows(const Ctx& c, hid_t dset, const std::string& path, std::uint64_t r
   c.check(H5Dset_extent(dset, dims.data()), path, "cannot resize dataset");
 }
 
-void read_rows(const Ctx& c, hid_t dset, const std::string& path, hid_t mem_type, void* out, std::uint64_t first,
-               std::uint64_t count_rows) {
-  if (count_rows == 0) return;
-  auto dims = dims_of(dset);
-  if (dims.empty() || first + count_rows > dims[0]) c.fail(path, "rows out of range");
+namespace {
+// Reads rows [first, first + rows); nothing on success, else HDF5's message (taken before the handles
+// close: every later API call clears the error stack).
+std::optional<std::string> read_hyperslab(hid_t dset, const std::vector<hsize_t>& dims, hid_t mem_type, void* out,
+                                          std::uint64_t first, std::uint64_t rows) {
   Handle fspace(H5Dget_space(dset));
   std::vector<hsize_t> start(dims.size(), 0), count(dims);
   start[0] = first;
-  count[0] = count_rows;
-  c.check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), path,
-          "cannot select rows");
+  count[0] = rows;
+  if (H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0)
+    return last_error();
   Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr));
-  c.check(H5Dread(dset, mem_type, mspace, fspace, H5P_DEFAULT, out), path,
-          "cannot read (file truncated or corrupted?)");
+  if (H5Dread(dset, mem_type, mspace, fspace, H5P_DEFAULT, out) < 0) return last_error();
+  return std::nullopt;
+}
+
+// After a checksum failure: the rows [a, b) of the first chunk in [first, first + count) that
+// fails to read, found by reading the chunks one at a time.
+std::pair<std::uint64_t, std::uint64_t> corrupted_rows(hid_t dset, const std::vector<hsize_t>& dims, hid_t mem_type,
+                                                       std::uint64_t first, std::uint64_t count) {
+  Handle dcpl(H5Dget_create_plist(dset));
+  std::vector<hsize_t> chunk(dims.size(), 0);
+  if (H5Pget_layout(dcpl) != H5D_CHUNKED || H5Pget_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()) < 0 ||
+      chunk[0] == 0) {
+    return {first, first + count};
+  }
+  std::uint64_t per_row = H5Tget_size(mem_type);
+  for (std::size_t i = 1; i < dims.size(); ++i) per_row *= dims[i];
+  std::vector<unsigned char> scratch;
+  const std::uint64_t rows = chunk[0];
+  for (std::uint64_t a = first - first % rows; a < first + count; a += rows) {
+    const std::uint64_t lo = std::max(a, first), hi = std::min(a + rows, first + count);
+    scratch.resize((hi - lo) * per_row);
+    if (read_hyperslab(dset, dims, mem_type, scratch.data(), lo, hi - lo)) return {lo, hi};
+  }
+  return {first, first + count};
+}
+}  // namespace
+
+void read_rows(const Ctx& c, hid_t dset, const std::string& path, hid_t mem_type, void* out, std::uint64_t first,
+               std::uint64_t count_rows, std::int64_t frame) {
+  if (count_rows == 0) return;
+  auto dims = dims_of(dset);
+  if (dims.empty() || first + count_rows > dims[0]) c.fail(path, "rows out of range");
+  const auto failed = read_hyperslab(dset, dims, mem_type, out, first, count_rows);
+  if (!failed) return;
+  const std::string& e = *failed;
+  if (e != corrupted) c.fail(path, "cannot read (file truncated or corrupted?)" + (e.empty() ? "" : ": " + e));
+  // Name the frame whose stored bytes no longer match their checksum.
+  const auto [a, b] = corrupted_rows(dset, dims, mem_type, first, count_rows);
+  const std::string rows = b - a == 1 ? std::to_string(a) : std::to_string(a) + " to " + std::to_string(b - 1);
+  if (frame >= 0) c.fail(path, std::string(corrupted) + " (frame " + std::to_string(frame) + ", rows " + rows + ")");
+  c.fail(path, std::string(corrupted) + (b - a == 1 ? " (frame " : " (frames ") + rows + ")");
 }
 
 }  // namespace grancorr::formats::h5

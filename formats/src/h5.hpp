@@ -15,7 +15,9 @@ namespace grancorr::formats::h5 {
 
 // Turns off HDF5's automatic error printing (we report errors ourselves); idempotent.
 void silence_errors();
-// The innermost message of HDF5's current error stack, or "" when empty.
+extern const char* const corrupted;
+// The innermost message of HDF5's current error stack, or "" when empty; a checksum mismatch of
+// data or metadata is always reported as `corrupted`.
 std::string last_error();
 
 // An owned hid_t, closed with the right H5*close for its type.
@@ -38,6 +40,7 @@ class Handle {
   [[nodiscard]] bool valid() const noexcept { return id_ >= 0; }
   operator hid_t() const noexcept { return id_; }  // NOLINT: used where the C API wants an id
   void reset() noexcept;
+  [[nodiscard]] hid_t release() noexcept { return std::exchange(id_, H5I_INVALID_HID); }  // the caller closes it
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -76,7 +79,8 @@ void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_
 void write_strings(const Ctx& c, hid_t loc, const std::string& path, const std::vector<std::string>& v);
 std::vector<std::string> read_strings(const Ctx& c, hid_t loc, const std::string& path);
 
-// An extendible dataset along its first dimension, with the given chunk shape.
+// An extendible dataset along its first dimension, with the given chunk shape. Every chunked
+// dataset (these, and the non-empty numeric ones of write_dataset) carries a Fletcher32 checksum.
 Handle create_extendible(const Ctx& c, hid_t loc, const std::string& path, hid_t file_type,
                          const std::vector<std::uint64_t>& row_shape, std::uint64_t chunk_rows, int gzip,
                          const void* fill);
@@ -85,8 +89,10 @@ void append_rows(const Ctx& c, hid_t dset, const std::string& path, hid_t mem_ty
                  std::uint64_t rows, std::uint64_t first_row);
 // Sets the first dimension to `rows` (for resume).
 void set_rows(const Ctx& c, hid_t dset, const std::string& path, std::uint64_t rows);
-// Reads rows [first, first+count) of a dataset into `out` (mem_type), all trailing dims.
+// Reads rows [first, first+count) of a dataset into `out` (mem_type), all trailing dims. A chunk
+// whose checksum fails is reported with the frames it holds: the rows themselves when rows are
+// frames (frame < 0), else the rows of that one frame (a contacts table).
 void read_rows(const Ctx& c, hid_t dset, const std::string& path, hid_t mem_type, void* out, std::uint64_t first,
-               std::uint64_t count);
+               std::uint64_t count, std::int64_t frame = -1);
 
 }  // namespace grancorr::formats::h5

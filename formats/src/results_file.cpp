@@ -1,8 +1,15 @@
 #include "grancorr/formats/results_file.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <set>
@@ -94,11 +101,101 @@ std::string parent_of(const std::string& p) {
 }
 }  // namespace
 
+namespace {
+// Temporary files of this target left by processes that no longer exist (killed during a commit):
+// nothing else will ever remove them. A live process's file is its work in progress.
+void remove_stale_temps(const std::string& target) {
+  const fs::path t(target);
+  const fs::path dir = t.parent_path().empty() ? fs::path(".") : t.parent_path();
+  const std::string prefix = t.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const char* first = name.data() + prefix.size();
+    const char* last = name.data() + name.size();
+    pid_t pid = 0;
+    const auto [p, err] = std::from_chars(first, last, pid);
+    if (err != std::errc() || p != last || pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::error_code rm;
+    fs::remove(it->path(), rm);
+  }
+}
+
+// The core driver's buffer, allocated through these callbacks so that it outlives H5Fclose: the
+// image taken after the close has the final superblock (HDF5 1.10.8's H5Fget_file_image returns a
+// version-3 superblock whose checksum no longer matches it).
+struct MemoryImage {
+  void* data = nullptr;
+  std::size_t size = 0;
+  void* kept = nullptr;  // the buffer of the closed file
+  MemoryImage() = default;
+  MemoryImage(const MemoryImage&) = delete;
+  MemoryImage& operator=(const MemoryImage&) = delete;
+  ~MemoryImage() { std::free(kept); }
+};
+
+H5FD_file_image_callbacks_t image_callbacks(MemoryImage* image) {
+  H5FD_file_image_callbacks_t cb{};
+  cb.image_malloc = [](std::size_t n, H5FD_file_image_op_t, void* u) -> void* {
+    auto* i = static_cast<MemoryImage*>(u);
+    i->data = std::malloc(n);
+    i->size = i->data ? n : 0;
+    return i->data;
+  };
+  cb.image_memcpy = [](void* dst, const void* src, std::size_t n, H5FD_file_image_op_t, void*) -> void* {
+    return std::memcpy(dst, src, n);
+  };
+  cb.image_realloc = [](void* p, std::size_t n, H5FD_file_image_op_t, void* u) -> void* {
+    auto* i = static_cast<MemoryImage*>(u);
+    void* q = std::realloc(p, n);
+    if (q) {
+      i->data = q;
+      i->size = n;
+    }
+    return q;
+  };
+  cb.image_free = [](void* p, H5FD_file_image_op_t op, void* u) -> herr_t {
+    auto* i = static_cast<MemoryImage*>(u);
+    if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && p == i->data) {
+      std::free(i->kept);
+      i->kept = p;
+    } else {
+      std::free(p);
+    }
+    if (p == i->data) i->data = nullptr;
+    return 0;
+  };
+  cb.udata_copy = [](void* u) -> void* { return u; };  // one image, shared by the property lists
+  cb.udata_free = [](void*) -> herr_t { return 0; };
+  cb.udata = image;
+  return cb;
+}
+
+// Writes all of `bytes` to fd; false with errno set on failure (EFBIG, ENOSPC, EIO, ...).
+bool write_all(int fd, const unsigned char* bytes, std::size_t size) {
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, bytes + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return ::fsync(fd) == 0;
+}
+}  // namespace
+
+// The results are built in memory (HDF5's core driver, no backing store) and written to the
+// temporary file in one piece at commit(): HDF5 never sees a failing write (1.10.8 crashes in
+// H5Ocopy when the disk fills), and a full disk is one checked write() that fails cleanly.
 struct ResultsWriter::Impl {
   h5::Ctx ctx;
   std::string target;
   std::string temp;
+  int temp_fd = -1;
   Mode mode;
+  MemoryImage memory;  // before `file`: outlives its close
   Handle file;
   bool committed = false;
 
@@ -106,6 +203,14 @@ struct ResultsWriter::Impl {
     const std::string parent = parent_of(dataset);
     if (parent != "/" && !h5::exists(file, parent)) h5::create_group(ctx, file, parent);
     if (h5::exists(file, dataset)) ctx.check(H5Ldelete(file, dataset.c_str(), H5P_DEFAULT), dataset, "cannot replace");
+  }
+  void copy_kept_groups();
+  std::size_t close_into_memory();
+  void discard() noexcept {
+    file.reset();
+    if (temp_fd >= 0) ::close(temp_fd);
+    temp_fd = -1;
+    ::unlink(temp.c_str());
   }
 };
 
@@ -118,25 +223,33 @@ ResultsWriter::ResultsWriter(const std::string& path, Mode mode) : impl_(std::ma
   const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) m.ctx.fail("", "output directory " + dir.string() + " does not exist");
-  // The temporary file sits beside the target so that the final rename is atomic.
-  m.temp = path + ".tmp." + std::to_string(::getpid());
   if (mode == Mode::update && fs::exists(path, ec)) {
     const htri_t is = H5Fis_hdf5(path.c_str());
     if (is <= 0) m.ctx.fail("", "exists but is not an HDF5 results file (refusing to overwrite it)");
   }
+  remove_stale_temps(path);
+  // The temporary file sits beside the target so that the final rename is atomic; it is created
+  // now so that an unwritable place is found before the analysis, not after.
+  m.temp = path + ".tmp." + std::to_string(::getpid());
+  m.temp_fd = ::open(m.temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (m.temp_fd < 0) m.ctx.fail("", "cannot create the temporary file " + m.temp + ": " + std::strerror(errno));
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
+  auto callbacks = image_callbacks(&m.memory);
+  if (H5Pset_fapl_core(fapl, std::size_t{1} << 16, 0) < 0 || H5Pset_file_image_callbacks(fapl, &callbacks) < 0) {
+    m.discard();
+    m.ctx.fail("", "cannot set up the results in memory: " + h5::last_error());
+  }
   m.file = Handle(H5Fcreate(m.temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
-  if (!m.file.valid()) m.ctx.fail("", "cannot create the temporary file " + m.temp + ": " + h5::last_error());
+  if (!m.file.valid()) {
+    const std::string e = h5::last_error();
+    m.discard();
+    m.ctx.fail("", "cannot create the results in memory: " + e);
+  }
 }
 
 ResultsWriter::~ResultsWriter() {
-  auto& m = *impl_;
-  if (!m.committed) {
-    m.file.reset();
-    std::error_code ec;
-    fs::remove(m.temp, ec);
-  }
+  if (!impl_->committed) impl_->discard();
 }
 
 const std::string& ResultsWriter::path() const noexcept { return impl_->target; }
@@ -204,34 +317,60 @@ void ResultsWriter::attribute(const std::string& object, const std::string& name
   h5::write_attr(m.ctx, o, name, value);
 }
 
+// Update: bring over every top-level group of the existing file that this writer did not replace.
+void ResultsWriter::Impl::copy_kept_groups() {
+  std::error_code ec;
+  if (mode != Mode::update || !fs::exists(target, ec)) return;
+  Handle old(H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  if (!old.valid()) ctx.fail("", "cannot reopen the existing results to keep them: " + h5::last_error());
+  std::vector<std::string> names;
+  ctx.check(H5Literate(
+                old, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+                [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+                  static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+                  return 0;
+                },
+                &names),
+            "/", "cannot list the existing results");
+  for (const auto& n : names) {
+    if (h5::exists(file, "/" + n)) continue;
+    ctx.check(H5Ocopy(old, n.c_str(), file, n.c_str(), H5P_DEFAULT, H5P_DEFAULT), "/" + n,
+              "cannot copy the existing result");
+  }
+}
+
+// Closes the file and returns the size of its image in `memory.kept`.
+std::size_t ResultsWriter::Impl::close_into_memory() {
+  ctx.check(H5Fflush(file, H5F_SCOPE_GLOBAL), "", "cannot flush");
+  // The end of allocated space: closing may only give space back, never take more.
+  const ssize_t eoa = H5Fget_file_image(file, nullptr, 0);
+  ctx.check(static_cast<hid_t>(eoa), "", "cannot take the size of the results");
+  const herr_t closed = H5Fclose(file.release());  // closed, or failed to: never closed again
+  ctx.check(closed, "", "cannot close the results");
+  if (!memory.kept) ctx.fail("", "the results were not kept in memory");
+  return std::min(static_cast<std::size_t>(eoa), memory.size);
+}
+
 void ResultsWriter::commit() {
   auto& m = *impl_;
   if (m.committed) return;
-  std::error_code ec;
-  // Update: bring over every top-level group of the existing file that this writer did not replace.
-  if (m.mode == Mode::update && fs::exists(m.target, ec)) {
-    Handle old(H5Fopen(m.target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
-    if (!old.valid()) m.ctx.fail("", "cannot reopen the existing results to keep them: " + h5::last_error());
-    std::vector<std::string> names;
-    H5Literate(
-        old, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-        [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-          static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-          return 0;
-        },
-        &names);
-    for (const auto& n : names) {
-      if (h5::exists(m.file, "/" + n)) continue;
-      m.ctx.check(H5Ocopy(old, n.c_str(), m.file, n.c_str(), H5P_DEFAULT, H5P_DEFAULT), "/" + n,
-                  "cannot copy the existing result");
+  try {
+    m.copy_kept_groups();
+    const std::size_t size = m.close_into_memory();
+    if (!write_all(m.temp_fd, static_cast<const unsigned char*>(m.memory.kept), size)) {
+      const int err = errno;
+      m.ctx.fail("", "cannot write the results to " + m.temp + ": " + std::strerror(err) +
+                         " (the previous file is unchanged)");
     }
-  }
-  m.ctx.check(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "", "cannot flush");
-  m.file.reset();
-  fs::rename(m.temp, m.target, ec);
-  if (ec) {
-    fs::remove(m.temp, ec);
-    m.ctx.fail("", "cannot rename the temporary file into place");
+    const int closed = ::close(m.temp_fd);
+    m.temp_fd = -1;
+    if (closed != 0) m.ctx.fail("", "cannot write the results to " + m.temp + ": " + std::strerror(errno));
+    std::error_code ec;
+    fs::rename(m.temp, m.target, ec);
+    if (ec) m.ctx.fail("", "cannot rename the temporary file into place: " + ec.message());
+  } catch (...) {
+    m.discard();
+    throw;
   }
   m.committed = true;
 }

@@ -65,9 +65,11 @@ struct TrajectoryReader::Impl {
     d.rows = s[0];
     return s[0];
   }
-  std::vector<double> read_doubles(const Dset& d, std::uint64_t first, std::uint64_t rows, std::uint64_t per_row) {
+  // frame >= 0: the rows are those of one frame (contacts tables), for the message of a bad chunk.
+  std::vector<double> read_doubles(const Dset& d, std::uint64_t first, std::uint64_t rows, std::uint64_t per_row,
+                                   std::int64_t frame = -1) {
     std::vector<double> v(rows * per_row);
-    h5::read_rows(ctx, d.h, d.path, H5T_NATIVE_DOUBLE, v.data(), first, rows);
+    h5::read_rows(ctx, d.h, d.path, H5T_NATIVE_DOUBLE, v.data(), first, rows, frame);
     return v;
   }
   void check_finite(const std::vector<double>& v, const std::string& p, std::int64_t frame,
@@ -412,7 +414,7 @@ FrameContacts TrajectoryReader::contacts(std::int64_t frame, bool with_velocitie
   const auto k = static_cast<std::uint64_t>(K);
   FrameContacts c;
   c.pair.resize(2 * k);
-  h5::read_rows(m.ctx, m.c_pair.h, m.c_pair.path, H5T_NATIVE_INT32, c.pair.data(), first, k);
+  h5::read_rows(m.ctx, m.c_pair.h, m.c_pair.path, H5T_NATIVE_INT32, c.pair.data(), first, k, frame);
   for (std::uint64_t r = 0; r < k; ++r) {
     const auto i = c.pair[2 * r], j = c.pair[2 * r + 1];
     if (i < 0 || j < 0 || i >= m.n || j >= m.n || i == j) {
@@ -421,9 +423,9 @@ FrameContacts TrajectoryReader::contacts(std::int64_t frame, bool with_velocitie
                                     std::to_string(m.n) + " grains");
     }
   }
-  c.normal = m.read_doubles(m.c_normal, first, k, 2);
+  c.normal = m.read_doubles(m.c_normal, first, k, 2, frame);
   m.check_finite(c.normal, m.c_normal.path, frame, 2);
-  c.force_normal = m.read_doubles(m.c_fn, first, k, 1);
+  c.force_normal = m.read_doubles(m.c_fn, first, k, 1, frame);
   m.check_finite(c.force_normal, m.c_fn.path, frame, 1);
   for (std::uint64_t r = 0; r < k; ++r) {
     if (c.force_normal[r] < 0.0) {
@@ -432,14 +434,14 @@ FrameContacts TrajectoryReader::contacts(std::int64_t frame, bool with_velocitie
     }
   }
   if (m.c_ft.valid()) {
-    c.force_tangential = m.read_doubles(m.c_ft, first, k, 1);
+    c.force_tangential = m.read_doubles(m.c_ft, first, k, 1, frame);
     m.check_finite(c.force_tangential, m.c_ft.path, frame, 1);
   }
   if (with_velocities) {
     if (!m.c_vn.valid()) m.ctx.fail(std::string(L::contacts) + "/velocity_normal_pre", "absent from this file");
-    c.velocity_normal_pre = m.read_doubles(m.c_vn, first, k, 1);
+    c.velocity_normal_pre = m.read_doubles(m.c_vn, first, k, 1, frame);
     m.check_finite(c.velocity_normal_pre, m.c_vn.path, frame, 1);
-    c.velocity_tangential_pre = m.read_doubles(m.c_vt, first, k, 1);
+    c.velocity_tangential_pre = m.read_doubles(m.c_vt, first, k, 1, frame);
     m.check_finite(c.velocity_tangential_pre, m.c_vt.path, frame, 1);
   }
   return c;

@@ -1,4 +1,7 @@
 // Results files: provenance recorded, atomic commit, other analyses' groups kept on update.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -89,6 +92,32 @@ TEST_CASE("results: without commit the target is untouched and no temporary file
   CHECK(files == 2);  // in.h5 and res.h5 only
   CHECK_THROWS_AS(formats::ResultsWriter(dir.file("no/such/dir/r.h5"), formats::ResultsWriter::Mode::create),
                   formats::FormatError);
+}
+
+TEST_CASE("results: temporary files of dead processes are removed on the next write, others kept",
+          "[formats][results]") {
+  test::TempDir dir;
+  const auto input = stand_in_input(dir);
+  const auto out = dir.file("res.h5");
+  write_group(out, formats::ResultsWriter::Mode::create, "corr", input, "/corr/C", {1});
+  // A pid that is certainly dead: a child that has exited and been reaped.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  REQUIRE(child > 0);
+  REQUIRE(::waitpid(child, nullptr, 0) == child);
+  const auto stale = out + ".tmp." + std::to_string(child);
+  const auto live = out + ".tmp." + std::to_string(::getppid());         // a live process's work in progress
+  const auto other = dir.file("other.h5.tmp." + std::to_string(child));  // another target's
+  const auto odd = out + ".tmp.notapid";
+  for (const auto& p : {stale, live, other, odd}) std::ofstream(p) << std::string(1000, 'x');
+  write_group(out, formats::ResultsWriter::Mode::update, "xi", input, "/xi/x", {2});
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(live));
+  CHECK(fs::exists(other));
+  CHECK(fs::exists(odd));
+  const formats::ResultsReader r(out);
+  CHECK(r.read("/corr/C").data == std::vector<double>{1});
+  CHECK(r.read("/xi/x").data == std::vector<double>{2});
 }
 
 TEST_CASE("results: update replaces its own group and keeps the others", "[formats][results]") {

@@ -33,3 +33,7 @@ if(GRANCORR_WITH_MPI AND GRANCORR_MPIEXEC)  # the mpirun -n 2 case
   target_compile_definitions(test_cli_batch PRIVATE GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
 endif()
 add_dependencies(test_cli_batch grancorr-analyze)
+
+grancorr_add_test(test_cli_disk_full SOURCES test_cli_disk_full.cpp LIBS grancorr_formats)
+target_compile_definitions(test_cli_disk_full PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_cli_disk_full grancorr-analyze)

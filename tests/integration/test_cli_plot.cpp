@@ -22,8 +22,9 @@ namespace {
 const std::string exe = GRANCORR_ANALYZE_EXE;
 
 // A results file with the groups the plot command draws (corr, xi, aniso, forces), through the
-// typed writers; only what the figures show is filled in with care.
-std::string sample_results(const test::TempDir& dir) {
+// typed writers; only what the figures show is filled in with care. zero_forces: P(f) is 0
+// everywhere, so that the forces figure (drawn last, on a log axis) has nothing to draw.
+std::string sample_results(const test::TempDir& dir, bool zero_forces = false) {
   const auto input = dir.file("run.h5");
   {
     formats::WriterOptions opt;
@@ -79,9 +80,9 @@ std::string sample_results(const test::TempDir& dir) {
   for (int i = 0; i < 30; ++i) {
     const double x0 = 0.05 + 0.15 * i;
     f.pdf_log.centers.push_back(x0);
-    f.pdf_log.density.push_back(std::exp(-x0));
+    f.pdf_log.density.push_back(zero_forces ? 0.0 : std::exp(-x0));
     f.pdf_log.error.push_back(0.01);
-    f.pdf_bc_log.density.push_back(x0 * std::exp(-x0));
+    f.pdf_bc_log.density.push_back(zero_forces ? 0.0 : x0 * std::exp(-x0));
   }
   f.pdf_log.count = f.pdf_log.error;
   f.pdf_log.edges.assign(31, 0.0);
@@ -137,6 +138,47 @@ TEST_CASE("plot and snapshot: bad input gives one line and exit code 2, no outpu
   const auto r = test::run_command(exe + " plot " + dir.file("empty.h5") + " --out " + out);
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("no results to plot") != std::string::npos);
+}
+
+TEST_CASE("plot writes all its figures or none: an error in the last one leaves --out as it was", "[cli][plot][bad]") {
+  test::TempDir dir;
+  const auto res = sample_results(dir, true);
+  const std::vector<std::string> names{"corr_C.png", "corr_logC.png", "aniso_xi_theta.png", "aniso_polar.png"};
+  // --out did not exist: it is not left behind.
+  {
+    const auto out = dir.file("new");
+    const auto r = test::run_command(exe + " plot " + res + " --out " + out);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find(out + "/forces_Pf.png: nothing to plot") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+  // --out holds an earlier figure: it is kept as it was, and nothing is added.
+  {
+    const auto out = dir.file("old");
+    fs::create_directories(out);
+    std::ofstream(fs::path(out) / "corr_C.png") << "earlier figure";
+    const auto r = test::run_command(exe + " plot " + res + " --out " + out);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    std::ifstream f(fs::path(out) / "corr_C.png");
+    std::string kept;
+    std::getline(f, kept);
+    CHECK(kept == "earlier figure");
+    CHECK(std::distance(fs::directory_iterator(out), fs::directory_iterator()) == 1);
+  }
+  // A figure's place taken by a directory: found before anything is written.
+  {
+    const test::TempDir other;
+    const auto good = sample_results(other);
+    const auto out = other.file("taken");
+    fs::create_directories(fs::path(out) / "forces_Pf.png");
+    const auto r = test::run_command(exe + " plot " + good + " --out " + out);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("forces_Pf.png") != std::string::npos);
+    for (const auto& n : names) CHECK_FALSE(fs::exists(fs::path(out) / n));
+  }
 }
 
 TEST_CASE("plot draws the figures of a batch table in each format", "[cli][plot][batch]") {

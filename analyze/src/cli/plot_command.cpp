@@ -1,11 +1,14 @@
 // grancorr-analyze plot RESULTS.h5|TABLE.h5: a figure of every result the file holds (/corr, /xi,
 // /aniso, /forces) and of a batch table (/batch, batch_plots.hpp), drawn by PLplot. All data are
-// read and checked before the first figure is written.
+// read and checked before the first figure is drawn, and the figures are written all or none.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -165,6 +168,50 @@ void forces_figures(const formats::ResultsReader& r, std::vector<Named>& out) {
   out.push_back({"forces_Pf", fig});
 }
 
+namespace fs = std::filesystem;
+
+// Every figure is drawn into a staging directory inside --out and moved into place only when all
+// of them are drawn: an error leaves --out as it was (and removes it if this call created it).
+void write_all_or_none(const std::vector<Named>& figures, const PlotOptions& o) {
+  const fs::path out(o.out);
+  const bool created = !fs::exists(out);
+  fs::create_directories(out);
+  const fs::path stage = out / (".plot.tmp." + std::to_string(::getpid()));
+  std::vector<fs::path> moved;
+  try {
+    fs::create_directory(stage);
+    for (const auto& n : figures) {
+      const std::string name = n.file + "." + o.format;
+      if (fs::is_directory(out / name)) {
+        throw std::runtime_error((out / name).string() + ": is a directory (cannot write the figure there)");
+      }
+      try {
+        render_figure(n.figure, (stage / name).string(), o.width, o.height);
+      } catch (const std::runtime_error& e) {
+        // Name the figure where the user will look for it, not its staging place.
+        std::string what = e.what();
+        const std::string staged = (stage / name).string();
+        if (what.compare(0, staged.size(), staged) == 0) what.replace(0, staged.size(), (out / name).string());
+        throw std::runtime_error(what);
+      }
+    }
+    for (const auto& n : figures) {
+      const std::string name = n.file + "." + o.format;
+      fs::rename(stage / name, out / name);
+      moved.push_back(out / name);
+    }
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& m : moved) fs::remove(m, ec);
+    fs::remove_all(stage, ec);
+    if (created) fs::remove_all(out, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove(stage, ec);
+  for (const auto& m : moved) std::printf("%s\n", m.string().c_str());
+}
+
 }  // namespace
 
 void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
@@ -203,12 +250,7 @@ void add_plot_command(CLI::App& app, CommandContext& /*ctx*/) {
     if (figures.empty()) {
       throw formats::FormatError(o->results, "/", "no results to plot (expected /corr, /aniso, /forces or /batch)");
     }
-    std::filesystem::create_directories(o->out);
-    for (const auto& n : figures) {
-      const std::string path = (std::filesystem::path(o->out) / (n.file + "." + o->format)).string();
-      render_figure(n.figure, path, o->width, o->height);
-      std::printf("%s\n", path.c_str());
-    }
+    write_all_or_none(figures, *o);
   });
 }
 
