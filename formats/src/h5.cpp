@@ -104,6 +104,19 @@ bool exists(hid_t loc, const std::string& path) {
   }
 }
 
+std::vector<std::string> link_names(const Ctx& c, hid_t loc, const std::string& path) {
+  std::vector<std::string> names;
+  c.check(H5Literate(
+              loc, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+              [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+                static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+                return 0;
+              },
+              &names),
+          path, "cannot list the members");
+  return names;
+}
+
 Handle open_group(const Ctx& c, hid_t loc, const std::string& path) {
   if (!exists(loc, path)) c.fail(path, "missing group");
   H5O_info_t info;

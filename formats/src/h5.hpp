@@ -56,6 +56,8 @@ struct Ctx {
 };
 
 bool exists(hid_t loc, const std::string& path);  // every component of path is a link
+// The names of the links in the group `loc` (by name); `path` names it in an error.
+std::vector<std::string> link_names(const Ctx& c, hid_t loc, const std::string& path);
 Handle open_group(const Ctx& c, hid_t loc, const std::string& path);
 Handle open_dataset(const Ctx& c, hid_t loc, const std::string& path);
 Handle create_group(const Ctx& c, hid_t loc, const std::string& path);  // intermediate groups too

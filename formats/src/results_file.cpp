@@ -323,16 +323,7 @@ void ResultsWriter::Impl::copy_kept_groups() {
   if (mode != Mode::update || !fs::exists(target, ec)) return;
   Handle old(H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
   if (!old.valid()) ctx.fail("", "cannot reopen the existing results to keep them: " + h5::last_error());
-  std::vector<std::string> names;
-  ctx.check(H5Literate(
-                old, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-                [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-                  static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-                  return 0;
-                },
-                &names),
-            "/", "cannot list the existing results");
-  for (const auto& n : names) {
+  for (const auto& n : h5::link_names(ctx, old, "/")) {
     if (h5::exists(file, "/" + n)) continue;
     ctx.check(H5Ocopy(old, n.c_str(), file, n.c_str(), H5P_DEFAULT, H5P_DEFAULT), "/" + n,
               "cannot copy the existing result");

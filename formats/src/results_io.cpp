@@ -156,16 +156,7 @@ std::vector<std::string> In::attribute_names(const std::string& object) const {
 
 std::vector<std::string> In::members(const std::string& group) const {
   Handle g = h5::open_group(ctx_, file_, group);
-  std::vector<std::string> names;
-  ctx_.check(H5Literate(
-                 g, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-                 [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-                   static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-                   return 0;
-                 },
-                 &names),
-             group, "cannot list the members");
-  return names;
+  return h5::link_names(ctx_, g, group);
 }
 
 void write_one(ResultsWriter& w, const std::string& dataset, double v) {

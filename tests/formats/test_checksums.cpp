@@ -115,6 +115,20 @@ std::string error_of(F&& fn) {
   return "";
 }
 
+// A results file whose group /corr holds the dataset /corr/C; `more` writes further datasets.
+template <class More>
+void write_corr(const std::string& path, const std::vector<double>& C, const std::vector<std::uint64_t>& shape,
+                More&& more) {
+  formats::ResultsWriter w(path, formats::ResultsWriter::Mode::create);
+  w.begin_group("corr", formats::Provenance{"corr", "", "", {}});
+  w.write("/corr/C", C, shape);
+  more(w);
+  w.commit();
+}
+void write_corr(const std::string& path, const std::vector<double>& C) {
+  write_corr(path, C, {C.size()}, [](formats::ResultsWriter&) {});
+}
+
 bool has_repack() { return std::system("command -v h5repack > /dev/null 2>&1") == 0; }
 }  // namespace
 
@@ -132,16 +146,10 @@ TEST_CASE("checksums: every chunked dataset of a trajectory and of a results fil
     }
   }
   const auto res = dir.file("res.h5");
-  {
-    formats::ResultsWriter w(res, formats::ResultsWriter::Mode::create);
-    formats::Provenance p;
-    p.analysis = "corr";
-    w.begin_group("corr", p);
-    w.write("/corr/C", std::vector<double>(300, 0.5), {100, 3});
+  write_corr(res, std::vector<double>(300, 0.5), {100, 3}, [](formats::ResultsWriter& w) {
     w.write("/corr/count", std::vector<std::int64_t>(100, 7), {100});
     w.write_strings("/corr/names", {"a", "b"});
-    w.commit();
-  }
+  });
   // The empty provenance datasets (no inputs here) have no chunk, and variable-length strings stay
   // contiguous (a checksum would cover only their heap references): the numeric data are checked.
   int checked = 0;
@@ -203,14 +211,7 @@ TEST_CASE("checksums: a flipped byte in a chunk fails the read, naming file, dat
 TEST_CASE("checksums: a flipped byte in a results dataset fails its read with one line", "[formats][checksum]") {
   test::TempDir dir;
   const auto res = dir.file("res.h5");
-  {
-    formats::ResultsWriter w(res, formats::ResultsWriter::Mode::create);
-    formats::Provenance p;
-    p.analysis = "corr";
-    w.begin_group("corr", p);
-    w.write("/corr/C", std::vector<double>(64, 0.25), {64});
-    w.commit();
-  }
+  write_corr(res, std::vector<double>(64, 0.25));
   const auto [addr, size] = chunk_at(res, "/corr/C", 0);
   flip_byte(res, addr + 5);
   formats::ResultsReader r(res);
@@ -244,14 +245,7 @@ TEST_CASE("checksums: files without the filter (foreign writers) are read as bef
   }
   // A results file the same way.
   const auto res = dir.file("res.h5"), res_plain = dir.file("res_plain.h5");
-  {
-    formats::ResultsWriter w(res, formats::ResultsWriter::Mode::create);
-    formats::Provenance p;
-    p.analysis = "corr";
-    w.begin_group("corr", p);
-    w.write("/corr/C", std::vector<double>{1.0, 2.0, 3.0}, {3});
-    w.commit();
-  }
+  write_corr(res, {1.0, 2.0, 3.0});
   REQUIRE(std::system(("h5repack -f NONE " + res + " " + res_plain + " > /dev/null 2>&1").c_str()) == 0);
   formats::ResultsReader r(res_plain);
   CHECK(r.read("/corr/C").data == std::vector<double>{1.0, 2.0, 3.0});
