@@ -37,3 +37,7 @@ add_dependencies(test_cli_batch grancorr-analyze)
 grancorr_add_test(test_cli_run_faults SOURCES test_cli_run_faults.cpp LIBS grancorr_formats)
 target_compile_definitions(test_cli_run_faults PRIVATE GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
 add_dependencies(test_cli_run_faults grancorr-sim)
+
+grancorr_add_test(test_cli_disk_full SOURCES test_cli_disk_full.cpp LIBS grancorr_formats)
+target_compile_definitions(test_cli_disk_full PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_cli_disk_full grancorr-analyze)
