@@ -32,7 +32,7 @@ target_link_libraries(grancorr_sim PUBLIC grancorr_formats grancorr_support Thre
 grancorr_warnings(grancorr_sim)
 set_target_properties(grancorr_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 add_executable(grancorr-sim src/main.cpp src/run_command.cpp src/sweep_command.cpp)
-target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
+target_link_libraries(grancorr-sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt GSL::gsl)
 grancorr_warnings(grancorr-sim)
 
 install(TARGETS grancorr_sim grancorr-sim EXPORT grancorrTargets)

@@ -2,17 +2,21 @@
 // `run` does one simulation (run_command.cpp), `sweep` a grid of them (sweep_command.cpp).
 // Bad input gets one line on stderr and exit code 2 before any work; other errors exit 1.
 #include <CLI/CLI.hpp>
+#include <gsl/gsl_errno.h>
 
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
 #include "grancorr/formats/version.hpp"
+#include "grancorr/support/one_line.hpp"
 #include "run_command.hpp"
 #include "sweep_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace grancorr;
+  // GSL's default handler aborts the process (packing draws with gsl_rng): errors come back as codes.
+  gsl_set_error_handler_off();
   std::string command_line;
   for (int i = 0; i < argc; ++i) {
     if (i) command_line += ' ';
@@ -35,18 +39,18 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
     return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
+  } catch (const CLI::ParseError& e) {  // one line, not CLI11's two ("Run with --help ..." is implied)
+    std::fprintf(stderr, "grancorr-sim: %s\n", support::one_line(e.what()).c_str());
     return 2;
   }
   try {
     if (run->parsed()) return sim::run_simulation(run_options, command_line);
     return sim::run_sweep(sweep_options, command_line);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "grancorr-sim: %s\n", e.what());
+    std::fprintf(stderr, "grancorr-sim: %s\n", support::one_line(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "grancorr-sim: %s\n", e.what());
+    std::fprintf(stderr, "grancorr-sim: %s\n", support::one_line(e.what()).c_str());
     return 1;
   }
 }

@@ -53,13 +53,13 @@ const OptionTable<AnisoCommandOptions>& aniso_table() {
        })},
       {"--normalisation", &O::normalisation, "eq2 (C_theta) or pair (C_pair_theta)", one_of({"eq2", "pair"})},
       {"--harmonics", &O::harmonics, "Highest harmonic n (cos 2n theta, sin 2n theta) of the extended fit",
-       at_least(1)},
-      {"--lmin", &O::lmin, "Lower end of the l range"},
-      {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)"},
+       in_range(1, 100)},
+      {"--lmin", &O::lmin, "Lower end of the l range", at_least(0.0)},
+      {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)", positive()},
       {"--lmax-rule", &O::lmax_rule, "all or noise (see `xi --help`)",
        parsed_by([](const std::string& s) { (void)parse_lmax_rule(s); })},
       {"--noise-sigma", &O::noise_sigma, "Noise floor of |C| in standard errors", positive()},
-      {"--bootstrap", &O::bootstrap, "Bootstrap replicates (0: errors from the fit only)", at_least(0)},
+      {"--bootstrap", &O::bootstrap, "Bootstrap replicates (0: errors from the fit only)", in_range(0, max_replicates)},
       {"--seed", &O::seed, "Seed of the bootstrap generator (GSL mt19937)"},
       {"-o,--output", &O::output, "Results file to write /aniso into (default: the input)"},
       {"--json", &O::json, "Print the results as JSON instead of the summary"},
@@ -106,6 +106,11 @@ AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string*
         "no block samples of {} in the file: parametric bootstrap from the per-bin errors "
         "(ignores correlations between bins)",
         name);
+  }
+  for (std::size_t it = 0; it < nt; ++it) {  // e.g. fft below the grid spacing (FORMAT.md)
+    std::vector<double> count(nl);
+    for (std::size_t il = 0; il < nl; ++il) count[il] = corr.pair_count_theta[il * nt + it];
+    ac.curves[it] = without_empty_bins(ac.curves[it], count);
   }
   return ac;
 }

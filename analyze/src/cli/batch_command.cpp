@@ -8,7 +8,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -35,6 +37,7 @@
 #include "grancorr/formats/sweep_manifest.hpp"
 #include "grancorr/support/child_process.hpp"
 #include "grancorr/support/mpi_world.hpp"
+#include "grancorr/support/output_probe.hpp"
 #include "grancorr/support/progress_line.hpp"
 #include "option_table.hpp"
 #include "run_subcommand.hpp"
@@ -135,6 +138,15 @@ std::vector<ManifestEntry> read_manifest(const std::string& file) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
+  // A binary file (e.g. a trajectory given by mistake) is refused before its bytes could reach a
+  // message as "paths".
+  if (const auto bad = std::find_if(text.begin(), text.end(),
+                                    [](char c) { return c == '\0' || (c > 0 && c < 0x20 && !std::isspace(c)); });
+      bad != text.end())
+    throw std::runtime_error(
+        fmt::format("--manifest {}: not a text file (a control byte at offset {}): give sweep.json "
+                    "or a list of paths",
+                    file, bad - text.begin()));
   const auto dir = std::filesystem::path(file).parent_path();
   auto resolve = [&](const std::string& p) {
     const std::filesystem::path q(p);
@@ -155,6 +167,41 @@ std::vector<ManifestEntry> read_manifest(const std::string& file) {
     if (a == std::string::npos) continue;
     out.push_back({resolve(line.substr(a, b - a + 1)), "", std::numeric_limits<double>::quiet_NaN(),
                    std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()});
+  }
+  return out;
+}
+
+// The runs of the command line, a directory standing for its *.h5 trajectories (sorted); the
+// grancorr results files there (e.g. the *.results.h5 of an earlier batch) are skipped with a note.
+std::vector<std::string> expand_run_directories(const std::vector<std::string>& runs, bool quiet) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  for (const auto& r : runs) {
+    std::error_code ec;
+    if (!fs::is_directory(r, ec)) {
+      out.push_back(r);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const auto& f : fs::directory_iterator(r, ec))
+      if (f.path().extension() == ".h5" && f.is_regular_file(ec)) found.push_back(f.path().string());
+    if (ec) throw std::runtime_error(r + ": cannot list the directory: " + ec.message());
+    std::sort(found.begin(), found.end());
+    std::size_t kept = 0;
+    for (const auto& f : found) {
+      bool trajectory = true;  // an unreadable file stays: its run fails with its own message
+      try {
+        trajectory = formats::ResultsReader(f).exists("/h5md");
+      } catch (const std::exception&) {
+      }
+      if (!trajectory) {
+        if (!quiet) std::fprintf(stderr, "batch: %s: skipped (a results file, not a trajectory)\n", f.c_str());
+        continue;
+      }
+      out.push_back(f);
+      ++kept;
+    }
+    if (kept == 0) throw std::runtime_error(r + ": a directory without trajectories (*.h5)");
   }
   return out;
 }
@@ -277,9 +324,9 @@ const OptionTable<BatchOptions>& batch_table() {
        "of a dilute reference run (default: 1.013 x the run's mean diameter, flagged in the table)",
        positive_or_path()},
       {"-j,--jobs", &O::jobs,
-       "Runs at once, each in a child process with --threads 1 when > 1 (0: the cores this process may use); ignored "
-       "under mpirun (one run at a time per rank)",
-       at_least(0)},
+       "Runs at once, each in a child process with --threads 1 when > 1 (default: the cores this process may use); "
+       "ignored under mpirun (one run at a time per rank)",
+       in_range(1, 4096)},
       {"--corr-args", &O::corr_args, "Extra options of the corr step, e.g. \"--method fft --dl 0.05\""},
       {"--xi-args", &O::xi_args, "Extra options of the xi step, e.g. \"--bootstrap 200\""},
       {"--aniso-args", &O::aniso_args, "Extra options of the aniso step"},
@@ -298,7 +345,7 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
   if (!o.manifest.empty())
     entries = read_manifest(o.manifest);
   else
-    for (const auto& r : o.runs)
+    for (const auto& r : expand_run_directories(o.runs, o.quiet || o.json))
       entries.push_back(ManifestEntry{r, "", std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::quiet_NaN()});
@@ -313,35 +360,15 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int jobs = o.jobs > 0 ? o.jobs : cores;
   check_xi_el(o.xi_el);
-  if (!o.results_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.results_dir, ec);
-    if (ec || !std::filesystem::is_directory(o.results_dir))
-      throw std::runtime_error("--results-dir " + o.results_dir + ": cannot create the directory");
-  }
   const TablePaths table = table_paths(o.output);
   {
     const auto parent = std::filesystem::path(table.h5).parent_path();
     if (!parent.empty() && !std::filesystem::is_directory(parent))
       throw std::runtime_error("-o " + o.output + ": the directory " + parent.string() + " does not exist");
+    for (const auto& f : {table.h5, table.csv, table.json})
+      if (const auto why = support::cannot_write(f); !why.empty())
+        throw std::runtime_error("-o " + o.output + ": cannot write " + f + ": " + why);
   }
-  const std::string probe_run = entries.front().path, probe_out = "batch-options-check.results.h5";
-  auto with = [](std::vector<std::string> a, const std::string& extra) {
-    for (auto& s : split_arguments(extra)) a.push_back(std::move(s));
-    return a;
-  };
-  auto uses = [&](const char* a) { return std::find(analyses.begin(), analyses.end(), a) != analyses.end(); };
-  if (!o.corr_args.empty() && uses("corr"))
-    check_subcommand_args(add_corr_command, with({"corr", probe_run, "-o", probe_out}, o.corr_args),
-                          "--corr-args '" + o.corr_args + "'");
-  if (!o.xi_args.empty() && uses("xi"))
-    check_subcommand_args(add_xi_command, with({"xi", probe_out}, o.xi_args), "--xi-args '" + o.xi_args + "'");
-  if (!o.aniso_args.empty() && uses("aniso"))
-    check_subcommand_args(add_aniso_command, with({"aniso", probe_out}, o.aniso_args),
-                          "--aniso-args '" + o.aniso_args + "'");
-  if (!o.forces_args.empty() && uses("forces"))
-    check_subcommand_args(add_forces_command, with({"forces", probe_run, "-o", probe_out}, o.forces_args),
-                          "--forces-args '" + o.forces_args + "'");
   // Several runs at once: one thread each; a single run at a time (-j 1, or one run) keeps corr's default.
   const bool children_single_threaded =
       mpi ? false : std::min<std::size_t>(static_cast<std::size_t>(jobs), entries.size()) > 1;
@@ -366,6 +393,22 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
                                " (use distinct file names, or list a run once)");
     specs.push_back(s);
   }
+  check_batch_steps(specs.front());  // the same options for every run
+  // The results files can be written (as RESULTS.part, renamed at the end): found out now, not
+  // after the analyses. A --results-dir made here is removed again when they cannot.
+  bool made_results_dir = false;
+  if (!o.results_dir.empty() && !std::filesystem::is_directory(o.results_dir)) {
+    std::error_code ec;
+    made_results_dir = std::filesystem::create_directories(o.results_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.results_dir))
+      throw std::runtime_error("--results-dir " + o.results_dir + ": cannot create the directory");
+  }
+  for (const auto& s : specs)  // a missing run fails on its own and writes nothing
+    if (const auto why = std::filesystem::exists(s.run) ? support::cannot_write(s.results + ".part") : "";
+        !why.empty()) {
+      if (made_results_dir) std::filesystem::remove(o.results_dir);
+      throw std::runtime_error(s.run + ": cannot write its results file " + s.results + ": " + why);
+    }
 
   // --- The runs.
   std::vector<Outcome> outcomes(specs.size());

@@ -71,6 +71,30 @@ bool results_up_to_date(const BatchRunSpec& spec) {
   }
 }
 
+std::vector<BatchStep> batch_steps(const BatchRunSpec& spec, const std::string& part, const std::string& xi_el) {
+  std::vector<BatchStep> steps;
+  const auto& a = spec.analyses;
+  const auto add = [&](AddCommand cmd, std::vector<std::string> own, const std::string& extra, const char* option) {
+    steps.push_back({cmd, std::move(own), split_arguments(extra), option, extra});
+  };
+  if (has(a, "corr")) {
+    std::vector<std::string> own{"corr", spec.run, "-o", part, "-q"};
+    if (spec.threads > 0) own.insert(own.end(), {"--threads", std::to_string(spec.threads)});
+    add(add_corr_command, own, spec.corr_args, "--corr-args");
+  }
+  if (has(a, "xi")) add(add_xi_command, {"xi", part, "--xi-el", xi_el}, spec.xi_args, "--xi-args");
+  if (has(a, "aniso")) add(add_aniso_command, {"aniso", part}, spec.aniso_args, "--aniso-args");
+  if (has(a, "forces")) add(add_forces_command, {"forces", spec.run, "-o", part}, spec.forces_args, "--forces-args");
+  return steps;
+}
+
+void check_batch_steps(const BatchRunSpec& spec) {
+  // xi and aniso write into their input (the run's .part): an -o would send their group elsewhere.
+  for (const auto& step : batch_steps(spec, "batch-options-check.results.h5", spec.xi_el.empty() ? "1" : spec.xi_el))
+    if (!step.forwarded.empty())
+      check_subcommand_args(step.add, step.own, step.forwarded, {"-o"}, step.option + " '" + step.extra + "'");
+}
+
 RunOutcome process_run(const BatchRunSpec& spec) {
   if (results_up_to_date(spec)) return RunOutcome::skipped;
   const std::string part = spec.results + ".part";
@@ -104,23 +128,16 @@ RunOutcome process_run(const BatchRunSpec& spec) {
     const double sigma = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
     xi_el = fmt::format("{:.17g}", default_xi_el_over_sigma * sigma);
   }
-  auto step = [&](AddCommand add, std::vector<std::string> args, const std::string& extra, const char* option) {
-    for (auto& a : split_arguments(extra)) args.push_back(std::move(a));
+  for (const auto& step : batch_steps(spec, part, xi_el)) {
+    std::vector<std::string> args = step.own;
+    args.insert(args.end(), step.forwarded.begin(), step.forwarded.end());
     std::string line = spec.command_line + "  [batch step:";
     for (const auto& a : args) line += " " + a;
     line += "]";
-    if (run_subcommand(add, args, line, std::string(option) + " '" + extra + "'", true) != 0)
+    if (run_subcommand(step.add, args, line, step.option + " '" + step.extra + "'", true) != 0)
       throw std::runtime_error(args.front() + " failed");
-  };
-  const auto& a = spec.analyses;
-  if (has(a, "corr")) {
-    std::vector<std::string> args{"corr", spec.run, "-o", part, "-q"};
-    if (spec.threads > 0) args.insert(args.end(), {"--threads", std::to_string(spec.threads)});
-    step(add_corr_command, args, spec.corr_args, "--corr-args");
   }
-  if (has(a, "xi")) step(add_xi_command, {"xi", part, "--xi-el", xi_el}, spec.xi_args, "--xi-args");
-  if (has(a, "aniso")) step(add_aniso_command, {"aniso", part}, spec.aniso_args, "--aniso-args");
-  if (has(a, "forces")) step(add_forces_command, {"forces", spec.run, "-o", part}, spec.forces_args, "--forces-args");
+  const auto& a = spec.analyses;
 
   formats::BatchRunResults done;
   done.groups = a;

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "run_subcommand.hpp"
+
 namespace grancorr::analyze {
 
 // The paper's dilute limit in our normalisation: ξ_el = 1.013 σ (Maxwellian binary collisions with
@@ -22,6 +24,21 @@ struct BatchRunSpec {
 };
 
 enum class RunOutcome { computed, skipped };
+
+// One analysis of a run: its subcommand, the arguments the batch gives it itself (input, output,
+// settings) and the user's forwarded ones (--corr-args etc., split), in the order they run.
+struct BatchStep {
+  AddCommand add;
+  std::vector<std::string> own, forwarded;
+  std::string option;  // "--corr-args", ...
+  std::string extra;   // the forwarded text as given
+};
+// `part`: the results file the steps write; `xi_el`: the value given to xi.
+std::vector<BatchStep> batch_steps(const BatchRunSpec& spec, const std::string& part, const std::string& xi_el);
+
+// Checks every step's forwarded options before any work, as completely as a command line's
+// (check_subcommand_args): a bad --corr-args fails the batch with exit 2, not every run.
+void check_batch_steps(const BatchRunSpec& spec);
 
 // The identity of what a run's results depend on: the options (JSON) and the inputs (run, ξ_el reference).
 std::string run_options_json(const BatchRunSpec& spec);

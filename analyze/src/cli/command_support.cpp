@@ -1,7 +1,14 @@
 #include "command_support.hpp"
 
+#include <fmt/format.h>
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
+
+#include "grancorr/formats/trajectory_reader.hpp"
 
 namespace grancorr::analyze {
 
@@ -15,6 +22,58 @@ formats::Provenance make_provenance(const std::string& analysis, const std::stri
   p.options_json = options.dump();
   for (const auto& file : inputs) p.inputs.push_back(formats::InputIdentity::of(file));
   return p;
+}
+
+void check_pooled_runs(const std::vector<std::string>& runs, bool allow_mixed_states) {
+  struct Seen {
+    std::string path;
+    dev_t dev = 0;
+    ino_t ino = 0;
+    std::vector<std::int64_t> steps;
+    std::vector<double> first_position;
+  };
+  std::vector<Seen> seen;
+  std::optional<formats::TrajectoryReader> first;
+  for (const auto& path : runs) {
+    formats::TrajectoryReader t(path);  // a missing or malformed run: its own message
+    Seen s;
+    s.path = path;
+    if (struct stat st{}; ::stat(path.c_str(), &st) == 0) {
+      s.dev = st.st_dev;
+      s.ino = st.st_ino;
+    }
+    s.steps = t.steps();
+    if (t.frames() > 0) s.first_position = t.position(0);
+    for (const auto& o : seen) {
+      if (o.dev == s.dev && o.ino == s.ino)
+        throw std::invalid_argument(
+            fmt::format("{} and {} are the same file: pooling it twice counts its frames twice", o.path, path));
+      if (!s.steps.empty() && o.steps == s.steps && o.first_position == s.first_position)
+        throw std::invalid_argument(fmt::format(
+            "{} and {} hold the same run (the same steps and positions): pooling a copy counts its frames twice",
+            o.path, path));
+    }
+    seen.push_back(std::move(s));
+    if (!first) {
+      first.emplace(std::move(t));
+      continue;
+    }
+    if (allow_mixed_states) continue;
+    const auto state = [&](const formats::TrajectoryReader& r, const char* name) {
+      return std::string(name) == "grain_count" ? std::optional<double>(static_cast<double>(r.grains()))
+                                                : r.parameter(name);
+    };
+    for (const char* name :
+         {"packing_fraction", "restitution_normal", "friction", "grain_count", "diameter_halfwidth"}) {
+      // One configuration stores the same doubles; 1e-12 relative only forgives a last-bit rounding.
+      const auto a = state(*first, name), b = state(t, name);
+      if (a && b && std::abs(*a - *b) > 1e-12 * std::max(std::abs(*a), std::abs(*b)))
+        throw std::invalid_argument(
+            fmt::format("{} and {} are runs of different states ({} {:g} and {:g}): pass --allow-mixed-states to pool "
+                        "them anyway",
+                        first->path(), path, name, *a, *b));
+    }
+  }
 }
 
 void bad(const std::string& file, const std::string& object, const std::string& what) {

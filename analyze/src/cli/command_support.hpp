@@ -19,6 +19,13 @@ nlohmann::json num(double v);
 formats::Provenance make_provenance(const std::string& analysis, const std::string& command_line,
                                     const nlohmann::json& options, const std::vector<std::string>& inputs);
 
+// The runs a command pools (corr, forces) must be distinct runs of one state: refuses the same
+// file twice (by device and inode: also through another path or a link), a copy of a run (the same
+// steps and first-frame positions), and, unless allow_mixed_states, runs that differ in ν, e, μ, N
+// or Δ (the /parameters of FORMAT.md). Pooling either would give wrong values or error bars
+// without a word.
+void check_pooled_runs(const std::vector<std::string>& runs, bool allow_mixed_states);
+
 // Throws std::runtime_error "FILE: OBJECT: WHAT" (main prints it as one line, exit code 2).
 [[noreturn]] void bad(const std::string& file, const std::string& object, const std::string& what);
 

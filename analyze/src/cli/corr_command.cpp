@@ -42,20 +42,22 @@ namespace {
 struct CorrOptions {
   std::vector<std::string> runs;
   std::string method = "auto";
-  double split = 0.0;  // hybrid: direct below this ℓ (0: 5 mean diameters)
-  double lmax = 0.0;   // 0: the box limit
-  double dl = 0.0;     // 0: σ/20
+  // Not given (NaN, 0): computed from the data; an explicit value must be valid (> 0).
+  double split = std::numeric_limits<double>::quiet_NaN();  // hybrid: direct below this ℓ (5 mean diameters)
+  double lmax = std::numeric_limits<double>::quiet_NaN();   // the box limit
+  double dl = std::numeric_limits<double>::quiet_NaN();     // σ/20
   int ntheta = 16;
   std::string frames = ":";
-  int grid = 0;  // 0: default_grid()
+  int grid = 0;  // not given: default_grid()
   std::string assignment = assignment_name(FftOptions{}.assignment);
   bool interlace = FftOptions{}.interlace;
   bool compensate = FftOptions{}.compensate;
-  int threads = 0;  // 0: the cores of the node (shared among its MPI ranks)
+  int threads = 0;  // not given: the cores of the node (shared among its MPI ranks)
   std::string output;
   std::string csv;
   std::string forces = "grain";  // grain: /particles/grains/force; contacts: recomputed from /contacts
   bool check_forces = false;
+  bool allow_mixed_states = false;
   bool json = false;
   bool quiet = false;
 };
@@ -69,30 +71,31 @@ const OptionTable<CorrOptions>& corr_table() {
        one_of({"direct", "fft", "hybrid", "auto"})},
       {"--split", &O::split,
        "hybrid: exact direct pair sums below this |l|, FFT beyond, length, rounded up to a bin edge "
-       "(0: 5 mean diameters)",
-       at_least(0.0)},
+       "(default: 5 mean diameters)",
+       positive()},
       {"--lmax", &O::lmax,
-       "largest |l| (0: the box limit, half the smallest lattice-plane spacing of the sheared box over the selected "
-       "frames, which is also the maximum)",
-       at_least(0.0)},
-      {"--dl", &O::dl, "bin width in |l| (0: mean diameter / 20)", at_least(0.0)},
-      {"--ntheta", &O::ntheta, "angle bins in [0, pi)", at_least(1)},
+       "largest |l| (default: the box limit, half the smallest lattice-plane spacing of the sheared box over the "
+       "selected frames, which is also the maximum)",
+       positive()},
+      {"--dl", &O::dl, "bin width in |l| (default: mean diameter / 20)", positive()},
+      {"--ntheta", &O::ntheta, "angle bins in [0, pi)", in_range(1, 3600)},
       {"--frames", &O::frames, "START:STOP:STRIDE",
        parsed_by([](const std::string& s) { (void)FrameSelection::parse(s); })},
-      {"--grid", &O::grid, "FFT grid size M (0: spacing <= dl/2 along the longer side, power of two)",
+      {"--grid", &O::grid, "FFT grid size M (default: spacing <= dl/2 along the longer side, power of two)",
        parsed_by(
            [](const std::string& s) {
              int g = 0;
-             if (CLI::detail::lexical_cast(s, g) && g != 0 && (g < 8 || g % 2 != 0))
-               throw std::invalid_argument("expected 0 (the default) or an even size >= 8, not " + s);
+             if (CLI::detail::lexical_cast(s, g) && (g < 8 || g % 2 != 0 || g > 1 << 14))
+               throw std::invalid_argument("expected an even size in [8, 16384], not " + s);
            },
-           "0 OR EVEN >= 8")},
+           "EVEN IN [8, 16384]")},
       {"--assignment", &O::assignment, "FFT assignment window: ngp, cic, tsc or pcs",
        one_of({"ngp", "cic", "tsc", "pcs"})},
       {"--interlace", &O::interlace, "FFT: interlace two grids shifted by half a cell"},
       {"--no-compensate", switch_off(&O::compensate), "FFT: do not divide by the window"},
       {"--threads", &O::threads,
-       "threads per process (0: all cores; under mpirun the cores of a node shared among its ranks)", at_least(0)},
+       "threads per process (default: all cores; under mpirun the cores of a node shared among its ranks)",
+       in_range(1, 4096)},
       {"-o,--output", &O::output, "results file (HDF5; group /corr is created or replaced)"},
       {"--csv", &O::csv, "directory for corr_l.csv, corr_l_theta.csv (and corr_sk.csv)"},
       {"--forces", &O::forces,
@@ -101,6 +104,8 @@ const OptionTable<CorrOptions>& corr_table() {
       {"--check-forces", &O::check_forces,
        "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation (relative "
        "to the rms force) is reported as force_check_max_relative_deviation"},
+      {"--allow-mixed-states", &O::allow_mixed_states,
+       "pool runs of different states (nu, e, mu, N, Delta); by default they are refused"},
       {"--json", &O::json, "print a JSON summary on stdout"},
       {"-q,--quiet", &O::quiet, "no summary table"},
   };
@@ -501,6 +506,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   FrameNeeds needs;
   needs.force = o.forces == "grain" || o.check_forces;
   needs.contacts = true;
+  check_pooled_runs(o.runs, o.allow_mixed_states);
   FrameSource src(o.runs, FrameSelection::parse(o.frames), needs);
   if (src.size() == 0) throw std::out_of_range("--frames '" + o.frames + "' selects no frame");
   const BoxLimit limit = box_limit(src);

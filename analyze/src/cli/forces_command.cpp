@@ -45,6 +45,7 @@ struct ForcesCommandOptions {
   double slip_tolerance = ForceOptions{}.slip_tolerance;
   std::string output;
   std::string csv;
+  bool allow_mixed_states = false;
   bool json = false;
 };
 
@@ -54,11 +55,12 @@ const OptionTable<ForcesCommandOptions>& forces_table() {
       {"files", &O::files, "Trajectory files (H5MD, grancorr layout) with contacts and pre-solve velocities", required},
       {"--frames", &O::frames, "Frames START:STOP:STRIDE of each run (default: all)",
        parsed_by([](const std::string& s) { (void)FrameSelection::parse(s); })},
-      {"--bins", &O::bins, "Linear bins of P(f) on [0, --range]", positive()},
+      {"--bins", &O::bins, "Linear bins of P(f) on [0, --range]", in_range(1, max_bins)},
       {"--range", &O::range, "Upper edge of the linear bins, in units of <F_n>", positive()},
-      {"--log-bins", &O::log_bins, "Logarithmic bins of P(f), from --log-min to the largest f", positive()},
+      {"--log-bins", &O::log_bins, "Logarithmic bins of P(f), from --log-min to the largest f", in_range(1, max_bins)},
       {"--log-min", &O::log_min, "Lower edge of the logarithmic bins", positive()},
-      {"--bootstrap", &O::bootstrap, "Block-bootstrap replicates for the f_max interval (0: none)", at_least(0)},
+      {"--bootstrap", &O::bootstrap, "Block-bootstrap replicates for the f_max interval (0: none)",
+       in_range(0, max_replicates)},
       {"--confidence", &O::confidence, "Confidence level of the f_max interval", in_range(0.5, 0.999)},
       {"--seed", &O::seed, "Seed of the bootstrap generator (GSL mt19937)"},
       {"--bandwidth", &O::bandwidth, "KDE bandwidth in units of <F> (0: Silverman's rule)", at_least(0.0),
@@ -66,11 +68,13 @@ const OptionTable<ForcesCommandOptions>& forces_table() {
       {"--bc-tolerance", &O::bc_tolerance, "Relative tolerance of 'F_n equals F_bc'", at_least(0.0)},
       {"--friction", &O::friction, "Require the friction statistics (error for a frictionless run)"},
       {"--no-friction", &O::no_friction, "Skip the friction statistics even for frictional runs"},
-      {"--friction-bins", &O::friction_bins, "Bins of |F_t|/(mu F_n) on [0, 1]", positive()},
+      {"--friction-bins", &O::friction_bins, "Bins of |F_t|/(mu F_n) on [0, 1]", in_range(1, max_bins)},
       {"--slip-tolerance", &O::slip_tolerance,
        "| |F_t|/(mu F_n) - 1 | <= tol counts as sliding (above 1 + tol: Coulomb violation)", at_least(0.0)},
       {"-o,--output", &O::output, "Results file (HDF5): group /forces, replaced; other groups kept"},
       {"--csv", &O::csv, "Also write CSV tables into this directory"},
+      {"--allow-mixed-states", &O::allow_mixed_states,
+       "Pool runs of different states (nu, e, mu, N, Delta); by default they are refused"},
       {"--json", &O::json, "Print the summary as JSON instead of text"},
   };
   return table;
@@ -335,6 +339,7 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
   FrameNeeds needs;
   needs.contacts = true;
   needs.contact_velocities = true;
+  check_pooled_runs(o.files, o.allow_mixed_states);
   const FrameSource src(o.files, FrameSelection::parse(o.frames), needs);
   std::vector<RunForceParameters> params(src.runs());
   bool all_frictional = true;

@@ -1,6 +1,8 @@
 // grancorr-analyze: analyses of archived grancorr trajectories. Bad input ends with one line on
 // stderr (file, dataset or option, and what is wrong) and exit code 2.
 #include <CLI/CLI.hpp>
+#include <gsl/gsl_errno.h>
+
 #include <cstdio>
 #include <exception>
 #include <optional>
@@ -10,6 +12,7 @@
 #include "commands.hpp"
 #include "grancorr/formats/version.hpp"
 #include "grancorr/support/mpi_world.hpp"
+#include "grancorr/support/one_line.hpp"
 
 namespace {
 // Thrown on ranks > 0 when a command that does not distribute its work starts to parse: that
@@ -19,6 +22,9 @@ struct NotOnThisRank {};
 
 int main(int argc, char** argv) {
   using namespace grancorr::analyze;
+  // GSL's default handler aborts the process; its errors come back as codes that the callers turn
+  // into exceptions (one line, exit 2).
+  gsl_set_error_handler_off();
   std::optional<grancorr::support::MpiWorld> mpi;
   try {
     mpi.emplace(&argc, &argv);
@@ -61,12 +67,9 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const CLI::Success& e) {
     return mpi->rank() == 0 ? app.exit(e) : 0;
-  } catch (const CLI::ParseError& e) {  // e.g. an option's check (option_table.hpp): one line, as below
-    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // once, not once per rank
-    return 2;
-  } catch (const std::exception& e) {
-    if (mpi->rank() == 0)
-      std::fprintf(stderr, "grancorr-analyze: %s\n", e.what());  // see support/mpi_world.hpp, Errors
+  } catch (const std::exception& e) {  // also CLI::ParseError, e.g. an option's check (option_table.hpp)
+    // Once, not once per rank (see support/mpi_world.hpp, Errors); one line whatever the input.
+    if (mpi->rank() == 0) std::fprintf(stderr, "grancorr-analyze: %s\n", grancorr::support::one_line(e.what()).c_str());
     return 2;
   }
   return ctx.exit_code;

@@ -6,18 +6,19 @@
 // provenance JSON of every option, so none can be left out. An option's default is its field's
 // initialiser and nothing else (library defaults: initialise from the library's options struct).
 //
-//   struct Opts { std::string method = "auto"; double dl = 0.0; bool compensate = true; bool json = false; };
+//   struct Opts { std::string method = "auto"; double dl = NaN; bool compensate = true; bool json = false; };
 //   const OptionTable<Opts> table{
 //       {"--method", &Opts::method, "direct or fft", one_of({"direct", "fft"})},
-//       {"--dl", &Opts::dl, "bin width (0: sigma/20)", at_least(0.0)},
+//       {"--dl", &Opts::dl, "bin width (default: sigma/20)", positive()},  // dl = NaN: not given
 //       {"--no-compensate", switch_off(&Opts::compensate), "do not divide by the window"},  // key "compensate"
 //       {"--json", &Opts::json, "JSON on stdout"}};                                          // a flag: bool field
 //   table.add_to(*sub, *opts);                             // add_NAME_command
 //   make_provenance("NAME", line, table.provenance(used), inputs);  // used: the options as run
 //
-// Floating-point options accept finite values only. A hidden --print-option-table prints the
-// table (names and provenance keys) as JSON and exits: tests compare it with --help and the
-// provenance written.
+// Floating-point options accept finite values only. An option whose default is computed from
+// the data has a default its check refuses (NaN, or 0 for a positive()), never a valid value
+// that means something else: an explicit --dl 0 is an error, not "the default". A hidden --print-option-table prints
+// the table (names and provenance keys) as JSON and exits: tests compare it with --help and the provenance written.
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -63,6 +64,10 @@ inline const Check required = [] {
 CLI::Validator at_least(double min);
 CLI::Validator positive();
 CLI::Validator in_range(double lo, double hi);
+// Bounds that keep a count option from asking for absurd memory or time before any work: bins
+// of a histogram (10^6 bins are 8 MB per array) and bootstrap replicates.
+inline constexpr double max_bins = 1e6;
+inline constexpr double max_replicates = 1e6;
 // One of the given words.
 CLI::Validator one_of(const std::vector<std::string>& words);
 // Accepted when parse(text) does not throw; else its message (library parsers, e.g. estimator lists).
@@ -100,7 +105,11 @@ class OptionEntry {
         if (shows_default(o.*field)) opt->capture_default_str();
         if constexpr (std::is_floating_point_v<T>) opt->check(finite_number());
       }
-      if (check.validator) opt->check(*check.validator);
+      if (check.validator) {
+        opt->check(*check.validator);
+        // A default the check refuses is "not given" (e.g. --dl: sigma/20): the help says what happens.
+        if (std::string d = opt->get_default_str(); !d.empty() && !(*check.validator)(d).empty()) opt->default_str("");
+      }
       if (check.required) opt->required();
     };
     if constexpr (std::is_same_v<Record, std::nullptr_t>) {

@@ -65,16 +65,46 @@ int run_subcommand(AddCommand add, const std::vector<std::string>& args, const s
   return inner.exit_code;
 }
 
-void check_subcommand_args(AddCommand add, const std::vector<std::string>& args, const std::string& what) {
-  CLI::App app{"in-process subcommand (options check)", "grancorr-analyze"};
-  CommandContext inner;
-  inner.check_only = true;  // the callbacks stay (they own the options the parser writes into) but do nothing
-  add(app, inner);
-  std::vector<std::string> reversed(args.rbegin(), args.rend());
-  try {
-    app.parse(reversed);
-  } catch (const CLI::ParseError& e) {
-    throw std::runtime_error(what + ": " + e.what());
+void check_subcommand_args(AddCommand add, const std::vector<std::string>& own,
+                           const std::vector<std::string>& forwarded, const std::vector<std::string>& reserved,
+                           const std::string& what) {
+  // Each option (in registration order) as given with and without the forwarded arguments: what they add.
+  struct Given {
+    std::string name;
+    bool positional = false, is_reserved = false, flag = false;
+    std::size_t count = 0;
+  };
+  const auto parse = [&](const std::vector<std::string>& args) {
+    CLI::App app{"in-process subcommand (options check)", "grancorr-analyze"};
+    CommandContext inner;
+    inner.check_only = true;  // the callbacks stay (they own the options the parser writes into) but do nothing
+    add(app, inner);
+    std::vector<std::string> reversed(args.rbegin(), args.rend());
+    try {
+      app.parse(reversed);
+    } catch (const CLI::Success&) {
+      throw std::runtime_error(what + ": asks for help or the option table, which a step cannot print");
+    } catch (const CLI::ParseError& e) {
+      throw std::runtime_error(what + ": " + e.what());
+    }
+    std::vector<Given> given;
+    for (const CLI::Option* opt : app.get_subcommands().front()->get_options()) {
+      const bool r =
+          std::any_of(reserved.begin(), reserved.end(), [&](const std::string& n) { return opt->check_name(n); });
+      given.push_back({opt->get_name(), opt->get_positional(), r, opt->get_expected_max() == 0, opt->count()});
+    }
+    return given;
+  };
+  std::vector<std::string> all = own;
+  all.insert(all.end(), forwarded.begin(), forwarded.end());
+  const auto base = parse(own), full = parse(all);
+  for (std::size_t k = 0; k < full.size() && k < base.size(); ++k) {
+    if (full[k].count <= base[k].count || (full[k].flag && !full[k].is_reserved)) continue;  // a flag twice: no change
+    if (full[k].positional)
+      throw std::runtime_error(what + ": names a file (" + full[k].name +
+                               "): each step is given its run or results file by the batch");
+    if (full[k].is_reserved || base[k].count > 0)
+      throw std::runtime_error(what + ": sets " + full[k].name + ", which the batch sets itself");
   }
 }
 

@@ -22,8 +22,13 @@ std::vector<std::string> split_arguments(const std::string& extra);
 int run_subcommand(AddCommand add, const std::vector<std::string>& args, const std::string& command_line,
                    const std::string& what, bool quiet = false);
 
-// Parses `args` as run_subcommand would, without running the command: checks options given as a
-// string (e.g. batch --xi-args) before any work. Throws std::runtime_error naming `what`.
-void check_subcommand_args(AddCommand add, const std::vector<std::string>& args, const std::string& what);
+// Parses `own` + `forwarded` as run_subcommand would, without running the command: checks options
+// given as a string (e.g. batch --xi-args) before any work, as completely as the command line's.
+// `forwarded` may not name a file (a positional: the caller gives each step its input), ask for
+// help, nor set an option the caller sets itself: one of `reserved` (e.g. "-o") or any value option
+// in `own` (a flag given again changes nothing). Throws std::runtime_error naming `what`.
+void check_subcommand_args(AddCommand add, const std::vector<std::string>& own,
+                           const std::vector<std::string>& forwarded, const std::vector<std::string>& reserved,
+                           const std::string& what);
 
 }  // namespace grancorr::analyze

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/pictures/snapshot.hpp"
+#include "option_table.hpp"
 
 namespace grancorr::analyze {
 
@@ -36,7 +37,7 @@ void add_snapshot_command(CLI::App& app, CommandContext& /*ctx*/) {
                          "between centres with width proportional to the normal force (drawn through the Lees-Edwards\n"
                          "boundary), and the shear direction. Format from the extension: .png, .svg, .pdf.");
   sub->add_option("run", o->run, "Trajectory file")->required();
-  sub->add_option("--frame", o->frame, "Frame index to draw (default: the last frame)");
+  sub->add_option("--frame", o->frame, "Frame index to draw (default: the last frame)")->check(at_least(0));
   sub->add_option("--frames", o->frames, "START:STOP:STRIDE: a numbered series (OUT_00000.png, ...) for an animation")
       ->excludes("--frame");
   sub->add_option("-o,--out", o->out, "Output picture")->capture_default_str();

@@ -68,21 +68,22 @@ const OptionTable<XiCommandOptions>& xi_table() {
       {"--normalisation", &O::normalisation, "eq2 (C, Eq. 2 area-normalised) or pair (C_pair)",
        one_of({"eq2", "pair"})},
       {"--lmin", &O::lmin,
-       "Lower end of the l range (default per estimator: 0 for the integrals, the largest |C| for the fits)"},
-      {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)"},
+       "Lower end of the l range (default per estimator: 0 for the integrals, the largest |C| for the fits)",
+       at_least(0.0)},
+      {"--lmax", &O::lmax, "Upper end of the l range (default: --lmax-rule)", positive()},
       {"--lmax-rule", &O::lmax_rule,
        "all: up to the last bin; noise: up to the last bin above --noise-sigma before --noise-run quiet bins",
        parsed_by([](const std::string& s) { (void)parse_lmax_rule(s); })},
-      {"--kmin", &O::kmin, "Lower end of the k range of the Ornstein-Zernike fit"},
-      {"--kmax", &O::kmax, "Upper end of the k range (default: k <= 3/xi, self-consistent)"},
+      {"--kmin", &O::kmin, "Lower end of the k range of the Ornstein-Zernike fit", at_least(0.0)},
+      {"--kmax", &O::kmax, "Upper end of the k range (default: k <= 3/xi, self-consistent)", positive()},
       {"--noise-sigma", &O::noise_sigma, "Noise floor of |C| in standard errors", positive()},
-      {"--noise-run", &O::noise_run, "Quiet bins in a row that end the signal", positive()},
+      {"--noise-run", &O::noise_run, "Quiet bins in a row that end the signal", in_range(1, max_bins)},
       {"--max-cutoff-change", &O::max_cutoff_change,
        "integral ratio and second moment decline when their value changes by more than this fraction between the "
        "cutoffs 3 lmax/4 and lmax (not converged: correlations longer than the box measures)",
        positive()},
       {"--oz-no-background", switch_off(&O::oz_background), "Fit S0/(1+k^2 xi^2) without a constant background"},
-      {"--bootstrap", &O::bootstrap, "Block-bootstrap replicates (0: none)", at_least(0)},
+      {"--bootstrap", &O::bootstrap, "Block-bootstrap replicates (0: none)", in_range(0, max_replicates)},
       {"--seed", &O::seed, "Seed of the bootstrap generator (GSL mt19937)"},
       {"-o,--output", &O::output, "Results file to write /xi into (default: the input)"},
       {"--json", &O::json, "Print the results as JSON instead of the table"},
@@ -106,6 +107,7 @@ Curve c_of_l(const formats::CorrResults& corr, const std::string& file, bool pai
       for (std::size_t i = 0; i < n; ++i) c.blocks[k][i] = b[k * n + i];
     c.block_weights = corr.blocks->frames;
   }
+  c = without_empty_bins(c, corr.pair_count.value);  // e.g. fft below the grid spacing (FORMAT.md)
   try {
     c.validate(file + ": " + formats::dataset_path(pair ? formats::CorrQuantity::C_pair : formats::CorrQuantity::C));
   } catch (const std::invalid_argument& e) {
@@ -129,6 +131,7 @@ std::optional<Curve> s_of_k(const formats::CorrResults& corr, const std::string&
       for (std::size_t i = 0; i < n; ++i) s.blocks[k][i] = sk.block_S[k * n + i];
     s.block_weights = corr.blocks->frames;
   }
+  s = without_empty_bins(s, sk.modes);
   try {
     s.validate(file + ": " + formats::dataset_path(formats::CorrQuantity::S));
   } catch (const std::invalid_argument& e) {

@@ -253,6 +253,18 @@ CorrelationResult CorrelationAccumulator::finish() const {
   r.C_pair = split(iso, 1, nl);
   r.pair_count = split(iso, 2, nl);
   r.pair_sum = split(iso, 3, nl);
+  // A bin that no FFT grid lag reaches (in some frame: fft below the grid spacing, hybrid beyond
+  // the split) comes out of the histograms as NaN. It is stored as empty, as FORMAT.md says: no
+  // pair counted there (pair_count, pair_sum 0), C and C_pair NaN; xi, aniso and plot skip it.
+  const auto mark_empty = [nan](Estimate& C, Estimate& C_pair, Estimate& count, Estimate& sum) {
+    for (std::size_t k = 0; k < count.value.size(); ++k) {
+      if (std::isfinite(count.value[k])) continue;
+      count.value[k] = count.error[k] = sum.value[k] = sum.error[k] = 0.0;
+      C.value[k] = C.error[k] = C_pair.value[k] = C_pair.error[k] = nan;
+    }
+  };
+  mark_empty(r.C_theta, r.C_pair_theta, r.pair_count_theta, r.pair_sum_theta);
+  mark_empty(r.C, r.C_pair, r.pair_count, r.pair_sum);
 
   double Tn = 0.0, TN = 0.0, TF = 0.0;
   for (std::size_t g = 0; g < groups.size(); ++g) {

@@ -1,5 +1,7 @@
 #include "grancorr/analyze/forces/force_statistics.hpp"
 
+#include <fmt/format.h>
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_histogram.h>
 
 #include <algorithm>
@@ -22,8 +24,9 @@ class Binner {
  public:
   explicit Binner(const std::vector<double>& edges)
       : h_(gsl_histogram_alloc(edges.size() - 1), &gsl_histogram_free), edges_(edges) {
-    if (!h_) throw std::bad_alloc();
-    gsl_histogram_set_ranges(h_.get(), edges.data(), edges.size());
+    if (!h_) throw std::runtime_error(fmt::format("cannot allocate a histogram of {} bins", edges.size() - 1));
+    if (const int e = gsl_histogram_set_ranges(h_.get(), edges.data(), edges.size()); e != GSL_SUCCESS)
+      throw std::runtime_error(fmt::format("histogram of {} bins: {}", edges.size() - 1, gsl_strerror(e)));
   }
   void reset() {
     gsl_histogram_reset(h_.get());

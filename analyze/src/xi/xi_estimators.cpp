@@ -357,6 +357,31 @@ void Curve::validate(const std::string& what) const {
           fmt::format("{}: block sample {} has {} bins, the curve {}", what, k, blocks[k].size(), n));
 }
 
+Curve without_empty_bins(const Curve& c, const std::vector<double>& count) {
+  const std::size_t n = c.x.size();
+  if (count.size() != n || c.y.size() != n || c.se.size() != n) return c;  // validate() names the mismatch
+  std::vector<std::size_t> keep;
+  for (std::size_t b = 0; b < n; ++b)
+    if (!(count[b] == 0.0 && !std::isfinite(c.y[b]))) keep.push_back(b);
+  if (keep.size() == n || keep.empty()) return c;  // nothing to drop; or nothing left: validate() says so
+  const std::vector<double> e = c.bin_edges();
+  Curve out;
+  out.block_weights = c.block_weights;
+  out.blocks.assign(c.blocks.size(), {});
+  out.edges.push_back(e[keep.front()]);
+  for (std::size_t j = 0; j < keep.size(); ++j) {
+    const std::size_t b = keep[j];
+    out.x.push_back(c.x[b]);
+    out.y.push_back(c.y[b]);
+    out.se.push_back(c.se[b]);
+    for (std::size_t k = 0; k < c.blocks.size(); ++k)
+      if (b < c.blocks[k].size()) out.blocks[k].push_back(c.blocks[k][b]);
+    const bool last = j + 1 == keep.size();
+    out.edges.push_back(last ? e[b + 1] : 0.5 * (e[b + 1] + e[keep[j + 1]]));
+  }
+  return out;
+}
+
 std::vector<double> Curve::bin_edges() const {
   if (!edges.empty()) return edges;
   const std::size_t n = x.size();

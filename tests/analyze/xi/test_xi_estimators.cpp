@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 
 #include "grancorr/analyze/xi/xi_estimators.hpp"
@@ -279,4 +280,37 @@ TEST_CASE("ξ/ξ_el and the regime", "[xi]") {
   CHECK(b.regime == "network");
   CHECK(b.near_threshold);
   CHECK(std::isnan(xi_ratio(1.0, 0.1, 0.0, 0.0).ratio));
+}
+
+TEST_CASE("empty bins (count 0, value NaN) are dropped; their span goes to the neighbours", "[xi][empty]") {
+  // Bins [0,1) ... [4,5): bins 0 and 2 are empty (an FFT lag reaches neither), bin 3 has a NaN
+  // with pairs counted (corrupt: must stay, for validate() to refuse it).
+  Curve c;
+  c.x = {0.5, 1.5, 2.5, 3.5, 4.5};
+  c.edges = {0, 1, 2, 3, 4, 5};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  c.y = {nan, 1.0, nan, 2.0, 3.0};
+  c.se = {nan, 0.1, nan, 0.2, 0.3};
+  c.blocks = {{nan, 1.1, nan, 2.1, 3.1}, {nan, 0.9, nan, 1.9, 2.9}};
+  c.block_weights = {10, 12};
+  const Curve d = without_empty_bins(c, {0, 5, 0, 4, 3});
+  CHECK(d.x == std::vector<double>{1.5, 3.5, 4.5});
+  CHECK(d.y == std::vector<double>{1.0, 2.0, 3.0});
+  CHECK(d.se == std::vector<double>{0.1, 0.2, 0.3});
+  // Leading gap: the range starts at the first kept bin; inner gap [2,3) split at its middle.
+  CHECK(d.edges == std::vector<double>{1.0, 2.5, 4.0, 5.0});
+  REQUIRE(d.blocks.size() == 2);
+  CHECK(d.blocks[0] == std::vector<double>{1.1, 2.1, 3.1});
+  CHECK(d.block_weights == c.block_weights);
+  CHECK_NOTHROW(d.validate("d"));
+  // The integral ratio over the kept bins: Σ x y w / Σ y w with widths 1.5, 1.5, 1.
+  XiOptions o = no_boot();
+  o.max_cutoff_change = 1e9;  // three bins: the convergence rule is not what is tested here
+  const XiEstimate r = xi_integral_ratio(d, o);
+  REQUIRE(r.applicable());
+  CHECK(*r.value == Approx((1.5 * 1 * 1.5 + 3.5 * 2 * 1.5 + 4.5 * 3 * 1) / (1 * 1.5 + 2 * 1.5 + 3 * 1)).epsilon(1e-12));
+  // A NaN where pairs were counted is not "empty": kept, and refused by validate().
+  const Curve bad = without_empty_bins(c, {0, 5, 1, 4, 3});
+  CHECK(bad.x.size() == 4);
+  CHECK_THROWS_WITH(bad.validate("C"), Catch::Contains("non-finite"));
 }

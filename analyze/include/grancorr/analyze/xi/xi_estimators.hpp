@@ -41,6 +41,13 @@ struct Curve {
   [[nodiscard]] std::vector<double> bin_edges() const;
 };
 
+// The curve without its empty bins: count 0 and a non-finite value (FORMAT.md: a /corr bin without
+// any pair or that no FFT grid lag reaches, an S(k) bin without modes). Nothing was measured
+// there, so the estimators skip them; any other non-finite value is still refused by validate().
+// A gap inside the curve is shared between its neighbours (their edges meet in its middle), so
+// the kept bins still tile the range; edges at the two ends are kept as they were.
+[[nodiscard]] Curve without_empty_bins(const Curve& c, const std::vector<double>& count);
+
 enum class Estimator { integral_ratio, envelope, damped_oscillation, ornstein_zernike, second_moment };
 inline constexpr Estimator all_estimators[] = {Estimator::integral_ratio, Estimator::envelope,
                                                Estimator::damped_oscillation, Estimator::ornstein_zernike,
