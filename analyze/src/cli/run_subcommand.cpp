@@ -102,9 +102,9 @@ void check_subcommand_args(AddCommand add, const std::vector<std::string>& own,
     if (full[k].count <= base[k].count || (full[k].flag && !full[k].is_reserved)) continue;  // a flag twice: no change
     if (full[k].positional)
       throw std::runtime_error(what + ": names a file (" + full[k].name +
-                               "): each step is given its run or results file by the batch");
+                               "): the command running this step gives it its input");
     if (full[k].is_reserved || base[k].count > 0)
-      throw std::runtime_error(what + ": sets " + full[k].name + ", which the batch sets itself");
+      throw std::runtime_error(what + ": sets " + full[k].name + ", which the command running this step sets itself");
   }
 }
 

@@ -384,7 +384,10 @@ void write_results(const std::string& out, const XiCommandOptions& o, const Comm
 // defaults, same /corr layout), into the output results file.
 void compute_corr(const std::string& run, const std::string& out, const std::string& extra, CommandContext& ctx) {
   std::vector<std::string> args{"corr", run, "-o", out, "-q"};
-  for (auto& a : split_arguments(extra)) args.push_back(std::move(a));
+  const auto forwarded = split_arguments(extra);
+  // No second run to pool, no other output: the same rules as batch's forwarded options.
+  check_subcommand_args(add_corr_command, args, forwarded, {}, "--corr-args '" + extra + "'");
+  args.insert(args.end(), forwarded.begin(), forwarded.end());
   const std::string line =
       ctx.command_line + "  [corr step: corr " + run + " -o " + out + (extra.empty() ? "" : " " + extra) + "]";
   if (run_subcommand(add_corr_command, args, line, "--corr-args '" + extra + "'") != 0)

@@ -65,14 +65,15 @@ TEST_CASE("batch: outputs and forwarded options checked before any work", "[cli]
   // bc56c4a: -o /proc/t.h5 ran every analysis and then failed; --corr-args "--method foo" failed
   // every run (exit 1) after the pre-check passed.
   // The messages: "--method: foo not in {...}", "--dl: must be > 0", CLI11's own for a second --xi-el.
-  const std::vector<Case> cases = {{"-o /proc/t.h5", "cannot write /proc/t.h5"},
-                                   {"--corr-args '--method foo'", "foo not in"},
-                                   {"--corr-args '--dl 0'", "must be > 0"},
-                                   {"--xi-args '--estimators nope'", "nope"},
-                                   {"--corr-args '" + dense + "'", "names a file"},
-                                   {"--xi-args '-o " + dir.file("x.h5") + "'", "which the batch sets itself"},
-                                   {"--xi-args '--xi-el 2'", "--xi-el: At Most 1"},
-                                   {"--forces-args '--help'", "asks for help"}};
+  const std::vector<Case> cases = {
+      {"-o /proc/t.h5", "cannot write /proc/t.h5"},
+      {"--corr-args '--method foo'", "foo not in"},
+      {"--corr-args '--dl 0'", "must be > 0"},
+      {"--xi-args '--estimators nope'", "nope"},
+      {"--corr-args '" + dense + "'", "names a file"},
+      {"--xi-args '-o " + dir.file("x.h5") + "'", "which the command running this step sets itself"},
+      {"--xi-args '--xi-el 2'", "--xi-el: At Most 1"},
+      {"--forces-args '--help'", "asks for help"}};
   for (const Case& c : cases) {
     const bool own_output = c.args.rfind("-o ", 0) == 0;
     const auto r = test::run_command(analyze + " batch " + dilute + " --results-dir " + res + " -q " +
@@ -83,6 +84,21 @@ TEST_CASE("batch: outputs and forwarded options checked before any work", "[cli]
     CHECK(r.output.find(c.says) != std::string::npos);
     CHECK(!fs::exists(res));  // nothing created, not even the results directory
     CHECK(!fs::exists(table));
+  }
+}
+
+TEST_CASE("xi on a trajectory: --corr-args may not add a run or an output", "[cli][xi]") {
+  test::TempDir dir;
+  const auto res = dir.file("r.h5");
+  // bc56c4a: --corr-args naming a second run pooled it into the corr step (exit 0); a second -o
+  // was already refused (CLI11: "At Most 1").
+  for (const std::string& extra : {" " + dense, " -o " + dir.file("other.h5")}) {
+    const auto r = test::run_command(analyze + " xi " + dilute + " -o " + res + " --corr-args '" + quick + extra + "'");
+    INFO(extra << " -> " << r.exit_code << ": " << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(one_line(r.output));
+    CHECK(!fs::exists(res));
+    CHECK(!fs::exists(dir.file("other.h5")));
   }
 }
 
