@@ -9,6 +9,7 @@
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "refusal_check.hpp"
 
 using namespace grancorr;
 
@@ -16,8 +17,6 @@ namespace {
 
 const std::string analyze = GRANCORR_ANALYZE_EXE, sim = GRANCORR_SIM_EXE;
 const std::string sample = std::string(GRANCORR_SOURCE_DIR) + "/data-samples/dilute_nu0.30_e0.9_mu0.h5";
-
-bool one_line(const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; }
 
 bool empty_dir(const std::string& d) { return std::filesystem::is_empty(d); }
 
@@ -29,12 +28,9 @@ TEST_CASE("explicit analysis options out of range: exit 2, one line naming the o
   const std::string out = dir.file("out");
   std::filesystem::create_directory(out);
   const std::string res = out + "/r.h5";
-  struct Case {
-    std::string args, option;
-  };
   // On bc56c4a every corr/xi/aniso/batch/snapshot case but the negative ones ran (exit 0) with
   // the default instead, and forces --bins 100000000 died with SIGABRT (GSL's handler).
-  const std::vector<Case> cases = {
+  const std::vector<test::Refusal> cases = {
       {"corr RUN -o RES --dl 0", "--dl"},
       {"corr RUN -o RES --dl nan", "--dl"},
       {"corr RUN -o RES --dl -0.1", "--dl"},
@@ -65,11 +61,7 @@ TEST_CASE("explicit analysis options out of range: exit 2, one line naming the o
     for (const auto& [from, to] : {std::pair<std::string, std::string>{"RUN", sample}, {"RES", res}, {"OUT", out}})
       for (auto p = args.find(from); p != std::string::npos; p = args.find(from, p + to.size()))
         args.replace(p, from.size(), to);
-    const auto r = test::run_command(analyze + " " + args);
-    INFO(c.args << " -> exit " << r.exit_code << ": " << r.output);
-    CHECK(r.exit_code == 2);
-    CHECK(one_line(r.output));
-    CHECK(r.output.find(c.option) != std::string::npos);
+    test::check_refused(analyze + " " + args, c.says);
     CHECK(empty_dir(out));
   }
 }
@@ -98,7 +90,7 @@ TEST_CASE("parse errors of both programs: one readable line, exit 2", "[cli][opt
     const auto r = test::run_command(cmd);
     INFO(cmd << " -> exit " << r.exit_code << ": " << r.output);
     CHECK(r.exit_code == 2);
-    CHECK(one_line(r.output));
+    CHECK(test::one_line(r.output));
     CHECK(r.output.size() < 300);  // no 300-digit bound, no file echoed
     bool printable = true;
     for (char c : r.output.substr(0, r.output.size() - 1))

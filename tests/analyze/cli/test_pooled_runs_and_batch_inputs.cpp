@@ -9,6 +9,7 @@
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "refusal_check.hpp"
 
 using namespace grancorr;
 namespace fs = std::filesystem;
@@ -21,8 +22,6 @@ const std::string dilute = samples + "dilute_nu0.30_e0.9_mu0.h5", dense = sample
 // Cheap corr options (a few frames, direct sums on a short range): the tests are about the checks.
 const std::string quick = " --method direct --frames 0:5 --lmax 3 --dl 0.1 --ntheta 2 -q";
 
-bool one_line(const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; }
-
 }  // namespace
 
 TEST_CASE("corr and forces refuse the same run twice and mixed states", "[cli][pool]") {
@@ -30,21 +29,15 @@ TEST_CASE("corr and forces refuse the same run twice and mixed states", "[cli][p
   const auto link = dir.file("link.h5"), copy = dir.file("copy.h5"), res = dir.file("r.h5");
   fs::create_symlink(dilute, link);
   fs::copy_file(dilute, copy);
-  struct Case {
-    std::string args, says;
-  };
   // bc56c4a: every case exits 0 (the frames pooled twice, or two states pooled without a word).
-  for (const Case& c : {Case{"corr " + dilute + " " + dilute + quick, "the same file"},
-                        Case{"corr " + dilute + " " + link + quick, "the same file"},
-                        Case{"corr " + dilute + " " + copy + quick, "the same run"},
-                        Case{"corr " + dilute + " " + dense + quick, "--allow-mixed-states"},
-                        Case{"forces " + dilute + " " + dilute, "the same file"},
-                        Case{"forces " + dilute + " " + dense + " --frames 0:5", "--allow-mixed-states"}}) {
-    const auto r = test::run_command(analyze + " " + c.args + " -o " + res);
-    INFO(c.args << " -> " << r.exit_code << ": " << r.output);
-    CHECK(r.exit_code == 2);
-    CHECK(one_line(r.output));
-    CHECK(r.output.find(c.says) != std::string::npos);
+  for (const test::Refusal& c :
+       {test::Refusal{"corr " + dilute + " " + dilute + quick, "the same file"},
+        test::Refusal{"corr " + dilute + " " + link + quick, "the same file"},
+        test::Refusal{"corr " + dilute + " " + copy + quick, "the same run"},
+        test::Refusal{"corr " + dilute + " " + dense + quick, "--allow-mixed-states"},
+        test::Refusal{"forces " + dilute + " " + dilute, "the same file"},
+        test::Refusal{"forces " + dilute + " " + dense + " --frames 0:5", "--allow-mixed-states"}}) {
+    test::check_refused(analyze + " " + c.args + " -o " + res, c.says);
     CHECK(!fs::exists(res));
   }
   // The mixed-state message names what differs; --allow-mixed-states pools them.
@@ -59,13 +52,10 @@ TEST_CASE("corr and forces refuse the same run twice and mixed states", "[cli][p
 TEST_CASE("batch: outputs and forwarded options checked before any work", "[cli][batch]") {
   test::TempDir dir;
   const auto res = dir.file("res"), table = dir.file("t.h5");
-  struct Case {
-    std::string args, says;
-  };
   // bc56c4a: -o /proc/t.h5 ran every analysis and then failed; --corr-args "--method foo" failed
   // every run (exit 1) after the pre-check passed.
   // The messages: "--method: foo not in {...}", "--dl: must be > 0", CLI11's own for a second --xi-el.
-  const std::vector<Case> cases = {
+  const std::vector<test::Refusal> cases = {
       {"-o /proc/t.h5", "cannot write /proc/t.h5"},
       {"--corr-args '--method foo'", "foo not in"},
       {"--corr-args '--dl 0'", "must be > 0"},
@@ -74,14 +64,11 @@ TEST_CASE("batch: outputs and forwarded options checked before any work", "[cli]
       {"--xi-args '-o " + dir.file("x.h5") + "'", "which the command running this step sets itself"},
       {"--xi-args '--xi-el 2'", "--xi-el: At Most 1"},
       {"--forces-args '--help'", "asks for help"}};
-  for (const Case& c : cases) {
+  for (const test::Refusal& c : cases) {
     const bool own_output = c.args.rfind("-o ", 0) == 0;
-    const auto r = test::run_command(analyze + " batch " + dilute + " --results-dir " + res + " -q " +
-                                     (own_output ? "" : "-o " + table + " ") + c.args);
-    INFO(c.args << " -> " << r.exit_code << ": " << r.output);
-    CHECK(r.exit_code == 2);
-    CHECK(one_line(r.output));
-    CHECK(r.output.find(c.says) != std::string::npos);
+    test::check_refused(analyze + " batch " + dilute + " --results-dir " + res + " -q " +
+                            (own_output ? "" : "-o " + table + " ") + c.args,
+                        c.says);
     CHECK(!fs::exists(res));  // nothing created, not even the results directory
     CHECK(!fs::exists(table));
   }
@@ -93,10 +80,8 @@ TEST_CASE("xi on a trajectory: --corr-args may not add a run or an output", "[cl
   // bc56c4a: --corr-args naming a second run pooled it into the corr step (exit 0); a second -o
   // was already refused (CLI11: "At Most 1").
   for (const std::string& extra : {" " + dense, " -o " + dir.file("other.h5")}) {
-    const auto r = test::run_command(analyze + " xi " + dilute + " -o " + res + " --corr-args '" + quick + extra + "'");
-    INFO(extra << " -> " << r.exit_code << ": " << r.output);
-    CHECK(r.exit_code == 2);
-    CHECK(one_line(r.output));
+    test::check_refused(analyze + " xi " + dilute + " -o " + res + " --corr-args '" + quick + extra + "'",
+                        "--corr-args");
     CHECK(!fs::exists(res));
     CHECK(!fs::exists(dir.file("other.h5")));
   }
@@ -110,15 +95,12 @@ TEST_CASE("batch DIR: the directory's trajectories, its results files skipped; t
   fs::copy_file(dilute, runs + "/a.h5");
   fs::copy_file(dense, runs + "/b.h5");
   // bc56c4a: "runs: no such file" and an empty --results-dir left behind.
-  auto r = test::run_command(analyze + " batch " + empty + " --results-dir " + res + " -o " + dir.file("t.h5"));
-  INFO(r.output);
-  CHECK(r.exit_code == 2);
-  CHECK(one_line(r.output));
-  CHECK(r.output.find("without trajectories") != std::string::npos);
+  test::check_refused(analyze + " batch " + empty + " --results-dir " + res + " -o " + dir.file("t.h5"),
+                      "without trajectories");
   CHECK(!fs::exists(res));
   const std::string cmd =
       analyze + " batch " + runs + " --analyses corr --corr-args '" + quick + "' -o " + dir.file("t.h5");
-  r = test::run_command(cmd);
+  auto r = test::run_command(cmd);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK(r.output.find("2 runs: 2 computed") != std::string::npos);
