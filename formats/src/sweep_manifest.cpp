@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "grancorr/formats/error.hpp"
+#include "grancorr/formats/names.hpp"
 
 namespace grancorr::formats {
 
@@ -31,21 +32,15 @@ nlohmann::json to_json(const Parameters& p) {
 
 }  // namespace
 
-const char* status_name(SweepRunStatus s) {
-  switch (s) {
-    case SweepRunStatus::done:
-      return "done";
-    case SweepRunStatus::failed:
-      return "failed";
-    case SweepRunStatus::pending:
-      break;
-  }
-  return "pending";
-}
+namespace {
+constexpr Named<SweepRunStatus> status_names[] = {
+    {"pending", SweepRunStatus::pending}, {"done", SweepRunStatus::done}, {"failed", SweepRunStatus::failed}};
+}  // namespace
+
+const char* status_name(SweepRunStatus s) { return name_of(status_names, s).data(); }
 
 SweepRunStatus parse_sweep_status(const std::string& word) {
-  for (const SweepRunStatus s : {SweepRunStatus::pending, SweepRunStatus::done, SweepRunStatus::failed})
-    if (word == status_name(s)) return s;
+  if (const auto s = value_of(status_names, word)) return *s;
   throw std::invalid_argument("status '" + word + "': not one of pending, done, failed");
 }
 

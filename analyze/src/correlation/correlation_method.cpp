@@ -8,20 +8,16 @@
 #include <stdexcept>
 
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"
+#include "grancorr/formats/names.hpp"
 
 namespace grancorr::analyze {
 
-const char* method_name(CorrelationMethod m) noexcept {
-  switch (m) {
-    case CorrelationMethod::direct:
-      return "direct";
-    case CorrelationMethod::fft:
-      return "fft";
-    case CorrelationMethod::hybrid:
-      return "hybrid";
-  }
-  return "?";
-}
+namespace {
+constexpr formats::Named<CorrelationMethod> method_names[] = {
+    {"direct", CorrelationMethod::direct}, {"fft", CorrelationMethod::fft}, {"hybrid", CorrelationMethod::hybrid}};
+}  // namespace
+
+const char* method_name(CorrelationMethod m) noexcept { return formats::name_of(method_names, m).data(); }
 
 namespace {
 // CPU-second model of one FFT pass (see choose_method) on an M × M grid.

@@ -15,31 +15,22 @@
 #include <fmt/format.h>
 
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
+#include "grancorr/formats/names.hpp"
 #include "grancorr/support/worker_team.hpp"
 
 namespace grancorr::analyze {
 
+namespace {
+constexpr formats::Named<Assignment> assignment_names[] = {
+    {"ngp", Assignment::ngp}, {"cic", Assignment::cic}, {"tsc", Assignment::tsc}, {"pcs", Assignment::pcs}};
+}  // namespace
+
 Assignment parse_assignment(const std::string& name) {
-  if (name == "ngp") return Assignment::ngp;
-  if (name == "cic") return Assignment::cic;
-  if (name == "tsc") return Assignment::tsc;
-  if (name == "pcs") return Assignment::pcs;
+  if (const auto a = formats::value_of(assignment_names, name)) return *a;
   throw std::invalid_argument("--assignment '" + name + "': expected ngp, cic, tsc or pcs");
 }
 
-const char* assignment_name(Assignment a) noexcept {
-  switch (a) {
-    case Assignment::ngp:
-      return "ngp";
-    case Assignment::cic:
-      return "cic";
-    case Assignment::tsc:
-      return "tsc";
-    case Assignment::pcs:
-      return "pcs";
-  }
-  return "?";
-}
+const char* assignment_name(Assignment a) noexcept { return formats::name_of(assignment_names, a).data(); }
 
 StructureFactorBinning StructureFactorBinning::make(double Lx, double Ly, int grid, int n_theta) {
   StructureFactorBinning b;

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "grancorr/formats/names.hpp"
+
 namespace grancorr::analyze {
 
 struct Rng::Impl {
@@ -79,17 +81,14 @@ double BootstrapResult::standard_error(std::size_t s) const {
   return sd;
 }
 
-std::string_view method_name(BootstrapMethod m) noexcept {
-  switch (m) {
-    case BootstrapMethod::block:
-      return "block bootstrap";
-    case BootstrapMethod::parametric:
-      return "parametric bootstrap (independent Gaussian bins)";
-    case BootstrapMethod::none:
-      return "none";
-  }
-  return "none";
-}
+namespace {
+constexpr formats::Named<BootstrapMethod> method_names[] = {
+    {"block bootstrap", BootstrapMethod::block},
+    {"parametric bootstrap (independent Gaussian bins)", BootstrapMethod::parametric},
+    {"none", BootstrapMethod::none}};
+}  // namespace
+
+std::string_view method_name(BootstrapMethod m) noexcept { return formats::name_of(method_names, m); }
 
 std::string BootstrapResult::describe() const {
   std::string s(method_name(method));

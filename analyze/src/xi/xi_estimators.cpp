@@ -2,6 +2,7 @@
 
 #include "grancorr/analyze/stats/linear_fit.hpp"
 #include "grancorr/analyze/stats/gsl_errors_off.hpp"
+#include "grancorr/formats/names.hpp"
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_cdf.h>
@@ -73,6 +74,15 @@ struct ResolvedRange {
   std::string why;   // when empty
   std::string rule;  // how it was chosen
 };
+
+// The estimate when the fit range is empty: not applicable, saying why.
+XiEstimate without_range(Estimator which, const std::string& rule, const ResolvedRange& rr) {
+  XiEstimate e;
+  e.estimator = which;
+  e.rule = rule;
+  e.not_applicable = rr.why;
+  return e;
+}
 
 ResolvedRange resolve_range(const Curve& c, const XiOptions& o, std::size_t default_first,
                             const std::string& default_first_rule) {
@@ -374,30 +384,24 @@ double XiEstimate::detail(std::string_view name) const {
   return nan;
 }
 
-std::string_view estimator_name(Estimator e) noexcept {
-  switch (e) {
-    case Estimator::integral_ratio:
-      return "integral_ratio";
-    case Estimator::envelope:
-      return "envelope";
-    case Estimator::damped_oscillation:
-      return "damped_oscillation";
-    case Estimator::ornstein_zernike:
-      return "ornstein_zernike";
-    case Estimator::second_moment:
-      return "second_moment";
-  }
-  return "?";
-}
+namespace {
+// The names, then the short names an option may use.
+constexpr formats::Named<Estimator> estimator_names[] = {{"integral_ratio", Estimator::integral_ratio},
+                                                         {"envelope", Estimator::envelope},
+                                                         {"damped_oscillation", Estimator::damped_oscillation},
+                                                         {"ornstein_zernike", Estimator::ornstein_zernike},
+                                                         {"second_moment", Estimator::second_moment},
+                                                         {"ratio", Estimator::integral_ratio},
+                                                         {"env", Estimator::envelope},
+                                                         {"osc", Estimator::damped_oscillation},
+                                                         {"oz", Estimator::ornstein_zernike},
+                                                         {"m2", Estimator::second_moment}};
+}  // namespace
+
+std::string_view estimator_name(Estimator e) noexcept { return formats::name_of(estimator_names, e); }
 
 Estimator parse_estimator(std::string_view s) {
-  for (Estimator e : all_estimators)
-    if (s == estimator_name(e)) return e;
-  if (s == "ratio") return Estimator::integral_ratio;
-  if (s == "env") return Estimator::envelope;
-  if (s == "osc") return Estimator::damped_oscillation;
-  if (s == "oz") return Estimator::ornstein_zernike;
-  if (s == "m2") return Estimator::second_moment;
+  if (const auto e = formats::value_of(estimator_names, s)) return *e;
   throw std::invalid_argument(
       fmt::format("unknown estimator '{}' (integral_ratio|ratio, envelope|env, damped_oscillation|osc, "
                   "ornstein_zernike|oz, second_moment|m2, or all)",
@@ -440,13 +444,7 @@ XiEstimate moment_estimator(Estimator which, const Curve& c, const XiOptions& o)
   const std::string rule =
       std::string(ratio ? "ξ = Σ ℓ_b C_b Δ_b / Σ C_b Δ_b" : "ξ = sqrt(Σ ℓ_b² C_b Δ_b / (2 Σ C_b Δ_b))") +
       " (midpoint rule on bins), bins " + rr.rule;
-  if (!rr.bins) {
-    XiEstimate e;
-    e.estimator = which;
-    e.rule = rule;
-    e.not_applicable = rr.why;
-    return e;
-  }
+  if (!rr.bins) return without_range(which, rule, rr);
   const BinRange br = *rr.bins;
   auto value_of = [&](const Moments& m) -> std::optional<double> {
     if (m.m0 == 0) return std::nullopt;
@@ -562,13 +560,7 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
                                "peak to the first bin below {:g} se (no sign change); bins ",
                                k, k) +
                            rr.rule;
-  if (!rr.bins) {
-    XiEstimate e;
-    e.estimator = Estimator::envelope;
-    e.rule = rule;
-    e.not_applicable = rr.why;
-    return e;
-  }
+  if (!rr.bins) return without_range(Estimator::envelope, rule, rr);
   const BinRange br = *rr.bins;
   Core core = [&](const std::vector<double>& y, bool original, const std::vector<double>& start) {
     CoreOut out;
@@ -773,13 +765,7 @@ XiEstimate xi_damped_oscillation(const Curve& c, const XiOptions& o) {
       "weighted nonlinear least squares (GSL multifit_nlinear, trust region LM) of A e^(−ℓ/ξ) cos(2πℓ/λ + φ), "
       "weights 1/se², start from a grid over (ξ, λ) with linear amplitudes; bins " +
       rr.rule;
-  if (!rr.bins) {
-    XiEstimate e;
-    e.estimator = Estimator::damped_oscillation;
-    e.rule = rule;
-    e.not_applicable = rr.why;
-    return e;
-  }
+  if (!rr.bins) return without_range(Estimator::damped_oscillation, rule, rr);
   const BinRange br = *rr.bins;
   std::vector<double> xs;
   std::vector<std::size_t> idx;

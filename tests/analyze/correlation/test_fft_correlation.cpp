@@ -332,3 +332,13 @@ TEST_CASE("fft: two threads give the one-thread histogram bit for bit, frame aft
     }
   }
 }
+
+TEST_CASE("assignment and method names: the words of --assignment, --method and /corr", "[corr][fft]") {
+  for (const char* name : {"ngp", "cic", "tsc", "pcs"})
+    CHECK(std::string(assignment_name(parse_assignment(name))) == name);
+  CHECK(parse_assignment("tsc") == Assignment::tsc);
+  CHECK_THROWS_WITH(parse_assignment("TSC"), "--assignment 'TSC': expected ngp, cic, tsc or pcs");
+  CHECK(std::string(method_name(CorrelationMethod::direct)) == "direct");
+  CHECK(std::string(method_name(CorrelationMethod::fft)) == "fft");
+  CHECK(std::string(method_name(CorrelationMethod::hybrid)) == "hybrid");
+}

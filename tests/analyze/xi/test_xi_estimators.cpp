@@ -263,6 +263,12 @@ TEST_CASE("estimator names and lists", "[xi]") {
   CHECK(l[0] == Estimator::integral_ratio);
   CHECK(l[1] == Estimator::damped_oscillation);
   for (Estimator e : all_estimators) CHECK(parse_estimator(estimator_name(e)) == e);
+  // The names are those of the files (/xi/NAME) and the short names only parse.
+  CHECK(estimator_name(Estimator::second_moment) == "second_moment");
+  CHECK(estimator_name(Estimator::envelope) == "envelope");
+  CHECK(parse_estimator("env") == Estimator::envelope);
+  CHECK(parse_estimator("oz") == Estimator::ornstein_zernike);
+  CHECK(parse_estimator("m2") == Estimator::second_moment);
   CHECK_THROWS_WITH(parse_estimator_list("ratio,bogus"), Catch::Contains("unknown estimator 'bogus'"));
   CHECK_THROWS(parse_estimator_list("ratio,"));
 }
