@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "grancorr/formats/results_file.hpp"
@@ -73,6 +74,91 @@ class In {
 void write_one(ResultsWriter& w, const std::string& dataset, double v);
 void write_one(ResultsWriter& w, const std::string& dataset, const std::string& v);
 void write_flag(ResultsWriter& w, const std::string& object, const std::string& name, bool v);
+
+// A stored name (of an attribute, or of a dataset in a group) and the member of T it holds:
+// tables of these name each field once for the writer and the reader.
+template <class T, class V>
+struct Field {
+  const char* name;
+  V T::*member;
+};
+
+template <class T, class V, std::size_t N>
+bool names_one(const Field<T, V> (&fields)[N], const std::string& name) {
+  for (const auto& f : fields)
+    if (name == f.name) return true;
+  return false;
+}
+
+// The fields of `x` as scalar attributes of `object`: numbers, integers, text, 0/1 flags.
+template <class T, class V, std::size_t N>
+void write_attributes(ResultsWriter& w, const std::string& object, const T& x, const Field<T, V> (&fields)[N]) {
+  for (const auto& f : fields) {
+    if constexpr (std::is_same_v<V, bool>) {
+      write_flag(w, object, f.name, x.*f.member);
+    } else {
+      w.attribute(object, f.name, x.*f.member);
+    }
+  }
+}
+
+template <class T, class V, std::size_t N>
+void read_attributes(const In& in, const std::string& object, T& x, const Field<T, V> (&fields)[N]) {
+  for (const auto& f : fields) {
+    if constexpr (std::is_same_v<V, bool>) {
+      x.*f.member = in.flag(object, f.name);
+    } else if constexpr (std::is_same_v<V, std::int64_t>) {
+      x.*f.member = in.integer(object, f.name);
+    } else if constexpr (std::is_same_v<V, std::string>) {
+      x.*f.member = in.text(object, f.name);
+    } else {
+      x.*f.member = in.number(object, f.name);
+    }
+  }
+}
+
+// Text fields as one-string datasets GROUP/NAME, not attributes: HDF5 1.10.8 crashes when it
+// copies a group holding more than 8 attributes (dense storage) of which some are
+// variable-length strings.
+template <class T, std::size_t N>
+void write_texts(ResultsWriter& w, const std::string& group, const T& x, const Field<T, std::string> (&fields)[N]) {
+  for (const auto& f : fields) write_one(w, join(group, f.name), x.*f.member);
+}
+
+template <class T, std::size_t N>
+void read_texts(const In& in, const std::string& group, T& x, const Field<T, std::string> (&fields)[N]) {
+  for (const auto& f : fields) x.*f.member = in.string(join(group, f.name));
+}
+
+// A table of items as columns: one 1-D dataset GROUP/NAME per field (strings or float64).
+template <class T, class V, std::size_t N>
+void write_columns(ResultsWriter& w, const std::string& group, const std::vector<T>& items,
+                   const Field<T, V> (&fields)[N]) {
+  for (const auto& f : fields) {
+    std::vector<V> v;
+    for (const auto& it : items) v.push_back(it.*f.member);
+    if constexpr (std::is_same_v<V, std::string>) {
+      w.write_strings(join(group, f.name), v);
+    } else {
+      w.write(join(group, f.name), v, {v.size()});
+    }
+  }
+}
+
+// Reads the columns into `items`, which holds one item per row already.
+template <class T, class V, std::size_t N>
+void read_columns(const In& in, const std::string& group, std::vector<T>& items, const Field<T, V> (&fields)[N]) {
+  const std::uint64_t n = items.size();
+  for (const auto& f : fields) {
+    std::vector<V> v;
+    if constexpr (std::is_same_v<V, std::string>) {
+      v = in.strings(join(group, f.name), n);
+    } else {
+      v = in.doubles(join(group, f.name), {n});
+    }
+    for (std::size_t k = 0; k < n; ++k) items[k].*f.member = v[k];
+  }
+}
 
 }  // namespace results_io
 }  // namespace grancorr::formats

@@ -63,17 +63,9 @@ inline constexpr const char* xi_se = "/aniso/xi_se";
 inline constexpr const char* xi_not_applicable = "/aniso/xi_not_applicable";
 inline constexpr const char* ratio = "/aniso/ratio";
 inline constexpr const char* ratio_se = "/aniso/ratio_se";
-inline constexpr const char* info_estimator = "/aniso/info/estimator";
-inline constexpr const char* info_source = "/aniso/info/source";
-inline constexpr const char* info_not_applicable = "/aniso/info/not_applicable";
-inline constexpr const char* info_error_method = "/aniso/info/error_method";
-inline constexpr const char* info_blocks = "/aniso/info/blocks";
-inline constexpr const char* info_model = "/aniso/info/model";
+inline constexpr const char* info = "/aniso/info";            // one string dataset per text
+inline constexpr const char* harmonics = "/aniso/harmonics";  // n, and one column per coefficient
 inline constexpr const char* harmonics_n = "/aniso/harmonics/n";
-inline constexpr const char* harmonics_cos = "/aniso/harmonics/cos";
-inline constexpr const char* harmonics_sin = "/aniso/harmonics/sin";
-inline constexpr const char* harmonics_amplitude = "/aniso/harmonics/amplitude";
-inline constexpr const char* harmonics_amplitude_se = "/aniso/harmonics/amplitude_se";
 }  // namespace aniso
 
 namespace forces {

@@ -56,46 +56,14 @@ const nlohmann::json& row_of(const nlohmann::json& table, const std::string& pat
   return table;
 }
 
-// The schema fixed by the lead (docs/analyses/batch.md), in order.
-const std::vector<std::string> columns = {"path",
-                                          "status",
-                                          "error",
-                                          "regime",
-                                          "nu",
-                                          "e",
-                                          "e_t",
-                                          "mu",
-                                          "N",
-                                          "delta",
-                                          "dt",
-                                          "frames",
-                                          "strain",
-                                          "xi_integral_ratio",
-                                          "xi_integral_ratio_err",
-                                          "xi_envelope",
-                                          "xi_envelope_err",
-                                          "xi_damped_oscillation",
-                                          "xi_damped_oscillation_err",
-                                          "xi_ornstein_zernike",
-                                          "xi_ornstein_zernike_err",
-                                          "xi_second_moment",
-                                          "xi_second_moment_err",
-                                          "xi_el",
-                                          "xi_ratio",
-                                          "xi_ratio_err",
-                                          "a0",
-                                          "a0_err",
-                                          "theta0",
-                                          "theta0_err",
-                                          "f_max",
-                                          "f_max_err",
-                                          "ks",
-                                          "z",
-                                          "cluster_mean",
-                                          "temperature",
-                                          "pressure",
-                                          "tau_over_p",
-                                          "sigma"};
+// The schema (docs/analyses/batch.md), in order: formats/ names it once for the writer, the
+// reader and this test.
+const std::vector<std::string> columns = [] {
+  std::vector<std::string> c = formats::batch_string_columns();
+  const auto& floats = formats::batch_float_columns();
+  c.insert(c.end(), floats.begin(), floats.end());
+  return c;
+}();
 
 // corr with 1 thread (batch children) and with all cores (a plain call) sums pairs in a different
 // order: the results agree to rounding, far below any statistical error.

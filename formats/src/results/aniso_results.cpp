@@ -12,47 +12,36 @@ namespace {
 
 constexpr const char* applicable = "applicable";
 
-// Text as string datasets (HDF5 1.10.8 cannot copy dense variable-length string attributes).
-struct TextSet {
-  const char* path;
-  std::string AnisoResults::*member;
-};
-constexpr TextSet text_sets[] = {{L::info_estimator, &AnisoResults::estimator},
-                                 {L::info_source, &AnisoResults::source},
-                                 {L::info_not_applicable, &AnisoResults::not_applicable},
-                                 {L::info_error_method, &AnisoResults::error_method},
-                                 {L::info_blocks, &AnisoResults::blocks},
-                                 {L::info_model, &AnisoResults::model}};
-struct FitAttr {
-  const char* name;
-  double AnisoFit::*member;
-};
-constexpr FitAttr fit_attrs[] = {{"mean_xi", &AnisoFit::mean_xi},
-                                 {"mean_xi_se", &AnisoFit::mean_xi_se},
-                                 {"a0", &AnisoFit::a0},
-                                 {"a0_se", &AnisoFit::a0_se},
-                                 {"a0_fit_se", &AnisoFit::a0_fit_se},
-                                 {"theta0", &AnisoFit::theta0},
-                                 {"theta0_se", &AnisoFit::theta0_se},
-                                 {"theta0_fit_se", &AnisoFit::theta0_fit_se},
-                                 {"chi2", &AnisoFit::chi2},
-                                 {"dof", &AnisoFit::dof},
-                                 {"p_value", &AnisoFit::p_value},
-                                 {"extended_chi2", &AnisoFit::extended_chi2},
-                                 {"extended_dof", &AnisoFit::extended_dof},
-                                 {"extended_p_value", &AnisoFit::extended_p_value},
-                                 {"theta_max", &AnisoFit::theta_max},
-                                 {"theta_max_se", &AnisoFit::theta_max_se},
-                                 {"theta_max_bin", &AnisoFit::theta_max_bin},
-                                 {"compression_offset", &AnisoFit::compression_offset}};
-struct HarmonicColumn {
-  const char* path;
-  double AnisoHarmonic::*member;
-};
-constexpr HarmonicColumn harmonic_columns[] = {{L::harmonics_cos, &AnisoHarmonic::cos_coef},
-                                               {L::harmonics_sin, &AnisoHarmonic::sin_coef},
-                                               {L::harmonics_amplitude, &AnisoHarmonic::amplitude},
-                                               {L::harmonics_amplitude_se, &AnisoHarmonic::amplitude_se}};
+using AnisoField = results_io::Field<AnisoResults, std::string>;
+constexpr AnisoField info_texts[] = {{"estimator", &AnisoResults::estimator},
+                                     {"source", &AnisoResults::source},
+                                     {"not_applicable", &AnisoResults::not_applicable},
+                                     {"error_method", &AnisoResults::error_method},
+                                     {"blocks", &AnisoResults::blocks},
+                                     {"model", &AnisoResults::model}};
+constexpr results_io::Field<AnisoFit, double> fit_attrs[] = {{"mean_xi", &AnisoFit::mean_xi},
+                                                             {"mean_xi_se", &AnisoFit::mean_xi_se},
+                                                             {"a0", &AnisoFit::a0},
+                                                             {"a0_se", &AnisoFit::a0_se},
+                                                             {"a0_fit_se", &AnisoFit::a0_fit_se},
+                                                             {"theta0", &AnisoFit::theta0},
+                                                             {"theta0_se", &AnisoFit::theta0_se},
+                                                             {"theta0_fit_se", &AnisoFit::theta0_fit_se},
+                                                             {"chi2", &AnisoFit::chi2},
+                                                             {"dof", &AnisoFit::dof},
+                                                             {"p_value", &AnisoFit::p_value},
+                                                             {"extended_chi2", &AnisoFit::extended_chi2},
+                                                             {"extended_dof", &AnisoFit::extended_dof},
+                                                             {"extended_p_value", &AnisoFit::extended_p_value},
+                                                             {"theta_max", &AnisoFit::theta_max},
+                                                             {"theta_max_se", &AnisoFit::theta_max_se},
+                                                             {"theta_max_bin", &AnisoFit::theta_max_bin},
+                                                             {"compression_offset", &AnisoFit::compression_offset}};
+constexpr results_io::Field<AnisoHarmonic, double> harmonic_columns[] = {
+    {"cos", &AnisoHarmonic::cos_coef},
+    {"sin", &AnisoHarmonic::sin_coef},
+    {"amplitude", &AnisoHarmonic::amplitude},
+    {"amplitude_se", &AnisoHarmonic::amplitude_se}};
 
 }  // namespace
 
@@ -68,22 +57,18 @@ void write(ResultsWriter& w, const Provenance& provenance, const AnisoResults& r
   w.write(L::xi, r.xi, {m});
   w.write(L::xi_se, r.xi_se, {m});
   w.write_strings(L::xi_not_applicable, r.xi_not_applicable);
-  for (const auto& t : text_sets) results_io::write_one(w, t.path, r.*t.member);
+  results_io::write_texts(w, L::info, r, info_texts);
   results_io::write_flag(w, g, applicable, r.fit.has_value());
   if (!r.fit) return;
   const auto& f = *r.fit;
   w.write(L::ratio, f.ratio, {nt});
   w.write(L::ratio_se, f.ratio_se, {nt});
-  for (const auto& a : fit_attrs) w.attribute(g, a.name, f.*a.member);
+  results_io::write_attributes(w, g, f, fit_attrs);
   const std::uint64_t nh = f.harmonics.size();
   std::vector<std::int64_t> n;
   for (const auto& h : f.harmonics) n.push_back(h.n);
   w.write(L::harmonics_n, n, {nh});
-  for (const auto& c : harmonic_columns) {
-    std::vector<double> v;
-    for (const auto& h : f.harmonics) v.push_back(h.*c.member);
-    w.write(c.path, v, {nh});
-  }
+  results_io::write_columns(w, L::harmonics, f.harmonics, harmonic_columns);
 }
 
 AnisoResults read_aniso(const ResultsReader& reader) {
@@ -100,19 +85,16 @@ AnisoResults read_aniso(const ResultsReader& reader) {
             "expected at most " + std::to_string(nt) + " values (one per angle bin), found " + std::to_string(m));
   r.xi_se = in.doubles(L::xi_se, {m});
   r.xi_not_applicable = in.strings(L::xi_not_applicable, m);
-  for (const auto& t : text_sets) r.*t.member = in.string(t.path);
+  results_io::read_texts(in, L::info, r, info_texts);
   if (!in.flag(g, applicable)) return r;
   AnisoFit f;
   f.ratio = in.doubles(L::ratio, {nt});
   f.ratio_se = in.doubles(L::ratio_se, {nt});
-  for (const auto& a : fit_attrs) f.*a.member = in.number(g, a.name);
+  results_io::read_attributes(in, g, f, fit_attrs);
   const auto n = in.ints(L::harmonics_n);
   f.harmonics.resize(n.size());
   for (std::size_t k = 0; k < n.size(); ++k) f.harmonics[k].n = n[k];
-  for (const auto& c : harmonic_columns) {
-    const auto v = in.doubles(c.path, {n.size()});
-    for (std::size_t k = 0; k < n.size(); ++k) f.harmonics[k].*c.member = v[k];
-  }
+  results_io::read_columns(in, L::harmonics, f.harmonics, harmonic_columns);
   r.fit = std::move(f);
   return r;
 }

@@ -13,8 +13,34 @@ namespace L = results_layout::batch;
 using results_io::In;
 using results_io::join;
 
+namespace {
+
+using results_io::Field;
+constexpr Field<BatchRun, std::string> string_columns[] = {{"path", &BatchRun::path},
+                                                           {"status", &BatchRun::status},
+                                                           {"error", &BatchRun::error},
+                                                           {"regime", &BatchRun::regime}};
+constexpr Field<BatchTransition, double> transition_columns[] = {{L::e, &BatchTransition::e},
+                                                                 {L::mu, &BatchTransition::mu},
+                                                                 {L::nu_bc_value, &BatchTransition::nu_bc},
+                                                                 {L::nu_bc_err, &BatchTransition::nu_bc_err}};
+constexpr Field<BatchDivergence, double> divergence_columns[] = {{L::e, &BatchDivergence::e},
+                                                                 {L::mu, &BatchDivergence::mu},
+                                                                 {L::nu_c_value, &BatchDivergence::nu_c},
+                                                                 {L::nu_c_err, &BatchDivergence::nu_c_err},
+                                                                 {L::alpha, &BatchDivergence::alpha},
+                                                                 {L::alpha_err, &BatchDivergence::alpha_err},
+                                                                 {L::chi2_dof, &BatchDivergence::chi2_dof}};
+constexpr Field<BatchDivergence, std::string> divergence_notes[] = {{L::note, &BatchDivergence::note}};
+
+}  // namespace
+
 const std::vector<std::string>& batch_string_columns() {
-  static const std::vector<std::string> c = {"path", "status", "error", "regime"};
+  static const std::vector<std::string> c = [] {
+    std::vector<std::string> names;
+    for (const auto& f : string_columns) names.emplace_back(f.name);
+    return names;
+  }();
   return c;
 }
 
@@ -57,56 +83,6 @@ const std::vector<std::string>& batch_float_columns() {
   return c;
 }
 
-namespace {
-
-struct StringColumn {
-  const char* name;
-  std::string BatchRun::*member;
-};
-constexpr StringColumn string_columns[] = {{"path", &BatchRun::path},
-                                           {"status", &BatchRun::status},
-                                           {"error", &BatchRun::error},
-                                           {"regime", &BatchRun::regime}};
-
-template <class T>
-struct Column {
-  const char* name;
-  double T::*member;
-};
-constexpr Column<BatchTransition> transition_columns[] = {{L::e, &BatchTransition::e},
-                                                          {L::mu, &BatchTransition::mu},
-                                                          {L::nu_bc_value, &BatchTransition::nu_bc},
-                                                          {L::nu_bc_err, &BatchTransition::nu_bc_err}};
-constexpr Column<BatchDivergence> divergence_columns[] = {{L::e, &BatchDivergence::e},
-                                                          {L::mu, &BatchDivergence::mu},
-                                                          {L::nu_c_value, &BatchDivergence::nu_c},
-                                                          {L::nu_c_err, &BatchDivergence::nu_c_err},
-                                                          {L::alpha, &BatchDivergence::alpha},
-                                                          {L::alpha_err, &BatchDivergence::alpha_err},
-                                                          {L::chi2_dof, &BatchDivergence::chi2_dof}};
-
-template <class T, std::size_t N>
-void write_columns(ResultsWriter& w, const std::string& at, const std::vector<T>& items, const Column<T> (&cols)[N]) {
-  for (const auto& c : cols) {
-    std::vector<double> v;
-    for (const auto& it : items) v.push_back(it.*c.member);
-    w.write(join(at, c.name), v, {v.size()});
-  }
-}
-
-template <class T, std::size_t N>
-std::vector<T> read_columns(const In& in, const std::string& at, const Column<T> (&cols)[N]) {
-  const std::uint64_t n = in.doubles(join(at, cols[0].name)).size();
-  std::vector<T> items(n);
-  for (const auto& c : cols) {
-    const auto v = in.doubles(join(at, c.name), {n});
-    for (std::size_t k = 0; k < n; ++k) items[k].*c.member = v[k];
-  }
-  return items;
-}
-
-}  // namespace
-
 std::vector<double> BatchResults::column(std::string_view name) const {
   const auto& c = batch_float_columns();
   const auto it = std::find(c.begin(), c.end(), name);
@@ -126,21 +102,15 @@ void write(ResultsWriter& w, const Provenance& provenance, const BatchResults& r
                         "run " + run.path + ": " + std::to_string(run.values.size()) + " values for " +
                             std::to_string(floats.size()) + " columns");
   const std::uint64_t n = r.runs.size();
-  std::vector<std::string> s(r.runs.size());
-  for (const auto& c : string_columns) {
-    for (std::size_t i = 0; i < r.runs.size(); ++i) s[i] = r.runs[i].*c.member;
-    w.write_strings(join(L::runs, c.name), s);
-  }
+  results_io::write_columns(w, L::runs, r.runs, string_columns);
   std::vector<double> col(r.runs.size());
   for (std::size_t k = 0; k < floats.size(); ++k) {
     for (std::size_t i = 0; i < r.runs.size(); ++i) col[i] = r.runs[i].values[k];
     w.write(join(L::runs, floats[k]), col, {n});
   }
-  write_columns(w, L::nu_bc, r.nu_bc, transition_columns);
-  write_columns(w, L::nu_c, r.nu_c, divergence_columns);
-  std::vector<std::string> notes;
-  for (const auto& d : r.nu_c) notes.push_back(d.note);
-  w.write_strings(join(L::nu_c, L::note), notes);
+  results_io::write_columns(w, L::nu_bc, r.nu_bc, transition_columns);
+  results_io::write_columns(w, L::nu_c, r.nu_c, divergence_columns);
+  results_io::write_columns(w, L::nu_c, r.nu_c, divergence_notes);
   // Text as string datasets, not attributes (HDF5 1.10.8 and dense variable-length string attributes).
   for (const auto& [k, v] : r.info) results_io::write_one(w, join(L::info, k), v);
 }
@@ -151,20 +121,18 @@ BatchResults read_batch(const ResultsReader& reader) {
   BatchResults r;
   const std::uint64_t n = in.strings(join(L::runs, string_columns[0].name)).size();
   r.runs.resize(n);
-  for (const auto& c : string_columns) {
-    const auto v = in.strings(join(L::runs, c.name), n);
-    for (std::size_t i = 0; i < n; ++i) r.runs[i].*c.member = v[i];
-  }
+  results_io::read_columns(in, L::runs, r.runs, string_columns);
   const auto& floats = batch_float_columns();
   for (auto& run : r.runs) run.values.resize(floats.size());
   for (std::size_t k = 0; k < floats.size(); ++k) {
     const auto v = in.doubles(join(L::runs, floats[k]), {n});
     for (std::size_t i = 0; i < n; ++i) r.runs[i].values[k] = v[i];
   }
-  r.nu_bc = read_columns(in, L::nu_bc, transition_columns);
-  r.nu_c = read_columns(in, L::nu_c, divergence_columns);
-  const auto notes = in.strings(join(L::nu_c, L::note), r.nu_c.size());
-  for (std::size_t k = 0; k < notes.size(); ++k) r.nu_c[k].note = notes[k];
+  r.nu_bc.resize(in.doubles(join(L::nu_bc, transition_columns[0].name)).size());
+  results_io::read_columns(in, L::nu_bc, r.nu_bc, transition_columns);
+  r.nu_c.resize(in.doubles(join(L::nu_c, divergence_columns[0].name)).size());
+  results_io::read_columns(in, L::nu_c, r.nu_c, divergence_columns);
+  results_io::read_columns(in, L::nu_c, r.nu_c, divergence_notes);
   if (in.exists(L::info))
     for (const auto& k : in.members(L::info)) r.info.emplace_back(k, in.string(join(L::info, k)));
   return r;

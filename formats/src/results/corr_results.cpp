@@ -12,35 +12,25 @@ using results_io::Shape;
 namespace {
 
 // The scalar attributes of /corr, named once for the writer and the reader.
-struct DoubleAttr {
-  const char* name;
-  double CorrResults::*member;
-};
-constexpr DoubleAttr double_attrs[] = {{"l_max", &CorrResults::l_max},
-                                       {"dl", &CorrResults::dl},
-                                       {"box_limit", &CorrResults::box_limit},
-                                       {"mean_grains", &CorrResults::mean_grains},
-                                       {"mean_norm", &CorrResults::mean_norm},
-                                       {"mean_FF", &CorrResults::mean_FF},
-                                       {"tau_int", &CorrResults::tau_int},
-                                       {"block_length", &CorrResults::block_length},
-                                       {"block_target_length", &CorrResults::block_target_length}};
-struct IntAttr {
-  const char* name;
-  std::int64_t CorrResults::*member;
-};
-constexpr IntAttr int_attrs[] = {{"n_l", &CorrResults::n_l},       {"n_theta", &CorrResults::n_theta},
-                                 {"frames", &CorrResults::frames}, {"skipped_frames", &CorrResults::skipped_frames},
-                                 {"runs", &CorrResults::runs},     {"n_blocks", &CorrResults::n_blocks}};
-struct TextAttr {
-  const char* name;
-  std::string CorrResults::*member;
-};
-constexpr TextAttr text_attrs[] = {{"method", &CorrResults::method},
-                                   {"method_reason", &CorrResults::method_reason},
-                                   {"forces", &CorrResults::forces},
-                                   {"normalisation_C", &CorrResults::normalisation_C},
-                                   {"normalisation_C_pair", &CorrResults::normalisation_C_pair}};
+using results_io::Field;
+constexpr Field<CorrResults, double> double_attrs[] = {{"l_max", &CorrResults::l_max},
+                                                       {"dl", &CorrResults::dl},
+                                                       {"box_limit", &CorrResults::box_limit},
+                                                       {"mean_grains", &CorrResults::mean_grains},
+                                                       {"mean_norm", &CorrResults::mean_norm},
+                                                       {"mean_FF", &CorrResults::mean_FF},
+                                                       {"tau_int", &CorrResults::tau_int},
+                                                       {"block_length", &CorrResults::block_length},
+                                                       {"block_target_length", &CorrResults::block_target_length}};
+constexpr Field<CorrResults, std::int64_t> int_attrs[] = {
+    {"n_l", &CorrResults::n_l},       {"n_theta", &CorrResults::n_theta},
+    {"frames", &CorrResults::frames}, {"skipped_frames", &CorrResults::skipped_frames},
+    {"runs", &CorrResults::runs},     {"n_blocks", &CorrResults::n_blocks}};
+constexpr Field<CorrResults, std::string> text_attrs[] = {{"method", &CorrResults::method},
+                                                          {"method_reason", &CorrResults::method_reason},
+                                                          {"forces", &CorrResults::forces},
+                                                          {"normalisation_C", &CorrResults::normalisation_C},
+                                                          {"normalisation_C_pair", &CorrResults::normalisation_C_pair}};
 constexpr const char* force_check = "force_check_max_relative_deviation";
 constexpr const char* mpi_ranks = "mpi_ranks";
 constexpr const char* split = "split";
@@ -62,10 +52,7 @@ constexpr EstimateSet estimates[] = {{L::C, &CorrResults::C, false},
                                      {L::C_pair_theta, &CorrResults::C_pair_theta, true},
                                      {L::pair_count, &CorrResults::pair_count, false},
                                      {L::pair_sum, &CorrResults::pair_sum, false}};
-struct ArraySet {
-  const char* path;
-  std::vector<double> CorrResults::*member;
-};
+using ArraySet = Field<CorrResults, std::vector<double>>;  // the name is the dataset's path
 constexpr ArraySet theta_arrays[] = {{L::pair_count_theta, &CorrResults::pair_count_theta},
                                      {L::pair_sum_theta, &CorrResults::pair_sum_theta}};
 constexpr ArraySet frame_arrays[] = {{L::frames_norm, &CorrResults::frame_norm},
@@ -98,9 +85,9 @@ std::string dataset_path(CorrQuantity q) {
 void write(ResultsWriter& w, const Provenance& provenance, const CorrResults& r) {
   w.begin_group(std::string(group_name(ResultsGroup::corr)), provenance);
   const std::string g = L::group;
-  for (const auto& a : double_attrs) w.attribute(g, a.name, r.*a.member);
-  for (const auto& a : int_attrs) w.attribute(g, a.name, r.*a.member);
-  for (const auto& a : text_attrs) w.attribute(g, a.name, r.*a.member);
+  results_io::write_attributes(w, g, r, double_attrs);
+  results_io::write_attributes(w, g, r, int_attrs);
+  results_io::write_attributes(w, g, r, text_attrs);
   if (r.force_check_max_relative_deviation) w.attribute(g, force_check, *r.force_check_max_relative_deviation);
   if (r.mpi_ranks) w.attribute(g, mpi_ranks, *r.mpi_ranks);
   if (r.hybrid) {
@@ -124,7 +111,7 @@ void write(ResultsWriter& w, const Provenance& provenance, const CorrResults& r)
     w.write(e.path, v.value, e.theta ? aniso : iso);
     w.write(err(e.path), v.error, e.theta ? aniso : iso);
   }
-  for (const auto& a : theta_arrays) w.write(a.path, r.*a.member, aniso);
+  for (const auto& a : theta_arrays) w.write(a.name, r.*a.member, aniso);
   if (r.blocks) {
     const auto& b = *r.blocks;
     const std::uint64_t G = b.frames.size();
@@ -134,7 +121,7 @@ void write(ResultsWriter& w, const Provenance& provenance, const CorrResults& r)
     w.write(L::blocks_C_pair_theta, b.C_pair_theta, {G, nl, nt});
     w.write(L::blocks_frames, b.frames, {G});
   }
-  for (const auto& a : frame_arrays) w.write(a.path, r.*a.member, {(r.*a.member).size()});
+  for (const auto& a : frame_arrays) w.write(a.name, r.*a.member, {(r.*a.member).size()});
   if (r.sk) {
     const auto& s = *r.sk;
     const std::uint64_t nk = s.k_centers.size();
@@ -156,9 +143,9 @@ CorrResults read_corr(const ResultsReader& reader) {
   const In in(reader);
   const std::string g = L::group;
   CorrResults r;
-  for (const auto& a : double_attrs) r.*a.member = in.number(g, a.name);
-  for (const auto& a : int_attrs) r.*a.member = in.integer(g, a.name);
-  for (const auto& a : text_attrs) r.*a.member = in.text(g, a.name);
+  results_io::read_attributes(in, g, r, double_attrs);
+  results_io::read_attributes(in, g, r, int_attrs);
+  results_io::read_attributes(in, g, r, text_attrs);
   if (r.n_l < 1) in.fail(g, "attribute 'n_l': expected at least 1, found " + std::to_string(r.n_l));
   if (r.n_theta < 1) in.fail(g, "attribute 'n_theta': expected at least 1, found " + std::to_string(r.n_theta));
   r.force_check_max_relative_deviation = in.optional_number(g, force_check);
@@ -178,7 +165,7 @@ CorrResults read_corr(const ResultsReader& reader) {
     v.value = in.doubles(e.path, e.theta ? aniso : iso);
     v.error = in.doubles(err(e.path), e.theta ? aniso : iso);
   }
-  for (const auto& a : theta_arrays) r.*a.member = in.doubles(a.path, aniso);
+  for (const auto& a : theta_arrays) r.*a.member = in.doubles(a.name, aniso);
   if (in.exists(L::blocks)) {
     CorrBlocks b;
     b.frames = in.doubles(L::blocks_frames);
@@ -192,7 +179,7 @@ CorrResults read_corr(const ResultsReader& reader) {
   r.frame_norm = in.doubles(L::frames_norm);
   const std::uint64_t F = r.frame_norm.size();
   for (const auto& a : frame_arrays)
-    if (a.member != &CorrResults::frame_norm) r.*a.member = in.doubles(a.path, {F});
+    if (a.member != &CorrResults::frame_norm) r.*a.member = in.doubles(a.name, {F});
   if (in.exists(L::sk)) {
     CorrStructureFactor s;
     s.k_centers = in.doubles(L::sk_k_centers);

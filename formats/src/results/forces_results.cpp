@@ -1,7 +1,5 @@
 #include "grancorr/formats/results/forces_results.hpp"
 
-#include <type_traits>
-
 #include "../results_io.hpp"
 #include "../results_layout.hpp"
 
@@ -14,48 +12,41 @@ using results_io::join;
 namespace {
 
 // Attributes named once for the writer and the reader: a name and a member of T.
-template <class T, class V>
-struct Attr {
-  const char* name;
-  V T::*member;
-};
+using results_io::Field;
 
-constexpr Attr<ForcesResults, std::int64_t> top_ints[] = {{"frames", &ForcesResults::frames},
-                                                          {"contacts", &ForcesResults::contacts},
-                                                          {"approaching", &ForcesResults::approaching},
-                                                          {"blocks", &ForcesResults::blocks}};
-constexpr Attr<ForcesResults, double> top_doubles[] = {
+constexpr Field<ForcesResults, std::int64_t> top_ints[] = {{"frames", &ForcesResults::frames},
+                                                           {"contacts", &ForcesResults::contacts},
+                                                           {"approaching", &ForcesResults::approaching},
+                                                           {"blocks", &ForcesResults::blocks}};
+constexpr Field<ForcesResults, double> top_doubles[] = {
     {"mean_force", &ForcesResults::mean_force},           {"mean_force_error", &ForcesResults::mean_force_error},
     {"mean_force_bc", &ForcesResults::mean_force_bc},     {"mean_force_bc_error", &ForcesResults::mean_force_bc_error},
     {"second_moment_f", &ForcesResults::second_moment_f}, {"block_tau_int", &ForcesResults::block_tau_int},
     {"block_length", &ForcesResults::block_length}};
-struct HistogramAt {
-  const char* path;
-  ForceHistogram ForcesResults::*member;
-};
+using HistogramAt = Field<ForcesResults, ForceHistogram>;  // the name is the group's path
 constexpr HistogramAt histograms[] = {{L::pdf_linear, &ForcesResults::pdf_linear},
                                       {L::pdf_log, &ForcesResults::pdf_log},
                                       {L::pdf_bc_linear, &ForcesResults::pdf_bc_linear},
                                       {L::pdf_bc_log, &ForcesResults::pdf_bc_log}};
-constexpr Attr<ForceHistogram, double> histogram_doubles[] = {{"fraction_below", &ForceHistogram::fraction_below},
-                                                              {"fraction_above", &ForceHistogram::fraction_above}};
-constexpr Attr<ForceMode, double> mode_doubles[] = {{"f_max", &ForceMode::f_max},
-                                                    {"ci_low", &ForceMode::ci_low},
-                                                    {"ci_high", &ForceMode::ci_high},
-                                                    {"confidence", &ForceMode::confidence},
-                                                    {"bootstrap_sd", &ForceMode::bootstrap_sd},
-                                                    {"p_zero", &ForceMode::p_zero},
-                                                    {"bandwidth", &ForceMode::bandwidth},
-                                                    {"grid_step", &ForceMode::grid_step},
-                                                    {"density_at_max", &ForceMode::density_at_max},
-                                                    {"density_at_zero", &ForceMode::density_at_zero}};
-constexpr Attr<ForceMode, std::int64_t> mode_ints[] = {{"replicates", &ForceMode::replicates},
-                                                       {"blocks", &ForceMode::blocks}};
-constexpr Attr<ForceMode, bool> mode_flags[] = {{"at_zero", &ForceMode::at_zero},
-                                                {"blocks_were_chunks", &ForceMode::blocks_were_chunks}};
-constexpr Attr<ForceMode, std::string> mode_texts[] = {{"verdict", &ForceMode::verdict},
-                                                       {"method", &ForceMode::method}};
-constexpr Attr<ForceComparison, double> comparison_doubles[] = {
+constexpr Field<ForceHistogram, double> histogram_doubles[] = {{"fraction_below", &ForceHistogram::fraction_below},
+                                                               {"fraction_above", &ForceHistogram::fraction_above}};
+constexpr Field<ForceMode, double> mode_doubles[] = {{"f_max", &ForceMode::f_max},
+                                                     {"ci_low", &ForceMode::ci_low},
+                                                     {"ci_high", &ForceMode::ci_high},
+                                                     {"confidence", &ForceMode::confidence},
+                                                     {"bootstrap_sd", &ForceMode::bootstrap_sd},
+                                                     {"p_zero", &ForceMode::p_zero},
+                                                     {"bandwidth", &ForceMode::bandwidth},
+                                                     {"grid_step", &ForceMode::grid_step},
+                                                     {"density_at_max", &ForceMode::density_at_max},
+                                                     {"density_at_zero", &ForceMode::density_at_zero}};
+constexpr Field<ForceMode, std::int64_t> mode_ints[] = {{"replicates", &ForceMode::replicates},
+                                                        {"blocks", &ForceMode::blocks}};
+constexpr Field<ForceMode, bool> mode_flags[] = {{"at_zero", &ForceMode::at_zero},
+                                                 {"blocks_were_chunks", &ForceMode::blocks_were_chunks}};
+constexpr Field<ForceMode, std::string> mode_texts[] = {{"verdict", &ForceMode::verdict},
+                                                        {"method", &ForceMode::method}};
+constexpr Field<ForceComparison, double> comparison_doubles[] = {
     {"ks", &ForceComparison::ks},
     {"hellinger", &ForceComparison::hellinger},
     {"l1", &ForceComparison::l1},
@@ -64,11 +55,11 @@ constexpr Attr<ForceComparison, double> comparison_doubles[] = {
     {"match_fraction_approaching", &ForceComparison::match_fraction_approaching},
     {"match_tolerance", &ForceComparison::match_tolerance},
     {"approaching_fraction", &ForceComparison::approaching_fraction}};
-constexpr Attr<ForceCoordination, double> coordination_doubles[] = {
+constexpr Field<ForceCoordination, double> coordination_doubles[] = {
     {"z", &ForceCoordination::z},
     {"z_error", &ForceCoordination::z_error},
     {"contacting_fraction", &ForceCoordination::contacting_fraction}};
-constexpr Attr<ForceClusters, double> cluster_doubles[] = {
+constexpr Field<ForceClusters, double> cluster_doubles[] = {
     {"per_frame", &ForceClusters::per_frame},
     {"mean_size", &ForceClusters::mean_size},
     {"mean_size_error", &ForceClusters::mean_size_error},
@@ -79,38 +70,12 @@ constexpr Attr<ForceClusters, double> cluster_doubles[] = {
     {"largest_mean", &ForceClusters::largest_mean},
     {"wrapping_frame_fraction", &ForceClusters::wrapping_frame_fraction}};
 constexpr const char* wrapping_clusters = "wrapping_clusters";
-constexpr Attr<ForceFriction, double> friction_doubles[] = {
+constexpr Field<ForceFriction, double> friction_doubles[] = {
     {"sliding_fraction", &ForceFriction::sliding_fraction},
     {"sliding_fraction_error", &ForceFriction::sliding_fraction_error},
     {"slip_tolerance", &ForceFriction::slip_tolerance},
     {"coulomb_violation_fraction", &ForceFriction::coulomb_violation_fraction}};
 constexpr const char* friction_contacts = "contacts";
-
-template <class T, class V, std::size_t N>
-void write_attrs(ResultsWriter& w, const std::string& at, const T& x, const Attr<T, V> (&attrs)[N]) {
-  for (const auto& a : attrs) {
-    if constexpr (std::is_same_v<V, bool>) {
-      results_io::write_flag(w, at, a.name, x.*a.member);
-    } else {
-      w.attribute(at, a.name, x.*a.member);
-    }
-  }
-}
-
-template <class T, class V, std::size_t N>
-void read_attrs(const In& in, const std::string& at, T& x, const Attr<T, V> (&attrs)[N]) {
-  for (const auto& a : attrs) {
-    if constexpr (std::is_same_v<V, bool>) {
-      x.*a.member = in.flag(at, a.name);
-    } else if constexpr (std::is_same_v<V, std::int64_t>) {
-      x.*a.member = in.integer(at, a.name);
-    } else if constexpr (std::is_same_v<V, std::string>) {
-      x.*a.member = in.text(at, a.name);
-    } else {
-      x.*a.member = in.number(at, a.name);
-    }
-  }
-}
 
 void write_histogram(ResultsWriter& w, const std::string& at, const ForceHistogram& h) {
   const std::uint64_t nb = h.density.size();
@@ -119,7 +84,7 @@ void write_histogram(ResultsWriter& w, const std::string& at, const ForceHistogr
   w.write(join(at, L::density), h.density, {nb});
   w.write(join(at, L::error), h.error, {nb});
   w.write(join(at, L::count), h.count, {nb});
-  write_attrs(w, at, h, histogram_doubles);
+  results_io::write_attributes(w, at, h, histogram_doubles);
 }
 
 ForceHistogram read_histogram(const In& in, const std::string& at) {
@@ -130,25 +95,25 @@ ForceHistogram read_histogram(const In& in, const std::string& at) {
   h.centers = in.doubles(join(at, L::centers), {nb});
   h.error = in.doubles(join(at, L::error), {nb});
   h.count = in.doubles(join(at, L::count), {nb});
-  read_attrs(in, at, h, histogram_doubles);
+  results_io::read_attributes(in, at, h, histogram_doubles);
   return h;
 }
 
 void write_mode(ResultsWriter& w, const std::string& at, const ForceMode& m) {
   results_io::write_one(w, join(at, L::f_max), m.f_max);
-  write_attrs(w, at, m, mode_doubles);
-  write_attrs(w, at, m, mode_ints);
-  write_attrs(w, at, m, mode_flags);
-  write_attrs(w, at, m, mode_texts);
+  results_io::write_attributes(w, at, m, mode_doubles);
+  results_io::write_attributes(w, at, m, mode_ints);
+  results_io::write_attributes(w, at, m, mode_flags);
+  results_io::write_attributes(w, at, m, mode_texts);
 }
 
 ForceMode read_mode(const In& in, const std::string& at) {
   ForceMode m;
   (void)in.doubles(join(at, L::f_max), {1});
-  read_attrs(in, at, m, mode_doubles);
-  read_attrs(in, at, m, mode_ints);
-  read_attrs(in, at, m, mode_flags);
-  read_attrs(in, at, m, mode_texts);
+  results_io::read_attributes(in, at, m, mode_doubles);
+  results_io::read_attributes(in, at, m, mode_ints);
+  results_io::read_attributes(in, at, m, mode_flags);
+  results_io::read_attributes(in, at, m, mode_texts);
   return m;
 }
 
@@ -157,9 +122,9 @@ ForceMode read_mode(const In& in, const std::string& at) {
 void write(ResultsWriter& w, const Provenance& provenance, const ForcesResults& r) {
   w.begin_group(std::string(group_name(ResultsGroup::forces)), provenance);
   const std::string g = L::group;
-  write_attrs(w, g, r, top_ints);
-  write_attrs(w, g, r, top_doubles);
-  for (const auto& h : histograms) write_histogram(w, h.path, r.*h.member);
+  results_io::write_attributes(w, g, r, top_ints);
+  results_io::write_attributes(w, g, r, top_doubles);
+  for (const auto& h : histograms) write_histogram(w, h.name, r.*h.member);
   const std::uint64_t np = r.kde_f.size();
   w.write(L::kde_f, r.kde_f, {np});
   w.write(L::kde_density, r.kde_density, {np});
@@ -167,10 +132,10 @@ void write(ResultsWriter& w, const Provenance& provenance, const ForcesResults& 
   write_mode(w, L::fmax, r.fmax);
   write_mode(w, L::fmax_bc, r.fmax_bc);
   results_io::write_one(w, L::comparison_ks, r.comparison.ks);
-  write_attrs(w, L::comparison, r.comparison, comparison_doubles);
+  results_io::write_attributes(w, L::comparison, r.comparison, comparison_doubles);
   const auto& c = r.coordination;
   results_io::write_one(w, L::coordination_z, c.z);
-  write_attrs(w, L::coordination, c, coordination_doubles);
+  results_io::write_attributes(w, L::coordination, c, coordination_doubles);
   w.write(L::coordination_contacts_per_grain, c.contacts_per_grain, {c.contacts_per_grain.size()});
   w.write(L::coordination_fraction, c.fraction, {c.contacts_per_grain.size()});
   const auto& cl = r.clusters;
@@ -178,13 +143,13 @@ void write(ResultsWriter& w, const Provenance& provenance, const ForcesResults& 
   w.write(L::clusters_size, cl.size, {ns});
   w.write(L::clusters_count_per_frame, cl.count_per_frame, {ns});
   w.write(L::clusters_rg_mean, cl.rg_mean, {ns});
-  write_attrs(w, L::clusters, cl, cluster_doubles);
+  results_io::write_attributes(w, L::clusters, cl, cluster_doubles);
   w.attribute(L::clusters, wrapping_clusters, cl.wrapping_clusters);
   if (r.friction) {
     const auto& f = *r.friction;
     write_histogram(w, L::friction_mobilisation, f.mobilisation);
     w.attribute(L::friction, friction_contacts, f.contacts);
-    write_attrs(w, L::friction, f, friction_doubles);
+    results_io::write_attributes(w, L::friction, f, friction_doubles);
   }
 }
 
@@ -193,32 +158,32 @@ ForcesResults read_forces(const ResultsReader& reader) {
   const In in(reader);
   const std::string g = L::group;
   ForcesResults r;
-  read_attrs(in, g, r, top_ints);
-  read_attrs(in, g, r, top_doubles);
-  for (const auto& h : histograms) r.*h.member = read_histogram(in, h.path);
+  results_io::read_attributes(in, g, r, top_ints);
+  results_io::read_attributes(in, g, r, top_doubles);
+  for (const auto& h : histograms) r.*h.member = read_histogram(in, h.name);
   r.kde_f = in.doubles(L::kde_f);
   r.kde_density = in.doubles(L::kde_density, {r.kde_f.size()});
   r.kde_density_bc = in.doubles(L::kde_density_bc, {r.kde_f.size()});
   r.fmax = read_mode(in, L::fmax);
   r.fmax_bc = read_mode(in, L::fmax_bc);
   (void)in.doubles(L::comparison_ks, {1});
-  read_attrs(in, L::comparison, r.comparison, comparison_doubles);
+  results_io::read_attributes(in, L::comparison, r.comparison, comparison_doubles);
   auto& c = r.coordination;
   (void)in.doubles(L::coordination_z, {1});
-  read_attrs(in, L::coordination, c, coordination_doubles);
+  results_io::read_attributes(in, L::coordination, c, coordination_doubles);
   c.contacts_per_grain = in.ints(L::coordination_contacts_per_grain);
   c.fraction = in.doubles(L::coordination_fraction, {c.contacts_per_grain.size()});
   auto& cl = r.clusters;
   cl.size = in.ints(L::clusters_size);
   cl.count_per_frame = in.doubles(L::clusters_count_per_frame, {cl.size.size()});
   cl.rg_mean = in.doubles(L::clusters_rg_mean, {cl.size.size()});
-  read_attrs(in, L::clusters, cl, cluster_doubles);
+  results_io::read_attributes(in, L::clusters, cl, cluster_doubles);
   cl.wrapping_clusters = in.integer(L::clusters, wrapping_clusters);
   if (in.exists(L::friction)) {
     ForceFriction f;
     f.mobilisation = read_histogram(in, L::friction_mobilisation);
     f.contacts = in.integer(L::friction, friction_contacts);
-    read_attrs(in, L::friction, f, friction_doubles);
+    results_io::read_attributes(in, L::friction, f, friction_doubles);
     r.friction = std::move(f);
   }
   return r;

@@ -20,52 +20,32 @@ constexpr const char* applicable = "applicable";
 
 // The fixed attributes of /xi/NAME, named once for the writer and the reader; every other
 // attribute is a detail.
-struct DoubleAttr {
-  const char* name;
-  double XiEstimatorResult::*member;
-};
-constexpr DoubleAttr double_attrs[] = {{"value", &XiEstimatorResult::value},
-                                       {"standard_error", &XiEstimatorResult::standard_error},
-                                       {"fit_standard_error", &XiEstimatorResult::fit_standard_error},
-                                       {"chi2", &XiEstimatorResult::chi2},
-                                       {"dof", &XiEstimatorResult::dof},
-                                       {"p_value", &XiEstimatorResult::p_value},
-                                       {"range_min", &XiEstimatorResult::range_min},
-                                       {"range_max", &XiEstimatorResult::range_max}};
-struct IntAttr {
-  const char* name;
-  std::int64_t XiEstimatorResult::*member;
-};
-constexpr IntAttr int_attrs[] = {{"replicates", &XiEstimatorResult::replicates},
-                                 {"replicates_applicable", &XiEstimatorResult::replicates_applicable},
-                                 {"points", &XiEstimatorResult::points}};
-struct TextSet {
-  const char* name;
-  std::string XiEstimatorResult::*member;
-};
-// Text goes into string datasets, numbers into attributes: HDF5 1.10.8 crashes when it copies a
-// group holding more than 8 attributes (dense storage) of which some are variable-length strings.
-constexpr TextSet text_sets[] = {{L::not_applicable, &XiEstimatorResult::not_applicable},
-                                 {L::rule, &XiEstimatorResult::rule},
-                                 {L::error_method, &XiEstimatorResult::error_method}};
-struct RatioAttr {
-  const char* name;
-  double XiRatioResult::*member;
-};
-constexpr RatioAttr ratio_attrs[] = {{"xi_el", &XiRatioResult::xi_el},
-                                     {"xi_el_standard_error", &XiRatioResult::xi_el_standard_error},
-                                     {"ratio_to_xi_el", &XiRatioResult::ratio_to_xi_el},
-                                     {"ratio_standard_error", &XiRatioResult::ratio_standard_error}};
+using results_io::Field;
+constexpr Field<XiEstimatorResult, double> double_attrs[] = {
+    {"value", &XiEstimatorResult::value},
+    {"standard_error", &XiEstimatorResult::standard_error},
+    {"fit_standard_error", &XiEstimatorResult::fit_standard_error},
+    {"chi2", &XiEstimatorResult::chi2},
+    {"dof", &XiEstimatorResult::dof},
+    {"p_value", &XiEstimatorResult::p_value},
+    {"range_min", &XiEstimatorResult::range_min},
+    {"range_max", &XiEstimatorResult::range_max}};
+constexpr Field<XiEstimatorResult, std::int64_t> int_attrs[] = {
+    {"replicates", &XiEstimatorResult::replicates},
+    {"replicates_applicable", &XiEstimatorResult::replicates_applicable},
+    {"points", &XiEstimatorResult::points}};
+constexpr Field<XiEstimatorResult, bool> flag_attrs[] = {{applicable, &XiEstimatorResult::applicable}};
+constexpr Field<XiEstimatorResult, std::string> text_sets[] = {{L::not_applicable, &XiEstimatorResult::not_applicable},
+                                                               {L::rule, &XiEstimatorResult::rule},
+                                                               {L::error_method, &XiEstimatorResult::error_method}};
+constexpr Field<XiRatioResult, double> ratio_attrs[] = {{"xi_el", &XiRatioResult::xi_el},
+                                                        {"xi_el_standard_error", &XiRatioResult::xi_el_standard_error},
+                                                        {"ratio_to_xi_el", &XiRatioResult::ratio_to_xi_el},
+                                                        {"ratio_standard_error", &XiRatioResult::ratio_standard_error}};
 
 bool fixed_attribute(const std::string& n) {
-  if (n == applicable) return true;
-  for (const auto& a : double_attrs)
-    if (n == a.name) return true;
-  for (const auto& a : int_attrs)
-    if (n == a.name) return true;
-  for (const auto& a : ratio_attrs)
-    if (n == a.name) return true;
-  return false;
+  return results_io::names_one(flag_attrs, n) || results_io::names_one(double_attrs, n) ||
+         results_io::names_one(int_attrs, n) || results_io::names_one(ratio_attrs, n);
 }
 
 }  // namespace
@@ -91,13 +71,13 @@ void write(ResultsWriter& w, const Provenance& provenance, const XiResults& r) {
     errors.push_back(e.standard_error);
     const std::string s = join(g, e.name);
     results_io::write_one(w, join(s, L::value), e.value);
-    for (const auto& t : text_sets) results_io::write_one(w, join(s, t.name), e.*t.member);
-    results_io::write_flag(w, s, applicable, e.applicable);
-    for (const auto& a : double_attrs) w.attribute(s, a.name, e.*a.member);
-    for (const auto& a : int_attrs) w.attribute(s, a.name, e.*a.member);
+    results_io::write_texts(w, s, e, text_sets);
+    results_io::write_attributes(w, s, e, flag_attrs);
+    results_io::write_attributes(w, s, e, double_attrs);
+    results_io::write_attributes(w, s, e, int_attrs);
     for (const auto& [k, v] : e.details) w.attribute(s, k, v);
     if (e.ratio) {
-      for (const auto& a : ratio_attrs) w.attribute(s, a.name, (*e.ratio).*a.member);
+      results_io::write_attributes(w, s, *e.ratio, ratio_attrs);
       results_io::write_one(w, join(s, L::regime), e.ratio->regime);
     }
   }
@@ -127,15 +107,15 @@ XiResults read_xi(const ResultsReader& reader) {
     const std::string s = join(g, name);
     in.require(s);
     (void)in.doubles(join(s, L::value), {1});
-    for (const auto& t : text_sets) e.*t.member = in.string(join(s, t.name));
-    e.applicable = in.flag(s, applicable);
-    for (const auto& a : double_attrs) e.*a.member = in.number(s, a.name);
-    for (const auto& a : int_attrs) e.*a.member = in.integer(s, a.name);
+    results_io::read_texts(in, s, e, text_sets);
+    results_io::read_attributes(in, s, e, flag_attrs);
+    results_io::read_attributes(in, s, e, double_attrs);
+    results_io::read_attributes(in, s, e, int_attrs);
     for (const auto& n : in.attribute_names(s))
       if (!fixed_attribute(n)) e.details.emplace_back(n, in.number(s, n));
     if (in.exists(join(s, L::regime))) {
       XiRatioResult q;
-      for (const auto& a : ratio_attrs) q.*a.member = in.number(s, a.name);
+      results_io::read_attributes(in, s, q, ratio_attrs);
       q.regime = in.string(join(s, L::regime));
       e.ratio = std::move(q);
     }
