@@ -193,4 +193,14 @@ JackknifeResult jackknife(const BlockGroups& groups,
   return r;
 }
 
+BlockGroups block_groups_for(const BlockSeries& series, double tau_int, std::size_t frames, BlockErrorInfo& info) {
+  info.tau_int = tau_int;
+  info.target_length = min_block_length(tau_int);
+  info.stored_base_length = series.base_length();
+  BlockGroups groups = group_blocks(series, std::max(info.target_length, series.base_length()));
+  info.n_blocks = groups.size();
+  info.block_length = static_cast<double>(frames) / static_cast<double>(std::max<std::size_t>(1, groups.size()));
+  return groups;
+}
+
 }  // namespace grancorr::support

@@ -1,7 +1,6 @@
 #include "command_support.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
 namespace grancorr::analyze {
 
@@ -15,10 +14,6 @@ formats::Provenance make_provenance(const std::string& analysis, const std::stri
   p.options_json = options.dump();
   for (const auto& file : inputs) p.inputs.push_back(formats::InputIdentity::of(file));
   return p;
-}
-
-void bad(const std::string& file, const std::string& object, const std::string& what) {
-  throw std::runtime_error(file + ": " + object + ": " + what);
 }
 
 }  // namespace grancorr::analyze

@@ -1,8 +1,7 @@
 #pragma once
-// What every grancorr-analyze subcommand needs to read options and report errors: JSON of a
-// possibly-NaN number, the provenance of a results group, one-line errors naming the file and
-// object. (Results are read through the typed readers of grancorr/formats/results/.) Internal to
-// analyze/src/cli.
+// What every grancorr-analyze subcommand needs: JSON of a possibly-NaN number and the provenance
+// of a results group. (Results are read through the typed readers of grancorr/formats/results/.)
+// Internal to analyze/src/cli.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -18,8 +17,5 @@ nlohmann::json num(double v);
 // (path, size, time, hash) of each input file.
 formats::Provenance make_provenance(const std::string& analysis, const std::string& command_line,
                                     const nlohmann::json& options, const std::vector<std::string>& inputs);
-
-// Throws std::runtime_error "FILE: OBJECT: WHAT" (main prints it as one line, exit code 2).
-[[noreturn]] void bad(const std::string& file, const std::string& object, const std::string& what);
 
 }  // namespace grancorr::analyze

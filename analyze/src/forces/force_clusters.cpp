@@ -187,13 +187,7 @@ NetworkResult ForceNetworkStatistics::finish() const {
   if (!(total[r_contacting] > 0.0)) throw std::invalid_argument("force network: no contacts in the selected frames");
   const double tau =
       std::max(support::integrated_autocorrelation_time(twok), support::integrated_autocorrelation_time(s2));
-  r.blocks.tau_int = tau;
-  r.blocks.target_length = support::min_block_length(tau);
-  r.blocks.stored_base_length = series.base_length();
-  const support::BlockGroups groups =
-      support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
-  r.blocks.n_blocks = groups.size();
-  r.blocks.block_length = static_cast<double>(r.frames) / static_cast<double>(std::max<std::size_t>(1, groups.size()));
+  const support::BlockGroups groups = support::block_groups_for(series, tau, r.frames, r.blocks);
   const auto jk = support::jackknife(groups, [](std::span<const double> t, std::vector<double>& out) {
     auto ratio = [](double a, double b) { return b > 0.0 ? a / b : nan; };
     out = {ratio(t[r_twok], t[r_contacting]), ratio(t[r_sum_s], t[r_clusters]), ratio(t[r_sum_s2], t[r_sum_s]),

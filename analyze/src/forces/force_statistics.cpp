@@ -273,13 +273,7 @@ ForceStatisticsResult ForceStatistics::finish() const {
   // Block length from the correlation time of the per-frame totals.
   const double tau = std::max(support::integrated_autocorrelation_time(per_frame_sum),
                               support::integrated_autocorrelation_time(per_frame_n));
-  r.blocks.tau_int = tau;
-  r.blocks.target_length = support::min_block_length(tau);
-  r.blocks.stored_base_length = series.base_length();
-  const support::BlockGroups groups =
-      support::group_blocks(series, std::max(r.blocks.target_length, series.base_length()));
-  r.blocks.n_blocks = groups.size();
-  r.blocks.block_length = static_cast<double>(r.frames) / static_cast<double>(std::max<std::size_t>(1, groups.size()));
+  const support::BlockGroups groups = support::block_groups_for(series, tau, r.frames, r.blocks);
 
   // Everything that is a function of the block totals, with jackknife errors.
   const std::size_t o_mean = 0, o_mean_bc = 1, o_match = 2, o_slide = 3, o_lin = 4;

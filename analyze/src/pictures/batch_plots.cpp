@@ -40,24 +40,15 @@ Runs runs_of(const formats::BatchResults& t) {
   return r;
 }
 
-Derived nu_bc_of(const formats::BatchResults& t) {
+// ν_bc or ν_c (the members `value` and `err` of the table's rows T) with their (e, μ).
+template <class T>
+Derived derived_of(const std::vector<T>& rows, double T::*value, double T::*err) {
   Derived d;
-  for (const auto& x : t.nu_bc) {
+  for (const auto& x : rows) {
     d.e.push_back(x.e);
     d.mu.push_back(x.mu);
-    d.value.push_back(x.nu_bc);
-    d.err.push_back(x.nu_bc_err);
-  }
-  return d;
-}
-
-Derived nu_c_of(const formats::BatchResults& t) {
-  Derived d;
-  for (const auto& x : t.nu_c) {
-    d.e.push_back(x.e);
-    d.mu.push_back(x.mu);
-    d.value.push_back(x.nu_c);
-    d.err.push_back(x.nu_c_err);
+    d.value.push_back(x.*value);
+    d.err.push_back(x.*err);
   }
   return d;
 }
@@ -133,8 +124,8 @@ Series derived_line(const Derived& d, double mu, const std::string& label, bool 
 
 std::vector<NamedFigure> batch_figures(const formats::BatchResults& table, std::vector<std::string>& skipped) {
   const Runs r = runs_of(table);
-  const Derived nu_bc = nu_bc_of(table);
-  const Derived nu_c = nu_c_of(table);
+  const Derived nu_bc = derived_of(table.nu_bc, &formats::BatchTransition::nu_bc, &formats::BatchTransition::nu_bc_err);
+  const Derived nu_c = derived_of(table.nu_c, &formats::BatchDivergence::nu_c, &formats::BatchDivergence::nu_c_err);
   const auto groups = groups_e_mu(r);
   const auto mus = distinct_mu(r);
   const bool several_mu = mus.size() > 1;

@@ -106,4 +106,9 @@ struct BlockErrorInfo {
   double stored_base_length = 1.0;  // length of the stored blocks (memory bound)
 };
 
+// The groups of the `frames` frames stored in `series` for series whose slowest monitored
+// per-frame scalar has integrated autocorrelation time tau_int: at least min_block_length(tau_int)
+// frames each, and never shorter than the stored blocks. `info` records what was used.
+BlockGroups block_groups_for(const BlockSeries& series, double tau_int, std::size_t frames, BlockErrorInfo& info);
+
 }  // namespace grancorr::support
