@@ -9,8 +9,6 @@
 // on 2 (a shared machine spreads the mean wall time, the best rep shows what the code does). The
 // bracket splits the best rep's wall time: serial set-up, pair pass (of which the longest thread;
 // min/max its balance), reduction.
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "../analyze/correlation/test_corr_support.hpp"
+#include "bench_clock.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 
@@ -29,12 +28,7 @@ using namespace grancorr::analyze;
 
 namespace {
 
-// CPU seconds of the whole process (all threads).
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using grancorr::bench::cpu_seconds;  // of the whole process (all threads)
 
 struct Timing {
   double pairs = 0, evals = 0, cpu = 0, wall_mean = 0, wall_best = 1e300;

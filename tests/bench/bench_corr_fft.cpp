@@ -14,8 +14,6 @@
 // Times are CPU seconds per frame (all threads: robust to other load on a shared machine).
 // Usage: bench_corr_fft --help (options: synthetic size, binning, trajectory and frames, windows,
 // grids, splits, tiling, threads).
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +24,7 @@
 #include <CLI/CLI.hpp>
 
 #include "../analyze/correlation/test_corr_support.hpp"
+#include "bench_clock.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"
@@ -34,11 +33,7 @@
 using namespace grancorr::analyze;
 
 namespace {
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using grancorr::bench::cpu_seconds;
 // Mean CPU seconds (all threads) per call of f (which handles `frames` frames), per frame.
 template <class F>
 double time_it(F&& f, std::size_t frames) {

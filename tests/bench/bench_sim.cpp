@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_clock.hpp"
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/support/block_statistics.hpp"
 #include "grancorr/support/progress_line.hpp"
@@ -36,11 +37,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double thread_cpu_seconds() { return grancorr::bench::cpu_seconds(CLOCK_THREAD_CPUTIME_ID); }
 
 struct Timing {
   double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0,

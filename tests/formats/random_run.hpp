@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 
 #include "grancorr/formats/trajectory_writer.hpp"
 
@@ -66,6 +67,21 @@ inline formats::FrameData random_frame(int n, std::int64_t t, double L = 20.0, b
   f.scalars[2] = k;  // contact_count is an integer series
   f.scalars[4] = 7;  // solver_iterations
   return f;
+}
+
+// Writer options of a frictional run (the random frames' default).
+inline formats::WriterOptions frictional_writer() {
+  formats::WriterOptions opt;
+  opt.frictional = true;
+  return opt;
+}
+
+// A whole random run at `path`: n grains, frames 0 .. frames − 1, closed.
+inline void write_random_run(const std::string& path, int n, int frames,
+                             const formats::WriterOptions& opt = frictional_writer()) {
+  formats::TrajectoryWriter w(path, random_run(n), opt);
+  for (int t = 0; t < frames; ++t) w.append(random_frame(n, t, 20.0, opt.frictional));
+  w.close();
 }
 
 }  // namespace grancorr::test

@@ -19,10 +19,7 @@ constexpr int N = 20;
 
 std::string good_file(const test::TempDir& dir, const std::string& name) {
   const auto path = dir.file(name);
-  formats::WriterOptions opt;
-  opt.frictional = true;
-  formats::TrajectoryWriter w(path, test::random_run(N), opt);
-  for (int t = 0; t < 4; ++t) w.append(test::random_frame(N, t));
+  test::write_random_run(path, N, 4);
   return path;
 }
 

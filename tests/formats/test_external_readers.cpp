@@ -14,12 +14,10 @@ using namespace grancorr;
 namespace {
 std::string make_file(const test::TempDir& dir) {
   const auto path = dir.file("ext.h5");
-  formats::WriterOptions opt;
-  opt.frictional = true;
+  formats::WriterOptions opt = test::frictional_writer();
   opt.compression = 3;
   opt.single_precision = true;
-  formats::TrajectoryWriter w(path, test::random_run(9), opt);
-  for (int t = 0; t < 3; ++t) w.append(test::random_frame(9, t));
+  test::write_random_run(path, 9, 3, opt);
   return path;
 }
 // The system Python (Debian's python3-h5py lives there), not a user's pyenv shim.

@@ -20,9 +20,7 @@ constexpr int T = 12;
 
 std::string write_run(const test::TempDir& dir, const std::string& name, formats::WriterOptions opt, int frames = T) {
   const auto path = dir.file(name);
-  formats::TrajectoryWriter w(path, test::random_run(N), opt);
-  for (int t = 0; t < frames; ++t) w.append(test::random_frame(N, t, 20.0, opt.frictional));
-  w.close();
+  test::write_random_run(path, N, frames, opt);
   return path;
 }
 

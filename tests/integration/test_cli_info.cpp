@@ -12,10 +12,7 @@ using namespace grancorr;
 namespace {
 std::string sample(const test::TempDir& dir) {
   const auto p = dir.file("s.h5");
-  formats::WriterOptions opt;
-  opt.frictional = true;
-  formats::TrajectoryWriter w(p, test::random_run(30), opt);
-  for (int t = 0; t < 6; ++t) w.append(test::random_frame(30, t));
+  test::write_random_run(p, 30, 6);
   return p;
 }
 const std::string exe = GRANCORR_ANALYZE_EXE;

@@ -25,11 +25,7 @@ const std::string exe = GRANCORR_ANALYZE_EXE;
 // typed writers; only what the figures show is filled in with care.
 std::string sample_results(const test::TempDir& dir) {
   const auto input = dir.file("run.h5");
-  {
-    formats::WriterOptions opt;
-    formats::TrajectoryWriter w(input, test::random_run(10), opt);
-    w.append(test::random_frame(10, 0, 20.0, false));
-  }
+  test::write_random_run(input, 10, 1, formats::WriterOptions{});
   const auto path = dir.file("res.h5");
   formats::ResultsWriter w(path, formats::ResultsWriter::Mode::create);
   formats::Provenance p;
@@ -183,12 +179,7 @@ TEST_CASE("plot: a damaged batch table gives one line naming the column and exit
 TEST_CASE("snapshot writes a picture of a frame, or a numbered series", "[cli][snapshot]") {
   test::TempDir dir;
   const auto run = dir.file("run.h5");
-  {
-    formats::WriterOptions opt;
-    opt.frictional = true;
-    formats::TrajectoryWriter w(run, test::random_run(40), opt);
-    for (int t = 0; t < 4; ++t) w.append(test::random_frame(40, t));
-  }
+  test::write_random_run(run, 40, 4);
   auto r = test::run_command(exe + " snapshot " + run + " --frame 2 -o " + dir.file("one.png") + " --width 400");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);

@@ -17,10 +17,7 @@ int main(int argc, char** argv) {
   const int n = argc > 2 ? std::atoi(argv[2]) : 100;
   const int frames = argc > 3 ? std::atoi(argv[3]) : 10;
   try {
-    grancorr::formats::WriterOptions opt;
-    opt.frictional = true;
-    grancorr::formats::TrajectoryWriter w(argv[1], grancorr::test::random_run(n), opt);
-    for (int t = 0; t < frames; ++t) w.append(grancorr::test::random_frame(n, t));
+    grancorr::test::write_random_run(argv[1], n, frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "grancorr-sample-writer: %s\n", e.what());
     return 2;

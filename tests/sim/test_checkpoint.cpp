@@ -12,11 +12,7 @@ using namespace grancorr::sim;
 TEST_CASE("a restarted run is bit-identical to the uninterrupted one", "[sim][checkpoint]") {
   const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_checkpoint.ckpt";
   for (const double mu : {0.0, 0.4}) {
-    Scene s;
-    s.grains = 300;
-    s.packing_fraction = 0.78;
-    s.friction = mu;
-    s.seed = 8;
+    const Scene s = test::flow(300, 0.78, mu, 8);
     Simulation a(s);
     a.run(137);  // mid-way between Verlet rebuilds, warm starts in flight
     RunProgress p;
@@ -30,13 +26,7 @@ TEST_CASE("a restarted run is bit-identical to the uninterrupted one", "[sim][ch
     a.run(200);
     b.run(200);
     INFO("mu = " << mu);
-    CHECK(a.step_count() == b.step_count());
-    CHECK(a.grains().x == b.grains().x);
-    CHECK(a.grains().y == b.grains().y);
-    CHECK(a.grains().cx == b.grains().cx);
-    CHECK(a.grains().omega == b.grains().omega);
-    CHECK(a.box().offset == b.box().offset);
-    CHECK(a.observables().pressure() == b.observables().pressure());
+    test::check_same_state(a, b);
   }
   std::filesystem::remove(path);
   CHECK_THROWS_AS(

@@ -20,17 +20,7 @@ using namespace grancorr::sim;
 
 TEST_CASE("clusters are the connected components, contiguous, sharing no grain", "[sim][clusters]") {
   // A hand-made graph: 0-1-2 chain, 3-4 pair, 5-6 and 6-7 joined late, 8 alone.
-  Contacts c;
-  const std::vector<std::pair<int, int>> edges{{0, 1}, {3, 4}, {5, 6}, {1, 2}, {6, 7}};
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    c.i.push_back(edges[k].first);
-    c.j.push_back(edges[k].second);
-    c.slot.push_back(static_cast<int>(k));
-    c.round.push_back(-1);
-    for (auto* v : {&c.nx, &c.ny, &c.dist, &c.gap, &c.dy, &c.un_pre, &c.ut_pre, &c.target_n, &c.target_t, &c.arm_i,
-                    &c.arm_j, &c.wnn, &c.wtt, &c.pn, &c.pt})
-      v->push_back(static_cast<double>(k));
-  }
+  Contacts c = test::dormant_contacts({{0, 1}, {3, 4}, {5, 6}, {1, 2}, {6, 7}});
   Clusters cl;
   group_clusters(9, c, cl);
   REQUIRE(cl.count() == 3);
@@ -47,12 +37,9 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
   // first round (solve/solve_step.hpp).
   const double nu = GENERATE(0.78, 0.82);
   INFO("nu = " << nu);
-  Scene s;
   // 400 under the sanitizers: at 200 grains the flow at 0.82 may form no first-round cluster of
   // kNetworkContacts contacts (it did not with the initial states of the packing since 19 Dec).
-  s.grains = test::sanitized ? 400 : 600;
-  s.packing_fraction = nu;
-  s.seed = 5;
+  Scene s = test::flow(test::sanitized ? 400 : 600, nu, 0.0, 5);
   s.solver.tolerance = 1e-8;
   Simulation sim(s);
   sim.run(20);
@@ -283,11 +270,8 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   // 0: without the network rule (solve/solve_step.hpp); 0.5: the stepper's near distance.
   const double live_alert = GENERATE(0.0, 0.5);
   INFO("nu = " << nu << ", mu = " << mu << ", live gap " << live_alert << " x alert");
-  Scene s;
-  s.grains = test::sanitized ? 300 : (mu > 0.0 ? 600 : 1000);  // frictional dense solves are slow
-  s.packing_fraction = nu;
-  s.friction = mu;
-  s.seed = 17;
+  // Frictional dense solves are slow: fewer grains.
+  Scene s = test::flow(test::sanitized ? 300 : (mu > 0.0 ? 600 : 1000), nu, mu, 17);
   // The figures' tolerance, and a lower sweep cap: near jamming frictional clusters reach it (a
   // capped solve must agree too), and 2000 sweeps per step make this test slow.
   s.solver.tolerance = 1e-4;

@@ -19,22 +19,7 @@
 using namespace grancorr::sim;
 using Ints = std::vector<std::int32_t>;
 
-namespace {
-// Contacts on the given grain pairs, every column filled, all dormant.
-Contacts contacts_of(const std::vector<std::pair<int, int>>& edges) {
-  Contacts c;
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    c.i.push_back(edges[k].first);
-    c.j.push_back(edges[k].second);
-    c.slot.push_back(static_cast<int>(k));
-    c.round.push_back(-1);
-    for (auto* v : {&c.nx, &c.ny, &c.dist, &c.gap, &c.dy, &c.un_pre, &c.ut_pre, &c.target_n, &c.target_t, &c.arm_i,
-                    &c.arm_j, &c.wnn, &c.wtt, &c.pn, &c.pt})
-      v->push_back(0.0);
-  }
-  return c;
-}
-}  // namespace
+using test::dormant_contacts;
 
 TEST_CASE("GRANCORR_ASSERT checks in debug and sanitize builds, not in release", "[sim][invariants]") {
 #if !defined(NDEBUG) || defined(__SANITIZE_ADDRESS__)
@@ -70,7 +55,7 @@ TEST_CASE("valid_permutation, valid_inverse, valid_same_rows", "[sim][invariants
 
 TEST_CASE("valid_clusters: ranges sharing no grain, dormant rows alone", "[sim][invariants]") {
   // 0-1-2 chain, 3-4 pair.
-  Contacts c = contacts_of({{0, 1}, {1, 2}, {3, 4}});
+  Contacts c = dormant_contacts({{0, 1}, {1, 2}, {3, 4}});
   CHECK(valid_clusters(5, c, Ints{0, 2, 3}, true));
   CHECK_FALSE(valid_clusters(5, c, Ints{0, 1, 3}, true));  // the chain cut in two: grain 1 in both
   CHECK_FALSE(valid_clusters(5, c, Ints{0, 3, 2}, true));  // not offsets
@@ -84,12 +69,12 @@ TEST_CASE("valid_clusters: ranges sharing no grain, dormant rows alone", "[sim][
   CHECK_FALSE(valid_clusters(5, c, Ints{0, 1, 2, 3}, false));  // the live chain split
   c.round = {0, -1, -1};
   CHECK_FALSE(valid_clusters(5, c, Ints{0, 2, 3}, false));  // a dormant row inside a live range
-  Contacts d = contacts_of({{0, 1}, {3, 4}, {5, 6}});
+  Contacts d = dormant_contacts({{0, 1}, {3, 4}, {5, 6}});
   CHECK_FALSE(valid_clusters(7, d, Ints{0, 1, 3}, false));  // two dormant rows in one range
 }
 
 TEST_CASE("ActiveSet::valid: identities, free rows, marks", "[sim][invariants]") {
-  Contacts c = contacts_of({{0, 1}, {1, 2}, {3, 4}, {5, 6}});
+  Contacts c = dormant_contacts({{0, 1}, {1, 2}, {3, 4}, {5, 6}});
   Grains g;
   g.resize_from_diameters(std::vector<double>(7, 1.0));
   ActiveSetWork w;
@@ -117,7 +102,7 @@ TEST_CASE("ActiveSet::valid: identities, free rows, marks", "[sim][invariants]")
 }
 
 TEST_CASE("valid_unnumbered: the packed scratch's marks between solves", "[sim][invariants]") {
-  Contacts c = contacts_of({{0, 1}, {1, 2}});
+  Contacts c = dormant_contacts({{0, 1}, {1, 2}});
   PackedCluster p;
   p.local_of.assign(3, -1);
   CHECK(valid_unnumbered(p, c, 0, 2));
@@ -128,11 +113,7 @@ TEST_CASE("valid_unnumbered: the packed scratch's marks between solves", "[sim][
 
 TEST_CASE("a dense step's solve leaves valid clusters (the assertions run inside)", "[sim][invariants]") {
   INFO("GRANCORR_ASSERT checks in this build: " << grancorr::support::asserts_enabled);
-  Scene s;
-  s.grains = test::sanitized ? 400 : 1000;
-  s.packing_fraction = 0.82;
-  s.friction = GENERATE(0.0, 0.3);
-  s.seed = 3;
+  Scene s = test::flow(test::sanitized ? 400 : 1000, 0.82, GENERATE(0.0, 0.3), 3);
   s.solver.max_iterations = 400;
   Simulation sim(s);
   sim.run(test::sanitized ? 3 : 10);

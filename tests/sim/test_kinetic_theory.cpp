@@ -14,15 +14,9 @@ double number_density(double nu, double sigma) { return 4.0 * nu / (M_PI * sigma
 }  // namespace
 
 TEST_CASE("Haff's law for an unsheared gas with e close to 1", "[sim][kinetic]") {
-  Scene s;
-  s.grains = test::sanitized ? 300 : 1000;
-  s.packing_fraction = 0.1;
+  Scene s = test::gas(test::sanitized ? 300 : 1000, 0.1, 0.95, 31);
   s.diameter_halfwidth = 0.0;
-  s.restitution_normal = 0.95;
-  s.shear_rate = 0.0;
-  s.initial_temperature = 1.0;
   s.time_step = 2.5e-3;  // dt √T0 = 1.8·10⁻³ σ: the early-impact error is negligible
-  s.seed = 31;
   Simulation sim(s);
   const double sigma = s.diameter_mean, nu = s.packing_fraction;
   const double T0 = sim.observables().temperature > 0 ? sim.observables().temperature : [&] {
@@ -63,13 +57,9 @@ TEST_CASE("Haff's law for an unsheared gas with e close to 1", "[sim][kinetic]")
 
 TEST_CASE("dilute sheared gas: steady temperature against kinetic theory", "[sim][kinetic]") {
   for (const double nu : {0.1, 0.25}) {
-    Scene s;
-    s.grains = test::sanitized ? 200 : 600;
-    s.packing_fraction = nu;
+    Scene s = test::flow(test::sanitized ? 200 : 600, nu, 0.0, 41);
     s.diameter_halfwidth = 0.0;
     s.restitution_normal = 0.9;
-    s.shear_rate = 1.0;
-    s.seed = 41;
     const double sigma = s.diameter_mean, e = s.restitution_normal;
     const double g = g0(nu);
     const double B = 1.0 / g + 2.0 * nu + (1.0 + 8.0 / M_PI) * nu * nu * g;

@@ -63,11 +63,8 @@ TEST_CASE("packing reaches exactly nu without overlap, up to 0.84 with the paper
 
 TEST_CASE("the initial velocities have zero momentum and the requested temperature; a seed fixes the state",
           "[sim][packing]") {
-  Scene s;
-  s.grains = 800;
-  s.packing_fraction = 0.3;
+  Scene s = test::flow(800, 0.3, 0.0, 11);
   s.initial_temperature = 2.0;
-  s.seed = 11;
   s = resolved(s);
   Grains g, h;
   grancorr::formats::LeesEdwardsBox box, box2;

@@ -10,12 +10,8 @@ using namespace grancorr::sim;
 
 TEST_CASE("total peculiar momentum stays zero to rounding over a long sheared run with boundary crossings",
           "[sim][stepper]") {
-  Scene s;
-  s.grains = test::sanitized ? 150 : 500;
-  s.packing_fraction = 0.6;
+  Scene s = test::flow(test::sanitized ? 150 : 500, 0.6, 0.3, 21);
   s.restitution_normal = 0.8;
-  s.friction = 0.3;
-  s.seed = 21;
   Simulation sim(s);
   const std::int64_t steps = test::sanitized ? 1500 : 6000;  // strain 3 (12 with the full size)
   std::int64_t crossings = 0;
@@ -39,13 +35,7 @@ TEST_CASE("total peculiar momentum stays zero to rounding over a long sheared ru
 }
 
 TEST_CASE("unsheared dilute gas with e = 1, mu = 0 conserves kinetic energy per collision", "[sim][stepper]") {
-  Scene s;
-  s.grains = test::sanitized ? 100 : 400;
-  s.packing_fraction = 0.1;
-  s.restitution_normal = 1.0;
-  s.shear_rate = 0.0;
-  s.initial_temperature = 1.0;
-  s.seed = 4;
+  const Scene s = test::gas(test::sanitized ? 100 : 400, 0.1, 1.0, 4);
   Simulation sim(s);
   std::int64_t binary_steps = 0, multi_steps = 0, collisions = 0;
   double worst = 0.0;
@@ -87,15 +77,11 @@ TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in s
   // With compliance too: η is dimensionless and the allowed overlap η W dt P is a length.
   const double eta = GENERATE(0.0, 0.01);
   for (const double mu : {0.0, 0.4}) {
-    Scene s;
+    Scene s = test::flow(test::sanitized ? 120 : 400, 0.75, mu, 9);
     s.solver.compliance = eta;
-    s.grains = test::sanitized ? 120 : 400;
-    s.packing_fraction = 0.75;
     s.restitution_normal = 0.6;
-    s.friction = mu;
     s.restitution_tangential = 0.2;
     s.time_step = 2e-3;
-    s.seed = 9;
     Simulation a(s);
     Scene s2 = a.scene();
     s2.shear_rate = 2.0 * s.shear_rate;
@@ -130,29 +116,19 @@ TEST_CASE("Bagnold invariance: 2 gamma-dot with dt/2 is the same trajectory in s
 }
 
 TEST_CASE("results do not depend on the thread count", "[sim][stepper]") {
-  Scene s;
-  s.grains = test::sanitized ? 200 : 1200;
-  s.packing_fraction = 0.8;
-  s.friction = 0.2;
-  s.seed = 3;
+  Scene s = test::flow(test::sanitized ? 200 : 1200, 0.8, 0.2, 3);
   Simulation a(s);
   s.threads = 2;
   Simulation b(s);
   a.run(test::sanitized ? 50 : 150);
   b.run(test::sanitized ? 50 : 150);
-  CHECK(a.grains().x == b.grains().x);
-  CHECK(a.grains().cx == b.grains().cx);
-  CHECK(a.grains().omega == b.grains().omega);
+  test::check_same_state(a, b);
 }
 
 TEST_CASE("observables asked for every third step equal those computed at every step", "[sim][stepper]") {
   // observables() is computed on demand (stepper.hpp): a stale or missed recomputation would show
   // here as a frame equal to an earlier step's, or as a different value.
-  Scene s;
-  s.grains = test::sanitized ? 150 : 400;
-  s.packing_fraction = 0.8;
-  s.friction = 0.3;
-  s.seed = 5;
+  const Scene s = test::flow(test::sanitized ? 150 : 400, 0.8, 0.3, 5);
   Simulation lazy(s), eager(s);
   int compared = 0;
   for (int k = 1; k <= 60; ++k) {
@@ -186,10 +162,7 @@ TEST_CASE("a dense frictionless run with a giant cluster is the same on 1, 2 and
   // ν = 0.8, 2500 grains: the giant cluster is above the team threshold, so with 2 and 3 threads
   // it is swept by the team (forced, so that the check does not depend on the machine's load)
   // or by one thread (the measured choice, whichever it makes).
-  Scene s;
-  s.grains = 2500;
-  s.packing_fraction = 0.8;
-  s.seed = 4;
+  Scene s = test::flow(2500, 0.8, 0.0, 4);
   const std::int64_t steps = test::sanitized ? 10 : 30;
   Simulation ref(s);
   const Grains start = ref.grains();  // the packing, made once
@@ -203,14 +176,7 @@ TEST_CASE("a dense frictionless run with a giant cluster is the same on 1, 2 and
       b.run(steps);
       INFO("threads = " << threads << (way == 1 ? ", team forced" : ", measured choice"));
       if (way == 1) CHECK(b.team().split.samples(true) >= steps);  // at least one team solve per step
-      CHECK(b.grains().x == ref.grains().x);
-      CHECK(b.grains().y == ref.grains().y);
-      CHECK(b.grains().cx == ref.grains().cx);
-      CHECK(b.grains().cy == ref.grains().cy);
-      CHECK(b.contacts().pn == ref.contacts().pn);
-      CHECK(b.observables().solver_iterations == ref.observables().solver_iterations);
-      CHECK(b.observables().solver_residual == ref.observables().solver_residual);
-      CHECK(b.observables().pressure() == ref.observables().pressure());
+      test::check_same_state(b, ref);
     }
   }
 }
@@ -250,12 +216,8 @@ DenseRun run_dense(Simulation& sim, std::int64_t steps) {
 // blows up (with compliance too); it is tested at ν = 0.76.
 TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-up, small overlap", "[sim][stepper]") {
   for (const double mu : {0.0, 0.5}) {
-    Scene s;
-    s.grains = test::sanitized ? 150 : 400;
-    s.packing_fraction = mu > 0.0 ? 0.76 : 0.82;
+    Scene s = test::flow(test::sanitized ? 150 : 400, mu > 0.0 ? 0.76 : 0.82, mu, 7);
     s.restitution_normal = 0.0;
-    s.friction = mu;
-    s.seed = 7;
     s.solver.tolerance = 1e-4;
     Simulation sim(s);
     const DenseRun r = run_dense(sim, test::sanitized ? 50 : 250);  // strain ≈ 0.12 / 0.6
@@ -279,11 +241,8 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
 // p = 4·10⁸, overlaps 0.42 σ with every step capped; with η = 0.01: T ≤ 57, p ≤ 8·10⁵, overlaps
 // ≤ 0.030 σ, 6 % of the steps capped (measured with grancorr-sim, see the README section).
 TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded, small overlap", "[sim][stepper]") {
-  Scene s;
-  s.grains = test::sanitized ? 150 : 400;
-  s.packing_fraction = 0.84;
+  Scene s = test::flow(test::sanitized ? 150 : 400, 0.84, 0.0, 7);
   s.restitution_normal = 0.0;
-  s.seed = 7;
   s.solver.tolerance = 1e-4;
   s.solver.compliance = 0.01;
   Simulation sim(s);

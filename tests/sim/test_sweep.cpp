@@ -91,13 +91,7 @@ TEST_CASE("check_run_file: absent, finished with these parameters, or why not", 
   const std::string path = dir.file("run.h5");
   const formats::Parameters expected{{"grain_count", std::int64_t{12}}, {"packing_fraction", 0.5}, {"friction", 0.3}};
   CHECK_FALSE(check_run_file(path, expected, 3));
-  {
-    formats::WriterOptions opt;
-    opt.frictional = true;
-    formats::TrajectoryWriter w(path, test::random_run(12), opt);
-    for (int t = 0; t < 3; ++t) w.append(test::random_frame(12, t));
-    w.close();
-  }
+  test::write_random_run(path, 12, 3);
   CHECK(check_run_file(path, expected, 3) == std::string());
   // An integer-valued number matches whichever type it is stored as.
   CHECK(check_run_file(path, {{"grain_count", 12.0}}, 3) == std::string());

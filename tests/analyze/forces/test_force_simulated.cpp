@@ -3,13 +3,14 @@
 // P(f) ≈ P(f_bc) and a dense one does not.
 //
 // The simulator is driven through its library (grancorr_sim); its contacts are turned into the
-// FrameContacts a trajectory reader returns exactly as sim/src/recorder.cpp's frame_of() does
+// FrameContacts a trajectory reader returns by sim/src/recorder.cpp's frame_of() itself
 // (contacts with P_n > 0; F_n = P_n/dt; u_n = u⁻_n, the free relative normal velocity). Test-only
 // dependency: the analyze library itself does not know the simulator.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "grancorr/analyze/forces/binary_collision.hpp"
@@ -32,21 +33,17 @@ constexpr bool sanitized = true;
 constexpr bool sanitized = false;
 #endif
 
+// The contacts of the last step as the recorder writes them (u⁻_t left out: not needed here).
 formats::FrameContacts contacts_of(const sim::Simulation& s) {
-  const auto& c = s.contacts();
-  const double dt = s.law().dt;
-  formats::FrameContacts f;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (!(c.pn[k] > 0.0)) continue;
-    f.pair.push_back(c.i[k]);
-    f.pair.push_back(c.j[k]);
-    f.normal.push_back(c.nx[k]);
-    f.normal.push_back(c.ny[k]);
-    f.force_normal.push_back(c.pn[k] / dt);
-    f.velocity_normal_pre.push_back(c.un_pre[k]);
-    if (s.law().frictional()) f.force_tangential.push_back(c.pt[k] / dt);
-  }
-  return f;
+  using formats::Element;
+  auto f =
+      sim::frame_of(s, static_cast<unsigned>(Element::contacts) | static_cast<unsigned>(Element::contact_velocities));
+  return {std::move(f.pair),
+          std::move(f.normal),
+          std::move(f.force_normal),
+          std::move(f.force_tangential),
+          std::move(f.velocity_normal_pre),
+          {}};
 }
 
 // Two grains in a 40 x 40 box, moving towards each other: one isolated collision, the only contact of the run.
