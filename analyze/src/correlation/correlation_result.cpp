@@ -218,23 +218,31 @@ CorrelationResult CorrelationAccumulator::finish() const {
       out[3 * nb + k] = T[nb + k] / F;
     }
   });
-  // Isotropic: sum over θ (C_iso = angular mean of C(ℓ,θ)).
+  // Isotropic: sum over θ (C_iso = angular mean of C(ℓ,θ)). The sums over θ of ℓ bin il in
+  // totals T of the C, C_pair-numerator and count columns:
+  struct ThetaSums {
+    double c = 0.0, s = 0.0, n = 0.0;
+  };
+  auto theta_sums = [nb, nt](std::span<const double> T, std::size_t il) {
+    ThetaSums t;
+    for (std::size_t it = 0; it < nt; ++it) {
+      const std::size_t k = il * nt + it;
+      t.c += T[k];
+      t.s += T[nb + k];
+      t.n += T[2 * nb + k];
+    }
+    return t;
+  };
   const auto iso = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(4 * nl, 0.0);
     const double F = T[3 * nb + 2];
     const double FF = ratio(T[3 * nb], T[3 * nb + 1]);
     for (std::size_t il = 0; il < nl; ++il) {
-      double c = 0.0, s = 0.0, n = 0.0;
-      for (std::size_t it = 0; it < nt; ++it) {
-        const std::size_t k = il * nt + it;
-        c += T[k];
-        s += T[nb + k];
-        n += T[2 * nb + k];
-      }
-      out[il] = c / static_cast<double>(nt) / F;
-      out[nl + il] = ratio(s, n) / FF;
-      out[2 * nl + il] = n / F;
-      out[3 * nl + il] = s / F;
+      const ThetaSums t = theta_sums(T, il);
+      out[il] = t.c / static_cast<double>(nt) / F;
+      out[nl + il] = ratio(t.s, t.n) / FF;
+      out[2 * nl + il] = t.n / F;
+      out[3 * nl + il] = t.s / F;
     }
   });
   auto split = [](const support::JackknifeResult& j, std::size_t part, std::size_t n) {
@@ -262,15 +270,9 @@ CorrelationResult CorrelationAccumulator::finish() const {
     TF += s[3 * nb + 2];
     double FFg = ratio(s[3 * nb], s[3 * nb + 1]);
     for (std::size_t il = 0; il < nl; ++il) {
-      double c = 0.0, sum = 0.0, n = 0.0;
-      for (std::size_t it = 0; it < nt; ++it) {
-        const std::size_t k = il * nt + it;
-        c += s[k];
-        sum += s[nb + k];
-        n += s[2 * nb + k];
-      }
-      r.block_C.push_back(c / static_cast<double>(nt) / s[3 * nb + 2]);
-      r.block_C_pair.push_back(ratio(sum, n) / FFg);
+      const ThetaSums t = theta_sums(s, il);
+      r.block_C.push_back(t.c / static_cast<double>(nt) / s[3 * nb + 2]);
+      r.block_C_pair.push_back(ratio(t.s, t.n) / FFg);
     }
     for (std::size_t k = 0; k < nb; ++k) {
       r.block_C_theta.push_back(s[k] / s[3 * nb + 2]);
