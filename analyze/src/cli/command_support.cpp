@@ -1,6 +1,7 @@
 #include "command_support.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace grancorr::analyze {
 
