@@ -76,8 +76,4 @@ void check_pooled_runs(const std::vector<std::string>& runs, bool allow_mixed_st
   }
 }
 
-void bad(const std::string& file, const std::string& object, const std::string& what) {
-  throw std::runtime_error(file + ": " + object + ": " + what);
-}
-
 }  // namespace grancorr::analyze

@@ -1,8 +1,7 @@
 #pragma once
-// What every grancorr-analyze subcommand needs to read options and report errors: JSON of a
-// possibly-NaN number, the provenance of a results group, one-line errors naming the file and
-// object. (Results are read through the typed readers of grancorr/formats/results/.) Internal to
-// analyze/src/cli.
+// What every grancorr-analyze subcommand needs: JSON of a possibly-NaN number and the provenance
+// of a results group. (Results are read through the typed readers of grancorr/formats/results/.)
+// Internal to analyze/src/cli.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -25,8 +24,5 @@ formats::Provenance make_provenance(const std::string& analysis, const std::stri
 // or Δ (the /parameters of FORMAT.md). Pooling either would give wrong values or error bars
 // without a word.
 void check_pooled_runs(const std::vector<std::string>& runs, bool allow_mixed_states);
-
-// Throws std::runtime_error "FILE: OBJECT: WHAT" (main prints it as one line, exit code 2).
-[[noreturn]] void bad(const std::string& file, const std::string& object, const std::string& what);
 
 }  // namespace grancorr::analyze
