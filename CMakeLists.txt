@@ -14,6 +14,7 @@ option(GRANCORR_WERROR "Treat compiler warnings as errors (CI turns this on)" OF
 option(GRANCORR_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GRANCORR_BUILD_BENCH "Build the benchmark programs in tests/bench" ON)
 option(GRANCORR_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GRANCORR_FUZZ "Build the libFuzzer target tests/fuzz (clang only; instruments everything with ASan + UBSan)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)

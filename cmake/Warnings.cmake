@@ -18,6 +18,18 @@ if(GRANCORR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(GRANCORR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "grancorr: GRANCORR_FUZZ needs clang (libFuzzer): configure with the 'fuzz' preset "
+                        "or -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14")
+  endif()
+  # Coverage instrumentation for libFuzzer in every library; the fuzzer's main is linked into the
+  # fuzz target alone (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 option(GRANCORR_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 if(GRANCORR_NATIVE)
   add_compile_options(-march=native)

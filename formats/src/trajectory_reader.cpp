@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
+
+#include "grancorr/formats/results_file.hpp"
 
 #include "h5.hpp"
 #include "layout.hpp"
@@ -19,7 +23,62 @@ struct Dset {
   std::uint64_t rows = 0;
   [[nodiscard]] bool valid() const { return h.valid(); }
 };
+
+std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t r = 0;
+  return __builtin_mul_overflow(a, b, &r) ? std::numeric_limits<std::uint64_t>::max() : r;
+}
+
+// Deflate cannot shrink data by more than 1032:1 (RFC 1951 block limits); with shuffle and a
+// checksum in the pipeline a filtered chunk still holds at least 1/1100 of its bytes.
+constexpr std::uint64_t max_filter_ratio = 1100;
+
+// A grancorr results file (one of its analysis groups at the root) and no /h5md.
+bool holds_results_groups(hid_t file) {
+  if (h5::exists(file, "/h5md")) return false;
+  bool found = false;
+  H5Literate(
+      file, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
+      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        if (results_group(name)) *static_cast<bool*>(data) = true;
+        return *static_cast<bool*>(data) ? 1 : 0;
+      },
+      &found);
+  H5Eclear2(H5E_DEFAULT);
+  return found;
+}
+
+// An SWMR reader retries a metadata read whose checksum fails (the writer may be midway), and
+// HDF5 1.10 doubles its sleep after each try from 1 ns: its default 100 tries never end on a
+// corrupted file (found by the fuzzer, tests/fuzz/corpus/hang-swmr-retries.h5). 20 tries wait
+// about 1 ms in all, far longer than a writer's metadata flush takes to land.
+constexpr unsigned swmr_read_attempts = 20;
+
+// Opens read-only; a file being written (or whose SWMR writer was killed) opens only as an SWMR
+// reader. Returns a negative id when neither works.
+hid_t open_read_only(const std::string& path) {
+  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    const Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+    if (!fapl.valid() || H5Pset_metadata_read_attempts(fapl, swmr_read_attempts) < 0) return H5I_INVALID_HID;
+    id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
+  }
+  return id;
+}
 }  // namespace
+
+bool is_results_file(const std::string& path) {
+  h5::silence_errors();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec) || H5Fis_hdf5(path.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return false;
+  }
+  const Handle file(open_read_only(path));
+  H5Eclear2(H5E_DEFAULT);
+  return file.valid() && holds_results_groups(file);
+}
 
 struct TrajectoryReader::Impl {
   h5::Ctx ctx;
@@ -36,6 +95,7 @@ struct TrajectoryReader::Impl {
   Dset c_pair, c_normal, c_fn, c_ft, c_vn, c_vt;
   std::vector<std::int64_t> c_offset;  // [frames + 1]
   std::int64_t total_contacts = 0;
+  std::uint64_t file_bytes = 0;
 
   Dset open_opt(const std::string& p) {
     Dset d;
@@ -64,6 +124,47 @@ struct TrajectoryReader::Impl {
     }
     d.rows = s[0];
     return s[0];
+  }
+  // Before reading `rows` rows of `per_row` values: the claim must fit the format's bounds and the
+  // bytes the file really stores for the dataset, so that a few-KB file claiming billions of
+  // values is refused by name instead of making us (or HDF5) allocate them. Rows not yet written
+  // by a killed writer read as the fill value: two chunks of slack cover that tail.
+  void check_storage(const Dset& d, std::uint64_t rows, std::uint64_t per_row) const {
+    const Handle type(H5Dget_type(d.h));
+    const Handle plist(H5Dget_create_plist(d.h));
+    const std::uint64_t type_bytes = type.valid() ? H5Tget_size(type) : 0;
+    const std::uint64_t claimed = saturating_mul(saturating_mul(rows, per_row), std::max<std::uint64_t>(type_bytes, 1));
+    const std::uint64_t stored = H5Dget_storage_size(d.h);
+    if (stored > file_bytes) {
+      ctx.fail(d.path, "claims " + std::to_string(stored) + " bytes of storage, more than the file's " +
+                           std::to_string(file_bytes) + " (corrupted?)");
+    }
+    std::uint64_t limit = stored;
+    if (plist.valid() && H5Pget_layout(plist) == H5D_CHUNKED) {
+      const int rank = H5Pget_chunk(plist, 0, nullptr);
+      std::vector<hsize_t> chunk(static_cast<std::size_t>(std::max(rank, 0)));
+      std::uint64_t chunk_bytes = std::max<std::uint64_t>(type_bytes, 1);
+      if (rank > 0 && H5Pget_chunk(plist, rank, chunk.data()) == rank) {
+        for (const auto c : chunk) chunk_bytes = saturating_mul(chunk_bytes, c);
+      }
+      if (H5Pget_nfilters(plist) > 0) limit = saturating_mul(stored, max_filter_ratio);
+      const std::uint64_t slack = saturating_mul(chunk_bytes, 2);
+      limit = limit > std::numeric_limits<std::uint64_t>::max() - slack ? std::numeric_limits<std::uint64_t>::max()
+                                                                        : limit + slack;
+    }
+    H5Eclear2(H5E_DEFAULT);
+    if (claimed > limit) {
+      ctx.fail(d.path, "claims " + std::to_string(rows) + " rows (" + std::to_string(claimed) +
+                           " bytes) but the file stores only " + std::to_string(stored) +
+                           " bytes for it (truncated or corrupted?)");
+    }
+  }
+  // A time-dependent dataset must hold every frame whose step is written (data come before the step).
+  void require_rows(const Dset& d, std::uint64_t T) const {
+    if (d.rows < T) {
+      ctx.fail(d.path, std::to_string(d.rows) + " rows, fewer than the " + std::to_string(T) +
+                           " frames whose step is written (corrupted?)");
+    }
   }
   std::vector<double> read_doubles(const Dset& d, std::uint64_t first, std::uint64_t rows, std::uint64_t per_row) {
     std::vector<double> v(rows * per_row);
@@ -112,6 +213,10 @@ void TrajectoryReader::Impl::validate() {
     const auto s = h5::shape(ctx, position.h, position.path);
     if (s.size() != 3 || s[2] != 2) ctx.fail(position.path, "expected shape [T][N][2] (dimension 2)");
     if (s[1] < 1) ctx.fail(position.path, "no grains");
+    // Contact pairs are int32 grain indices (FORMAT.md), so no file can hold more grains.
+    if (s[1] > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
+      ctx.fail(position.path, std::to_string(s[1]) + " grains, more than the format's 32-bit grain indices allow");
+    }
     n = static_cast<std::int64_t>(s[1]);
     position.rows = s[0];
   }
@@ -120,6 +225,7 @@ void TrajectoryReader::Impl::validate() {
     Dset d = open_req(p);
     const auto s = h5::shape(ctx, d.h, p);
     if (s.size() != 1 || s[0] != N) ctx.fail(p, "expected shape [" + std::to_string(N) + "] (one value per grain)");
+    check_storage(d, N, 1);
     *out = read_doubles(d, 0, N, 1);
     for (std::size_t i = 0; i < out->size(); ++i) {
       if (!std::isfinite((*out)[i]) || (*out)[i] <= 0.0)
@@ -133,63 +239,82 @@ void TrajectoryReader::Impl::validate() {
     const auto* di = std::get_if<std::int64_t>(&dim);
     if (!di || *di != 2) ctx.fail(L::box, "attribute 'dimension' must be 2");
   }
+  // step and time. The writer appends a frame's data first and its step last, and every dataset
+  // is filled with NaN (step with −1) where a row was extended but never written: the complete
+  // frames are the leading ones whose step is written, and only trailing steps equal to the fill
+  // value may follow them (a killed writer's unfinished frames). Every other inconsistency (a
+  // dataset shorter than the complete frames, contact offsets beyond a column, ...) is an error.
+  Dset step = open_req(std::string(L::position) + "/step");
+  Dset time = open_req(std::string(L::position) + "/time");
+  const auto T_step = expect_shape(step, {});
+  expect_shape(time, {});
+  if (T_step > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
+    ctx.fail(step.path, std::to_string(T_step) + " frames, more than the format's 32-bit frame count allows");
+  }
+  check_storage(step, T_step, 1);
+  steps.resize(T_step);
+  h5::read_rows(ctx, step.h, step.path, H5T_NATIVE_INT64, steps.data(), 0, T_step);
+  constexpr std::int64_t step_fill = -1;
+  std::uint64_t T = 0;
+  while (T < T_step && steps[T] != step_fill) {
+    if (steps[T] < 0) ctx.fail(step.path, "frame " + std::to_string(T) + ": negative step " + std::to_string(steps[T]));
+    if (T > 0 && steps[T] <= steps[T - 1]) {
+      ctx.fail(step.path, "steps not strictly increasing at frame " + std::to_string(T) + " (" +
+                              std::to_string(steps[T - 1]) + " then " + std::to_string(steps[T]) + ")");
+    }
+    ++T;
+  }
+  for (std::uint64_t t = T; t < T_step; ++t) {
+    if (steps[t] != step_fill) {
+      ctx.fail(step.path, "frame " + std::to_string(t) + ": step " + std::to_string(steps[t]) +
+                              " after the unwritten step of frame " + std::to_string(T));
+    }
+  }
+  steps.resize(T);
+  require_rows(time, T);
+  check_storage(time, T, 1);
+  times = read_doubles(time, 0, T, 1);
+  require_rows(position, T);
+  check_storage(position, T, 2 * N);
+
   Dset edges = open_req(std::string(L::edges) + "/value");
-  const auto T_edges = expect_shape(edges, {2, 2});
-  if (T_edges == 0) ctx.fail(edges.path, "no frames");
-  const auto e = read_doubles(edges, 0, T_edges, 4);
+  expect_shape(edges, {2, 2});
+  require_rows(edges, T);
+  if (edges.rows == 0) ctx.fail(edges.path, "no frames");
+  // The box of frame 0 gives Lx and Ly even for a file without complete frames.
+  const std::uint64_t T_box = std::max<std::uint64_t>(T, 1);
+  check_storage(edges, T_box, 4);
+  const auto e = read_doubles(edges, 0, T_box, 4);
   Lx = e[0];
   Ly = e[3];
   if (!(Lx > 0) || !(Ly > 0) || !std::isfinite(Lx) || !std::isfinite(Ly) || e[1] != 0.0) {
     ctx.fail(edges.path, "frame 0: rows must be (Lx, 0) and (offset, Ly) with Lx, Ly > 0");
   }
-  for (std::uint64_t t = 0; t < T_edges; ++t) {
+  for (std::uint64_t t = 0; t < T; ++t) {
     if (e[4 * t] != Lx || e[4 * t + 3] != Ly || e[4 * t + 1] != 0.0) {
       ctx.fail(edges.path, "frame " + std::to_string(t) + ": the box changes size (only the offset may change)");
     }
   }
   // Lees–Edwards offset: its own element when present, else the edges' second row.
   Dset off = open_opt(std::string(L::le_offset) + "/value");
-  std::uint64_t T_off = T_edges;
   if (off.valid()) {
-    T_off = expect_shape(off, {});
-    offsets = read_doubles(off, 0, T_off, 1);
+    expect_shape(off, {});
+    require_rows(off, T);
+    check_storage(off, T, 1);
+    offsets = read_doubles(off, 0, T, 1);
   } else {
-    offsets.resize(T_edges);
-    for (std::uint64_t t = 0; t < T_edges; ++t) offsets[t] = e[4 * t + 2];
+    offsets.resize(T);
+    for (std::uint64_t t = 0; t < T; ++t) offsets[t] = e[4 * t + 2];
   }
-  // step and time
-  Dset step = open_req(std::string(L::position) + "/step");
-  Dset time = open_req(std::string(L::position) + "/time");
-  const auto T_step = expect_shape(step, {});
-  const auto T_time = expect_shape(time, {});
-  steps.resize(T_step);
-  h5::read_rows(ctx, step.h, step.path, H5T_NATIVE_INT64, steps.data(), 0, T_step);
-  times = read_doubles(time, 0, T_time, 1);
-  // A writer killed between flushes may leave trailing frames whose step was never written (fill
-  // value): they are not part of the file. A step that does not increase elsewhere is an error.
-  std::uint64_t T = std::min({position.rows, T_edges, T_off, T_step, T_time});
-  std::uint64_t valid_steps = T;
-  for (std::uint64_t t = 1; t < T; ++t) {
-    if (steps[t] <= steps[t - 1]) {
-      valid_steps = t;
-      break;
-    }
-  }
-  if (valid_steps < T) {
-    for (std::uint64_t t = valid_steps; t < T; ++t) {
-      if (steps[t] != -1) {
-        ctx.fail(step.path, "steps not strictly increasing at frame " + std::to_string(valid_steps) + " (" +
-                                std::to_string(steps[valid_steps - 1]) + " then " + std::to_string(steps[valid_steps]) +
-                                ")");
-      }
-    }
-    T = valid_steps;
-  }
-  if (T > 0 && steps[0] < 0) T = 0;
   // Optional per-grain elements
   auto opt_element = [&](Dset& d, const char* group, const std::vector<std::uint64_t>& trailing) {
     d = open_opt(std::string(group) + "/value");
-    if (d.valid()) T = std::min(T, expect_shape(d, trailing));
+    if (!d.valid()) return;
+    expect_shape(d, trailing);
+    require_rows(d, T);
+    std::uint64_t per_row = 1;
+    for (const auto x : trailing) per_row = saturating_mul(per_row, x);
+    check_storage(d, T, per_row);
   };
   opt_element(velocity, L::velocity, {N, 2});
   opt_element(force, L::force, {N, 2});
@@ -199,12 +324,15 @@ void TrajectoryReader::Impl::validate() {
     const std::string c = L::contacts;
     Dset o = open_req(c + "/offset");
     const auto rows = expect_shape(o, {});
-    if (rows < 1) ctx.fail(o.path, "empty (needs frames + 1 entries starting at 0)");
-    c_offset.resize(rows);
-    h5::read_rows(ctx, o.h, o.path, H5T_NATIVE_INT64, c_offset.data(), 0, rows);
-    T = std::min<std::uint64_t>(T, rows - 1);
+    if (rows < T + 1) {
+      ctx.fail(o.path, std::to_string(rows) + " entries, but the " + std::to_string(T) +
+                           " frames whose step is written need " + std::to_string(T + 1) + " (corrupted?)");
+    }
+    check_storage(o, T + 1, 1);
+    c_offset.resize(T + 1);
+    h5::read_rows(ctx, o.h, o.path, H5T_NATIVE_INT64, c_offset.data(), 0, T + 1);
     c_pair = open_req(c + "/pair");
-    const auto K = expect_shape(c_pair, {2});
+    expect_shape(c_pair, {2});
     {
       Handle t(H5Dget_type(c_pair.h));
       if (H5Tget_class(t) != H5T_INTEGER) ctx.fail(c_pair.path, "grain indices must be integers");
@@ -216,39 +344,47 @@ void TrajectoryReader::Impl::validate() {
     c_vt = open_opt(c + "/velocity_tangential_pre");
     if (c_vn.valid() != c_vt.valid())
       ctx.fail(c + "/velocity_tangential_pre", "present without its normal partner, or vice versa");
-    // Columns are appended one after another, so a file being written (or killed) may hold more
-    // rows in one than in another: the contacts usable are those present in every column, and a
-    // frame that owns rows beyond them is not complete.
-    std::uint64_t K_all = K;
-    auto column = [&](Dset& d, const std::vector<std::uint64_t>& trailing) {
-      if (d.valid()) K_all = std::min(K_all, expect_shape(d, trailing));
-    };
-    column(c_normal, {2});
-    column(c_fn, {});
-    column(c_ft, {});
-    column(c_vn, {});
-    column(c_vt, {});
     if (c_offset[0] != 0) ctx.fail(o.path, "must start at 0");
     for (std::uint64_t t = 0; t < T; ++t) {
       if (c_offset[t + 1] < c_offset[t]) ctx.fail(o.path, "decreases at frame " + std::to_string(t));
-      if (static_cast<std::uint64_t>(c_offset[t + 1]) > K_all) {
-        // Rows of a frame that was never completed (killed writer): the frame is not part of the file.
-        T = t;
-        break;
-      }
     }
-    c_offset.resize(T + 1);
     total_contacts = c_offset[T];
+    // Columns are appended one after another, so a killed writer may leave more rows in one than
+    // in another, but only beyond the complete frames: each column holds every row they own.
+    const auto K = static_cast<std::uint64_t>(total_contacts);
+    auto column = [&](Dset& d, const std::vector<std::uint64_t>& trailing, std::uint64_t per_row) {
+      if (!d.valid()) return;
+      expect_shape(d, trailing);
+      if (d.rows < K) {
+        ctx.fail(d.path, std::to_string(d.rows) + " rows, but the " + std::to_string(T) + " complete frames own " +
+                             std::to_string(K) + " contacts (" + o.path + "; corrupted?)");
+      }
+      check_storage(d, K, per_row);
+    };
+    column(c_pair, {2}, 2);
+    column(c_normal, {2}, 2);
+    column(c_fn, {}, 1);
+    column(c_ft, {}, 1);
+    column(c_vn, {}, 1);
+    column(c_vt, {}, 1);
   }
-  // Observables (optional) limit the complete frames too.
+  // Observables (optional) are per-frame data too.
   if (h5::exists(file, L::observables)) {
     Dset st = open_opt(std::string(L::observables) + "/stress/value");
-    if (st.valid()) T = std::min(T, expect_shape(st, {2, 2}));
+    if (st.valid()) {
+      expect_shape(st, {2, 2});
+      require_rows(st, T);
+      check_storage(st, T, 4);
+    }
+    for (const char* name : scalar_observables) {
+      Dset d = open_opt(std::string(L::observables) + "/" + name + "/value");
+      if (!d.valid()) continue;
+      expect_shape(d, {});
+      require_rows(d, T);
+      check_storage(d, T, 1);
+    }
   }
   frames = static_cast<std::int64_t>(T);
-  steps.resize(T);
-  times.resize(T);
-  offsets.resize(T);
   for (std::uint64_t t = 0; t < T; ++t) {
     if (!std::isfinite(times[t])) ctx.fail(time.path, "non-finite time at frame " + std::to_string(t));
     if (!(offsets[t] >= 0.0) || !(offsets[t] <= Lx)) {
@@ -256,7 +392,6 @@ void TrajectoryReader::Impl::validate() {
                "frame " + std::to_string(t) + ": offset " + std::to_string(offsets[t]) + " outside [0, Lx)");
     }
   }
-  if (c_offset.size() > T + 1) c_offset.resize(T + 1);
   // Parameters (optional group: a user's own file may not have one)
   if (h5::exists(file, L::parameters)) {
     Handle g = h5::open_group(ctx, file, L::parameters);
@@ -275,13 +410,9 @@ TrajectoryReader::TrajectoryReader(const std::string& path) : impl_(std::make_un
   const htri_t is = H5Fis_hdf5(path.c_str());
   if (is == 0) m.ctx.fail("", "not an HDF5 file");
   if (is < 0) m.ctx.fail("", "cannot read the file: " + h5::last_error());
-  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) {
-    // A file being written (or whose SWMR writer was killed) opens only as an SWMR reader.
-    H5Eclear2(H5E_DEFAULT);
-    id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
-  }
-  m.file = Handle(m.ctx.check(id, "", "cannot open (truncated or corrupted HDF5 file?)"));
+  m.file_bytes = std::filesystem::file_size(path, ec);
+  m.file = Handle(m.ctx.check(open_read_only(path), "", "cannot open (truncated or corrupted HDF5 file?)"));
+  if (holds_results_groups(m.file)) m.ctx.fail("", "a results file, not a trajectory");
   m.validate();
 }
 

@@ -33,3 +33,17 @@ if(GRANCORR_WITH_MPI AND GRANCORR_MPIEXEC)  # the mpirun -n 2 case
   target_compile_definitions(test_cli_batch PRIVATE GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
 endif()
 add_dependencies(test_cli_batch grancorr-analyze)
+
+# Hostile files through every subcommand. The sanitize build runs each command several times
+# slower: it takes 8 truncations and 8 flips per base file instead of 24 (the designed cases are
+# the same), which keeps it near the release build's time.
+grancorr_add_test(test_hostile_files SOURCES test_hostile_files.cpp LIBS grancorr_hdf5)
+if(GRANCORR_SANITIZE)
+  set(GRANCORR_HOSTILE_RANDOM_CASES 8)
+else()
+  set(GRANCORR_HOSTILE_RANDOM_CASES 24)
+endif()
+target_compile_definitions(test_hostile_files PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
+                           GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>"
+                           GRANCORR_HOSTILE_RANDOM_CASES=${GRANCORR_HOSTILE_RANDOM_CASES})
+add_dependencies(test_hostile_files grancorr-analyze grancorr-sim)

@@ -33,6 +33,7 @@
 #include "grancorr/analyze/batch/batch_table.hpp"
 #include "grancorr/formats/results_file.hpp"
 #include "grancorr/formats/sweep_manifest.hpp"
+#include "grancorr/formats/trajectory_reader.hpp"
 #include "grancorr/support/child_process.hpp"
 #include "grancorr/support/mpi_world.hpp"
 #include "grancorr/support/progress_line.hpp"
@@ -302,6 +303,13 @@ void run_batch(BatchOptions o, CommandContext& ctx) {
       entries.push_back(ManifestEntry{r, "", std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::quiet_NaN()});
+  // DIR/*.h5 also globs a previous batch's results files: they are not runs (skipped with a note).
+  std::erase_if(entries, [&](const ManifestEntry& e) {
+    if (!formats::is_results_file(e.path)) return false;
+    if (!mpi || mpi->rank() == 0)
+      std::fprintf(stderr, "batch: %s: a results file, not a trajectory (skipped)\n", e.path.c_str());
+    return true;
+  });
   if (entries.empty())
     throw std::runtime_error(o.manifest.empty() ? "no runs given" : "--manifest " + o.manifest + ": no runs");
   const auto analyses = parse_analyses(o.analyses);  // the options are checked as parsed (batch_table)

@@ -21,6 +21,11 @@ struct ElementInfo {
   std::uint64_t storage_bytes = 0;
 };
 
+// True when `path` is a grancorr results file (an analysis group at its root, no /h5md): what a
+// command that takes trajectories skips or refuses as "a results file, not a trajectory".
+// False for anything else, unreadable files included (the reader then says what is wrong).
+[[nodiscard]] bool is_results_file(const std::string& path);
+
 class TrajectoryReader {
  public:
   explicit TrajectoryReader(const std::string& path);
