@@ -33,19 +33,15 @@ std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
 // checksum in the pipeline a filtered chunk still holds at least 1/1100 of its bytes.
 constexpr std::uint64_t max_filter_ratio = 1100;
 
-// A grancorr results file (one of its analysis groups at the root) and no /h5md.
+// A grancorr results file: one of its analysis groups at the root and no /h5md. Looked up by
+// name: iterating a damaged group crashes HDF5 1.10 (see elements()).
 bool holds_results_groups(hid_t file) {
   if (h5::exists(file, "/h5md")) return false;
-  bool found = false;
-  H5Literate(
-      file, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
-      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-        if (results_group(name)) *static_cast<bool*>(data) = true;
-        return *static_cast<bool*>(data) ? 1 : 0;
-      },
-      &found);
-  H5Eclear2(H5E_DEFAULT);
-  return found;
+  for (const auto g : {ResultsGroup::corr, ResultsGroup::xi, ResultsGroup::aniso, ResultsGroup::forces,
+                       ResultsGroup::batch, ResultsGroup::batch_run}) {
+    if (h5::exists(file, "/" + std::string(group_name(g)))) return true;
+  }
+  return false;
 }
 
 // An SWMR reader retries a metadata read whose checksum fails (the writer may be midway), and
@@ -610,27 +606,35 @@ std::vector<double> TrajectoryReader::stress(std::int64_t first, std::int64_t co
 }
 
 std::vector<ElementInfo> TrajectoryReader::elements() const {
-  struct Visit {
-    std::vector<ElementInfo> out;
-    const h5::Ctx* ctx;
-  } visit{{}, &impl_->ctx};
-  H5Ovisit2(
-      impl_->file, H5_INDEX_NAME, H5_ITER_INC,
-      [](hid_t obj, const char* name, const H5O_info_t* info, void* data) -> herr_t {
-        auto* v = static_cast<Visit*>(data);
-        if (info->type != H5O_TYPE_DATASET) return 0;
-        Handle d(H5Dopen2(obj, name, H5P_DEFAULT));
-        if (!d.valid()) return 0;
-        ElementInfo e;
-        e.path = std::string("/") + name;
-        e.shape = h5::shape(*v->ctx, d, e.path);
-        e.type = h5::type_name(d);
-        e.storage_bytes = H5Dget_storage_size(d);
-        v->out.push_back(std::move(e));
-        return 0;
-      },
-      &visit, H5O_INFO_BASIC);
-  return visit.out;
+  // The layout's datasets, found by name. Not a walk of every group (H5Ovisit): HDF5 1.10.8 frees
+  // garbage and crashes when it iterates a group whose link message is damaged, while a lookup
+  // by name fails cleanly (found by the fuzzer: tests/fuzz/corpus/crash-iterate-damaged-group*).
+  // Datasets that other writers add beside the layout are therefore not listed.
+  std::vector<std::string> paths = {L::diameter, L::mass};
+  for (const char* g : {L::position, L::edges, L::le_offset, L::velocity, L::force, L::angular_velocity}) {
+    paths.push_back(std::string(g) + "/value");
+  }
+  paths.push_back(std::string(L::position) + "/step");
+  paths.push_back(std::string(L::position) + "/time");
+  for (const char* c : {"offset", "pair", "normal", "force_normal", "force_tangential", "velocity_normal_pre",
+                        "velocity_tangential_pre"}) {
+    paths.push_back(std::string(L::contacts) + "/" + c);
+  }
+  for (const char* o : scalar_observables) paths.push_back(std::string(L::observables) + "/" + o + "/value");
+  paths.push_back(std::string(L::observables) + "/stress/value");
+  std::sort(paths.begin(), paths.end());
+  std::vector<ElementInfo> out;
+  for (const auto& p : paths) {
+    if (!h5::exists(impl_->file, p)) continue;
+    const Handle d = h5::open_dataset(impl_->ctx, impl_->file, p);
+    ElementInfo e;
+    e.path = p;
+    e.shape = h5::shape(impl_->ctx, d, p);
+    e.type = h5::type_name(d);
+    e.storage_bytes = H5Dget_storage_size(d);
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 }  // namespace grancorr::formats

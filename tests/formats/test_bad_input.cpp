@@ -181,6 +181,62 @@ TEST_CASE("bad input: decreasing steps and bad contact offsets", "[formats][bad]
   expect_error(dir.file("offs.h5"), "/contacts/offset", "must start at 0");
 }
 
+TEST_CASE("bad input: a contact column shorter than the complete frames need, not a shorter file",
+          "[formats][bad][hostile]") {
+  test::TempDir dir;
+  const auto p = good_file(dir, "short.h5");
+  {
+    const Surgery s(p);
+    const hid_t d = H5Dopen2(s.f, "/contacts/force_normal", H5P_DEFAULT);
+    const hsize_t rows = 2;  // the 4 frames own 1 + 4 + 7 + 10 = 22 rows (random_frame)
+    REQUIRE(H5Dset_extent(d, &rows) >= 0);
+    H5Dclose(d);
+  }
+  expect_error(p, "/contacts/force_normal", "2 rows, but the 4 complete frames own 22 contacts");
+}
+
+TEST_CASE("a killed writer's trailing unwritten step ends the file; one in the middle is an error",
+          "[formats][bad][hostile]") {
+  test::TempDir dir;
+  const long long fill = -1;
+  const hsize_t count[1] = {1};
+  {
+    const auto p = good_file(dir, "tail.h5");
+    const hsize_t start[1] = {3};
+    Surgery(p).write_values("/particles/grains/position/step", start, count, 1, H5T_NATIVE_LLONG, &fill);
+    const formats::TrajectoryReader r(p);
+    CHECK(r.frames() == 3);
+    CHECK(r.steps().size() == 3);
+  }
+  {
+    const auto p = good_file(dir, "mid.h5");
+    const hsize_t start[1] = {1};
+    Surgery(p).write_values("/particles/grains/position/step", start, count, 1, H5T_NATIVE_LLONG, &fill);
+    expect_error(p, "/particles/grains/position/step", "frame 2: step 23 after the unwritten step of frame 1");
+  }
+}
+
+TEST_CASE("a results file is recognised where a trajectory is expected", "[formats][bad][hostile]") {
+  test::TempDir dir;
+  const auto traj = good_file(dir, "t.h5");
+  const auto res = dir.file("r.h5");
+  {
+    const hid_t f = H5Fcreate(res.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(H5Gcreate2(f, "/corr", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Fclose(f);
+  }
+  CHECK(formats::is_results_file(res));
+  CHECK_FALSE(formats::is_results_file(traj));
+  CHECK_FALSE(formats::is_results_file(dir.file("missing.h5")));
+  CHECK_FALSE(formats::is_results_file(dir.path().string()));
+  try {
+    formats::TrajectoryReader r(res);
+    FAIL("a results file opened as a trajectory");
+  } catch (const formats::FormatError& e) {
+    CHECK(std::string(e.what()) == res + ": a results file, not a trajectory");
+  }
+}
+
 TEST_CASE("a file written by another tool with only the required layout is accepted", "[formats][foreign]") {
   // The minimal layout, written with the raw C API as a user's script would: no parameters, no
   // Lees–Edwards element (the offset then comes from the box edges), no contacts.

@@ -8,6 +8,8 @@ add_executable(fuzz_replay_corpus replay_corpus.cpp)
 target_link_libraries(fuzz_replay_corpus PRIVATE grancorr_fuzz_entry)
 grancorr_warnings(fuzz_replay_corpus)
 add_test(NAME fuzz_corpus_replay COMMAND fuzz_replay_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+# The whole corpus replays in well under a second: a minute means a hang (as hang-swmr-retries.h5 was).
+set_tests_properties(fuzz_corpus_replay PROPERTIES TIMEOUT 60)
 
 if(GRANCORR_FUZZ)
   add_executable(fuzz_trajectory fuzz_trajectory.cpp)

@@ -1,8 +1,8 @@
 #pragma once
 // Reads any file that follows the grancorr H5MD layout (formats/FORMAT.md), whoever wrote it.
-// Opens read-only, validates the layout once at open (versions, ranks, shapes, monotonic steps,
-// contact offsets), and reads only what it is asked, by hyperslab: memory is bounded by the
-// request. Values are checked for finiteness, and contact indices for range, as they are read.
+// Opens read-only, validates the layout once at open (versions, ranks, shapes, claimed sizes against
+// the stored bytes, monotonic steps, contact offsets), and reads only what it is asked, by
+// hyperslab: memory is bounded by the request. Values are checked for finiteness, and contact indices for range, as they are read.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -35,7 +35,7 @@ class TrajectoryReader {
 
   [[nodiscard]] const std::string& path() const noexcept;
   [[nodiscard]] std::int64_t grains() const noexcept;
-  [[nodiscard]] std::int64_t frames() const noexcept;  // complete frames (all present elements)
+  [[nodiscard]] std::int64_t frames() const noexcept;  // complete frames: the leading ones whose step is written
   [[nodiscard]] bool has(Element e) const noexcept;
   [[nodiscard]] bool frictional() const noexcept;  // angular_velocity or force_tangential present
   [[nodiscard]] double Lx() const noexcept;
