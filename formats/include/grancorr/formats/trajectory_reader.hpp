@@ -2,7 +2,8 @@
 // Reads any file that follows the grancorr H5MD layout (formats/FORMAT.md), whoever wrote it.
 // Opens read-only, validates the layout once at open (versions, ranks, shapes, claimed sizes against
 // the stored bytes, monotonic steps, contact offsets), and reads only what it is asked, by
-// hyperslab: memory is bounded by the request. Values are checked for finiteness, and contact indices for range, as they are read.
+// hyperslab: memory is bounded by the request. Values are checked for finiteness, and contact
+// indices for range, as they are read.
 #include <cstdint>
 #include <memory>
 #include <optional>
