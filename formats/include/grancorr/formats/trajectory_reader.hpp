@@ -1,8 +1,9 @@
 #pragma once
 // Reads any file that follows the grancorr H5MD layout (formats/FORMAT.md), whoever wrote it.
-// Opens read-only, validates the layout once at open (versions, ranks, shapes, monotonic steps,
-// contact offsets), and reads only what it is asked, by hyperslab: memory is bounded by the
-// request. Values are checked for finiteness, and contact indices for range, as they are read.
+// Opens read-only, validates the layout once at open (versions, ranks, shapes, claimed sizes against
+// the stored bytes, monotonic steps, contact offsets), and reads only what it is asked, by
+// hyperslab: memory is bounded by the request. Values are checked for finiteness, and contact
+// indices for range, as they are read.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -21,6 +22,11 @@ struct ElementInfo {
   std::uint64_t storage_bytes = 0;
 };
 
+// True when `path` is a grancorr results file (an analysis group at its root, no /h5md): what a
+// command that takes trajectories skips or refuses as "a results file, not a trajectory".
+// False for anything else, unreadable files included (the reader then says what is wrong).
+[[nodiscard]] bool is_results_file(const std::string& path);
+
 class TrajectoryReader {
  public:
   explicit TrajectoryReader(const std::string& path);
@@ -30,7 +36,7 @@ class TrajectoryReader {
 
   [[nodiscard]] const std::string& path() const noexcept;
   [[nodiscard]] std::int64_t grains() const noexcept;
-  [[nodiscard]] std::int64_t frames() const noexcept;  // complete frames (all present elements)
+  [[nodiscard]] std::int64_t frames() const noexcept;  // complete frames: the leading ones whose step is written
   [[nodiscard]] bool has(Element e) const noexcept;
   [[nodiscard]] bool frictional() const noexcept;  // angular_velocity or force_tangential present
   [[nodiscard]] double Lx() const noexcept;
