@@ -87,6 +87,37 @@ struct TrajectoryWriter::Impl {
 };
 
 namespace {
+// A write that failed (a full disk) can leave the superblock's end-of-allocation address beyond
+// the file's end, and HDF5 then refuses the file as truncated. What lies below the last flush is
+// intact, and the caller cuts the datasets back to it, so the missing tail may read as zeros:
+// extend the file to that address (sparse). Superblock v2/v3 layout (HDF5 file format spec):
+// signature (8), version, offset size, length size, flags, base address, extension address, then
+// the end-of-file address at byte 28. Files of another layout are left to H5Fopen's verdict.
+void extend_to_allocated_end(const h5::Ctx& c, const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return;  // H5Fopen reports it
+  unsigned char sb[48] = {};
+  const bool read_all = ::pread(fd, sb, sizeof sb, 0) == static_cast<ssize_t>(sizeof sb);
+  static constexpr unsigned char signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (read_all && std::equal(signature, signature + 8, sb) && sb[8] >= 2 && sb[9] == 8) {
+    std::uint64_t base = 0, eoa = 0;
+    for (int i = 7; i >= 0; --i) {
+      base = (base << 8) | sb[12 + i];
+      eoa = (eoa << 8) | sb[28 + i];
+    }
+    const off_t size = ::lseek(fd, 0, SEEK_END);
+    const std::uint64_t end = base + eoa;
+    // A claim beyond 2^50 bytes is a corrupt superblock, not a torn tail: leave it to H5Fopen.
+    if (size >= 0 && end > static_cast<std::uint64_t>(size) && end < (std::uint64_t{1} << 50)) {
+      if (::ftruncate(fd, static_cast<off_t>(end)) != 0) {
+        ::close(fd);
+        c.fail("", "cannot extend the file to its allocated end of " + std::to_string(end) + " bytes");
+      }
+    }
+  }
+  ::close(fd);
+}
+
 void check_run(const h5::Ctx& c, const RunDescription& run) {
   const auto n = run.diameter.size();
   if (n < 1) c.fail(L::diameter, "no grains");
@@ -267,6 +298,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const WriterOptions&
   // `h5clear -s` does, through the file-access property HDF5 registers for exactly that
   // ("clear_status_flags", H5F_ACS_CLEAR_STATUS_FLAGS_NAME, not in the public headers; there is no
   // public call that does it). The datasets are cut back to the caller's frame count below.
+  extend_to_allocated_end(m.ctx, path);
   hbool_t clear = true;
   m.ctx.check(H5Pset(fapl, "clear_status_flags", &clear), "", "cannot ask HDF5 to clear a killed writer's mark");
   m.file = Handle(m.ctx.check(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl), "", "cannot open file to resume"));

@@ -448,7 +448,7 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   support::ProgressLine progress(!o.quiet);
   const std::int64_t first_step = sim.step_count();
   prog.output_part = part;
-  // A write that fails (e.g. a full disk) ends the run with one line and exit code 2.
+  // A write that fails (e.g. a full disk) stops the run with one line and exit code 2, resumable.
   try {
     while (sim.step_count() < total_steps) {
       sim.step();
@@ -506,17 +506,21 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
   } catch (const std::invalid_argument&) {
     throw;
   } catch (const std::exception& e) {
-    // HDF5 cannot reopen a file whose last writes failed (its superblock may claim more than the
-    // disk holds), so nothing of the run can be resumed: its files go, an existing OUTPUT stays.
+    // The last checkpoint and the .part up to that checkpoint's flush are intact (a failed write
+    // only loses what came after; the resume extends a torn tail and cuts back to the checkpoint),
+    // so they are kept for --resume. Without a checkpoint nothing can be resumed: the .part goes.
+    // An existing OUTPUT stays as it was either way.
     rec.reset();
     progress.end();
     std::error_code ec;
-    fs::remove(part, ec);
-    fs::remove(ckpt, ec);
     fs::remove(ckpt + ".tmp", ec);
+    const bool resumable = fs::exists(ckpt, ec);
+    if (!resumable) fs::remove(part, ec);
     std::string what = e.what();  // HDF5's messages may span lines: one line
     std::replace(what.begin(), what.end(), '\n', ' ');
-    throw std::runtime_error(fmt::format("{} (the run is stopped; its .part and checkpoint are removed)", what));
+    throw std::runtime_error(
+        resumable ? fmt::format("{} (the run is stopped; free space and continue from {} with --resume)", what, ckpt)
+                  : fmt::format("{} (the run is stopped before its first checkpoint; its .part is removed)", what));
   }
   fs::rename(part, o.output);
   test_kill_point("renamed", sim.step_count());

@@ -222,27 +222,45 @@ TEST_CASE("run: bad outputs and impossible options are refused before any work, 
   CHECK_THAT(blowup.err, Catch::Contains("step 1:") && Catch::Contains("no longer finite"));
 }
 
-TEST_CASE("run: a full disk (RLIMIT_FSIZE) ends the run with one line and exit 2, removing its files",
+TEST_CASE("run: a full disk (RLIMIT_FSIZE) stops the run with one line and exit 2; it resumes from its checkpoint",
           "[integration][run]") {
   TempDir tmp;
   const fs::path dir = tmp.path() / "disk";
   fs::create_directories(dir);
   const std::string full = (dir / "full.h5").string(), out = (dir / "out.h5").string(), log = tmp.file("log");
   REQUIRE(sim_run(scene + recording + " -o " + full, log).code == 0);
-  // An earlier result under the output's name stays as it was.
+  // An earlier result under the output's name stays as it was until the run is complete.
   fs::copy_file(full, out);
   const auto full_size = fs::file_size(full);
-  // Limits: the first checkpoint (about 19 KB) cannot be written; the .part fails late in the
-  // recording, after checkpoints. HDF5 cannot reopen a file whose writes failed (its superblock
-  // claims more than the disk holds), so both are a clean failure: nothing of the run is left.
-  for (const rlim_t limit : {rlim_t{4096}, static_cast<rlim_t>(full_size * 3 / 4)}) {
-    INFO("file size limit " << limit << " bytes");
-    const Result r = sim_run(scene + recording + " -o " + out, log, "", limit);
+  SECTION("before the first checkpoint (about 19 KB) nothing can be resumed: the .part goes") {
+    const Result r = sim_run(scene + recording + " -o " + out, log, "", 4096);
     INFO(r.err);
     CHECK(r.code == 2);
     CHECK(lines(r.err) == 1);
     CHECK_THAT(r.err, Catch::Contains("out.h5"));
     CHECK(listing(dir) == std::vector<std::string>{"full.h5", "out.h5"});
     check_same_trajectory(full, out);
+  }
+  SECTION("late in the recording, after checkpoints: the .part and checkpoint stay, and --resume finishes it") {
+    // Limits at 1/2, 3/4 and 9/10 of the finished file fail in different writes (a frame's data,
+    // its step, a checkpoint, the final flush); each must leave a resumable state.
+    for (const rlim_t limit : {static_cast<rlim_t>(full_size / 2), static_cast<rlim_t>(full_size * 3 / 4),
+                               static_cast<rlim_t>(full_size * 9 / 10)}) {
+      INFO("file size limit " << limit << " bytes");
+      fs::remove(out);
+      fs::copy_file(full, out);
+      const Result r = sim_run(scene + recording + " -o " + out, log, "", limit);
+      INFO(r.err);
+      REQUIRE(r.code == 2);
+      CHECK(lines(r.err) == 1);
+      CHECK_THAT(r.err, Catch::Contains("--resume"));
+      CHECK(listing(dir) == std::vector<std::string>{"full.h5", "out.h5", "out.h5.ckpt", "out.h5.part"});
+      check_same_trajectory(full, out);  // the earlier result is untouched
+      const Result resumed = sim_run(scene + recording + " -o " + out + " --resume", log);
+      INFO(resumed.err);
+      REQUIRE(resumed.code == 0);
+      CHECK(listing(dir) == std::vector<std::string>{"full.h5", "out.h5"});
+      check_same_trajectory(full, out);
+    }
   }
 }
