@@ -101,15 +101,9 @@ std::string parent_of(const std::string& p) {
 }
 }  // namespace
 
-namespace {
-// Temporary files of this target left by processes that no longer exist (killed during a commit):
-// nothing else will ever remove them. A live process's file is its work in progress.
-void remove_stale_temps(const std::string& target) {
-  const fs::path t(target);
-  const fs::path dir = t.parent_path().empty() ? fs::path(".") : t.parent_path();
-  const std::string prefix = t.filename().string() + ".tmp.";
+void remove_stale_temporaries(const std::string& dir, const std::string& prefix) {
   std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(dir.empty() ? "." : dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
     const char* first = name.data() + prefix.size();
@@ -119,10 +113,11 @@ void remove_stale_temps(const std::string& target) {
     if (err != std::errc() || p != last || pid <= 0 || pid == ::getpid()) continue;
     if (::kill(pid, 0) == 0 || errno != ESRCH) continue;
     std::error_code rm;
-    fs::remove(it->path(), rm);
+    fs::remove_all(it->path(), rm);
   }
 }
 
+namespace {
 // The core driver's buffer, allocated through these callbacks so that it outlives H5Fclose: the
 // image taken after the close has the final superblock (HDF5 1.10.8's H5Fget_file_image returns a
 // version-3 superblock whose checksum no longer matches it).
@@ -227,7 +222,10 @@ ResultsWriter::ResultsWriter(const std::string& path, Mode mode) : impl_(std::ma
     const htri_t is = H5Fis_hdf5(path.c_str());
     if (is <= 0) m.ctx.fail("", "exists but is not an HDF5 results file (refusing to overwrite it)");
   }
-  remove_stale_temps(path);
+  {
+    const fs::path t(path);
+    remove_stale_temporaries(t.parent_path().string(), t.filename().string() + ".tmp.");
+  }
   // The temporary file sits beside the target so that the final rename is atomic; it is created
   // now so that an unwritable place is found before the analysis, not after.
   m.temp = path + ".tmp." + std::to_string(::getpid());

@@ -1,4 +1,7 @@
 // grancorr-analyze plot and snapshot end to end on sample files; bad input gives exit code 2.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -175,6 +178,29 @@ TEST_CASE("plot writes all its figures or none: an error in the last one leaves 
     CHECK(r.output.find("forces_Pf.png") != std::string::npos);
     for (const auto& n : names) CHECK_FALSE(fs::exists(fs::path(out) / n));
   }
+}
+
+TEST_CASE("plot removes the staging directories of killed plots in --out, not a live one's", "[cli][plot]") {
+  test::TempDir dir;
+  const auto res = sample_results(dir);
+  const auto out = dir.file("figs");
+  // A pid that is certainly dead: a child that has exited and been reaped.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  REQUIRE(child > 0);
+  REQUIRE(::waitpid(child, nullptr, 0) == child);
+  const fs::path stale = fs::path(out) / (".plot.tmp." + std::to_string(child));
+  const fs::path live = fs::path(out) / (".plot.tmp." + std::to_string(::getppid()));
+  for (const auto& d : {stale, live}) {
+    fs::create_directories(d);
+    std::ofstream(d / "corr_C.png") << "half-drawn";
+  }
+  const auto r = test::run_command(exe + " plot " + res + " --out " + out);
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(live / "corr_C.png"));
+  CHECK(fs::exists(fs::path(out) / "corr_C.png"));
 }
 
 TEST_CASE("plot draws the figures of a batch table in each format", "[cli][plot][batch]") {

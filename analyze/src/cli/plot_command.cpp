@@ -176,6 +176,7 @@ void write_all_or_none(const std::vector<Named>& figures, const PlotOptions& o) 
   const fs::path out(o.out);
   const bool created = !fs::exists(out);
   fs::create_directories(out);
+  formats::remove_stale_temporaries(out.string(), ".plot.tmp.");  // left by a killed plot
   const fs::path stage = out / (".plot.tmp." + std::to_string(::getpid()));
   std::vector<fs::path> moved;
   try {

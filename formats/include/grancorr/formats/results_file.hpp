@@ -42,6 +42,11 @@ struct Provenance {
   std::vector<InputIdentity> inputs;
 };
 
+// Removes the entries of `dir` named PREFIX<pid> (files or directories) whose process no longer
+// exists: the temporaries of a writer killed during its commit, which nothing else would ever
+// remove. A live process's entry is its work in progress and is kept. Never throws.
+void remove_stale_temporaries(const std::string& dir, const std::string& prefix);
+
 class ResultsWriter {
  public:
   enum class Mode { create, update };
