@@ -3,14 +3,18 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
-#include <mutex>
 #include <optional>
 
 namespace grancorr::formats::h5 {
 
 void silence_errors() {
-  static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  // Debian's HDF5 is built thread-safe, and there the automatic error printing is set per thread:
+  // each thread that calls HDF5 (e.g. corr's frame readers) must switch it off for itself.
+  thread_local bool silenced = false;
+  if (!silenced) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    silenced = true;
+  }
 }
 
 const char* const corrupted = "checksum mismatch: the stored data are corrupted";
@@ -466,6 +470,7 @@ std::pair<std::uint64_t, std::uint64_t> corrupted_rows(hid_t dset, const std::ve
 
 void read_rows(const Ctx& c, hid_t dset, const std::string& path, hid_t mem_type, void* out, std::uint64_t first,
                std::uint64_t count_rows, std::int64_t frame) {
+  silence_errors();  // reads may come from worker threads
   if (count_rows == 0) return;
   auto dims = dims_of(dset);
   if (dims.empty() || first + count_rows > dims[0]) c.fail(path, "rows out of range");

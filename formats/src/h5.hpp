@@ -13,7 +13,8 @@
 
 namespace grancorr::formats::h5 {
 
-// Turns off HDF5's automatic error printing (we report errors ourselves); idempotent.
+// Turns off HDF5's automatic error printing for the calling thread (we report errors ourselves);
+// cheap after the first call in a thread.
 void silence_errors();
 extern const char* const corrupted;
 // The innermost message of HDF5's current error stack, or "" when empty; a checksum mismatch of

@@ -2,12 +2,17 @@
 // the read with one line naming the file, the dataset and the frame, and files written without the
 // filter (foreign writers) are read as before.
 #include <hdf5.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/temp_dir.hpp"
@@ -206,6 +211,37 @@ TEST_CASE("checksums: a flipped byte in a chunk fails the read, naming file, dat
     CHECK(e.find(run + ": " + step + ": checksum mismatch") == 0);
     CHECK(e.find("(frames 0 to " + std::to_string(n_frames - 1) + ")") != std::string::npos);
   }
+}
+
+TEST_CASE("checksums: a bad chunk read from another thread prints nothing (HDF5's printing is per thread)",
+          "[formats][checksum]") {
+  test::TempDir dir;
+  const auto run = write_run(dir, "run.h5");
+  const std::string position = "/particles/grains/position/value";
+  const auto [addr, size] = chunk_at(run, position, 2);
+  flip_byte(run, addr + size / 2);
+  formats::TrajectoryReader r(run);
+  // The thread-safe HDF5 of Debian keeps automatic error printing per thread: a reader thread
+  // that never switched it off printed HDF5's whole error stack to stderr before our one line.
+  // stderr goes to a file while the worker reads.
+  const auto captured = dir.file("stderr.txt");
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int sink = ::open(captured.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  REQUIRE(saved >= 0);
+  REQUIRE(sink >= 0);
+  ::dup2(sink, 2);
+  std::string e;
+  std::thread worker([&] { e = error_of([&] { (void)r.position(2); }); });
+  worker.join();
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  ::close(sink);
+  CHECK(e.find("checksum mismatch") != std::string::npos);
+  std::ifstream in(captured);
+  const std::string printed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(printed.empty());
 }
 
 TEST_CASE("checksums: a flipped byte in a results dataset fails its read with one line", "[formats][checksum]") {
