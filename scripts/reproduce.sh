@@ -1,0 +1,325 @@
+#!/usr/bin/env bash
+# Remakes the seed paper's figures (Lois, Lemaitre & Carlson) with grancorr and writes
+# docs/reproduction.md: each figure beside the paper's statement, paper value / ours / verdict.
+#
+#   scripts/reproduce.sh [--quick|--paper|--tiny] [--out DIR] [--jobs N] [--docs DIR] [--no-build]
+#
+#   --quick     small systems (1000 grains), a few states per figure (default; ~30 CPU-minutes)
+#   --paper     the paper's sizes: 10^4 grains (100 x 100), 5000 recorded steps per state
+#               (many CPU-days: meant for a cluster or a long night; resumable like the others)
+#   --tiny      a seconds-long configuration for the test of this script (tests/scripts): every
+#               stage runs, the numbers mean nothing; writes its page into OUT/docs by default
+#   --out DIR   working directory: trajectories, results, tables, log (default out/reproduce,
+#               out/reproduce-paper with --paper)
+#   --jobs N    runs at once (default: the cores this process may use)
+#   --docs DIR  where reproduction.md and reproduction/ go (default docs/, OUT/docs with --tiny)
+#   --no-build  use the programs already in build/release (or --bin DIR) instead of building them
+#   --bin DIR   the build directory holding sim/grancorr-sim and analyze/grancorr-analyze
+#
+# Resumable: rerunning after a kill redoes only what is missing. `grancorr-sim sweep` skips its
+# finished runs and resumes interrupted ones; `batch` skips runs whose results are up to date; a
+# table, CSV or figure is skipped when it exists and is newer than everything it is made from.
+# One line per stage on stdout; everything else goes to OUT/reproduce.log. On failure: the stage,
+# the log and its last lines, exit non-zero.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+
+mode=quick out="" jobs="" docs="" build=1 bin=build/release
+while (($#)); do
+  case "$1" in
+    --quick) mode=quick ;;
+    --paper) mode=paper ;;
+    --tiny) mode=tiny ;;
+    --out) out=${2:?--out needs a directory}; shift ;;
+    --jobs|-j) jobs=${2:?--jobs needs a number}; shift ;;
+    --docs) docs=${2:?--docs needs a directory}; shift ;;
+    --no-build) build=0 ;;
+    --bin) bin=${2:?--bin needs a directory}; shift ;;
+    -h|--help) sed -n 2,23p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "reproduce: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+[[ -n $jobs ]] || jobs=$(nproc)
+[[ $jobs =~ ^[1-9][0-9]*$ ]] || { echo "reproduce: --jobs '$jobs': must be a positive integer" >&2; exit 2; }
+case $mode in
+  paper) out=${out:-out/reproduce-paper} ;;
+  *) out=${out:-out/reproduce} ;;
+esac
+[[ -n $docs ]] || { if [[ $mode == tiny ]]; then docs=$out/docs; else docs=docs; fi; }
+out=$(realpath -m "$out") docs=$(realpath -m "$docs") bin=$(realpath -m "$bin")
+
+# --- the configuration of each mode -------------------------------------------------------------
+# Recording: only what the analyses read (corr: force; forces: contacts and the pre-solve contact
+# velocities; batch: observables). Positions are always written.
+elements=force,contacts,contact_velocities,observables
+e_list=0,0.25,0.5,0.75,0.9                    # figxi's restitutions (figcl: 0.25, kinetic pdf: 0.75)
+delta_list="0 0.1 0.2 0.26 0.4 0.6"           # xielastic: half-widths Delta/sigma
+case $mode in
+  tiny)
+    N=150 frames=20 every=5 warm=1 extra=""
+    nu_main=0.5,0.7,0.78
+    e_list=0,0.25,0.75
+    nu_fmax=0.76,0.77
+    nu_mu01=0.6,0.7 nu_mu05=0.6,0.7
+    N_el=150 frames_el=100 every_el=2 nu_el=0.3
+    delta_list="0 0.26"
+    nu_dt=0.7 dt_factors="0.5 2"
+    sel_cl=0.5,0.7,0.78 sel_angle=0.5,0.7,0.78 sel_pdf=0.5,0.7,0.78
+    boot=40 ;;
+  quick)
+    N=1000 frames=300 every=10 warm=10 extra=""
+    nu_main=0.3,0.5,0.6,0.65,0.7,0.74,0.77,0.79,0.81
+    nu_fmax=0.75,0.76,0.763,0.766,0.767,0.77,0.775,0.78
+    nu_mu01=0.5,0.6,0.7,0.74,0.77,0.79,0.81
+    nu_mu05=0.5,0.6,0.7,0.74,0.77
+    N_el=1000 frames_el=1000 every_el=5 nu_el=0.1
+    nu_dt=0.6,0.7,0.77,0.81 dt_factors="0.5 2"
+    sel_cl=0.6,0.77,0.81 sel_angle=0.7,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81
+    boot=200 ;;
+  paper)
+    # 100 x 100 grains, 1000 frames every 5 steps = 5000 recorded steps per state (the paper's
+    # average); float32 + gzip keep a run near 0.5 GB; checkpoints let a killed run continue.
+    N=10000 frames=1000 every=5 warm=10 extra="--float32 --compression 4 --checkpoint-every 20000"
+    nu_main=0.1,0.3,0.5,0.6,0.65,0.7,0.72,0.74,0.76,0.77,0.78,0.79,0.8,0.81,0.82,0.83
+    nu_fmax=0.75,0.76,0.763,0.765,0.766,0.767,0.768,0.77,0.775,0.78
+    nu_mu01=0.5,0.6,0.7,0.74,0.76,0.78,0.8,0.81,0.82
+    nu_mu05=0.5,0.6,0.7,0.74,0.76,0.77,0.78
+    N_el=10000 frames_el=5000 every_el=2 nu_el=0.1
+    nu_dt=0.6,0.7,0.77,0.81 dt_factors="0.25 0.5 2"
+    sel_cl=0.6,0.77,0.81 sel_angle=0.7,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81
+    boot=400 ;;
+esac
+
+sim=$bin/sim/grancorr-sim
+ana=$bin/analyze/grancorr-analyze
+py=(python3 "$root/scripts/reproduce/tables.py")
+mkdir -p "$out" "$docs/reproduction"
+log=$out/reproduce.log
+stages=$out/stages.tsv        # stage, seconds, CPU seconds, date: the cost of each stage's last real run
+[[ -f $stages ]] || : > "$stages"
+printf '\n##### %s reproduce.sh --%s --out %s (pid %d)\n' "$(date -u +%FT%TZ)" "$mode" "$out" $$ >> "$log"
+start=$SECONDS
+
+cpu_children() {   # CPU seconds (user + sys) of this shell's finished children so far
+  sed -n 2p "$out/.times" | awk '{ s = 0; for (i = 1; i <= 2; i++) { split($i, a, "m"); s += a[1] * 60 + a[2] } printf "%.2f", s }'
+}
+
+# stage NAME COMMAND...: runs COMMAND with its output appended to the log; prints one line.
+stage() {
+  local name=$1 t0=$SECONDS c0 c1 rc=0
+  shift
+  printf 'reproduce: %-30s' "$name"
+  printf '\n=== %s: %s\n' "$name" "$*" >> "$log"
+  times > "$out/.times"    # in this shell: a $(...) subshell would count only its own children
+  c0=$(cpu_children)
+  "$@" >> "$log" 2>&1 || rc=$?
+  times > "$out/.times"
+  c1=$(cpu_children)
+  local note=""
+  if ((rc == 1 && ${soft:-0})); then
+    note="  (some runs failed: see their rows in the table and the log)"
+    rc=0
+  fi
+  if ((rc != 0)); then
+    printf 'FAILED (exit %d)\n' "$rc"
+    printf 'reproduce: stage "%s" failed; full log: %s. Its last lines:\n' "$name" "$log" >&2
+    tail -n 15 "$log" | sed 's/^/  | /' >&2
+    exit "$rc"
+  fi
+  local cpu
+  cpu=$(awk -v a="$c0" -v b="$c1" 'BEGIN { printf "%.1f", b - a }')
+  grep -v -P "^\Q$name\E\t" "$stages" > "$stages.tmp" || true
+  printf '%s\t%d\t%s\t%s\n' "$name" $((SECONDS - t0)) "$cpu" "$(date -u +%FT%TZ)" >> "$stages.tmp"
+  mv "$stages.tmp" "$stages"
+  printf 'done (%4d s, %6.1f CPU s)%s\n' $((SECONDS - t0)) "$cpu" "$note"
+}
+skip() { printf 'reproduce: %-30sup to date\n' "$1"; }
+
+# fresh OUTPUT INPUT...: OUTPUT exists and is newer than every INPUT (files or directories' files).
+fresh() {
+  local target=$1 f
+  shift
+  [[ -e $target ]] || return 1
+  for f in "$@"; do
+    if [[ -d $f ]]; then
+      [[ -z $(find "$f" -newer "$target" -type f -print -quit) ]] || return 1
+    else
+      [[ -e $f && ! $f -nt $target ]] || return 1
+    fi
+  done
+}
+
+# --- build --------------------------------------------------------------------------------------
+if ((build)); then
+  stage configure cmake --preset release
+  stage build cmake --build --preset release -j "$jobs" --target grancorr-sim grancorr-analyze
+fi
+[[ -x $sim && -x $ana ]] || { echo "reproduce: $sim or $ana missing (build them or drop --no-build)" >&2; exit 2; }
+sim_version=$("$sim" --version | tr '\n' ' ')   # a new build re-checks every sweep (sweep itself skips what is done)
+have_figure=0
+"$ana" --help 2>/dev/null | grep -q '^ *figure ' && have_figure=1
+have_timeavg=0
+"$ana" corr --help 2>/dev/null | grep -q -- '--time-average' && have_timeavg=1
+
+common=(-N "$N" --warmup-strain "$warm" --record-every "$every" --frames "$frames" --elements "$elements" -j "$jobs" -q)
+# shellcheck disable=SC2206
+common+=($extra)
+boots="--bootstrap $boot"
+runs=$out/runs res=$out/res tab=$out/tables
+mkdir -p "$runs" "$res" "$tab"
+
+# sweep NAME ARGS...: one grancorr-sim sweep into OUT/runs/NAME (it resumes by itself).
+sweep() {
+  local name=$1
+  shift
+  if [[ -f $runs/$name/sweep.json ]] && ! grep -q '"status": *"\(pending\|failed\)"' "$runs/$name/sweep.json" \
+      && [[ -f $runs/$name/.reproduce-args ]] && [[ "$(cat "$runs/$name/.reproduce-args")" == "$* ${common[*]} $sim_version" ]]; then
+    skip "sweep $name"
+    return
+  fi
+  stage "sweep $name" "$sim" sweep "$@" "${common[@]}" --out "$runs/$name"
+  printf '%s' "$* ${common[*]} $sim_version" > "$runs/$name/.reproduce-args"
+}
+
+# [xi_args=...] batch NAME MANIFEST [BATCH OPTIONS...]: the analyses of a sweep into OUT/res/NAME and the table
+# OUT/tables/NAME.{h5,csv,json}; skipped when the table is newer than the manifest and every run.
+batch() {
+  local name=$1 manifest=$2
+  shift 2
+  local inputs=("$manifest") a
+  if [[ $manifest == *.json ]]; then
+    inputs+=("$(dirname "$manifest")"/nu*.h5)
+  else
+    mapfile -t -O 1 inputs < "$manifest"
+  fi
+  for a in "$@"; do [[ -f $a ]] && inputs+=("$a"); done   # e.g. the --xi-el reference
+  if fresh "$tab/$name.json" "${inputs[@]}"; then
+    skip "batch $name"
+    return
+  fi
+  soft=1 stage "batch $name" "$ana" batch --manifest "$manifest" --results-dir "$res/$name" -o "$tab/$name.h5" \
+    -j "$jobs" -q --xi-args "${xi_args:-$boots}" --aniso-args "$boots" --forces-args "$boots" "$@"
+}
+
+# --- simulations and analyses, figure by figure ---------------------------------------------------
+# xielastic first: its Delta = 0.26 sigma run is the measured xi_el of every other table.
+el_runs=()
+for d in $delta_list; do
+  name=$(printf 'delta%.3f' "$d")
+  hw=$(awk -v d="$d" 'BEGIN { printf "%.6g", d * 1.4 }')     # the option is a length: Delta/sigma x 1.4
+  c_el=(-N "$N_el" --warmup-strain "$warm" --record-every "$every_el" --frames "$frames_el" --elements "$elements" -j "$jobs" -q)
+  saved=("${common[@]}")
+  common=("${c_el[@]}")
+  sweep "$name" --nu "$nu_el" --e 0.9 --diameter-halfwidth "$hw"
+  common=("${saved[@]}")
+  el_runs+=("$name")
+  batch "$name-eq2" "$runs/$name/sweep.json" --analyses corr,xi
+  xi_args="$boots --normalisation pair" batch "$name-pair" "$runs/$name/sweep.json" --analyses corr,xi
+  if ((have_timeavg)); then
+    batch "$name-pooled" "$runs/$name/sweep.json" --analyses corr,xi --corr-args "--time-average pooled"
+    xi_args="$boots --normalisation pair" batch "$name-pooled-pair" "$runs/$name/sweep.json" --analyses corr,xi \
+      --corr-args "--time-average pooled"
+  fi
+done
+xi_ref=$(ls "$res/delta0.260-eq2/"*.results.h5 | head -n 1)
+
+sweep main --nu "$nu_main" --e "$e_list"
+batch main "$runs/main/sweep.json" --xi-el "$xi_ref"
+sweep fmax --nu "$nu_fmax" --e 0.75
+batch fmax "$runs/fmax/sweep.json" --xi-el "$xi_ref"
+sweep mu0.1 --nu "$nu_mu01" --e 0 --mu 0.1
+batch mu0.1 "$runs/mu0.1/sweep.json" --xi-el "$xi_ref"
+sweep mu0.5 --nu "$nu_mu05" --e 0 --mu 0.5
+batch mu0.5 "$runs/mu0.5/sweep.json" --xi-el "$xi_ref"
+if ((have_timeavg)); then
+  # The same runs with the pooled normalisation over time (and its own pooled xi_el): does it move
+  # the xi/xi_el at which P(f) loses its peak?
+  xi_ref_pooled=$(ls "$res/delta0.260-pooled/"*.results.h5 | head -n 1)
+  batch main-pooled "$runs/main/sweep.json" --analyses corr,xi --corr-args "--time-average pooled" --xi-el "$xi_ref_pooled"
+  batch fmax-pooled "$runs/fmax/sweep.json" --analyses corr,xi --corr-args "--time-average pooled" --xi-el "$xi_ref_pooled"
+fi
+
+# figxi inset: e = 0 at multiples of the default time step of each state (read from the main table).
+while read -r factor nu dt; do
+  name=$(printf 'dt-x%s-nu%s' "$factor" "$nu")
+  sweep "$name" --nu "$nu" --e 0 --dt "$dt"
+  batch "$name" "$runs/$name/sweep.json" --xi-el "$xi_ref"
+done < <("${py[@]}" dt-plan "$tab/main.json" "$nu_dt" $dt_factors)
+
+# forcedists: P(f) of single runs as CSV (forces --csv), for the offset curves.
+pdf_dir=$out/pdf
+mkdir -p "$pdf_dir"
+while read -r run; do
+  stem=$(basename "$run" .h5)
+  if fresh "$pdf_dir/$stem/pdf_linear.csv" "$run"; then continue; fi
+  stage "forces $stem" "$ana" forces "$run" --csv "$pdf_dir/$stem" --bootstrap 0
+done < <("${py[@]}" pdf-runs "$tab/main.json")
+
+# --- tables and figures ---------------------------------------------------------------------------
+fig=$docs/reproduction
+stage tables "${py[@]}" csv "$out" "$fig"
+
+plotdir=$out/plots
+if fresh "$plotdir/main/batch_xi_nu.png" "$tab/main.h5" "$ana"; then
+  skip "plot main"
+else
+  rm -rf "$plotdir/main"
+  stage "plot main" "$ana" plot "$tab/main.h5" --out "$plotdir/main"
+fi
+for p in batch_nu_bc:nubce batch_state_diagram:phasediagram batch_xi_nu:figxi_plot batch_fmax_nu:fmax_nu; do
+  if [[ -f $plotdir/main/${p%%:*}.png ]]; then cp -p "$plotdir/main/${p%%:*}.png" "$fig/${p#*:}.png"; fi
+done
+
+# figure NAME ARGS...: one `grancorr-analyze figure` (when this build has it) to FIG/NAME.png.
+figure() {
+  local name=$1
+  shift
+  if ((!have_figure)); then
+    printf 'reproduce: %-30sskipped (this grancorr-analyze has no "figure" subcommand)\n' "figure $name"
+    return
+  fi
+  local inputs=() a
+  for a in "$@"; do [[ -f $a ]] && inputs+=("$a"); done
+  if ((${#inputs[@]} == 0)); then
+    printf 'reproduce: %-30sskipped (no run of this figure in the tables)\n' "figure $name"
+    return
+  fi
+  if fresh "$fig/$name.png" "${inputs[@]}" "$ana"; then
+    skip "figure $name"
+    return
+  fi
+  stage "figure $name" "$ana" figure "$@" -o "$fig/$name.png"
+}
+sel() { "${py[@]}" select "$out" "$@"; }   # results files of chosen runs (tables.py select)
+mapfile -t r < <(sel main "e=0.25" "nu=$sel_cl")
+figure figcl cl "${r[@]}" --label nu --title "C(l), e = 0.25"
+figure figcl_log cl "${r[@]}" --label nu --log --title "log10|C(l)|, e = 0.25"
+figure figxi xy "$fig/figxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group e --log-y \
+  --vline 0.845 --xlabel "nu" --ylabel "xi/sigma" --hline "$("${py[@]}" xi-el-sigma "$out")"
+figure figxi_inset xy "$fig/figxi_inset.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group dt_factor \
+  --log-y --xlabel "nu" --ylabel "xi/sigma (e = 0)"
+figure xielastic xy "$fig/xielastic.csv" --x delta_over_sigma --y xi_el_over_sigma --yerr xi_el_over_sigma_err \
+  --group definition --vline 0.26 --hline 0.785 --xlabel "Delta/sigma" --ylabel "xi_el/sigma"
+figure figmuxi xy "$fig/figmuxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group mu --log-y \
+  --xlabel "nu" --ylabel "xi/sigma (e = 0)"
+mapfile -t r < <(sel main "e=0" "nu=$sel_angle")
+figure e0anglexi xi-theta "${r[@]}" --label nu --title "xi(theta), e = 0"
+mapfile -t r < <(sel main "regime=network" "a0=finite")
+figure anglexicollapse xi-theta "${r[@]}" --collapse --title "xi(theta)/xi, network-regime runs"
+mapfile -t r < <(sel main "e=0.75" "nu=$sel_pdf")
+figure figkineticpdf pdf "${r[@]}" --xi-el "$("${py[@]}" xi-el-length "$out")" --title "P(f) and P(f_bc), e = 0.75"
+figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
+  --ylabel "P(f), offset by decades"
+figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
+  --ylabel "P(f), offset by decades"
+figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vline 0.7665 --xlabel "nu" \
+  --ylabel "f_max (e = 0.75)"
+
+# --- the page --------------------------------------------------------------------------------------
+total=$(awk -F'\t' '{ s += $3 } END { printf "%.0f", s }' "$stages")
+stage page "${py[@]}" page "$out" "$root/scripts/reproduce/reproduction.md.in" "$docs/reproduction.md" \
+  --mode "$mode" --cpu "$total" --jobs "$jobs" --have-figure "$have_figure" --have-timeavg "$have_timeavg"
+echo "reproduce: finished in $((SECONDS - start)) s (CPU of all stages' last runs: $total s):" \
+  "$docs/reproduction.md, figures and tables in $fig/, log $log"

@@ -1,0 +1,520 @@
+#!/usr/bin/env python3
+"""The table work of scripts/reproduce.sh: reads the batch tables (OUT/tables/*.json, written by
+`grancorr-analyze batch`), writes the figures' CSV tables and fills docs/reproduction.md from its
+template. Standard library only (the script must run where only the Debian build deps are).
+
+  tables.py dt-plan MAIN.json NU_LIST FACTOR...   lines "factor nu dt" for the figxi inset
+  tables.py pdf-runs MAIN.json                    trajectories whose P(f) forcedists draws
+  tables.py select OUT TABLE FILTER...            results files of the runs of TABLE that pass
+  tables.py xi-el-sigma OUT | xi-el-length OUT    the measured xi_el (Delta = 0.26 sigma)
+  tables.py csv OUT FIGDIR                        the CSV tables beside the figures
+  tables.py page OUT TEMPLATE PAGE [--mode M ...] fills TEMPLATE's @NAME@ placeholders
+"""
+import csv
+import io
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import sys
+
+SIGMA = 1.4          # nominal mean diameter (the option's default); Delta/sigma uses it
+PAPER_XI_EL = 0.785  # the paper's xi_el / sigma
+THRESHOLD = 1.25     # the paper's xi/xi_el of the network transition
+
+
+def load(out, name):
+    path = os.path.join(out, "tables", name + ".json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def runs(table):
+    return [r for r in (table or {}).get("runs", []) if r.get("status") == "ok"]
+
+
+def num(x):
+    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def close(a, b):
+    return abs(a - b) < 1e-9
+
+
+def stem(run):
+    return os.path.splitext(os.path.basename(run["path"]))[0]
+
+
+def results_file(out, table, run):
+    return os.path.join(out, "res", table, stem(run) + ".results.h5")
+
+
+def write_csv(path, header, rows):
+    """Writes only when the content changes, so that figures made from it stay up to date."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for row in rows:
+        w.writerow(["NaN" if (isinstance(v, float) and not math.isfinite(v)) else
+                    (f"{v:.6g}" if isinstance(v, float) else v) for v in row])
+    text = buf.getvalue()
+    if os.path.exists(path):
+        with open(path) as f:
+            if f.read() == text:
+                return
+    with open(path + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(path + ".tmp", path)
+
+
+def nan(x):
+    return x if num(x) else float("nan")
+
+
+def xi_over_sigma(r):
+    return nan(r.get("xi_integral_ratio")) / r["sigma"], nan(r.get("xi_integral_ratio_err")) / r["sigma"]
+
+
+# --- subcommands used while the script runs ---------------------------------------------------
+def dt_plan(main_json, nu_list, *factors):
+    with open(main_json) as f:
+        table = json.load(f)
+    for token in nu_list.split(","):
+        for r in runs(table):
+            if close(r["e"], 0.0) and close(r["mu"], 0.0) and close(r["nu"], float(token)):
+                for fac in factors:
+                    print(fac, token, f"{float(fac) * r['dt']:.6g}")
+
+
+PDF_A_NU = 0.7
+PDF_B_E = 0.75
+
+
+def pdf_runs(main_json):
+    with open(main_json) as f:
+        table = json.load(f)
+    for r in runs(table):
+        if close(r["nu"], PDF_A_NU) or close(r["e"], PDF_B_E):
+            print(r["path"])
+
+
+def select(out, name, *filters):
+    table = load(out, name)
+    for r in runs(table):
+        ok = True
+        for flt in filters:
+            key, _, want = flt.partition("=")
+            v = r.get(key)
+            if want == "finite":
+                ok = ok and num(v)
+            elif isinstance(v, str):
+                ok = ok and v == want
+            else:
+                ok = ok and num(v) and any(close(v, float(w)) for w in want.split(","))
+        if ok:
+            print(results_file(out, name, r))
+
+
+def xi_el(out, variant="eq2"):
+    """xi_el and its error (lengths) and the mean diameter, from the Delta = 0.26 sigma run."""
+    rs = runs(load(out, "delta0.260-" + variant))
+    if not rs or not num(rs[0].get("xi_integral_ratio")):
+        return float("nan"), float("nan"), SIGMA
+    r = rs[0]
+    return r["xi_integral_ratio"], nan(r.get("xi_integral_ratio_err")), r["sigma"]
+
+
+# --- the CSV tables -----------------------------------------------------------------------------
+def make_csv(out, fig):
+    main = runs(load(out, "main"))
+    rows = []
+    for r in sorted(main, key=lambda r: (r["e"], r["nu"])):
+        x, xe = xi_over_sigma(r)
+        rows.append([r["e"], r["nu"], x, xe, nan(r.get("xi_ratio")), nan(r.get("xi_ratio_err")), r["regime"],
+                     nan(r.get("z")), nan(r.get("f_max")), nan(r.get("ks")), r["N"], r["frames"], r["dt"]])
+    write_csv(os.path.join(fig, "figxi.csv"),
+              ["e", "nu", "xi_over_sigma", "xi_over_sigma_err", "xi_ratio", "xi_ratio_err", "regime", "z", "f_max",
+               "ks", "N", "frames", "dt"], rows)
+
+    # The inset: e = 0 at the default dt (factor 1, the main grid) and at multiples of it.
+    base = {round(r["nu"], 6): r["dt"] for r in main if close(r["e"], 0) and close(r["mu"], 0)}
+    dtr = [r for n in sorted(os.listdir(os.path.join(out, "tables"))) if n.startswith("dt-") and n.endswith(".json")
+           for r in runs(load(out, n[:-5]))]
+    inset_nu = {round(r["nu"], 6) for r in dtr}
+    rows = []
+    for r in [r for r in main if close(r["e"], 0) and close(r["mu"], 0) and round(r["nu"], 6) in inset_nu] + dtr:
+        x, xe = xi_over_sigma(r)
+        fac = r["dt"] / base.get(round(r["nu"], 6), float("nan"))
+        rows.append([f"{fac:.3g}", r["nu"], r["dt"], x, xe])
+    rows.sort(key=lambda row: (float(row[0]), row[1]))
+    write_csv(os.path.join(fig, "figxi_inset.csv"), ["dt_factor", "nu", "dt", "xi_over_sigma", "xi_over_sigma_err"],
+              rows)
+
+    rows = []
+    for variant, label in (("eq2", "C per-frame"), ("pair", "C_pair per-frame"), ("pooled", "C pooled"),
+                           ("pooled-pair", "C_pair pooled")):
+        for name in sorted(os.listdir(os.path.join(out, "tables"))):
+            m = re.fullmatch(r"delta([0-9.]+)-" + re.escape(variant) + r"\.json", name)
+            if not m:
+                continue
+            for r in runs(load(out, name[:-5])):
+                if num(r.get("xi_integral_ratio")):
+                    rows.append([label, r["delta"] / SIGMA, r["xi_integral_ratio"] / r["sigma"],
+                                 nan(r.get("xi_integral_ratio_err")) / r["sigma"], r["nu"], r["e"], r["frames"]])
+    write_csv(os.path.join(fig, "xielastic.csv"),
+              ["definition", "delta_over_sigma", "xi_el_over_sigma", "xi_el_over_sigma_err", "nu", "e", "frames"],
+              rows)
+
+    rows = []
+    for r in [r for r in main if close(r["e"], 0)] + runs(load(out, "mu0.1")) + runs(load(out, "mu0.5")):
+        x, xe = xi_over_sigma(r)
+        rows.append([r["mu"], r["nu"], x, xe, nan(r.get("xi_ratio")), r["regime"]])
+    rows.sort(key=lambda row: (row[0], row[1]))
+    write_csv(os.path.join(fig, "figmuxi.csv"),
+              ["mu", "nu", "xi_over_sigma", "xi_over_sigma_err", "xi_ratio", "regime"], rows)
+
+    for part, pick in (("a", lambda r: close(r["nu"], PDF_A_NU)), ("b", lambda r: close(r["e"], PDF_B_E))):
+        chosen = sorted([r for r in main if pick(r)], key=lambda r: (r["e"], r["nu"]) if part == "a" else r["nu"])
+        rows = []
+        for k, r in enumerate(chosen):
+            path = os.path.join(out, "pdf", stem(r), "pdf_linear.csv")
+            if not os.path.exists(path):
+                continue
+            label = f"nu={r['nu']:g} e={r['e']:g} xi/xi_el={nan(r.get('xi_ratio')):.2f}"
+            with open(path) as f:
+                for p in csv.DictReader(f):
+                    pv = float(p["p"])
+                    if pv > 0:
+                        rows.append([label, float(p["f_center"]), pv, float(p["p_error"]), pv * 10.0 ** (-k)])
+        write_csv(os.path.join(fig, f"forcedists_{part}.csv"), ["state", "f", "p", "p_err", "p_offset"], rows)
+
+    rows = []
+    fm = runs(load(out, "fmax")) + [r for r in main if close(r["e"], 0.75)]
+    for r in sorted(fm, key=lambda r: r["nu"]):
+        rows.append([r["nu"], nan(r.get("f_max")), nan(r.get("f_max_err")), nan(r.get("xi_ratio")),
+                     nan(r.get("xi_ratio_err")), nan(r.get("ks")), nan(r.get("z")), r["N"], r["frames"]])
+    write_csv(os.path.join(fig, "fmaxclose.csv"),
+              ["nu", "f_max", "f_max_err", "xi_ratio", "xi_ratio_err", "ks", "z", "N", "frames"], rows)
+
+    d = (load(out, "main") or {}).get("derived", {})
+    rows = [[x["e"], x["mu"], nan(x.get("nu_bc")), nan(x.get("nu_bc_err")), x.get("crossings", 0)]
+            for x in d.get("nu_bc", [])]
+    write_csv(os.path.join(fig, "nubce.csv"), ["e", "mu", "nu_bc", "nu_bc_err", "crossings"], rows)
+    rows = [[x["e"], x["mu"], nan(x.get("nu_c")), nan(x.get("nu_c_err")), nan(x.get("alpha")), x.get("note", "")]
+            for x in d.get("nu_c", [])]
+    write_csv(os.path.join(fig, "nuc.csv"), ["e", "mu", "nu_c", "nu_c_err", "alpha", "note"], rows)
+
+
+# --- the page -------------------------------------------------------------------------------------
+def fmt(v, e=None, digits=3):
+    if not num(v):
+        return "n/a"
+    if e is None or not num(e):
+        return f"{v:.{digits}g}"
+    return f"{v:.{digits}g} ± {e:.2g}"
+
+
+def weighted_mean(pairs):
+    """Inverse-variance mean; the error is scaled up by sqrt(chi2/dof) when the points scatter more
+    than their errors say (they are different states, so some scatter is expected)."""
+    pairs = [(v, e) for v, e in pairs if num(v) and num(e) and e > 0]
+    if not pairs:
+        return float("nan"), float("nan"), 0, float("nan")
+    w = [1 / e ** 2 for _, e in pairs]
+    m = sum(wi * v for wi, (v, _) in zip(w, pairs)) / sum(w)
+    err = 1 / math.sqrt(sum(w))
+    chi2 = sum(wi * (v - m) ** 2 for wi, (v, _) in zip(w, pairs))
+    dof = len(pairs) - 1
+    if dof > 0 and chi2 / dof > 1:
+        err *= math.sqrt(chi2 / dof)
+    return m, err, len(pairs), (chi2 / dof if dof > 0 else float("nan"))
+
+
+def peak_loss(rs):
+    """The two runs (sorted by nu) between which P(f) loses its peak: the last with f_max > 0 before
+    the first with f_max = 0 (forces reports 0 when the maximum is at 0 within its resolution)."""
+    rs = sorted([r for r in rs if num(r.get("f_max"))], key=lambda r: r["nu"])
+    for a, b in zip(rs, rs[1:]):
+        if a["f_max"] > 0 and b["f_max"] == 0:
+            return a, b
+    return None, None
+
+
+def verdict(ok, text_ok="agrees", text_no="differs"):
+    return text_ok if ok else text_no
+
+
+def page(out, template, dest, opts):
+    fig = os.path.join(os.path.dirname(dest), "reproduction")
+    rel = os.path.basename(fig)
+    v = {}
+    main_t = load(out, "main")
+    main = runs(main_t)
+    fmax = runs(load(out, "fmax"))
+
+    # Provenance.
+    def sh(cmd):
+        try:
+            return subprocess.run(cmd, shell=True, capture_output=True, text=True, cwd=os.path.dirname(
+                os.path.abspath(template))).stdout.strip()
+        except OSError:
+            return ""
+    cpu_model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu_model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    v["MACHINE"] = f"{platform.node()}: {os.cpu_count()} CPUs ({cpu_model or platform.machine()}), {platform.system()} {platform.release()}"
+    v["DATE"] = sh("date -u '+%Y-%m-%d %H:%M UTC'")
+    rev = sh("git rev-parse --short=12 HEAD")
+    dirty = sh("git status --porcelain --untracked-files=no -- analyze sim formats support")
+    v["REVISION"] = rev + (" (with uncommitted changes in the sources)" if dirty else "")
+    v["MODE"] = opts.get("mode", "?")
+    cpu = float(opts.get("cpu", "nan"))
+    v["CPU"] = f"{cpu:.0f} CPU s = {cpu / 60:.1f} CPU-minutes" if num(cpu) else "n/a"
+    v["JOBS"] = opts.get("jobs", "?")
+    stages = []
+    path = os.path.join(out, "stages.tsv")
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                p = line.rstrip("\n").split("\t")
+                if len(p) == 4:
+                    stages.append(p)
+    groups = {}
+    for name, wall, c, _ in stages:
+        key = name.split()[0] + (" " + name.split()[1].split("-")[0] if len(name.split()) > 1 and name.split()[0] in (
+            "sweep", "batch") else "")
+        g = groups.setdefault(key, [0, 0.0, 0])
+        g[0] += int(wall)
+        g[1] += float(c)
+        g[2] += 1
+    lines = ["| stages | count | wall s | CPU s |", "|---|---|---|---|"]
+    for k in sorted(groups, key=lambda k: -groups[k][1]):
+        g = groups[k]
+        lines.append(f"| {k} | {g[2]} | {g[0]} | {g[1]:.0f} |")
+    v["STAGES"] = "\n".join(lines)
+    sweeps = []
+    rd = os.path.join(out, "runs")
+    for name in sorted(os.listdir(rd)) if os.path.isdir(rd) else []:
+        a = os.path.join(rd, name, ".reproduce-args")
+        if os.path.exists(a):
+            with open(a) as f:
+                args = f.read()
+            args = re.sub(r" grancorr-sim .*$", "", args)
+            sweeps.append(f"- `{name}`: `grancorr-sim sweep {args}`")
+    v["SWEEPS"] = "\n".join(sweeps) if sweeps else "(none)"
+    v["NRUNS"] = str(sum(len(runs(load(out, n[:-5]))) for n in os.listdir(os.path.join(out, "tables"))
+                         if n.endswith(".json") and not n.startswith("delta") and "pooled" not in n))
+    if main:
+        v["N"] = f"{main[0]['N']:.0f}"
+        v["FRAMES"] = f"{main[0]['frames']:.0f}"
+    else:
+        v["N"] = v["FRAMES"] = "n/a"
+
+    # Figures: an image link, or why it is missing.
+    for name in ("figxi", "figxi_plot", "figxi_inset", "figcl", "figcl_log", "xielastic", "figmuxi", "e0anglexi",
+                 "anglexicollapse", "figkineticpdf", "forcedists_a", "forcedists_b", "fmaxclose", "fmax_nu",
+                 "nubce", "phasediagram"):
+        png = os.path.join(fig, name + ".png")
+        if os.path.exists(png):
+            v["IMG_" + name] = f"![{name}]({rel}/{name}.png)"
+        else:
+            why = ("this build's `grancorr-analyze` has no `figure` subcommand" if opts.get("have_figure") == "0"
+                   else "the figure was not drawn (see the log)")
+            v["IMG_" + name] = f"*({name}.png not made: {why})*"
+
+    # xi_el.
+    xe, xee, sig = xi_el(out, "eq2")
+    v["XI_EL"] = fmt(xe / sig, xee / sig)
+    v["XI_EL_VERDICT"] = verdict(num(xe) and abs(xe / sig - PAPER_XI_EL) < 2 * xee / sig, "agrees",
+                                 f"differs ({(xe / sig - PAPER_XI_EL) / (xee / sig):+.0f} σ of ours)" if num(xee) and xee > 0 else "differs")
+    for variant in ("pair", "pooled", "pooled-pair"):
+        a, b, s = xi_el(out, variant)
+        v["XI_EL_" + variant.upper().replace("-", "_")] = fmt(a / s, b / s)
+    el_rows = []
+    path = os.path.join(fig, "xielastic.csv")
+    if os.path.exists(path):
+        with open(path) as f:
+            el_rows = list(csv.DictReader(f))
+    by = {}
+    for r in el_rows:
+        by.setdefault(r["definition"], []).append(r)
+    lines = ["| Δ/σ | " + " | ".join(by) + " |", "|---" * (len(by) + 1) + "|"]
+    deltas = sorted({float(r["delta_over_sigma"]) for r in el_rows})
+    for d in deltas:
+        cells = []
+        for k in by:
+            m = [r for r in by[k] if close(float(r["delta_over_sigma"]), d)]
+            cells.append(fmt(float(m[0]["xi_el_over_sigma"]), float(m[0]["xi_el_over_sigma_err"])) if m else "")
+        lines.append(f"| {d:.3g} | " + " | ".join(cells) + " |")
+    v["XI_EL_TABLE"] = "\n".join(lines) if el_rows else "(no xielastic runs)"
+    v["XI_EL_MIN"] = "n/a"
+    if "C per-frame" in by:
+        rr = sorted(by["C per-frame"], key=lambda r: float(r["xi_el_over_sigma"]))
+        v["XI_EL_MIN"] = f"{float(rr[0]['xi_el_over_sigma']):.3f}σ at Δ = {float(rr[0]['delta_over_sigma']):.2g}σ"
+    v["XI_EL_FRAMES"] = f"{float(el_rows[0]['frames']):.0f}" if el_rows else "n/a"
+
+    # a0, theta0: inverse-variance means over the network-regime runs of the main grid.
+    net = [r for r in main if r.get("regime") == "network"]
+    a0, a0e, na, a0chi = weighted_mean([(r.get("a0"), r.get("a0_err")) for r in net])
+    t0, t0e, nt, t0chi = weighted_mean([(r.get("theta0"), r.get("theta0_err")) for r in net])
+    v["A0"] = fmt(a0, a0e, 2)
+    v["THETA0"] = fmt(t0, t0e, 2)
+    v["A0_N"] = str(na)
+    v["A0_CHI2"] = fmt(a0chi, None, 2)
+    v["THETA0_CHI2"] = fmt(t0chi, None, 2)
+    v["A0_VERDICT"] = verdict(num(a0) and abs(a0 - 0.21) <= 2 * a0e)
+    v["THETA0_VERDICT"] = verdict(num(t0) and abs(t0 - 0.013) <= 2 * t0e)
+    ar = sorted([r for r in net if num(r.get("a0"))], key=lambda r: r["a0"])
+    v["A0_RANGE"] = f"{ar[0]['a0']:.2f}–{ar[-1]['a0']:.2f}" if ar else "n/a"
+
+    # nu_bc(e), nu_c(e).
+    d = (main_t or {}).get("derived", {})
+    bc = sorted([x for x in d.get("nu_bc", []) if close(x["mu"], 0)], key=lambda x: x["e"])
+    v["NU_BC"] = "; ".join(f"e = {x['e']:g}: {fmt(x.get('nu_bc'), x.get('nu_bc_err'))}" for x in bc) or "n/a"
+    vals = [x["nu_bc"] for x in bc if num(x.get("nu_bc"))]
+    rising = len(vals) >= 2 and all(b > a for a, b in zip(vals, vals[1:]))
+    v["NU_BC_VERDICT"] = verdict(rising, "agrees: rises with e", "differs: not monotone in e" if len(vals) >= 2
+                                 else "not measured: fewer than two crossings")
+    nc = sorted([x for x in d.get("nu_c", []) if close(x["mu"], 0)], key=lambda x: x["e"])
+    v["NU_C"] = "; ".join(f"e = {x['e']:g}: " + (fmt(x.get("nu_c"), x.get("nu_c_err"), 4) if num(x.get("nu_c"))
+                                                  else "declined") for x in nc) or "n/a"
+    ncv = [x for x in nc if num(x.get("nu_c"))]
+    v["NU_C_VERDICT"] = ("not measured (every fit declined)" if not ncv else
+                         verdict(all(abs(x["nu_c"] - 0.845) <= 2 * x["nu_c_err"] for x in ncv)))
+    v["NU_C_NOTES"] = "\n".join(f"- e = {x['e']:g}: {x.get('note') or 'fitted'}" for x in nc) or "(none)"
+
+    # P(f): where the peak is lost, against xi/xi_el; pooled alongside when measured.
+    pooled = {(round(r["nu"], 6), round(r["e"], 6)): r for r in runs(load(out, "main-pooled")) + runs(load(out, "fmax-pooled"))}
+
+    def ratio_txt(r):
+        s = f"ν = {r['nu']:g}: f_max = {fmt(r['f_max'], r.get('f_max_err'), 2)}, ξ/ξ_el = {fmt(r.get('xi_ratio'), r.get('xi_ratio_err'))}"
+        p = pooled.get((round(r["nu"], 6), round(r["e"], 6)))
+        if p is not None:
+            s += f" (pooled: {fmt(p.get('xi_ratio'), p.get('xi_ratio_err'))})"
+        return s
+    for e, rs, key in ((0.75, fmax + [r for r in main if close(r["e"], 0.75)], "75"),
+                       (0.25, [r for r in main if close(r["e"], 0.25)], "25")):
+        a, b = peak_loss(rs)
+        v["PEAK_" + key] = (f"between {ratio_txt(a)} and {ratio_txt(b)}" if a else "no loss of the peak in these runs")
+        v["PEAK_" + key + "_RATIO"] = (f"{fmt(a.get('xi_ratio'), None)}–{fmt(b.get('xi_ratio'), None)}" if a else "n/a")
+        if a:
+            v["PEAK_" + key + "_NU"] = f"{a['nu']:g}–{b['nu']:g}"
+        else:
+            v["PEAK_" + key + "_NU"] = "n/a"
+    a, b = peak_loss(fmax + [r for r in main if close(r["e"], 0.75)])
+    v["FMAX_VERDICT"] = ("no drop in these runs" if a is None else
+                         verdict(a["nu"] <= 0.767 and b["nu"] >= 0.766, "agrees", "differs"))
+    rows = ["| ν | ξ/ξ_el | f_max | KS(P(f), P(f_bc)) | z |", "|---|---|---|---|---|"]
+    for r in sorted([r for r in main if close(r["e"], 0.75)], key=lambda r: r["nu"]):
+        rows.append(f"| {r['nu']:g} | {fmt(r.get('xi_ratio'), r.get('xi_ratio_err'))} | "
+                    f"{fmt(r.get('f_max'), r.get('f_max_err'), 2)} | {fmt(r.get('ks'), None, 2)} | {fmt(r.get('z'), None, 3)} |")
+    v["KS_TABLE"] = "\n".join(rows)
+    ks_thr = 0.1
+    e75 = sorted([r for r in main if close(r["e"], 0.75) and num(r.get("ks")) and num(r.get("xi_ratio"))],
+                 key=lambda r: r["nu"])
+    agree = [r for r in e75 if r["ks"] < ks_thr]
+    first_bad = next((r for r in e75 if r["ks"] >= ks_thr), None)
+    v["KS_THR"] = f"{ks_thr:g}"
+    v["KS_RESULT"] = (f"KS < {ks_thr:g} up to ξ/ξ_el = {max(r['xi_ratio'] for r in agree):.2f}" if agree else
+                      f"KS ≥ {ks_thr:g} in every run") + (
+        f"; KS ≥ {ks_thr:g} from ν = {first_bad['nu']:g} (ξ/ξ_el = {first_bad['xi_ratio']:.2f})" if first_bad else "")
+    v["KS_VERDICT"] = ("agrees" if first_bad is not None and agree and abs(first_bad["xi_ratio"] - THRESHOLD) < 0.15
+                       else "differs" if first_bad is not None else "not tested (no disagreement in these runs)")
+
+    # z below nu_bc.
+    bcr = [r for r in main if r.get("regime") == "binary-collision" and num(r.get("z"))]
+    if bcr:
+        zs = [r["z"] for r in bcr]
+        v["Z"] = f"{min(zs):.3f}–{max(zs):.3f} over {len(zs)} binary-collision runs (mean {sum(zs) / len(zs):.3f})"
+        v["Z_VERDICT"] = verdict(max(abs(z - 1) for z in zs) < 0.1, "agrees (|z − 1| < 0.1)",
+                                 "differs (|z − 1| ≥ 0.1 in some runs)")
+    else:
+        v["Z"], v["Z_VERDICT"] = "n/a", "not measured"
+
+    # dt independence (the figxi inset): largest relative change of xi against the default dt.
+    rows = []
+    path = os.path.join(fig, "figxi_inset.csv")
+    if os.path.exists(path):
+        with open(path) as f:
+            rows = list(csv.DictReader(f))
+    base = {r["nu"]: r for r in rows if close(float(r["dt_factor"]), 1)}
+    worst = None
+    for r in rows:
+        b = base.get(r["nu"])
+        if b is None or r is b:
+            continue
+        x, xe, y, ye = (float(r["xi_over_sigma"]), float(r["xi_over_sigma_err"]), float(b["xi_over_sigma"]),
+                        float(b["xi_over_sigma_err"]))
+        if all(map(math.isfinite, (x, xe, y, ye))):
+            z = (x - y) / math.hypot(xe, ye)
+            if worst is None or abs(z) > abs(worst[0]):
+                worst = (z, r["nu"], r["dt_factor"], (x - y) / y)
+    v["DT"] = ("n/a" if worst is None else
+               f"largest change at ν = {float(worst[1]):g}, dt × {worst[2]}: {worst[3] * 100:+.1f} % ({worst[0]:+.1f} combined σ)")
+    v["DT_VERDICT"] = "not measured" if worst is None else verdict(abs(worst[0]) < 3, "agrees (within 3σ)", "differs")
+
+    v["FIGURE_NOTE"] = ("" if opts.get("have_figure") == "1" else
+                        "\n> **Note**: this page was made with a `grancorr-analyze` without the `figure` subcommand: "
+                        "the multi-run figures are missing; their tables are there.\n")
+    v["TIMEAVG_NOTE"] = ("" if opts.get("have_timeavg") == "1" else
+                         " (the pooled normalisation was not available in this build: its columns are n/a)")
+
+    with open(template) as f:
+        text = f.read()
+
+    def sub(m):
+        key = m.group(1)
+        if key not in v:
+            raise SystemExit(f"tables.py page: {template}: placeholder @{key}@ has no value")
+        return v[key]
+    text = re.sub(r"@([A-Z0-9_a-z]+)@", sub, text)
+    left = re.findall(r"@[A-Za-z0-9_]+@", text)
+    if left:
+        raise SystemExit(f"tables.py page: placeholders left unfilled: {' '.join(sorted(set(left)))}")
+    with open(dest + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(dest + ".tmp", dest)
+
+
+def main(argv):
+    if len(argv) < 2:
+        raise SystemExit(__doc__)
+    cmd, args = argv[1], argv[2:]
+    if cmd == "dt-plan":
+        dt_plan(*args)
+    elif cmd == "pdf-runs":
+        pdf_runs(*args)
+    elif cmd == "select":
+        select(*args)
+    elif cmd == "xi-el-sigma":
+        a, _, s = xi_el(args[0])
+        print(f"{a / s:.4f}")
+    elif cmd == "xi-el-length":
+        a, _, _ = xi_el(args[0])
+        print(f"{a:.6g}")
+    elif cmd == "csv":
+        os.makedirs(args[1], exist_ok=True)
+        make_csv(args[0], args[1])
+    elif cmd == "page":
+        out, template, dest = args[:3]
+        opts = {}
+        rest = args[3:]
+        for k, val in zip(rest[::2], rest[1::2]):
+            opts[k.lstrip("-").replace("-", "_")] = val
+        page(out, template, dest, opts)
+    else:
+        raise SystemExit(f"tables.py: unknown command {cmd!r}\n{__doc__}")
+
+
+if __name__ == "__main__":
+    main(sys.argv)

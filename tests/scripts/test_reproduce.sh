@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# The test of scripts/reproduce.sh (registered in tests/scripts/CMakeLists.txt):
+#   test_reproduce.sh SOURCE_DIR BUILD_DIR WORK_DIR
+# Runs --tiny from scratch into WORK_DIR and checks what the page and its tables must hold; runs it
+# again and checks that nothing is redone; checks that bad options and a template with an unknown
+# placeholder fail. Exit 0 when every check passes, 1 with the failed check on stderr otherwise.
+set -uo pipefail
+src=$1 bin=$2 work=$3
+script=$src/scripts/reproduce.sh
+fails=0
+check() {   # check DESCRIPTION COMMAND...: COMMAND must succeed
+  local what=$1
+  shift
+  if "$@"; then echo "ok: $what"; else echo "FAILED: $what" >&2; fails=$((fails + 1)); fi
+}
+
+check "bash -n" bash -n "$script"
+rm -rf "$work"
+mkdir -p "$work"
+bash "$script" --tiny --no-build --bin "$bin" --out "$work/out" --jobs 2 > "$work/first.txt" 2>&1
+rc=$?
+check "a --tiny run from scratch exits 0 (rc $rc; see $work/first.txt)" test "$rc" -eq 0
+page=$work/out/docs/reproduction.md
+check "the page is written into OUT/docs (not the source tree's docs/)" test -s "$page"
+check "no placeholder is left on the page" bash -c "! grep -q '@[A-Za-z0-9_]*@' '$page'"
+check "the page names the revision and the CPU time" \
+  bash -c "grep -q 'revision \`[0-9a-f]\{7,\}' '$page' && grep -q 'CPU-minutes' '$page'"
+check "the summary table has its ten rows" test "$(grep -c '^| .* | .* | .* | .* |$' "$page")" -ge 11
+for t in figxi figxi_inset xielastic figmuxi forcedists_a forcedists_b fmaxclose nubce nuc; do
+  f=$work/out/docs/reproduction/$t.csv
+  check "$t.csv has a header and at least one row" test "$(wc -l < "$f" 2> /dev/null || echo 0)" -ge 2
+done
+# The tiny main grid has e = 0, 0.25, 0.75 at three nu: nine rows, each with a finite xi or NaN.
+check "figxi.csv holds the nine runs of the main grid" test "$(($(wc -l < "$work/out/docs/reproduction/figxi.csv") - 1))" -eq 9
+check "the inset holds dt factors 0.5, 1 and 2" \
+  bash -c "cut -d, -f1 '$work/out/docs/reproduction/figxi_inset.csv' | sort -u | tr '\n' ' ' | grep -q '^0.5 1 2 dt_factor $'"
+# Every image the page links exists and is a PNG of at most 1000 x 800 pixels.
+while read -r png; do
+  f=$work/out/docs/$png
+  check "$png exists" test -s "$f"
+  size=$(python3 -c "import struct,sys; d=open(sys.argv[1],'rb').read(24); print(*struct.unpack('>II', d[16:24]) if d[:8]==b'\x89PNG\r\n\x1a\n' else (0, 0))" "$f")
+  read -r w h <<< "$size"
+  check "$png is a PNG of at most 1000 x 800 ($w x $h)" test "$w" -gt 0 -a "$w" -le 1000 -a "$h" -le 800
+done < <(grep -o '](reproduction/[^)]*\.png)' "$page" | sed 's/^](//; s/)$//')
+check "the per-stage costs are recorded" test -s "$work/out/stages.tsv"
+
+# A second run redoes no simulation and no analysis.
+bash "$script" --tiny --no-build --bin "$bin" --out "$work/out" --jobs 2 > "$work/second.txt" 2>&1
+rc=$?
+check "the second run exits 0" test "$rc" -eq 0
+check "the second run redoes no sweep, batch or forces stage" \
+  bash -c "! grep -E '^reproduce: (sweep|batch|forces) .*done' '$work/second.txt'"
+check "the second run says the sweeps are up to date" grep -q 'sweep main .*up to date' "$work/second.txt"
+
+# A removed results table is remade, and only it.
+rm "$work/out/tables/fmax.json"
+bash "$script" --tiny --no-build --bin "$bin" --out "$work/out" --jobs 2 > "$work/third.txt" 2>&1
+check "a removed table is remade" grep -q '^reproduce: batch fmax .*done' "$work/third.txt"
+check "and nothing else is simulated" bash -c "! grep -E '^reproduce: sweep .*done' '$work/third.txt'"
+
+# Bad options: exit 2, one line.
+bash "$script" --bogus > "$work/bad.txt" 2>&1
+rc=$?
+check "an unknown option is exit 2" test "$rc" -eq 2
+bash "$script" --tiny --jobs 0 > "$work/bad.txt" 2>&1
+rc=$?
+check "--jobs 0 is exit 2" test "$rc" -eq 2
+
+# The placeholder check of the page step can fail: a template with an unknown name is refused.
+printf 'x @NO_SUCH_VALUE@\n' > "$work/bad.md.in"
+python3 "$src/scripts/reproduce/tables.py" page "$work/out" "$work/bad.md.in" "$work/bad.md" > "$work/bad.txt" 2>&1
+rc=$?
+check "a template with an unknown placeholder is refused" test "$rc" -ne 0 -a ! -e "$work/bad.md"
+
+if ((fails)); then
+  echo "test_reproduce: $fails checks failed" >&2
+  exit 1
+fi
+echo "test_reproduce: all checks passed"
