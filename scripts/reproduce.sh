@@ -97,7 +97,7 @@ ana=$bin/analyze/grancorr-analyze
 py=(python3 "$root/scripts/reproduce/tables.py")
 mkdir -p "$out" "$docs/reproduction"
 log=$out/reproduce.log
-stages=$out/stages.tsv        # stage, seconds, CPU seconds, date: the cost of each stage's last real run
+stages=$out/stages.tsv        # stage, seconds, CPU seconds, date: one line per stage run, all invocations
 [[ -f $stages ]] || : > "$stages"
 printf '\n##### %s reproduce.sh --%s --out %s (pid %d)\n' "$(date -u +%FT%TZ)" "$mode" "$out" $$ >> "$log"
 start=$SECONDS
@@ -130,9 +130,7 @@ stage() {
   fi
   local cpu
   cpu=$(awk -v a="$c0" -v b="$c1" 'BEGIN { printf "%.1f", b - a }')
-  grep -v -P "^\Q$name\E\t" "$stages" > "$stages.tmp" || true
-  printf '%s\t%d\t%s\t%s\n' "$name" $((SECONDS - t0)) "$cpu" "$(date -u +%FT%TZ)" >> "$stages.tmp"
-  mv "$stages.tmp" "$stages"
+  printf '%s\t%d\t%s\t%s\n' "$name" $((SECONDS - t0)) "$cpu" "$(date -u +%FT%TZ)" >> "$stages"
   printf 'done (%4d s, %6.1f CPU s)%s\n' $((SECONDS - t0)) "$cpu" "$note"
 }
 skip() { printf 'reproduce: %-30sup to date\n' "$1"; }
@@ -195,12 +193,15 @@ batch() {
     mapfile -t -O 1 inputs < "$manifest"
   fi
   for a in "$@"; do [[ -f $a ]] && inputs+=("$a"); done   # e.g. the --xi-el reference
-  if fresh "$tab/$name.json" "${inputs[@]}"; then
+  local cmd=("$ana" batch --manifest "$manifest" --results-dir "$res/$name" -o "$tab/$name.h5" -q
+    --xi-args "${xi_args:-$boots}" --aniso-args "$boots" --forces-args "$boots" "$@")
+  # The table is up to date when it is newer than its inputs and was made by the same command.
+  if fresh "$tab/$name.json" "${inputs[@]}" && [[ "$(cat "$tab/$name.cmd" 2> /dev/null)" == "${cmd[*]}" ]]; then
     skip "batch $name"
     return
   fi
-  soft=1 stage "batch $name" "$ana" batch --manifest "$manifest" --results-dir "$res/$name" -o "$tab/$name.h5" \
-    -j "$jobs" -q --xi-args "${xi_args:-$boots}" --aniso-args "$boots" --forces-args "$boots" "$@"
+  soft=1 stage "batch $name" "${cmd[@]}" -j "$jobs"
+  printf '%s' "${cmd[*]}" > "$tab/$name.cmd"
 }
 
 # --- simulations and analyses, figure by figure ---------------------------------------------------
@@ -210,16 +211,20 @@ for d in $delta_list; do
   name=$(printf 'delta%.3f' "$d")
   hw=$(awk -v d="$d" 'BEGIN { printf "%.6g", d * 1.4 }')     # the option is a length: Delta/sigma x 1.4
   c_el=(-N "$N_el" --warmup-strain "$warm" --record-every "$every_el" --frames "$frames_el" --elements "$elements" -j "$jobs" -q)
+  # shellcheck disable=SC2206
+  c_el+=($extra)
   saved=("${common[@]}")
   common=("${c_el[@]}")
   sweep "$name" --nu "$nu_el" --e 0.9 --diameter-halfwidth "$hw"
   common=("${saved[@]}")
   el_runs+=("$name")
   batch "$name-eq2" "$runs/$name/sweep.json" --analyses corr,xi
-  xi_args="$boots --normalisation pair" batch "$name-pair" "$runs/$name/sweep.json" --analyses corr,xi
+  # C_pair is not weighted by the pair density, so its noisy tail dominates both integrals of Eq. 3
+  # over the whole box: it is integrated up to 2 sigma, beyond every contact distance (sigma + Delta).
+  xi_args="$boots --normalisation pair --lmax 2.8" batch "$name-pair" "$runs/$name/sweep.json" --analyses corr,xi
   if ((have_timeavg)); then
     batch "$name-pooled" "$runs/$name/sweep.json" --analyses corr,xi --corr-args "--time-average pooled"
-    xi_args="$boots --normalisation pair" batch "$name-pooled-pair" "$runs/$name/sweep.json" --analyses corr,xi \
+    xi_args="$boots --normalisation pair --lmax 2.8" batch "$name-pooled-pair" "$runs/$name/sweep.json" --analyses corr,xi \
       --corr-args "--time-average pooled"
   fi
 done
@@ -251,10 +256,10 @@ done < <("${py[@]}" dt-plan "$tab/main.json" "$nu_dt" $dt_factors)
 # forcedists: P(f) of single runs as CSV (forces --csv), for the offset curves.
 pdf_dir=$out/pdf
 mkdir -p "$pdf_dir"
-while read -r run; do
+while read -r table run; do
   stem=$(basename "$run" .h5)
-  if fresh "$pdf_dir/$stem/pdf_linear.csv" "$run"; then continue; fi
-  stage "forces $stem" "$ana" forces "$run" --csv "$pdf_dir/$stem" --bootstrap 0
+  if fresh "$pdf_dir/$table/$stem/kde.csv" "$run"; then continue; fi
+  stage "forces $table/$stem" "$ana" forces "$run" --csv "$pdf_dir/$table/$stem" --bootstrap 0
 done < <("${py[@]}" pdf-runs "$tab/main.json")
 
 # --- tables and figures ---------------------------------------------------------------------------
@@ -309,7 +314,7 @@ figure e0anglexi xi-theta "${r[@]}" --label nu --title "xi(theta), e = 0"
 mapfile -t r < <(sel main "regime=network" "a0=finite")
 figure anglexicollapse xi-theta "${r[@]}" --collapse --title "xi(theta)/xi, network-regime runs"
 mapfile -t r < <(sel main "e=0.75" "nu=$sel_pdf")
-figure figkineticpdf pdf "${r[@]}" --xi-el "$("${py[@]}" xi-el-length "$out")" --title "P(f) and P(f_bc), e = 0.75"
+figure figkineticpdf pdf "${r[@]}" --xi-el "$("${py[@]}" xi-el-sigma "$out")" --title "P(f) and P(f_bc), e = 0.75"
 figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
   --ylabel "P(f), offset by decades"
 figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
@@ -318,8 +323,8 @@ figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vli
   --ylabel "f_max (e = 0.75)"
 
 # --- the page --------------------------------------------------------------------------------------
-total=$(awk -F'\t' '{ s += $3 } END { printf "%.0f", s }' "$stages")
+total=$(awk -F'\t' '{ s += $3 } END { printf "%.0f", s }' "$stages")   # every invocation's stages
 stage page "${py[@]}" page "$out" "$root/scripts/reproduce/reproduction.md.in" "$docs/reproduction.md" \
   --mode "$mode" --cpu "$total" --jobs "$jobs" --have-figure "$have_figure" --have-timeavg "$have_timeavg"
-echo "reproduce: finished in $((SECONDS - start)) s (CPU of all stages' last runs: $total s):" \
+echo "reproduce: finished in $((SECONDS - start)) s (CPU of the stages of all invocations: $total s):" \
   "$docs/reproduction.md, figures and tables in $fig/, log $log"

@@ -30,7 +30,10 @@ def load(out, name):
     if not os.path.exists(path):
         return None
     with open(path) as f:
-        return json.load(f)
+        t = json.load(f)
+    for r in t.get("runs", []):
+        r["_table"] = name
+    return t
 
 
 def runs(table):
@@ -95,11 +98,29 @@ PDF_B_E = 0.75
 
 
 def pdf_runs(main_json):
-    with open(main_json) as f:
-        table = json.load(f)
-    for r in runs(table):
-        if close(r["nu"], PDF_A_NU) or close(r["e"], PDF_B_E):
-            print(r["path"])
+    """forcedists' runs of the main grid (nu = 0.7; e = 0.75; and e = 0.25, whose peak loss the page
+    discusses) and every run of the fmax scan."""
+    out = os.path.dirname(os.path.dirname(os.path.abspath(main_json)))
+    for r in runs(load(out, "main")):
+        if close(r["nu"], PDF_A_NU) or close(r["e"], PDF_B_E) or close(r["e"], 0.25):
+            print("main", r["path"])
+    for r in runs(load(out, "fmax")):
+        print("fmax", r["path"])
+
+
+def pdf_dir(out, r):
+    return os.path.join(out, "pdf", r["_table"], stem(r))
+
+
+def kde_peak(out, r):
+    """The f of the largest KDE density (forces' kde.csv, grid 0.025): the raw location of the
+    maximum, which forces reports as f_max = 0 when it lies within one bandwidth of 0."""
+    path = os.path.join(pdf_dir(out, r), "kde.csv")
+    if not os.path.exists(path):
+        return float("nan")
+    with open(path) as f:
+        rows = [(float(x["f"]), float(x["density"])) for x in csv.DictReader(f)]
+    return max(rows, key=lambda t: t[1])[0] if rows else float("nan")
 
 
 def select(out, name, *filters):
@@ -181,7 +202,7 @@ def make_csv(out, fig):
         chosen = sorted([r for r in main if pick(r)], key=lambda r: (r["e"], r["nu"]) if part == "a" else r["nu"])
         rows = []
         for k, r in enumerate(chosen):
-            path = os.path.join(out, "pdf", stem(r), "pdf_linear.csv")
+            path = os.path.join(pdf_dir(out, r), "pdf_linear.csv")
             if not os.path.exists(path):
                 continue
             label = f"nu={r['nu']:g} e={r['e']:g} xi/xi_el={nan(r.get('xi_ratio')):.2f}"
@@ -195,10 +216,10 @@ def make_csv(out, fig):
     rows = []
     fm = runs(load(out, "fmax")) + [r for r in main if close(r["e"], 0.75)]
     for r in sorted(fm, key=lambda r: r["nu"]):
-        rows.append([r["nu"], nan(r.get("f_max")), nan(r.get("f_max_err")), nan(r.get("xi_ratio")),
+        rows.append([r["nu"], nan(r.get("f_max")), nan(r.get("f_max_err")), kde_peak(out, r), nan(r.get("xi_ratio")),
                      nan(r.get("xi_ratio_err")), nan(r.get("ks")), nan(r.get("z")), r["N"], r["frames"]])
     write_csv(os.path.join(fig, "fmaxclose.csv"),
-              ["nu", "f_max", "f_max_err", "xi_ratio", "xi_ratio_err", "ks", "z", "N", "frames"], rows)
+              ["nu", "f_max", "f_max_err", "f_peak_kde", "xi_ratio", "xi_ratio_err", "ks", "z", "N", "frames"], rows)
 
     d = (load(out, "main") or {}).get("derived", {})
     rows = [[x["e"], x["mu"], nan(x.get("nu_bc")), nan(x.get("nu_bc_err")), x.get("crossings", 0)]
@@ -411,13 +432,24 @@ def page(out, template, dest, opts):
             v["PEAK_" + key + "_NU"] = f"{a['nu']:g}–{b['nu']:g}"
         else:
             v["PEAK_" + key + "_NU"] = "n/a"
+    # The same with the raw KDE argmax (no resolution rule): where it first reaches f = 0.
+    for e, rs, key in ((0.75, fmax + [r for r in main if close(r["e"], 0.75)], "75"),
+                       (0.25, [r for r in main if close(r["e"], 0.25)], "25")):
+        rs = sorted(rs, key=lambda r: r["nu"])
+        pk = [(r, kde_peak(out, r)) for r in rs]
+        pair = next(((a, b) for (a, pa), (b, pb) in zip(pk, pk[1:]) if num(pa) and pa > 0 and pb == 0), None)
+        v["PEAK_RAW_" + key] = ("the raw KDE maximum stays at f > 0 in every run" if pair is None else
+                                f"the raw KDE maximum reaches f = 0 between ν = {pair[0]['nu']:g} "
+                                f"(argmax {kde_peak(out, pair[0]):.3g}, ξ/ξ_el = {fmt(pair[0].get('xi_ratio'), pair[0].get('xi_ratio_err'))}) "
+                                f"and ν = {pair[1]['nu']:g} (ξ/ξ_el = {fmt(pair[1].get('xi_ratio'), pair[1].get('xi_ratio_err'))})")
     a, b = peak_loss(fmax + [r for r in main if close(r["e"], 0.75)])
     v["FMAX_VERDICT"] = ("no drop in these runs" if a is None else
                          verdict(a["nu"] <= 0.767 and b["nu"] >= 0.766, "agrees", "differs"))
-    rows = ["| ν | ξ/ξ_el | f_max | KS(P(f), P(f_bc)) | z |", "|---|---|---|---|---|"]
+    rows = ["| ν | ξ/ξ_el | f_max (forces) | KDE argmax | KS(P(f), P(f_bc)) | z |", "|---|---|---|---|---|---|"]
     for r in sorted([r for r in main if close(r["e"], 0.75)], key=lambda r: r["nu"]):
         rows.append(f"| {r['nu']:g} | {fmt(r.get('xi_ratio'), r.get('xi_ratio_err'))} | "
-                    f"{fmt(r.get('f_max'), r.get('f_max_err'), 2)} | {fmt(r.get('ks'), None, 2)} | {fmt(r.get('z'), None, 3)} |")
+                    f"{fmt(r.get('f_max'), r.get('f_max_err'), 2)} | {fmt(kde_peak(out, r), None, 2)} | "
+                    f"{fmt(r.get('ks'), None, 2)} | {fmt(r.get('z'), None, 3)} |")
     v["KS_TABLE"] = "\n".join(rows)
     ks_thr = 0.1
     e75 = sorted([r for r in main if close(r["e"], 0.75) and num(r.get("ks")) and num(r.get("xi_ratio"))],
@@ -462,6 +494,36 @@ def page(out, template, dest, opts):
     v["DT"] = ("n/a" if worst is None else
                f"largest change at ν = {float(worst[1]):g}, dt × {worst[2]}: {worst[3] * 100:+.1f} % ({worst[0]:+.1f} combined σ)")
     v["DT_VERDICT"] = "not measured" if worst is None else verdict(abs(worst[0]) < 3, "agrees (within 3σ)", "differs")
+
+    # Delta = 0 and the box of the main grid.
+    rs0 = runs(load(out, "delta0.000-eq2"))
+    v["XI_EL_D0"] = (fmt(rs0[0]["xi_integral_ratio"] / rs0[0]["sigma"], nan(rs0[0].get("xi_integral_ratio_err")) / rs0[0]["sigma"], 4)
+                     if rs0 and num(rs0[0].get("xi_integral_ratio")) else "n/a")
+    if main:
+        d2 = SIGMA ** 2 + (main[0]["delta"]) ** 2 / 3          # <d^2> of the uniform distribution
+        v["BOX"] = f"{math.sqrt(main[0]['N'] * math.pi * d2 / 4 / 0.8) / SIGMA:.0f}"
+    else:
+        v["BOX"] = "n/a"
+
+    # Friction: at which nu xi(mu) leaves xi(mu = 0) by more than 3 combined standard errors.
+    mu0 = {round(r["nu"], 6): r for r in main if close(r["e"], 0)}
+    parts = []
+    for name in ("mu0.1", "mu0.5"):
+        rs = sorted(runs(load(out, name)), key=lambda r: r["nu"])
+        same, differ = [], []
+        for r in rs:
+            b = mu0.get(round(r["nu"], 6))
+            if b is None or not all(num(x) for x in (r.get("xi_integral_ratio"), r.get("xi_integral_ratio_err"),
+                                                      b.get("xi_integral_ratio"), b.get("xi_integral_ratio_err"))):
+                continue
+            z = (r["xi_integral_ratio"] - b["xi_integral_ratio"]) / math.hypot(r["xi_integral_ratio_err"],
+                                                                              b["xi_integral_ratio_err"])
+            (differ if abs(z) > 3 else same).append(f"{r['nu']:g} ({z:+.1f}σ)")
+        if rs:
+            parts.append(f"μ = {rs[0]['mu']:g}: equal to μ = 0 at ν = {', '.join(same) or 'none'}; "
+                         f"different at ν = {', '.join(differ) or 'none'}")
+    v["MU"] = "; ".join(parts) or "n/a"
+    v["MU_VERDICT"] = "see the figure" if parts else "not measured"
 
     v["FIGURE_NOTE"] = ("" if opts.get("have_figure") == "1" else
                         "\n> **Note**: this page was made with a `grancorr-analyze` without the `figure` subcommand: "
