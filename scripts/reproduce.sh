@@ -122,6 +122,10 @@ stage() {
     note="  (some runs failed: see their rows in the table and the log)"
     rc=0
   fi
+  if ((rc != 0 && rc == ${tolerate:--1})); then
+    printf 'refused (exit %d)\n' "$rc"
+    return "$rc"
+  fi
   if ((rc != 0)); then
     printf 'FAILED (exit %d)\n' "$rc"
     printf 'reproduce: stage "%s" failed; full log: %s. Its last lines:\n' "$name" "$log" >&2
@@ -177,7 +181,21 @@ sweep() {
     skip "sweep $name"
     return
   fi
-  stage "sweep $name" "$sim" sweep "$@" "${common[@]}" --out "$runs/$name"
+  local rc=0
+  tolerate=2 stage "sweep $name" "$sim" sweep "$@" "${common[@]}" --out "$runs/$name" || rc=$?
+  if ((rc == 2)) && tail -n 3 "$log" | grep -q 'remove it or use another --out'; then
+    # Runs made with other parameters than this build resolves (e.g. an older default dt): keep
+    # them aside, redo the sweep; batch then redoes their analyses (their inputs changed).
+    local aside
+    aside=$runs/$name.stale-$(date -u +%Y%m%dT%H%M%S)
+    mv "$runs/$name" "$aside"
+    printf 'reproduce: sweep %s: its runs differ from what this build makes; moved to %s, redoing\n' "$name" "$aside"
+    stage "sweep $name" "$sim" sweep "$@" "${common[@]}" --out "$runs/$name"
+  elif ((rc != 0)); then
+    printf 'reproduce: stage "sweep %s" failed; full log: %s. Its last lines:\n' "$name" "$log" >&2
+    tail -n 15 "$log" | sed 's/^/  | /' >&2
+    exit "$rc"
+  fi
   printf '%s' "$* ${common[*]} $sim_version" > "$runs/$name/.reproduce-args"
 }
 

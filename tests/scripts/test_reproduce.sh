@@ -58,6 +58,18 @@ bash "$script" --tiny --no-build --bin "$bin" --out "$work/out" --jobs 2 > "$wor
 check "a removed table is remade" grep -q '^reproduce: batch fmax .*done' "$work/third.txt"
 check "and nothing else is simulated" bash -c "! grep -E '^reproduce: sweep .*done' '$work/third.txt'"
 
+# A run made with other parameters (here: another dt under the same name, as after a change of the
+# default dt) is moved aside and redone, and its analysis with it.
+d=$work/out/runs/dt-x2-nu0.7
+cp "$work/out/runs/dt-x0.5-nu0.7/nu0.700_e0.00_mu0.00.h5" "$d/nu0.700_e0.00_mu0.00.h5"
+rm "$d/.reproduce-args"
+bash "$script" --tiny --no-build --bin "$bin" --out "$work/out" --jobs 2 > "$work/fourth.txt" 2>&1
+rc=$?
+check "a stale run does not stop the script (rc $rc)" test "$rc" -eq 0
+check "the stale sweep is moved aside and redone" grep -q 'sweep dt-x2-nu0.7: its runs differ .* redoing' "$work/fourth.txt"
+check "its batch is redone" grep -q '^reproduce: batch dt-x2-nu0.7 .*done' "$work/fourth.txt"
+check "the redone run has its own dt again" bash -c "grep -q '^2,0.7,' '$work/out/docs/reproduction/figxi_inset.csv'"
+
 # Bad options: exit 2, one line.
 bash "$script" --bogus > "$work/bad.txt" 2>&1
 rc=$?
