@@ -71,7 +71,7 @@ case $mode in
   quick)
     N=1000 frames=300 every=10 warm=10 extra=""
     nu_main=0.3,0.5,0.6,0.65,0.7,0.74,0.77,0.79,0.81
-    nu_fmax=0.75,0.76,0.763,0.766,0.767,0.77,0.775,0.78
+    nu_fmax=0.75,0.76,0.763,0.766,0.767,0.772,0.775,0.777,0.78,0.785   # 0.77: in the main grid
     nu_mu01=0.5,0.6,0.7,0.74,0.77,0.79,0.81
     nu_mu05=0.5,0.6,0.7,0.74,0.77
     N_el=1000 frames_el=1000 every_el=5 nu_el=0.1
@@ -83,7 +83,7 @@ case $mode in
     # average); float32 + gzip keep a run near 0.5 GB; checkpoints let a killed run continue.
     N=10000 frames=1000 every=5 warm=10 extra="--float32 --compression 4 --checkpoint-every 20000"
     nu_main=0.1,0.3,0.5,0.6,0.65,0.7,0.72,0.74,0.76,0.77,0.78,0.79,0.8,0.81,0.82,0.83
-    nu_fmax=0.75,0.76,0.763,0.765,0.766,0.767,0.768,0.77,0.775,0.78
+    nu_fmax=0.75,0.76,0.763,0.765,0.766,0.767,0.768,0.772,0.775,0.78   # 0.77: in the main grid
     nu_mu01=0.5,0.6,0.7,0.74,0.76,0.78,0.8,0.81,0.82
     nu_mu05=0.5,0.6,0.7,0.74,0.76,0.77,0.78
     N_el=10000 frames_el=5000 every_el=2 nu_el=0.1
@@ -110,7 +110,7 @@ cpu_children() {   # CPU seconds (user + sys) of this shell's finished children 
 stage() {
   local name=$1 t0=$SECONDS c0 c1 rc=0
   shift
-  printf 'reproduce: %-30s' "$name"
+  printf 'reproduce: %-38s' "$name"
   printf '\n=== %s: %s\n' "$name" "$*" >> "$log"
   times > "$out/.times"    # in this shell: a $(...) subshell would count only its own children
   c0=$(cpu_children)
@@ -137,7 +137,7 @@ stage() {
   printf '%s\t%d\t%s\t%s\n' "$name" $((SECONDS - t0)) "$cpu" "$(date -u +%FT%TZ)" >> "$stages"
   printf 'done (%4d s, %6.1f CPU s)%s\n' $((SECONDS - t0)) "$cpu" "$note"
 }
-skip() { printf 'reproduce: %-30sup to date\n' "$1"; }
+skip() { printf 'reproduce: %-38sup to date\n' "$1"; }
 
 # fresh OUTPUT INPUT...: OUTPUT exists and is newer than every INPUT (files or directories' files).
 fresh() {
@@ -300,13 +300,13 @@ figure() {
   local name=$1
   shift
   if ((!have_figure)); then
-    printf 'reproduce: %-30sskipped (this grancorr-analyze has no "figure" subcommand)\n' "figure $name"
+    printf 'reproduce: %-38sskipped (this grancorr-analyze has no "figure" subcommand)\n' "figure $name"
     return
   fi
   local inputs=() a
   for a in "$@"; do [[ -f $a ]] && inputs+=("$a"); done
   if ((${#inputs[@]} == 0)); then
-    printf 'reproduce: %-30sskipped (no run of this figure in the tables)\n' "figure $name"
+    printf 'reproduce: %-38sskipped (no run of this figure in the tables)\n' "figure $name"
     return
   fi
   if fresh "$fig/$name.png" "${inputs[@]}" "$ana"; then

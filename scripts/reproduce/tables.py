@@ -112,6 +112,16 @@ def pdf_dir(out, r):
     return os.path.join(out, "pdf", r["_table"], stem(r))
 
 
+def kde_peak_bc(out, r):
+    """The same for P(f_bc), the binary-collision forces of Eq. 4."""
+    path = os.path.join(pdf_dir(out, r), "kde.csv")
+    if not os.path.exists(path):
+        return float("nan")
+    with open(path) as f:
+        rows = [(float(x["f"]), float(x["density_bc"])) for x in csv.DictReader(f)]
+    return max(rows, key=lambda t: t[1])[0] if rows else float("nan")
+
+
 def kde_peak(out, r):
     """The f of the largest KDE density (forces' kde.csv, grid 0.025): the raw location of the
     maximum, which forces reports as f_max = 0 when it lies within one bandwidth of 0."""
@@ -356,6 +366,7 @@ def page(out, template, dest, opts):
     # xi_el.
     xe, xee, sig = xi_el(out, "eq2")
     v["XI_EL"] = fmt(xe / sig, xee / sig)
+    v["XI_EL_SCALE"] = f"{xe / sig / PAPER_XI_EL:.2f}" if num(xe) else "n/a"
     v["XI_EL_VERDICT"] = verdict(num(xe) and abs(xe / sig - PAPER_XI_EL) < 2 * xee / sig, "agrees",
                                  f"differs ({(xe / sig - PAPER_XI_EL) / (xee / sig):+.0f} σ of ours)" if num(xee) and xee > 0 else "differs")
     for variant in ("pair", "pooled", "pooled-pair"):
@@ -426,7 +437,15 @@ def page(out, template, dest, opts):
     for e, rs, key in ((0.75, fmax + [r for r in main if close(r["e"], 0.75)], "75"),
                        (0.25, [r for r in main if close(r["e"], 0.25)], "25")):
         a, b = peak_loss(rs)
-        v["PEAK_" + key] = (f"between {ratio_txt(a)} and {ratio_txt(b)}" if a else "no loss of the peak in these runs")
+        srt = sorted([r for r in rs if num(r.get("f_max"))], key=lambda r: r["nu"])
+        if a:
+            v["PEAK_" + key] = f"between {ratio_txt(a)} and {ratio_txt(b)}"
+        elif srt and all(r["f_max"] == 0 for r in srt):
+            v["PEAK_" + key] = f"nowhere: the maximum is at f = 0 already in the most dilute run, {ratio_txt(srt[0])}"
+        else:
+            v["PEAK_" + key] = "not in these runs (the peak stays at f > 0)"
+        bc0 = [r for r in srt if kde_peak_bc(out, r) == 0]
+        v["PBC0_" + key] = f"{len(bc0)} of {len(srt)}"
         v["PEAK_" + key + "_RATIO"] = (f"{fmt(a.get('xi_ratio'), None)}–{fmt(b.get('xi_ratio'), None)}" if a else "n/a")
         if a:
             v["PEAK_" + key + "_NU"] = f"{a['nu']:g}–{b['nu']:g}"
@@ -451,6 +470,22 @@ def page(out, template, dest, opts):
                     f"{fmt(r.get('f_max'), r.get('f_max_err'), 2)} | {fmt(kde_peak(out, r), None, 2)} | "
                     f"{fmt(r.get('ks'), None, 2)} | {fmt(r.get('z'), None, 3)} |")
     v["KS_TABLE"] = "\n".join(rows)
+    # KS against xi/xi_el over every run of the main grid, in bins of the ratio.
+    allr = [r for r in main if num(r.get("ks")) and num(r.get("xi_ratio"))]
+    lines = ["| ξ/ξ_el | runs | median KS | largest KS |", "|---|---|---|---|"]
+    edges = [0, 1.1, 1.25, 1.5, 2, float("inf")]
+    med = {}
+    for lo, hi in zip(edges, edges[1:]):
+        ks = sorted(r["ks"] for r in allr if lo <= r["xi_ratio"] < hi)
+        if ks:
+            m = ks[len(ks) // 2] if len(ks) % 2 else (ks[len(ks) // 2 - 1] + ks[len(ks) // 2]) / 2
+            med[(lo, hi)] = m
+            lines.append(f"| {lo:g}–{hi:g} | {len(ks)} | {m:.3f} | {ks[-1]:.3f} |")
+    v["KS_BINS"] = "\n".join(lines)
+    below = [r["ks"] for r in allr if r["xi_ratio"] < THRESHOLD]
+    above = [r["ks"] for r in allr if r["xi_ratio"] >= THRESHOLD]
+    v["KS_SPLIT"] = (f"largest KS below ξ/ξ_el = 1.25: {max(below):.3f} ({len(below)} runs); smallest above: "
+                     f"{min(above):.3f} ({len(above)} runs)" if below and above else "n/a")
     ks_thr = 0.1
     e75 = sorted([r for r in main if close(r["e"], 0.75) and num(r.get("ks")) and num(r.get("xi_ratio"))],
                  key=lambda r: r["nu"])
