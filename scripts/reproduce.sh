@@ -72,10 +72,12 @@ case $mode in
     N=1000 frames=300 every=10 warm=10 extra=""
     nu_main=0.3,0.5,0.6,0.65,0.7,0.74,0.77,0.79,0.81
     nu_fmax=0.75,0.76,0.763,0.766,0.767,0.772,0.775,0.777,0.78,0.785   # 0.77: in the main grid
-    nu_mu01=0.5,0.6,0.7,0.74,0.77,0.79,0.81
-    nu_mu05=0.5,0.6,0.7,0.74,0.77
+    # With friction xi outgrows the 1000-grain box (declined) from nu = 0.79 (mu = 0.1) and 0.74
+    # (mu = 0.5), where the runs also cost most: the lists stop there.
+    nu_mu01=0.5,0.6,0.7,0.74,0.77,0.79
+    nu_mu05=0.5,0.6,0.65,0.7,0.74
     N_el=1000 frames_el=1000 every_el=5 nu_el=0.1
-    nu_dt=0.6,0.7,0.77,0.81 dt_factors="0.5 2"
+    nu_dt=0.6,0.7,0.74,0.77 dt_factors="0.5 2"
     sel_cl=0.6,0.77,0.81 sel_angle=0.7,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81
     boot=200 ;;
   paper)

@@ -393,6 +393,15 @@ def page(out, template, dest, opts):
     if "C per-frame" in by:
         rr = sorted(by["C per-frame"], key=lambda r: float(r["xi_el_over_sigma"]))
         v["XI_EL_MIN"] = f"{float(rr[0]['xi_el_over_sigma']):.3f}σ at Δ = {float(rr[0]['delta_over_sigma']):.2g}σ"
+    shapes = []
+    for k, rows in by.items():
+        pts = sorted((float(r["delta_over_sigma"]), float(r["xi_el_over_sigma"])) for r in rows)
+        if len(pts) < 2:
+            continue
+        dmin, vmin = min(pts, key=lambda t: t[1])
+        shapes.append(f"{k}: smallest {vmin:.3f} at Δ = {dmin:g}σ, {pts[0][1]:.3f} at Δ = {pts[0][0]:g}σ and "
+                      f"{pts[-1][1]:.3f} at Δ = {pts[-1][0]:g}σ")
+    v["XI_EL_SHAPES"] = "; ".join(shapes) or "n/a"
     v["XI_EL_FRAMES"] = f"{float(el_rows[0]['frames']):.0f}" if el_rows else "n/a"
 
     # a0, theta0: inverse-variance means over the network-regime runs of the main grid.
@@ -526,6 +535,33 @@ def page(out, template, dest, opts):
             z = (x - y) / math.hypot(xe, ye)
             if worst is None or abs(z) > abs(worst[0]):
                 worst = (z, r["nu"], r["dt_factor"], (x - y) / y)
+    # The inset as a table, with a weighted straight line in dt through the points of each nu and its
+    # value at dt = 0 (an extrapolation: two or three points).
+    facs = sorted({float(r["dt_factor"]) for r in rows})
+    lines = ["| ν | " + " | ".join(f"ξ/σ at dt × {f:g}" for f in facs) + " | line to dt → 0 | default dt against it |",
+             "|---" * (len(facs) + 3) + "|"]
+    biases = []
+    for nu in sorted({r["nu"] for r in rows}, key=float):
+        pts = {float(r["dt_factor"]): r for r in rows if r["nu"] == nu}
+        cells = [fmt(float(pts[f]["xi_over_sigma"]), float(pts[f]["xi_over_sigma_err"])) if f in pts else "" for f in facs]
+        xy = [(float(r["dt"]), float(r["xi_over_sigma"]), float(r["xi_over_sigma_err"])) for r in pts.values()]
+        xy = [t for t in xy if all(map(math.isfinite, t)) and t[2] > 0]
+        ext, bias = "n/a", "n/a"
+        if len(xy) >= 2:
+            w = [1 / t[2] ** 2 for t in xy]
+            sw, sx, sy = sum(w), sum(wi * t[0] for wi, t in zip(w, xy)), sum(wi * t[1] for wi, t in zip(w, xy))
+            sxx, sxy = sum(wi * t[0] ** 2 for wi, t in zip(w, xy)), sum(wi * t[0] * t[1] for wi, t in zip(w, xy))
+            det = sw * sxx - sx ** 2
+            a = (sxx * sy - sx * sxy) / det
+            ae = math.sqrt(sxx / det)
+            ext = fmt(a, ae)
+            if 1.0 in pts and math.isfinite(float(pts[1.0]["xi_over_sigma"])):
+                b = (float(pts[1.0]["xi_over_sigma"]) - a) / a
+                bias = f"{b * 100:+.0f} %"
+                biases.append((float(nu), b))
+        lines.append(f"| {float(nu):g} | " + " | ".join(cells) + f" | {ext} | {bias} |")
+    v["DT_TABLE"] = "\n".join(lines) if rows else "(no inset runs)"
+    v["DT_BIAS"] = (", ".join(f"{b * 100:+.0f} % at ν = {nu:g}" for nu, b in biases) or "n/a")
     v["DT"] = ("n/a" if worst is None else
                f"largest change at ν = {float(worst[1]):g}, dt × {worst[2]}: {worst[3] * 100:+.1f} % ({worst[0]:+.1f} combined σ)")
     v["DT_VERDICT"] = "not measured" if worst is None else verdict(abs(worst[0]) < 3, "agrees (within 3σ)", "differs")
