@@ -173,13 +173,15 @@ common+=($extra)
 boots="--bootstrap $boot"
 runs=$out/runs res=$out/res tab=$out/tables
 mkdir -p "$runs" "$res" "$tab"
+: > "$out/sweeps.txt"    # this invocation's sweeps, for the page (an earlier plan's may lie beside them)
 
 # sweep NAME ARGS...: one grancorr-sim sweep into OUT/runs/NAME (it resumes by itself).
 sweep() {
   local name=$1
   shift
+  echo "$name" >> "$out/sweeps.txt"
   if [[ -f $runs/$name/sweep.json ]] && ! grep -q '"status": *"\(pending\|failed\)"' "$runs/$name/sweep.json" \
-      && [[ -f $runs/$name/.reproduce-args ]] && [[ "$(cat "$runs/$name/.reproduce-args")" == "$* ${common[*]} $sim_version" ]]; then
+      && [[ -f $runs/$name/.reproduce-args ]] && [[ "$(cat "$runs/$name/.reproduce-args")" == "$* ${common[*]}"$'\n'"$sim_version" ]]; then
     skip "sweep $name"
     return
   fi
@@ -198,7 +200,7 @@ sweep() {
     tail -n 15 "$log" | sed 's/^/  | /' >&2
     exit "$rc"
   fi
-  printf '%s' "$* ${common[*]} $sim_version" > "$runs/$name/.reproduce-args"
+  printf '%s\n%s' "$* ${common[*]}" "$sim_version" > "$runs/$name/.reproduce-args"
 }
 
 # [xi_args=...] batch NAME MANIFEST [BATCH OPTIONS...]: the analyses of a sweep into OUT/res/NAME and the table
@@ -267,10 +269,13 @@ if ((have_timeavg)); then
 fi
 
 # figxi inset: e = 0 at multiples of the default time step of each state (read from the main table).
+# OUT/dt-tables.txt names this plan's tables (tables of an earlier plan may lie beside them).
+: > "$out/dt-tables.txt"
 while read -r factor nu dt; do
   name=$(printf 'dt-x%s-nu%s' "$factor" "$nu")
   sweep "$name" --nu "$nu" --e 0 --dt "$dt"
   batch "$name" "$runs/$name/sweep.json" --xi-el "$xi_ref"
+  echo "$name" >> "$out/dt-tables.txt"
 done < <("${py[@]}" dt-plan "$tab/main.json" "$nu_dt" $dt_factors)
 
 # forcedists: P(f) of single runs as CSV (forces --csv), for the offset curves.

@@ -173,8 +173,9 @@ def make_csv(out, fig):
 
     # The inset: e = 0 at the default dt (factor 1, the main grid) and at multiples of it.
     base = {round(r["nu"], 6): r["dt"] for r in main if close(r["e"], 0) and close(r["mu"], 0)}
-    dtr = [r for n in sorted(os.listdir(os.path.join(out, "tables"))) if n.startswith("dt-") and n.endswith(".json")
-           for r in runs(load(out, n[:-5]))]
+    plan = os.path.join(out, "dt-tables.txt")
+    names = open(plan).read().split() if os.path.exists(plan) else []
+    dtr = [r for n in names for r in runs(load(out, n))]
     inset_nu = {round(r["nu"], 6) for r in dtr}
     rows = []
     for r in [r for r in main if close(r["e"], 0) and close(r["mu"], 0) and round(r["nu"], 6) in inset_nu] + dtr:
@@ -322,7 +323,8 @@ def page(out, template, dest, opts):
                     stages.append(p)
     groups = {}
     for name, wall, c, _ in stages:
-        key = name.split()[0] + (" " + name.split()[1].split("-")[0] if len(name.split()) > 1 and name.split()[0] in (
+        words = name.split()
+        key = words[0] + (" " + re.sub(r"[-0-9.].*$", "", words[1]) if len(words) > 1 and words[0] in (
             "sweep", "batch") else "")
         g = groups.setdefault(key, [0, 0.0, 0])
         g[0] += int(wall)
@@ -335,16 +337,17 @@ def page(out, template, dest, opts):
     v["STAGES"] = "\n".join(lines)
     sweeps = []
     rd = os.path.join(out, "runs")
-    for name in sorted(os.listdir(rd)) if os.path.isdir(rd) else []:
+    listed = os.path.join(out, "sweeps.txt")
+    for name in (open(listed).read().split() if os.path.exists(listed) else []):
         a = os.path.join(rd, name, ".reproduce-args")
         if os.path.exists(a):
             with open(a) as f:
-                args = f.read()
-            args = re.sub(r" grancorr-sim .*$", "", args)
+                args = f.readline().strip()
             sweeps.append(f"- `{name}`: `grancorr-sim sweep {args}`")
     v["SWEEPS"] = "\n".join(sweeps) if sweeps else "(none)"
-    v["NRUNS"] = str(sum(len(runs(load(out, n[:-5]))) for n in os.listdir(os.path.join(out, "tables"))
-                         if n.endswith(".json") and not n.startswith("delta") and "pooled" not in n))
+    plan = os.path.join(out, "dt-tables.txt")
+    names = ["main", "fmax", "mu0.1", "mu0.5"] + (open(plan).read().split() if os.path.exists(plan) else [])
+    v["NRUNS"] = str(sum(len(runs(load(out, n))) for n in names))
     if main:
         v["N"] = f"{main[0]['N']:.0f}"
         v["FRAMES"] = f"{main[0]['frames']:.0f}"
