@@ -344,6 +344,8 @@ figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group state 
   --ylabel "P(f), offset by decades"
 figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
   --ylabel "P(f), offset by decades"
+figure phasediagram_nuc xy "$fig/nubce.csv" --x nu_bc --y e --vline 0.845 --xlabel "nu_bc (line: the paper's nu_c)" \
+  --ylabel "e" --title "nu_bc(e) and the paper's nu_c = 0.845"
 figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vline 0.7665 --xlabel "nu" \
   --ylabel "f_max (e = 0.75)"
 

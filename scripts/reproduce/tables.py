@@ -357,7 +357,7 @@ def page(out, template, dest, opts):
     # Figures: an image link, or why it is missing.
     for name in ("figxi", "figxi_plot", "figxi_inset", "figcl", "figcl_log", "xielastic", "figmuxi", "e0anglexi",
                  "anglexicollapse", "figkineticpdf", "forcedists_a", "forcedists_b", "fmaxclose", "fmax_nu",
-                 "nubce", "phasediagram"):
+                 "nubce", "phasediagram", "phasediagram_nuc"):
         png = os.path.join(fig, name + ".png")
         if os.path.exists(png):
             v["IMG_" + name] = f"![{name}]({rel}/{name}.png)"
