@@ -4,9 +4,10 @@
 #
 #   scripts/reproduce.sh [--quick|--paper|--tiny] [--out DIR] [--jobs N] [--docs DIR] [--no-build]
 #
-#   --quick     small systems (1000 grains), a few states per figure (default; ~30 CPU-minutes)
-#   --paper     the paper's sizes: 10^4 grains (100 x 100), 5000 recorded steps per state
-#               (many CPU-days: meant for a cluster or a long night; resumable like the others)
+#   --quick     small systems (1000 grains), a few states per figure (default; about 10 CPU-minutes,
+#               the measured figure is on the page it writes)
+#   --paper     the paper's sizes: 10^4 grains (100 x 100), 5000 recorded steps per state (not run
+#               here: by extrapolation tens of CPU-hours; for a cluster or a long night, resumable)
 #   --tiny      a seconds-long configuration for the test of this script (tests/scripts): every
 #               stage runs, the numbers mean nothing; writes its page into OUT/docs by default
 #   --out DIR   working directory: trajectories, results, tables, log (default out/reproduce,
@@ -36,7 +37,7 @@ while (($#)); do
     --docs) docs=${2:?--docs needs a directory}; shift ;;
     --no-build) build=0 ;;
     --bin) bin=${2:?--bin needs a directory}; shift ;;
-    -h|--help) sed -n 2,23p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n 2,24p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "reproduce: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
   shift
