@@ -167,6 +167,10 @@ have_figure=0
 "$ana" --help 2>/dev/null | grep -q '^ *figure ' && have_figure=1
 have_timeavg=0
 "$ana" corr --help 2>/dev/null | grep -q -- '--time-average' && have_timeavg=1
+# C normalised per frame, then averaged over frames (the paper: "the average value of C(l) over at
+# least 5000 time steps"), named explicitly when this build can also pool; the pooled variant beside.
+corr_default=""
+((have_timeavg)) && corr_default="--time-average per-frame"
 
 common=(-N "$N" --warmup-strain "$warm" --record-every "$every" --frames "$frames" --elements "$elements" -j "$jobs" -q)
 # shellcheck disable=SC2206
@@ -204,7 +208,7 @@ sweep() {
   printf '%s\n%s' "$* ${common[*]}" "$sim_version" > "$runs/$name/.reproduce-args"
 }
 
-# [xi_args=...] batch NAME MANIFEST [BATCH OPTIONS...]: the analyses of a sweep into OUT/res/NAME and the table
+# [xi_args=...] [corr_args=...] batch NAME MANIFEST [BATCH OPTIONS...]: the analyses of a sweep into OUT/res/NAME and the table
 # OUT/tables/NAME.{h5,csv,json}; skipped when the table is newer than the manifest and every run.
 batch() {
   local name=$1 manifest=$2
@@ -218,6 +222,8 @@ batch() {
   for a in "$@"; do [[ -f $a ]] && inputs+=("$a"); done   # e.g. the --xi-el reference
   local cmd=("$ana" batch --manifest "$manifest" --results-dir "$res/$name" -o "$tab/$name.h5" -q
     --xi-args "${xi_args:-$boots}" --aniso-args "$boots" --forces-args "$boots" "$@")
+  local ca=${corr_args:-$corr_default}
+  [[ -z $ca ]] || cmd+=(--corr-args "$ca")
   # The table is up to date when it is newer than its inputs and was made by the same command.
   if fresh "$tab/$name.json" "${inputs[@]}" && [[ "$(cat "$tab/$name.cmd" 2> /dev/null)" == "${cmd[*]}" ]]; then
     skip "batch $name"
@@ -246,9 +252,9 @@ for d in $delta_list; do
   # over the whole box: it is integrated up to 2 sigma, beyond every contact distance (sigma + Delta).
   xi_args="$boots --normalisation pair --lmax 2.8" batch "$name-pair" "$runs/$name/sweep.json" --analyses corr,xi
   if ((have_timeavg)); then
-    batch "$name-pooled" "$runs/$name/sweep.json" --analyses corr,xi --corr-args "--time-average pooled"
-    xi_args="$boots --normalisation pair --lmax 2.8" batch "$name-pooled-pair" "$runs/$name/sweep.json" --analyses corr,xi \
-      --corr-args "--time-average pooled"
+    corr_args="--time-average pooled" batch "$name-pooled" "$runs/$name/sweep.json" --analyses corr,xi
+    corr_args="--time-average pooled" xi_args="$boots --normalisation pair --lmax 2.8" \
+      batch "$name-pooled-pair" "$runs/$name/sweep.json" --analyses corr,xi
   fi
 done
 xi_ref=$(ls "$res/delta0.260-eq2/"*.results.h5 | head -n 1)
@@ -265,8 +271,8 @@ if ((have_timeavg)); then
   # The same runs with the pooled normalisation over time (and its own pooled xi_el): does it move
   # the xi/xi_el at which P(f) loses its peak?
   xi_ref_pooled=$(ls "$res/delta0.260-pooled/"*.results.h5 | head -n 1)
-  batch main-pooled "$runs/main/sweep.json" --analyses corr,xi --corr-args "--time-average pooled" --xi-el "$xi_ref_pooled"
-  batch fmax-pooled "$runs/fmax/sweep.json" --analyses corr,xi --corr-args "--time-average pooled" --xi-el "$xi_ref_pooled"
+  corr_args="--time-average pooled" batch main-pooled "$runs/main/sweep.json" --analyses corr,xi --xi-el "$xi_ref_pooled"
+  corr_args="--time-average pooled" batch fmax-pooled "$runs/fmax/sweep.json" --analyses corr,xi --xi-el "$xi_ref_pooled"
 fi
 
 # figxi inset: e = 0 at multiples of the default time step of each state (read from the main table).
