@@ -12,10 +12,15 @@
 namespace grancorr::analyze {
 
 namespace {
-// PLplot colour-map-0 slots we set: 0 background, 1 axes/text, 2.. series.
+// PLplot colour-map-0 slots we set: 0 background, 1 axes/text, 2..9 series, 10 grey (markers),
+// 11 the translucent fill of error bands (re-coloured per band).
 constexpr int series_colours[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44},   {148, 103, 189},
                                      {255, 127, 14}, {140, 86, 75}, {227, 119, 194}, {23, 190, 207}};
 constexpr int n_colours = 8;
+constexpr int band_slot = 11;
+constexpr double band_alpha = 0.25;  // light enough that lines and points of other series show through
+// Labels per axis: at most this many, so that they never crowd at 800 × 600 (issue 20 §5: ≤ 6–8).
+constexpr int max_labels = 7;
 
 std::string device_for(const std::string& path) {
   auto ext = std::filesystem::path(path).extension().string();
@@ -27,6 +32,8 @@ std::string device_for(const std::string& path) {
   throw std::runtime_error(path + ": unknown figure format '" + ext + "' (use .png, .svg or .pdf)");
 }
 
+// A series in plot coordinates: log10 of y for log_y figures, the plane for polar ones. lo is −inf
+// where a log band or bar reaches zero or below (drawn down to the frame's bottom).
 struct Prepared {
   std::vector<PLFLT> x, y, lo, hi;
 };
@@ -34,6 +41,7 @@ struct Prepared {
 Prepared prepare(const Series& s, const Figure& f) {
   Prepared p;
   const std::size_t n = std::min(s.x.size(), s.y.size());
+  const double minus_inf = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
     double x = s.x[i], y = s.y[i];
     if (!std::isfinite(x) || !std::isfinite(y)) continue;
@@ -47,7 +55,7 @@ Prepared prepare(const Series& s, const Figure& f) {
       lo = hi = y;
     } else if (f.log_y) {
       if (y <= 0.0) continue;
-      lo = lo > 0.0 ? std::log10(lo) : std::log10(y) - 1.0;
+      lo = lo > 0.0 ? std::log10(lo) : minus_inf;
       hi = std::log10(hi);
       y = std::log10(y);
     }
@@ -57,6 +65,166 @@ Prepared prepare(const Series& s, const Figure& f) {
     p.hi.push_back(hi);
   }
   return p;
+}
+
+// The smallest step 1, 2 or 5 × 10^k that leaves at most max_labels multiples in [lo, hi].
+double nice_step(double lo, double hi) {
+  const double span = hi - lo;
+  double step = std::pow(10.0, std::floor(std::log10(span / max_labels)));
+  for (int i = 0; i < 12; ++i) {
+    for (double m : {1.0, 2.0, 5.0}) {
+      const double s = m * step;
+      if (std::floor(hi / s + 1e-9) - std::ceil(lo / s - 1e-9) + 1 <= max_labels) return s;
+    }
+    step *= 10.0;
+  }
+  return span;
+}
+
+std::vector<double> multiples(double lo, double hi, double step) {
+  std::vector<double> out;
+  for (double k = std::ceil(lo / step - 1e-9); k <= std::floor(hi / step + 1e-9); k += 1.0) {
+    const double v = k * step;
+    out.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
+  }
+  return out;
+}
+
+struct Ranges {
+  double xmin, xmax, ymin, ymax;
+};
+
+// The frame's ranges from the data series (model series only when there is nothing else), with the
+// figure's fixed limits, pads and headroom applied. Throws when there is no finite point.
+Ranges ranges_of(const Figure& f, const std::vector<Prepared>& data, const std::string& what) {
+  const double inf = std::numeric_limits<double>::infinity();
+  bool any_data = false;
+  for (std::size_t s = 0; s < data.size(); ++s) any_data = any_data || (!f.series[s].model && !data[s].x.empty());
+  auto counts = [&](std::size_t s) { return !data[s].x.empty() && (!f.series[s].model || !any_data); };
+  Ranges r{inf, -inf, inf, -inf};
+  for (std::size_t s = 0; s < data.size(); ++s)
+    if (counts(s))
+      for (double x : data[s].x) r.xmin = std::min(r.xmin, x), r.xmax = std::max(r.xmax, x);
+  if (!std::isfinite(r.xmin)) throw std::runtime_error(what + ": nothing to plot (no finite data)");
+  const bool fixed_x0 = !f.polar && std::isfinite(f.x_min), fixed_x1 = !f.polar && std::isfinite(f.x_max);
+  if (fixed_x0) r.xmin = f.x_min;
+  if (fixed_x1) r.xmax = f.x_max;
+  // y from the points inside the x range (a zoomed view takes the y range of what it shows).
+  for (std::size_t s = 0; s < data.size(); ++s) {
+    if (!counts(s)) continue;
+    const auto& p = data[s];
+    for (std::size_t i = 0; i < p.x.size(); ++i) {
+      if (!f.polar && (p.x[i] < r.xmin || p.x[i] > r.xmax)) continue;
+      r.ymin = std::min(r.ymin, p.y[i]);
+      r.ymax = std::max(r.ymax, p.y[i]);
+      if (std::isfinite(p.lo[i])) r.ymin = std::min(r.ymin, p.lo[i]);
+      if (std::isfinite(p.hi[i])) r.ymax = std::max(r.ymax, p.hi[i]);
+    }
+  }
+  if (!std::isfinite(r.ymin)) throw std::runtime_error(what + ": nothing to plot (no finite data in the x range)");
+  if (f.polar) {
+    const double m = std::max({std::abs(r.xmin), std::abs(r.xmax), std::abs(r.ymin), std::abs(r.ymax)}) * 1.1;
+    return {-m, m, -m, m};
+  }
+  if (f.log_y && f.max_decades > 0.0) r.ymin = std::max(r.ymin, r.ymax - f.max_decades);
+  if (r.xmax <= r.xmin) r.xmax = r.xmin + 1.0;
+  if (r.ymax <= r.ymin) {  // one value: a decade (log) or a unit around it
+    r.ymin -= 0.5;
+    r.ymax += 0.5;
+  }
+  const double px = f.pad_x * (r.xmax - r.xmin);
+  if (!fixed_x0) r.xmin -= px;
+  if (!fixed_x1) r.xmax += px;
+  r.ymax += f.headroom * (r.ymax - r.ymin);
+  const double pad = 0.05 * (r.ymax - r.ymin);
+  r.ymin -= pad;
+  r.ymax += pad;
+  auto y_as_plotted = [&](double v) {
+    return f.log_y ? (v > 0.0 ? std::log10(v) : std::numeric_limits<double>::quiet_NaN()) : v;
+  };
+  if (std::isfinite(y_as_plotted(f.y_min))) r.ymin = y_as_plotted(f.y_min);
+  if (std::isfinite(y_as_plotted(f.y_max))) r.ymax = y_as_plotted(f.y_max);
+  if (r.ymax <= r.ymin) throw std::runtime_error(what + ": the fixed y range is empty");
+  return r;
+}
+
+// Log axis: labels at every k-th decade (k = 1, 2, 5, 10, ...: at most max_labels), the 2 and 5
+// of each decade as well when fewer than two decades are in range. Returns the labelled log10 values.
+std::vector<double> draw_log_y_axis(double ymin, double ymax) {
+  double k = 1.0;
+  while (std::floor(ymax / k + 1e-9) - std::ceil(ymin / k - 1e-9) + 1 > max_labels) {
+    const double m = k / std::pow(10.0, std::floor(std::log10(k) + 1e-9));
+    k *= (m == 2.0) ? 2.5 : 2.0;  // 1, 2, 5, 10, 20, 50, ...
+  }
+  // Ticks: every decade with the 2..9 minor ticks when k = 1; otherwise a major tick at each
+  // label and a minor one per decade (or per 10 decades beyond 10 per label).
+  if (k == 1.0) {
+    plbox("", 0.0, 0, "bcstl", 0.0, 0);
+  } else {
+    plbox("", 0.0, 0, "bcst", k, k <= 10.0 ? static_cast<PLINT>(k) : static_cast<PLINT>(k / 10.0));
+  }
+  std::vector<double> labels;
+  for (double v : multiples(ymin, ymax, k)) {
+    char text[32];
+    const long d = std::lround(v);
+    if (d == 0) {
+      std::snprintf(text, sizeof text, "1");
+    } else if (d == 1) {
+      std::snprintf(text, sizeof text, "10");
+    } else {
+      std::snprintf(text, sizeof text, "10#u%ld#d", d);
+    }
+    plmtex("lv", 0.6, (v - ymin) / (ymax - ymin), 1.0, text);
+    labels.push_back(v);
+  }
+  if (labels.size() < 2) {
+    // Within two decades PLplot's decade labels leave one or none: the 2 and 5 too, as numbers.
+    for (double d = std::floor(ymin); d <= std::ceil(ymax); d += 1.0)
+      for (double m : {2.0, 5.0}) {
+        const double ly = d + std::log10(m);
+        if (ly <= ymin || ly >= ymax) continue;
+        char text[32];
+        std::snprintf(text, sizeof text, "%g", m * std::pow(10.0, d));
+        plmtex("lv", 0.6, (ly - ymin) / (ymax - ymin), 1.0, text);
+        labels.push_back(ly);
+      }
+    std::sort(labels.begin(), labels.end());
+  }
+  return labels;
+}
+
+// The inside corner of the frame where the legend covers the fewest points and lines of the
+// figure (the legend box is about `rows` text lines high and 45 % of the frame wide).
+PLINT legend_corner(const std::vector<Prepared>& data, const Ranges& r, std::size_t rows) {
+  const double w = 0.45, h = std::min(0.9, 0.06 * static_cast<double>(rows) + 0.04);
+  const PLINT corners[4] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
+                            PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+  long best_count = -1;
+  PLINT best = corners[0];
+  for (PLINT c : corners) {
+    const bool right = (c & PL_POSITION_RIGHT) != 0, top = (c & PL_POSITION_TOP) != 0;
+    long count = 0;
+    for (const auto& p : data)
+      for (std::size_t i = 0; i < p.x.size(); ++i) {
+        // Points and the segments' midpoints, so a line through the corner counts too.
+        for (int half = 0; half < (i + 1 < p.x.size() ? 2 : 1); ++half) {
+          const double x = half ? 0.5 * (p.x[i] + p.x[i + 1]) : p.x[i];
+          const double y = half ? 0.5 * (p.y[i] + p.y[i + 1]) : p.y[i];
+          const double u = (x - r.xmin) / (r.xmax - r.xmin), v = (y - r.ymin) / (r.ymax - r.ymin);
+          if (u < 0 || u > 1 || v < 0 || v > 1) continue;
+          const bool in_x = right ? u > 1 - w : u < w, in_y = top ? v > 1 - h : v < h;
+          count += in_x && in_y;
+        }
+      }
+    if (best_count < 0 || count < best_count) best_count = count, best = c;
+  }
+  return best;
+}
+
+void set_palette() {
+  plscol0(1, 0, 0, 0);
+  for (int c = 0; c < n_colours; ++c) plscol0(2 + c, series_colours[c][0], series_colours[c][1], series_colours[c][2]);
+  plscol0(10, 120, 120, 120);
 }
 }  // namespace
 
@@ -76,67 +244,40 @@ bool has_data(const Figure& f) {
   return false;
 }
 
-PlotFrame render_figure(const Figure& f, const std::string& path, int width, int height) {
-  const std::string device = device_for(path);
+PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height, const std::string& what) {
   std::vector<Prepared> data;
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
-  for (const auto& s : f.series) {
-    data.push_back(prepare(s, f));
-    const auto& p = data.back();
-    for (std::size_t i = 0; i < p.x.size(); ++i) {
-      xmin = std::min(xmin, p.x[i]);
-      xmax = std::max(xmax, p.x[i]);
-      ymin = std::min({ymin, p.y[i], p.lo[i]});
-      ymax = std::max({ymax, p.y[i], p.hi[i]});
+  for (const auto& s : f.series) data.push_back(prepare(s, f));
+  const Ranges r = ranges_of(f, data, what);
+  const double xmin = r.xmin, xmax = r.xmax, ymin = r.ymin, ymax = r.ymax;
+
+  set_palette();
+  plcol0(1);
+  plschr(0.0, 1.15);  // a little above PLplot's default, legible at 800 × 600
+  if (f.polar) {
+    plvasp(1.0);
+  } else {
+    plvsta();
+  }
+  plwind(xmin, xmax, ymin, ymax);
+  PlotFrame frame;
+  if (f.polar) {
+    plbox("bc", 0.0, 0, "bc", 0.0, 0);
+  } else {
+    const double xs = nice_step(xmin, xmax);
+    plbox("bcnst", xs, 0, "", 0.0, 0);
+    frame.x_labels = multiples(xmin, xmax, xs);
+    if (f.log_y) {
+      frame.y_labels = draw_log_y_axis(ymin, ymax);
+    } else {
+      const double ys = nice_step(ymin, ymax);
+      plbox("", 0.0, 0, "bcnstv", ys, 0);
+      frame.y_labels = multiples(ymin, ymax, ys);
     }
   }
-  if (!std::isfinite(xmin) || !std::isfinite(ymin))
-    throw std::runtime_error(path + ": nothing to plot (no finite data)");
-  if (f.polar) {
-    const double r = std::max({std::abs(xmin), std::abs(xmax), std::abs(ymin), std::abs(ymax)}) * 1.1;
-    xmin = ymin = -r;
-    xmax = ymax = r;
-  }
-  if (xmax <= xmin) xmax = xmin + 1.0;
-  if (ymax <= ymin) ymax = ymin + 1.0;
-  if (!f.polar) {
-    const double px = f.pad_x * (xmax - xmin);
-    xmin -= px;
-    xmax += px;
-    ymax += f.headroom * (ymax - ymin);
-  }
-  const double pad = 0.05 * (ymax - ymin);
-  if (!f.polar) {
-    ymin -= pad;
-    ymax += pad;
-  }
-
-  const std::string tmp = path + ".tmp";
-  plsdev(device.c_str());
-  plsfnam(tmp.c_str());
-  const std::string geometry = std::to_string(width) + "x" + std::to_string(height);
-  plsetopt("geometry", geometry.c_str());
-  plscolbg(255, 255, 255);
-  plscol0(1, 0, 0, 0);
-  for (int c = 0; c < n_colours; ++c) plscol0(2 + c, series_colours[c][0], series_colours[c][1], series_colours[c][2]);
-  plscol0(10, 120, 120, 120);
-  plinit();
-  plcol0(1);
-  plenv(xmin, xmax, ymin, ymax, f.polar ? 1 : 0, f.polar ? -1 : (f.log_y ? 20 : 0));
-  pllab(f.xlabel.c_str(), f.ylabel.c_str(), f.title.c_str());
-  if (f.log_y && !f.polar && ymax - ymin < 2.0) {
-    // PLplot labels a log axis at decades only: within two decades that leaves one label or none,
-    // so the 2 and 5 of each decade are labelled too (as plain numbers, beside the ticks).
-    for (double k = std::floor(ymin); k <= std::ceil(ymax); k += 1.0)
-      for (double m : {2.0, 5.0}) {
-        const double ly = k + std::log10(m);
-        if (ly <= ymin || ly >= ymax) continue;
-        char text[32];
-        std::snprintf(text, sizeof text, "%g", m * std::pow(10.0, k));
-        plmtex("lv", 0.5, (ly - ymin) / (ymax - ymin), 1.0, text);
-      }
-  }
-  PlotFrame frame;
+  // Title and axis labels; the y label further out than PLplot's default, clear of wide tick labels.
+  plmtex("t", 2.0, 0.5, 0.5, f.title.c_str());
+  plmtex("b", 3.2, 0.5, 0.5, f.xlabel.c_str());
+  plmtex("l", f.log_y ? 5.0 : 5.6, 0.5, 0.5, f.ylabel.c_str());
   {  // The viewport in normalised device coordinates (y up) → pixels (y down).
     PLFLT vx0 = 0, vx1 = 0, vy0 = 0, vy1 = 0;
     plgvpd(&vx0, &vx1, &vy0, &vy1);
@@ -146,6 +287,18 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
     frame.bottom = (1.0 - vy0) * height;
     plgvpw(&vx0, &vx1, &vy0, &vy1);
     frame.xmin = vx0, frame.xmax = vx1, frame.ymin = vy0, frame.ymax = vy1;
+  }
+  // Error bands first, under every line and point.
+  for (std::size_t s = 0; s < f.series.size(); ++s) {
+    const auto& p = data[s];
+    if (f.polar || !f.series[s].band || f.series[s].yerr.empty() || p.x.size() < 2) continue;
+    std::vector<PLFLT> bx, by;
+    for (std::size_t i = 0; i < p.x.size(); ++i) bx.push_back(p.x[i]), by.push_back(std::min(p.hi[i], ymax));
+    for (std::size_t i = p.x.size(); i-- > 0;) bx.push_back(p.x[i]), by.push_back(std::clamp(p.lo[i], ymin, ymax));
+    const auto& c = series_colours[s % n_colours];
+    plscol0a(band_slot, c[0], c[1], c[2], band_alpha);
+    plcol0(band_slot);
+    plfill(static_cast<PLINT>(bx.size()), bx.data(), by.data());
   }
   if (f.polar) {
     // Reference circle r = 1 and the axes.
@@ -165,9 +318,9 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
     pllsty(3);
     PLFLT xs[2], ys[2];
     if (f.polar) {
-      const double r = xmax;
-      xs[0] = -r * std::cos(m.at), ys[0] = -r * std::sin(m.at);
-      xs[1] = r * std::cos(m.at), ys[1] = r * std::sin(m.at);
+      const double rr = xmax;
+      xs[0] = -rr * std::cos(m.at), ys[0] = -rr * std::sin(m.at);
+      xs[1] = rr * std::cos(m.at), ys[1] = rr * std::sin(m.at);
     } else if (m.vertical) {
       xs[0] = xs[1] = m.at, ys[0] = ymin, ys[1] = ymax;
     } else {
@@ -182,33 +335,41 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
       plptex(lx, ly, 0.0, 0.0, m.vertical && !f.polar ? 1.05 : 0.0, m.label.c_str());
     }
   }
-  // Series and the legend.
+  // Series (models over the data range only: PLplot clips lines to the frame) and the legend.
   std::vector<PLINT> opt, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers;
   std::vector<PLFLT> symbol_scales, line_widths;
   std::vector<std::string> texts;
   std::vector<const char*> text_ptrs, symbol_ptrs;
   for (std::size_t s = 0; s < f.series.size(); ++s) {
     const auto& p = data[s];
+    const auto& series = f.series[s];
     const int colour = 2 + static_cast<int>(s % n_colours);
     plcol0(colour);
     const auto n = static_cast<PLINT>(p.x.size());
     if (n == 0) continue;
-    if (f.series[s].points) {
+    plwidth(series.model ? 1.5 : 1.2);
+    if (series.points) {
+      plssym(0.0, 0.9);
       plpoin(n, p.x.data(), p.y.data(), 17);
-      if (f.series[s].joined) plline(n, p.x.data(), p.y.data());
+      if (series.joined) plline(n, p.x.data(), p.y.data());
     } else {
-      pllsty(f.series[s].dashed ? 2 : 1);
+      pllsty(series.dashed ? 2 : 1);
       plline(n, p.x.data(), p.y.data());
       pllsty(1);
     }
-    if (!f.polar && !f.series[s].yerr.empty()) plerry(n, p.x.data(), p.lo.data(), p.hi.data());
-    if (!f.series[s].label.empty()) {
-      opt.push_back(f.series[s].points ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE);
-      texts.push_back(f.series[s].label);
+    plwidth(1.0);
+    if (!f.polar && !series.yerr.empty() && !series.band) {
+      std::vector<PLFLT> lo(p.lo);
+      for (auto& v : lo) v = std::max(v, ymin);
+      plerry(n, p.x.data(), lo.data(), p.hi.data());
+    }
+    if (!series.label.empty()) {
+      opt.push_back(series.points ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE);
+      texts.push_back(series.label);
       text_colors.push_back(1);
       line_colors.push_back(colour);
-      line_styles.push_back(f.series[s].dashed ? 2 : 1);
-      line_widths.push_back(1.0);
+      line_styles.push_back(series.dashed ? 2 : 1);
+      line_widths.push_back(1.5);
       symbol_colors.push_back(colour);
       symbol_scales.push_back(1.0);
       symbol_numbers.push_back(1);
@@ -221,11 +382,37 @@ PlotFrame render_figure(const Figure& f, const std::string& path, int width, int
     }
     PLFLT lw = 0, lh = 0;
     const auto nl = static_cast<PLINT>(texts.size());
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.02, 0.02, 0.1, 0, 1, 1, 0, 0, nl, opt.data(),
-             1.0, 1.0, 2.0, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr, nullptr, nullptr,
-             line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(), symbol_scales.data(),
-             symbol_numbers.data(), symbol_ptrs.data());
+    const PLINT corner = f.polar ? (PL_POSITION_TOP | PL_POSITION_RIGHT) : legend_corner(data, r, texts.size());
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, corner | PL_POSITION_INSIDE, 0.02, 0.02, 0.1, 0,
+             1, 1, 0, 0, nl, opt.data(), 1.0, 0.9, 2.0, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr,
+             nullptr, nullptr, line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
+             symbol_scales.data(), symbol_numbers.data(), symbol_ptrs.data());
+  }
+  return frame;
+}
+
+PlotFrame render_figure(const Figure& f, const std::string& path, int width, int height) {
+  const std::string device = device_for(path);
+  {  // Refuse before PLplot opens a file.
+    bool any = has_data(f);
+    if (!any) throw std::runtime_error(path + ": nothing to plot (no finite data)");
+  }
+  const std::string tmp = path + ".tmp";
+  plsdev(device.c_str());
+  plsfnam(tmp.c_str());
+  const std::string geometry = std::to_string(width) + "x" + std::to_string(height);
+  plsetopt("geometry", geometry.c_str());
+  plscolbg(255, 255, 255);
+  plinit();
+  pladv(0);
+  PlotFrame frame;
+  try {
+    frame = draw_figure_in_current_subpage(f, width, height, path);
+  } catch (...) {
+    plend();
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
   }
   plend();
   std::error_code ec;

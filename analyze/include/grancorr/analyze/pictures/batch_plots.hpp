@@ -12,11 +12,6 @@
 
 namespace grancorr::analyze {
 
-struct NamedFigure {
-  std::string name;  // file name without extension, e.g. "batch_xi_nu"
-  Figure figure;
-};
-
 // A figure with nothing finite to draw (e.g. no ν_bc crossing in the table) is left out and its
 // name added to `skipped` with the reason. (formats::read_batch checks the table on reading.)
 std::vector<NamedFigure> batch_figures(const formats::BatchResults& table, std::vector<std::string>& skipped);
