@@ -32,6 +32,7 @@ add_library(grancorr_analyze
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
   src/pictures/batch_plots.cpp
+  src/pictures/results_figures.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC

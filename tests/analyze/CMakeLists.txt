@@ -23,7 +23,11 @@ grancorr_add_test(test_analyze_stats SOURCES stats/test_kde.cpp LIBS grancorr_an
 grancorr_add_test(test_analyze_batch SOURCES batch/test_batch_state_diagram.cpp LIBS grancorr_analyze GSL::gsl)
 grancorr_add_test(test_analyze_pictures
   SOURCES pictures/test_snapshot.cpp pictures/test_figure.cpp pictures/test_batch_plots.cpp
+          pictures/test_results_figures.cpp
   LIBS grancorr_analyze PkgConfig::CAIRO)
+# The plot figures are made from real results, by the grancorr-analyze executable.
+target_compile_definitions(test_analyze_pictures PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_analyze_pictures grancorr-analyze)
 # The subcommands, run as a user runs them.
 grancorr_add_test(test_analyze_cli
   SOURCES cli/test_corr_command.cpp cli/test_xi_command.cpp cli/test_xi_trajectory_chain.cpp

@@ -36,6 +36,7 @@ std::string device_for(const std::string& path) {
 // where a log band or bar reaches zero or below (drawn down to the frame's bottom).
 struct Prepared {
   std::vector<PLFLT> x, y, lo, hi;
+  std::vector<std::size_t> index;  // of each point in the series: a gap where points were left out
 };
 
 Prepared prepare(const Series& s, const Figure& f) {
@@ -63,6 +64,7 @@ Prepared prepare(const Series& s, const Figure& f) {
     p.y.push_back(y);
     p.lo.push_back(lo);
     p.hi.push_back(hi);
+    p.index.push_back(i);
   }
   return p;
 }
@@ -193,10 +195,32 @@ std::vector<double> draw_log_y_axis(double ymin, double ymax) {
   return labels;
 }
 
-// The inside corner of the frame where the legend covers the fewest points and lines of the
-// figure (the legend box is about `rows` text lines high and 45 % of the frame wide).
-PLINT legend_corner(const std::vector<Prepared>& data, const Ranges& r, std::size_t rows) {
-  const double w = 0.45, h = std::min(0.9, 0.06 * static_cast<double>(rows) + 0.04);
+// Characters of a PLplot text as drawn (UTF-8 continuation bytes and #u/#d escapes take no room).
+std::size_t drawn_length(const std::string& t) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == '#' && i + 1 < t.size() && (t[i + 1] == 'u' || t[i + 1] == 'd')) {
+      ++i;
+      continue;
+    }
+    n += (static_cast<unsigned char>(t[i]) & 0xc0) != 0x80;
+  }
+  return n;
+}
+
+// The inside corner of the frame where the legend covers the fewest points and line segments of
+// the figure. The legend's size is estimated from its text (PLplot gives it only once drawn): a
+// character is about 0.6 of the character height wide, a row 2 × 0.9 character heights high.
+PLINT legend_corner(const std::vector<Prepared>& data, const Ranges& r, const std::vector<std::string>& texts) {
+  PLFLT ch_default = 0, ch = 0, vx0 = 0, vx1 = 0, vy0 = 0, vy1 = 0, px0 = 0, px1 = 0, py0 = 0, py1 = 0;
+  plgchr(&ch_default, &ch);  // mm
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  plgspa(&px0, &px1, &py0, &py1);  // the subpage in mm (the page, for render_figure)
+  const double vw = (vx1 - vx0) * (px1 - px0), vh = (vy1 - vy0) * (py1 - py0);
+  std::size_t longest = 0;
+  for (const auto& t : texts) longest = std::max(longest, drawn_length(t));
+  const double w = std::min(0.95, 0.1 + (3.0 + 0.6 * 0.9 * static_cast<double>(longest)) * ch / vw + 0.02);
+  const double h = std::min(0.95, (1.8 * static_cast<double>(texts.size()) + 1.0) * ch / vh + 0.02);
   const PLINT corners[4] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
                             PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
   long best_count = -1;
@@ -206,10 +230,12 @@ PLINT legend_corner(const std::vector<Prepared>& data, const Ranges& r, std::siz
     long count = 0;
     for (const auto& p : data)
       for (std::size_t i = 0; i < p.x.size(); ++i) {
-        // Points and the segments' midpoints, so a line through the corner counts too.
-        for (int half = 0; half < (i + 1 < p.x.size() ? 2 : 1); ++half) {
-          const double x = half ? 0.5 * (p.x[i] + p.x[i + 1]) : p.x[i];
-          const double y = half ? 0.5 * (p.y[i] + p.y[i + 1]) : p.y[i];
+        // Points and four points along each segment, so a line through the corner counts too.
+        const int steps = i + 1 < p.x.size() ? 4 : 1;
+        for (int k = 0; k < steps; ++k) {
+          const double t = k / 4.0;
+          const double x = k ? (1 - t) * p.x[i] + t * p.x[i + 1] : p.x[i];
+          const double y = k ? (1 - t) * p.y[i] + t * p.y[i + 1] : p.y[i];
           const double u = (x - r.xmin) / (r.xmax - r.xmin), v = (y - r.ymin) / (r.ymax - r.ymin);
           if (u < 0 || u > 1 || v < 0 || v > 1) continue;
           const bool in_x = right ? u > 1 - w : u < w, in_y = top ? v > 1 - h : v < h;
@@ -288,17 +314,28 @@ PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height,
     plgvpw(&vx0, &vx1, &vy0, &vy1);
     frame.xmin = vx0, frame.xmax = vx1, frame.ymin = vy0, frame.ymax = vy1;
   }
-  // Error bands first, under every line and point.
+  // Error bands first, under every line and point; a band stops where points were left out (a
+  // zero on a log axis), so that it does not bridge ranges without data.
   for (std::size_t s = 0; s < f.series.size(); ++s) {
     const auto& p = data[s];
-    if (f.polar || !f.series[s].band || f.series[s].yerr.empty() || p.x.size() < 2) continue;
-    std::vector<PLFLT> bx, by;
-    for (std::size_t i = 0; i < p.x.size(); ++i) bx.push_back(p.x[i]), by.push_back(std::min(p.hi[i], ymax));
-    for (std::size_t i = p.x.size(); i-- > 0;) bx.push_back(p.x[i]), by.push_back(std::clamp(p.lo[i], ymin, ymax));
+    if (f.polar || !f.series[s].band || f.series[s].yerr.empty()) continue;
     const auto& c = series_colours[s % n_colours];
     plscol0a(band_slot, c[0], c[1], c[2], band_alpha);
     plcol0(band_slot);
-    plfill(static_cast<PLINT>(bx.size()), bx.data(), by.data());
+    for (std::size_t a = 0; a < p.x.size();) {
+      std::size_t b = a + 1;
+      while (b < p.x.size() && p.index[b] == p.index[b - 1] + 1) ++b;
+      if (b - a >= 2) {
+        std::vector<PLFLT> bx, by;
+        for (std::size_t i = a; i < b; ++i) bx.push_back(p.x[i]), by.push_back(std::min(p.hi[i], ymax));
+        for (std::size_t i = b; i-- > a;) bx.push_back(p.x[i]), by.push_back(std::clamp(p.lo[i], ymin, ymax));
+        plfill(static_cast<PLINT>(bx.size()), bx.data(), by.data());
+      } else {  // an isolated point has no area to fill: its error bar, in the band's colour
+        PLFLT x = p.x[a], lo = std::max(p.lo[a], ymin), hi = p.hi[a];
+        plerry(1, &x, &lo, &hi);
+      }
+      a = b;
+    }
   }
   if (f.polar) {
     // Reference circle r = 1 and the axes.
@@ -328,12 +365,6 @@ PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height,
     }
     plline(2, xs, ys);
     pllsty(1);
-    if (!m.label.empty()) {
-      plcol0(1);
-      // Just inside the frame, at 90 % of the line, so it does not run into the title.
-      const double lx = xs[0] + 0.9 * (xs[1] - xs[0]), ly = ys[0] + 0.9 * (ys[1] - ys[0]);
-      plptex(lx, ly, 0.0, 0.0, m.vertical && !f.polar ? 1.05 : 0.0, m.label.c_str());
-    }
   }
   // Series (models over the data range only: PLplot clips lines to the frame) and the legend.
   std::vector<PLINT> opt, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers;
@@ -375,6 +406,19 @@ PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height,
       symbol_numbers.push_back(1);
     }
   }
+  // Marker lines with a label go into the legend (grey dotted), where their text covers no data.
+  for (const auto& m : f.markers) {
+    if (m.label.empty()) continue;
+    opt.push_back(PL_LEGEND_LINE);
+    texts.push_back(m.label);
+    text_colors.push_back(1);
+    line_colors.push_back(10);
+    line_styles.push_back(3);
+    line_widths.push_back(1.0);
+    symbol_colors.push_back(10);
+    symbol_scales.push_back(1.0);
+    symbol_numbers.push_back(1);
+  }
   if (!texts.empty()) {
     for (const auto& t : texts) {
       text_ptrs.push_back(t.c_str());
@@ -382,7 +426,7 @@ PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height,
     }
     PLFLT lw = 0, lh = 0;
     const auto nl = static_cast<PLINT>(texts.size());
-    const PLINT corner = f.polar ? (PL_POSITION_TOP | PL_POSITION_RIGHT) : legend_corner(data, r, texts.size());
+    const PLINT corner = f.polar ? (PL_POSITION_TOP | PL_POSITION_RIGHT) : legend_corner(data, r, texts);
     pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, corner | PL_POSITION_INSIDE, 0.02, 0.02, 0.1, 0,
              1, 1, 0, 0, nl, opt.data(), 1.0, 0.9, 2.0, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr,
              nullptr, nullptr, line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),

@@ -70,3 +70,85 @@ TEST_CASE("figure: log axes, polar, SVG and PDF; bad format and empty data fail 
   CHECK_FALSE(std::filesystem::exists(dir.file("f.gif")));
   CHECK_FALSE(std::filesystem::exists(dir.file("e.png")));
 }
+
+TEST_CASE("figure: a model line over 49 decades neither sets the log range nor crowds its labels", "[figure]") {
+  // Issue 20 §5: |C| over three decades and e^(−ℓ/ξ) with ξ = 0.14 anchored at its first bin,
+  // 49 decades down at ℓ = 16. Drawn as before (the line a data series), PLplot labelled every
+  // one of the ~50 decades the frame spanned, one over another.
+  analyze::Figure f;
+  f.log_y = true;
+  analyze::Series data, model;
+  for (int i = 0; i <= 150; ++i) {
+    const double l = 1.0 + 0.1 * i;
+    data.x.push_back(l);
+    data.y.push_back(std::pow(10.0, -3.0 * (l - 1.0) / 15.0) * (1.2 + std::sin(3.0 * l)) / 2.2);
+    model.x.push_back(l);
+    model.y.push_back(data.y.front() * std::exp(-(l - 1.0) / 0.14));
+  }
+  data.points = true;
+  model.dashed = true;
+  model.model = true;
+  f.series = {data, model};
+  test::TempDir dir;
+  const auto fr = analyze::render_figure(f, dir.file("logC.png"));
+  // The decades in the frame (what PLplot labels when every decade is labelled) and the labels
+  // written: at most 8, and the frame the data's range (≈ 3.7 decades) plus 2 × 5 %.
+  const double decades_in_frame = std::floor(fr.ymax) - std::ceil(fr.ymin) + 1.0;
+  CHECK(decades_in_frame <= 8.0);
+  CHECK(fr.y_labels.size() <= 8);
+  CHECK(fr.y_labels.size() >= 2);
+  CHECK(fr.ymax - fr.ymin < 4.5);
+  double lo = 1e300, hi = -1e300;
+  for (double y : data.y) lo = std::min(lo, std::log10(y)), hi = std::max(hi, std::log10(y));
+  CHECK(fr.ymin == Approx(lo - 0.05 * (hi - lo)));
+  CHECK(fr.ymax == Approx(hi + 0.05 * (hi - lo)));
+}
+
+TEST_CASE("figure: sparse decade labels over a wide data range; bands tint the area between y ± err", "[figure]") {
+  analyze::Figure f;
+  f.log_y = true;
+  analyze::Series s;
+  for (int i = 0; i <= 40; ++i) {
+    s.x.push_back(i);
+    s.y.push_back(std::pow(10.0, -i));  // 40 decades of data
+    s.yerr.push_back(0.5 * s.y.back());
+  }
+  s.band = true;
+  f.series = {s};
+  test::TempDir dir;
+  auto fr = analyze::render_figure(f, dir.file("wide.png"));
+  CHECK(fr.y_labels.size() <= 7);
+  CHECK(fr.y_labels.size() >= 3);
+  // Labels at every k-th decade (k = 10 here: 1, 1e-10, ..., 1e-40).
+  for (double d : fr.y_labels) CHECK(std::fmod(std::abs(d), 10.0) == Approx(0.0).margin(1e-9));
+  // max_decades cuts the axis 6 decades below the top of the data.
+  f.max_decades = 6.0;
+  fr = analyze::render_figure(f, dir.file("cut.png"));
+  CHECK(fr.ymin == Approx(std::log10(1.5) - 6.0 - 0.05 * 6.0));
+
+  // A linear band: y = 1 ± 0.5; its middle half-way to the edge is tinted with the series colour
+  // at alpha 0.25 over white, well away from white and from the full colour.
+  analyze::Figure lin;
+  analyze::Series b{{0.0, 1.0, 2.0, 3.0}, {1.0, 1.0, 1.0, 1.0}, {0.5, 0.5, 0.5, 0.5}, "", false, false};
+  b.band = true;
+  analyze::Series far{{0.0, 3.0}, {-1.0, 3.0}, {}, "", true, false};
+  lin.series = {b, far};
+  fr = analyze::render_figure(lin, dir.file("band.png"), 640, 480);
+  cairo_surface_t* img = cairo_image_surface_create_from_png(dir.file("band.png").c_str());
+  REQUIRE(cairo_surface_status(img) == CAIRO_STATUS_SUCCESS);
+  cairo_surface_flush(img);
+  auto rgb = [&](std::array<double, 2> at) {
+    const auto* d = cairo_image_surface_get_data(img);
+    const auto v = *reinterpret_cast<const std::uint32_t*>(
+        d + static_cast<int>(at[1]) * cairo_image_surface_get_stride(img) + 4 * static_cast<int>(at[0]));
+    return std::array<int, 3>{static_cast<int>((v >> 16) & 0xff), static_cast<int>((v >> 8) & 0xff),
+                              static_cast<int>(v & 0xff)};
+  };
+  const auto c = analyze::series_colour(0);
+  const auto in = rgb(fr.pixel(1.5, 1.25, false)), out = rgb(fr.pixel(1.5, 1.75, false));
+  for (int k = 0; k < 3; ++k) {
+    CHECK(std::abs(in[k] - (255 - 0.25 * (255 - c[k]))) <= 8);  // alpha blending of 0.25
+    CHECK(out[k] == 255);
+  }
+  cairo_surface_destroy(img);
+}
