@@ -151,7 +151,7 @@ Ranges ranges_of(const Figure& f, const std::vector<Prepared>& data, const std::
 }
 
 // Log axis: labels at every k-th decade (k = 1, 2, 5, 10, ...: at most max_labels), the 2 and 5
-// of each decade as well when fewer than two decades are in range. Returns the labelled log10 values.
+// (or 3) of each decade as well when fewer than three decades are labelled. Returns the labelled log10 values.
 std::vector<double> draw_log_y_axis(double ymin, double ymax) {
   double k = 1.0;
   while (std::floor(ymax / k + 1e-9) - std::ceil(ymin / k - 1e-9) + 1 > max_labels) {
@@ -179,17 +179,25 @@ std::vector<double> draw_log_y_axis(double ymin, double ymax) {
     plmtex("lv", 0.6, (v - ymin) / (ymax - ymin), 1.0, text);
     labels.push_back(v);
   }
-  if (labels.size() < 2) {
-    // Within two decades PLplot's decade labels leave one or none: the 2 and 5 too, as numbers.
-    for (double d = std::floor(ymin); d <= std::ceil(ymax); d += 1.0)
-      for (double m : {2.0, 5.0}) {
-        const double ly = d + std::log10(m);
-        if (ly <= ymin || ly >= ymax) continue;
+  if (labels.size() < 3) {
+    // Within about two decades the decade labels alone are too few to read values off: the 2 and
+    // 5 of each decade too, as plain numbers (or the 3 alone when that would make too many).
+    for (const std::vector<double>& mantissas : {std::vector<double>{2.0, 5.0}, std::vector<double>{3.0}}) {
+      std::vector<double> extra;
+      for (double d = std::floor(ymin); d <= std::ceil(ymax); d += 1.0)
+        for (double m : mantissas) {
+          const double ly = d + std::log10(m);
+          if (ly > ymin && ly < ymax) extra.push_back(ly);
+        }
+      if (labels.size() + extra.size() > static_cast<std::size_t>(max_labels) && mantissas.size() > 1) continue;
+      for (double ly : extra) {
         char text[32];
-        std::snprintf(text, sizeof text, "%g", m * std::pow(10.0, d));
+        std::snprintf(text, sizeof text, "%g", std::pow(10.0, ly));
         plmtex("lv", 0.6, (ly - ymin) / (ymax - ymin), 1.0, text);
         labels.push_back(ly);
       }
+      break;
+    }
     std::sort(labels.begin(), labels.end());
   }
   return labels;
@@ -280,7 +288,7 @@ PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height,
   plcol0(1);
   plschr(0.0, 1.15);  // a little above PLplot's default, legible at 800 × 600
   if (f.polar) {
-    plvasp(1.0);
+    plvpas(0.1, 0.9, 0.3, 0.92, 1.0);  // square, with the bottom 30 % of the subpage for the legend
   } else {
     plvsta();
   }
@@ -426,11 +434,13 @@ PlotFrame draw_figure_in_current_subpage(const Figure& f, int width, int height,
     }
     PLFLT lw = 0, lh = 0;
     const auto nl = static_cast<PLINT>(texts.size());
-    const PLINT corner = f.polar ? (PL_POSITION_TOP | PL_POSITION_RIGHT) : legend_corner(data, r, texts);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, corner | PL_POSITION_INSIDE, 0.02, 0.02, 0.1, 0,
-             1, 1, 0, 0, nl, opt.data(), 1.0, 0.9, 2.0, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr,
-             nullptr, nullptr, line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
-             symbol_scales.data(), symbol_numbers.data(), symbol_ptrs.data());
+    // Polar: below the frame (the circle fills it); otherwise inside, in the emptiest corner.
+    const PLINT where =
+        f.polar ? (PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE) : (legend_corner(data, r, texts) | PL_POSITION_INSIDE);
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, where, f.polar ? 0.0 : 0.02,
+             f.polar ? 0.03 : 0.02, 0.1, 0, 1, 1, 0, 0, nl, opt.data(), 1.0, 0.9, 2.0, 0.0, text_colors.data(),
+             text_ptrs.data(), nullptr, nullptr, nullptr, nullptr, line_colors.data(), line_styles.data(),
+             line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbol_ptrs.data());
   }
   return frame;
 }

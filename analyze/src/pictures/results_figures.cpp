@@ -97,7 +97,7 @@ std::vector<NamedFigure> corr_figures(const formats::CorrResults& corr, const fo
         s.x.push_back(li);
         s.y.push_back(amp * std::exp(-li / x));
       }
-      s.label = std::isfinite(lo) ? fmt::format("{}: ξ = {:.3g} (fit {:.2g}–{:.2g})", est.name, x, lo, hi)
+      s.label = std::isfinite(lo) ? fmt::format("{}: ξ = {:.3g} (range {:.2g}–{:.2g})", est.name, x, lo, hi)
                                   : fmt::format("{}: ξ = {:.3g}", est.name, x);
       s.dashed = true;
       s.model = true;

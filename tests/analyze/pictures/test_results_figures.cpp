@@ -105,8 +105,8 @@ TEST_CASE("plot figures of a dense run: size, ink in the plot area, at most 8 la
     CHECK(im.height() == 600);
     // The frame is most of the picture, and the data put ink on ≥ 0.5 % of it (points, lines,
     // bands); a blank plot area has none away from the box.
-    CHECK(fr.right - fr.left > (fig.polar ? 0.5 : 0.6) * 800);  // polar: a square frame
-    CHECK(fr.bottom - fr.top > 0.6 * 600);
+    CHECK(fr.right - fr.left > (fig.polar ? 0.4 : 0.6) * 800);  // polar: a square above its legend
+    CHECK(fr.bottom - fr.top > (fig.polar ? 0.55 : 0.6) * 600);
     CHECK(inked(im, fr) > static_cast<long>(0.005 * (fr.right - fr.left) * (fr.bottom - fr.top)));
     if (!fig.polar) {
       CHECK(fr.x_labels.size() >= 2);
