@@ -22,6 +22,7 @@ inline constexpr const char* pair_sum_theta = "/corr/pair_sum_theta";
 inline constexpr const char* error_suffix = "_err";  // the standard error of X is X_err
 inline constexpr const char* blocks = "/corr/blocks";
 inline constexpr const char* blocks_frames = "/corr/blocks/frames";
+inline constexpr const char* blocks_weight = "/corr/blocks/weight";
 inline constexpr const char* blocks_C = "/corr/blocks/C";
 inline constexpr const char* blocks_C_pair = "/corr/blocks/C_pair";
 inline constexpr const char* blocks_C_theta = "/corr/blocks/C_theta";

@@ -3,7 +3,7 @@
 grancorr_add_test(test_analyze_frames SOURCES frames/test_frame_source.cpp LIBS grancorr_analyze)
 grancorr_add_test(test_analyze_correlation
   SOURCES correlation/test_pair_correlation.cpp correlation/test_fft_correlation.cpp
-          correlation/test_hybrid_correlation.cpp
+          correlation/test_hybrid_correlation.cpp correlation/test_time_average.cpp
   LIBS grancorr_analyze)
 grancorr_add_test(test_analyze_xi
   SOURCES xi/test_xi_estimators.cpp xi/test_xi_bootstrap.cpp xi/test_xi_coverage.cpp xi/test_anisotropy.cpp
@@ -27,7 +27,7 @@ grancorr_add_test(test_analyze_pictures
 # The subcommands, run as a user runs them.
 grancorr_add_test(test_analyze_cli
   SOURCES cli/test_corr_command.cpp cli/test_xi_command.cpp cli/test_xi_trajectory_chain.cpp
-          cli/test_forces_command.cpp cli/test_option_tables.cpp
+          cli/test_forces_command.cpp cli/test_option_tables.cpp cli/test_corr_time_average.cpp
   LIBS grancorr_analyze nlohmann_json::nlohmann_json)
 target_compile_definitions(test_analyze_cli PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_analyze_cli grancorr-analyze)

@@ -61,6 +61,7 @@ formats::CorrResults corr_sample(bool full) {
   c.forces = "grain";
   c.normalisation_C = "Eq. 2";
   c.normalisation_C_pair = "per pair";
+  c.time_average = full ? "pooled" : "per-frame";
   c.l_edges = seq(5, 0.0);
   c.l_centers = seq(4, 0.5);
   c.theta_edges = seq(3, 0.0);
@@ -81,7 +82,8 @@ formats::CorrResults corr_sample(bool full) {
   c.frame_I0 = seq(5, 700.0);
   c.frame_I1 = seq(5, 800.0);
   if (!full) return c;
-  c.blocks = formats::CorrBlocks{{2.0, 2.0, 1.0}, seq(12, 1000.0), seq(12, 2000.0), seq(24, 3000.0), seq(24, 4000.0)};
+  c.blocks = formats::CorrBlocks{{2.0, 2.0, 1.0}, seq(12, 1000.0), seq(12, 2000.0),
+                                 seq(24, 3000.0), seq(24, 4000.0), {4.0, 5.0, 6.0}};
   c.force_check_max_relative_deviation = 1e-12;
   c.mpi_ranks = 4;
   c.hybrid = formats::CorrHybridSettings{0.1, 2};
@@ -461,6 +463,30 @@ TEST_CASE("results groups: damage is one line naming the file and the object", "
   }
   // Every message is one line.
   CHECK(error_of(file, corr).find('\n') == std::string::npos);
+}
+
+TEST_CASE("results groups: /corr before the time average reads as per-frame, block weights the frames",
+          "[formats][results]") {
+  // A file written before corr --time-average has neither the attribute nor blocks/weight: its C
+  // was the per-frame mean, and its block rows re-average with their frames.
+  test::TempDir dir;
+  const auto file = dir.file("res.h5");
+  const auto c = corr_sample(true);
+  write_one(file, "corr", c);
+  remove_attribute(file, "/corr", "time_average");
+  remove_object(file, "/corr/blocks/weight");
+  const auto old = formats::read_corr(formats::ResultsReader(file));
+  CHECK(old.time_average == "per-frame");
+  REQUIRE(old.blocks);
+  CHECK(old.blocks->weight == c.blocks->frames);
+  // An unknown value is refused, naming the attribute; so is writing one.
+  write_one(file, "corr", c);
+  string_attribute(file, "/corr", "time_average");
+  CHECK(error_of(file, [](const auto& r) { return formats::read_corr(r); }) ==
+        file + ": /corr: attribute 'time_average': expected per-frame or pooled, found 'abc'");
+  auto bad = c;
+  bad.time_average = "mean";
+  CHECK_THROWS_AS(write_one(file, "corr", bad), formats::FormatError);
 }
 
 TEST_CASE("results groups: quantity paths name the /corr datasets", "[formats][results]") {

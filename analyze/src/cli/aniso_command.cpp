@@ -98,7 +98,7 @@ AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string*
       cv.blocks.assign(G, std::vector<double>(nl));
       for (std::size_t k = 0; k < G; ++k)
         for (std::size_t il = 0; il < nl; ++il) cv.blocks[k][il] = b[(k * nl + il) * nt + it];
-      cv.block_weights = corr.blocks->frames;
+      cv.block_weights = pair ? corr.blocks->frames : corr.blocks->weight;  // as xi (FORMAT.md)
     }
     *blocks_note = fmt::format("{} block samples of {}", G, name);
   } else {
@@ -107,6 +107,7 @@ AngularCorrelation read_c_theta(const std::string& file, bool pair, std::string*
         "(ignores correlations between bins)",
         name);
   }
+  *blocks_note += "; time average " + corr.time_average;
   for (std::size_t it = 0; it < nt; ++it) {  // e.g. fft below the grid spacing (FORMAT.md)
     std::vector<double> count(nl);
     for (std::size_t il = 0; il < nl; ++il) count[il] = corr.pair_count_theta[il * nt + it];

@@ -55,7 +55,8 @@ struct CorrOptions {
   int threads = 0;  // not given: the cores of the node (shared among its MPI ranks)
   std::string output;
   std::string csv;
-  std::string forces = "grain";  // grain: /particles/grains/force; contacts: recomputed from /contacts
+  std::string time_average = "per-frame";  // how C and C_pair average over frames (corr.md)
+  std::string forces = "grain";            // grain: /particles/grains/force; contacts: recomputed from /contacts
   bool check_forces = false;
   bool allow_mixed_states = false;
   bool json = false;
@@ -98,6 +99,11 @@ const OptionTable<CorrOptions>& corr_table() {
        in_range(1, 4096)},
       {"-o,--output", &O::output, "results file (HDF5; group /corr is created or replaced)"},
       {"--csv", &O::csv, "directory for corr_l.csv, corr_l_theta.csv (and corr_sk.csv)"},
+      {"--time-average", &O::time_average,
+       "per-frame: each frame normalised by its own sum of F.F, then the mean over frames (the paper's "
+       "wording); pooled: the pair sums and the F.F of all frames summed before the division (weights frames by "
+       "their F^2)",
+       one_of({"per-frame", "pooled"})},
       {"--forces", &O::forces,
        "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, force_tangential)",
        one_of({"grain", "contacts"})},
@@ -183,8 +189,15 @@ formats::CorrResults corr_results(const CorrelationResult& r, const std::optiona
   c.block_target_length = r.blocks.target_length;
   c.n_blocks = static_cast<std::int64_t>(r.blocks.n_blocks);
   c.forces = run.forces;
-  c.normalisation_C = "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames";
-  c.normalisation_C_pair = "<F^i.F^j>_bin / <F.F>, pooled over frames";
+  c.time_average = time_average_name(r.time_average);
+  if (r.time_average == TimeAverage::pooled) {
+    c.normalisation_C =
+        "Eq. 2: sum over frames of the pair sums / bin area (both +-l) / sum over frames of sum_i F^i.F^i";
+    c.normalisation_C_pair = "<F^i.F^j>_bin / <F.F>, pooled over frames";
+  } else {
+    c.normalisation_C = "Eq. 2: pair sum / bin area (both +-l) / sum_i F^i.F^i, mean over frames";
+    c.normalisation_C_pair = "sum over frames of the pair sums / <F.F> of their frame, per pair in the bin";
+  }
   c.force_check_max_relative_deviation = run.force_check;
   c.mpi_ranks = run.mpi_ranks;
   c.hybrid = run.hybrid;
@@ -208,7 +221,8 @@ formats::CorrResults corr_results(const CorrelationResult& r, const std::optiona
   c.pair_sum = est(r.pair_sum);
   c.pair_count_theta = r.pair_count_theta.value;
   c.pair_sum_theta = r.pair_sum_theta.value;
-  c.blocks = formats::CorrBlocks{r.block_frames, r.block_C, r.block_C_pair, r.block_C_theta, r.block_C_pair_theta};
+  c.blocks = formats::CorrBlocks{r.block_frames,       r.block_C,     r.block_C_pair, r.block_C_theta,
+                                 r.block_C_pair_theta, r.block_weight};
   c.frame_norm = r.frame_norm;
   c.frame_grains = r.frame_grains;
   c.frame_I0 = r.frame_I0;
@@ -254,7 +268,8 @@ nlohmann::json attributes_json(const formats::CorrResults& c) {
                       {"n_blocks", c.n_blocks},
                       {"forces", c.forces},
                       {"normalisation_C", c.normalisation_C},
-                      {"normalisation_C_pair", c.normalisation_C_pair}};
+                      {"normalisation_C_pair", c.normalisation_C_pair},
+                      {"time_average", c.time_average}};
   if (c.force_check_max_relative_deviation)
     j["force_check_max_relative_deviation"] = *c.force_check_max_relative_deviation;
   if (c.mpi_ranks) j["mpi_ranks"] = *c.mpi_ranks;
@@ -482,8 +497,9 @@ void print_summary(const CorrOptions& o, const CorrelationResult& r, const nlohm
       if (v.is_number_float()) v = num(v.get<double>());
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!o.quiet) {
-    std::printf("# corr: %lld frames, %.1f contacting grains per frame, <F.F> = %.6g, method %s\n",
-                static_cast<long long>(r.frames), r.mean_grains, r.mean_FF, attrs["method"].get<std::string>().c_str());
+    std::printf("# corr: %lld frames, %.1f contacting grains per frame, <F.F> = %.6g, method %s, time average %s\n",
+                static_cast<long long>(r.frames), r.mean_grains, r.mean_FF, attrs["method"].get<std::string>().c_str(),
+                time_average_name(r.time_average));
     std::printf("# block errors: tau_int %.3g frames, %zu blocks of %.3g frames\n", r.blocks.tau_int, r.blocks.n_blocks,
                 r.blocks.block_length);
     std::printf("# Eq. 3 over [0, %.4g): xi(C) = %.5g, xi(C_pair) = %.5g (no cutoff rule)\n", binning.l_max(),
@@ -550,7 +566,7 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   if (sums->contacts == 0.0) {
     throw std::runtime_error(src.paths().front() + ": /contacts: no contact in any selected frame: C(l) is undefined");
   }
-  const CorrelationResult r = acc.finish();
+  const CorrelationResult r = acc.finish(parse_time_average(o.time_average));
   std::optional<StructureFactorResult> skr;
   if (skacc) skr = skacc->finish(r.blocks.target_length);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

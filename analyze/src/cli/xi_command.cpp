@@ -105,7 +105,8 @@ Curve c_of_l(const formats::CorrResults& corr, const std::string& file, bool pai
     c.blocks.assign(G, std::vector<double>(n));
     for (std::size_t k = 0; k < G; ++k)
       for (std::size_t i = 0; i < n; ++i) c.blocks[k][i] = b[k * n + i];
-    c.block_weights = corr.blocks->frames;
+    // C's rows re-average exactly with their weights (pooled: Σ F·F per block); C_pair's with the frames.
+    c.block_weights = pair ? corr.blocks->frames : corr.blocks->weight;
   }
   c = without_empty_bins(c, corr.pair_count.value);  // e.g. fft below the grid spacing (FORMAT.md)
   try {
@@ -169,8 +170,10 @@ XiOptions xi_options(const XiCommandOptions& o, Estimator e) {
 
 // Runs the estimators on one results file.
 std::vector<XiEstimate> estimate_all(const std::string& file, const XiCommandOptions& o,
-                                     const std::vector<Estimator>& list, CutoffScan* scan, std::size_t* blocks) {
+                                     const std::vector<Estimator>& list, CutoffScan* scan, std::size_t* blocks,
+                                     std::string* time_average = nullptr) {
   const formats::CorrResults corr = formats::read_corr(formats::ResultsReader(file));
+  if (time_average) *time_average = corr.time_average;
   const Curve c = c_of_l(corr, file, o.normalisation == "pair");
   if (blocks) *blocks = c.blocks.size();
   const std::optional<Curve> s = s_of_k(corr, file);
@@ -242,12 +245,20 @@ XiEl resolve_xi_el(const XiCommandOptions& o, const std::vector<Estimator>& list
     // ξ_el depends on the binning (the paper's 0.785σ is a binning convention): compare dℓ.
     const formats::ResultsReader ri(o.input), rr(o.xi_el);
     if (ri.has(formats::ResultsGroup::corr) && rr.has(formats::ResultsGroup::corr)) {
-      const double a = formats::read_corr(ri).dl, b = formats::read_corr(rr).dl;
+      const formats::CorrResults ci = formats::read_corr(ri), cr = formats::read_corr(rr);
+      const double a = ci.dl, b = cr.dl;
       if (std::isfinite(a) && std::isfinite(b) && std::abs(a - b) > 1e-9 * std::max(std::abs(a), std::abs(b)))
         el.warning = fmt::format(
             "warning: the reference was binned with dl = {:g}, the input with dl = {:g}; "
             "xi_el should come from the same binning",
             b, a);
+      if (ci.time_average != cr.time_average)
+        el.warning +=
+            std::string(el.warning.empty() ? "" : "\n") +
+            fmt::format(
+                "warning: the reference's C was averaged over frames {}, the input's {} (corr --time-average); "
+                "xi_el should come from the same time average",
+                cr.time_average, ci.time_average);
     }
   }
   const auto ref = estimate_all(o.xi_el, o, list, nullptr, nullptr);
@@ -260,10 +271,11 @@ XiEl resolve_xi_el(const XiCommandOptions& o, const std::vector<Estimator>& list
 std::string fmt_num(double v, int prec = 4) { return std::isfinite(v) ? fmt::format("{:.{}g}", v, prec) : "-"; }
 
 void print_table(const std::vector<Row>& rows, const XiCommandOptions& o, const XiEl& el, const CutoffScan& scan,
-                 std::size_t blocks) {
-  std::printf("%s: correlation lengths from /corr/%s (%s), %zu block samples\n", o.input.c_str(),
+                 std::size_t blocks, const std::string& time_average) {
+  std::printf("%s: correlation lengths from /corr/%s (%s, time average %s), %zu block samples\n", o.input.c_str(),
               o.normalisation == "pair" ? "C_pair" : "C",
-              o.normalisation == "pair" ? "per-pair normalisation" : "Eq. 2, area-normalised", blocks);
+              o.normalisation == "pair" ? "per-pair normalisation" : "Eq. 2, area-normalised", time_average.c_str(),
+              blocks);
   std::printf("%-19s %10s %10s %10s %8s %8s %19s %5s", "estimator", "xi", "se(boot)", "se(fit)", "chi2/dof", "p",
               "range", "pts");
   if (!el.source.empty()) std::printf(" %14s  %s", "xi/xi_el", "regime");
@@ -419,7 +431,8 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
   }
   CutoffScan scan;
   std::size_t blocks = 0;
-  const auto ests = estimate_all(o.input, o, list, &scan, &blocks);
+  std::string time_average;
+  const auto ests = estimate_all(o.input, o, list, &scan, &blocks, &time_average);
   std::vector<Row> rows;
   for (std::size_t i = 0; i < ests.size(); ++i) {
     Row r;
@@ -434,15 +447,19 @@ void run_xi(XiCommandOptions o, CommandContext& ctx) {
   const std::string out = o.output.empty() ? o.input : o.output;
   write_results(out, o, ctx, rows, el, scan);
   if (o.json) {
-    nlohmann::json j = {{"input", o.input},          {"output", out},
-                        {"source", source_of(o)},    {"blocks", blocks},
-                        {"xi_el_source", el.source}, {"xi_el_warning", el.warning}};
+    nlohmann::json j = {{"input", o.input},
+                        {"output", out},
+                        {"source", source_of(o)},
+                        {"blocks", blocks},
+                        {"xi_el_source", el.source},
+                        {"xi_el_warning", el.warning},
+                        {"time_average", time_average}};
     nlohmann::json a = nlohmann::json::array();
     for (const auto& r : rows) a.push_back(row_json(r));
     j["estimators"] = a;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    print_table(rows, o, el, scan, blocks);
+    print_table(rows, o, el, scan, blocks, time_average);
     std::printf("written: %s /xi\n", out.c_str());
   }
 }

@@ -33,6 +33,14 @@ double CorrelationBinning::annulus_area(int il) const noexcept {
 
 double CorrelationBinning::bin_area(int il) const noexcept { return annulus_area(il) / n_theta; }
 
+const char* time_average_name(TimeAverage t) noexcept { return t == TimeAverage::pooled ? "pooled" : "per-frame"; }
+
+TimeAverage parse_time_average(const std::string& name) {
+  if (name == "per-frame") return TimeAverage::per_frame;
+  if (name == "pooled") return TimeAverage::pooled;
+  throw std::invalid_argument("time average '" + name + "': expected per-frame or pooled");
+}
+
 double CorrelationBinning::theta_center(int it) const noexcept { return std::numbers::pi * (it + 0.5) / n_theta; }
 
 ForceFrame make_force_frame(const formats::LeesEdwardsBox& box, const std::vector<double>& position,
@@ -124,7 +132,7 @@ std::size_t default_max_blocks(std::size_t width) {
 
 CorrelationAccumulator::CorrelationAccumulator(const CorrelationBinning& binning, std::size_t max_blocks)
     : binning_(binning),
-      blocks_(3 * binning.bins() + 3, max_blocks ? max_blocks : default_max_blocks(3 * binning.bins() + 3)) {
+      blocks_(4 * binning.bins() + 3, max_blocks ? max_blocks : default_max_blocks(4 * binning.bins() + 3)) {
   if (binning.n_l < 1 || binning.n_theta < 1) throw std::invalid_argument("CorrelationAccumulator: empty binning");
 }
 
@@ -137,7 +145,7 @@ void CorrelationAccumulator::add(const FrameHistogram& h) {
     ++skipped_;
     return;
   }
-  scratch_.assign(3 * nb + 3, 0.0);
+  scratch_.assign(4 * nb + 3, 0.0);
   double I0 = 0.0;
   double I1 = 0.0;
   for (int il = 0; il < binning_.n_l; ++il) {
@@ -155,9 +163,11 @@ void CorrelationAccumulator::add(const FrameHistogram& h) {
   }
   std::copy(h.pair_sum.begin(), h.pair_sum.end(), scratch_.begin() + static_cast<std::ptrdiff_t>(nb));
   std::copy(h.pair_count.begin(), h.pair_count.end(), scratch_.begin() + static_cast<std::ptrdiff_t>(2 * nb));
-  scratch_[3 * nb] = h.norm;
-  scratch_[3 * nb + 1] = h.grains;
-  scratch_[3 * nb + 2] = 1.0;
+  const double inv_FF = h.grains / h.norm;  // 1/⟨F·F⟩_t
+  for (std::size_t k = 0; k < nb; ++k) scratch_[3 * nb + k] = h.pair_sum[k] * inv_FF;
+  scratch_[4 * nb] = h.norm;
+  scratch_[4 * nb + 1] = h.grains;
+  scratch_[4 * nb + 2] = 1.0;
   blocks_.add(scratch_);
   ++frames_;
   frame_norm_.push_back(h.norm);
@@ -177,9 +187,10 @@ void CorrelationAccumulator::merge(const CorrelationAccumulator& later) {
   frame_I1_.insert(frame_I1_.end(), later.frame_I1_.begin(), later.frame_I1_.end());
 }
 
-CorrelationResult CorrelationAccumulator::finish() const {
+CorrelationResult CorrelationAccumulator::finish(TimeAverage time_average) const {
   CorrelationResult r;
   r.binning = binning_;
+  r.time_average = time_average;
   r.frames = frames_;
   r.skipped_frames = skipped_;
   r.frame_norm = frame_norm_;
@@ -206,14 +217,24 @@ CorrelationResult CorrelationAccumulator::finish() const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto ratio = [nan](double a, double b) { return b > 0.0 ? a / b : nan; };
 
+  // Columns of the totals T (see blocks_): C_t, pair sum, pair count, pair sum/⟨F·F⟩_t per bin,
+  // then Σ F·F, grains, frames.
+  const bool pooled = time_average == TimeAverage::pooled;
+  const std::size_t iN = 4 * nb, ig = 4 * nb + 1, iF = 4 * nb + 2;
+  // C and C_pair of one (ℓ,θ) bin k from totals T (docs/analyses/corr.md, time average).
+  auto C_of = [&](std::span<const double> T, std::size_t k) {
+    return pooled ? T[nb + k] / (binning_.bin_area(static_cast<int>(k / nt)) * T[iN]) : T[k] / T[iF];
+  };
+  auto C_pair_of = [&](std::span<const double> T, std::size_t k) {
+    return pooled ? ratio(T[nb + k], T[2 * nb + k]) / ratio(T[iN], T[ig]) : ratio(T[3 * nb + k], T[2 * nb + k]);
+  };
   // Anisotropic estimates: [C | C_pair | count | sum] per (ℓ,θ) bin.
   const auto aniso = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(4 * nb, 0.0);
-    const double F = T[3 * nb + 2];
-    const double FF = ratio(T[3 * nb], T[3 * nb + 1]);
+    const double F = T[iF];
     for (std::size_t k = 0; k < nb; ++k) {
-      out[k] = T[k] / F;
-      out[nb + k] = ratio(T[nb + k], T[2 * nb + k]) / FF;
+      out[k] = C_of(T, k);
+      out[nb + k] = C_pair_of(T, k);
       out[2 * nb + k] = T[2 * nb + k] / F;
       out[3 * nb + k] = T[nb + k] / F;
     }
@@ -221,7 +242,7 @@ CorrelationResult CorrelationAccumulator::finish() const {
   // Isotropic: sum over θ (C_iso = angular mean of C(ℓ,θ)). The sums over θ of ℓ bin il in
   // totals T of the C, C_pair-numerator and count columns:
   struct ThetaSums {
-    double c = 0.0, s = 0.0, n = 0.0;
+    double c = 0.0, s = 0.0, n = 0.0, q = 0.0;
   };
   auto theta_sums = [nb, nt](std::span<const double> T, std::size_t il) {
     ThetaSums t;
@@ -230,17 +251,24 @@ CorrelationResult CorrelationAccumulator::finish() const {
       t.c += T[k];
       t.s += T[nb + k];
       t.n += T[2 * nb + k];
+      t.q += T[3 * nb + k];
     }
     return t;
   };
+  // The isotropic C and C_pair of ℓ bin il from totals T and their θ sums t.
+  auto C_iso_of = [&](std::span<const double> T, const ThetaSums& t, std::size_t il) {
+    return pooled ? t.s / (binning_.annulus_area(static_cast<int>(il)) * T[iN]) : t.c / static_cast<double>(nt) / T[iF];
+  };
+  auto C_pair_iso_of = [&](std::span<const double> T, const ThetaSums& t) {
+    return pooled ? ratio(t.s, t.n) / ratio(T[iN], T[ig]) : ratio(t.q, t.n);
+  };
   const auto iso = support::jackknife(groups, [&](std::span<const double> T, std::vector<double>& out) {
     out.assign(4 * nl, 0.0);
-    const double F = T[3 * nb + 2];
-    const double FF = ratio(T[3 * nb], T[3 * nb + 1]);
+    const double F = T[iF];
     for (std::size_t il = 0; il < nl; ++il) {
       const ThetaSums t = theta_sums(T, il);
-      out[il] = t.c / static_cast<double>(nt) / F;
-      out[nl + il] = ratio(t.s, t.n) / FF;
+      out[il] = C_iso_of(T, t, il);
+      out[nl + il] = C_pair_iso_of(T, t);
       out[2 * nl + il] = t.n / F;
       out[3 * nl + il] = t.s / F;
     }
@@ -276,21 +304,21 @@ CorrelationResult CorrelationAccumulator::finish() const {
 
   double Tn = 0.0, TN = 0.0, TF = 0.0;
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    const auto& s = groups.sums[g];
-    TN += s[3 * nb];
-    Tn += s[3 * nb + 1];
-    TF += s[3 * nb + 2];
-    double FFg = ratio(s[3 * nb], s[3 * nb + 1]);
+    const std::span<const double> s = groups.sums[g];
+    TN += s[iN];
+    Tn += s[ig];
+    TF += s[iF];
     for (std::size_t il = 0; il < nl; ++il) {
       const ThetaSums t = theta_sums(s, il);
-      r.block_C.push_back(t.c / static_cast<double>(nt) / s[3 * nb + 2]);
-      r.block_C_pair.push_back(ratio(t.s, t.n) / FFg);
+      r.block_C.push_back(C_iso_of(s, t, il));
+      r.block_C_pair.push_back(C_pair_iso_of(s, t));
     }
     for (std::size_t k = 0; k < nb; ++k) {
-      r.block_C_theta.push_back(s[k] / s[3 * nb + 2]);
-      r.block_C_pair_theta.push_back(ratio(s[nb + k], s[2 * nb + k]) / FFg);
+      r.block_C_theta.push_back(C_of(s, k));
+      r.block_C_pair_theta.push_back(C_pair_of(s, k));
     }
-    r.block_frames.push_back(s[3 * nb + 2]);
+    r.block_frames.push_back(s[iF]);
+    r.block_weight.push_back(pooled ? s[iN] : s[iF]);  // the denominator of the block's C
   }
   r.mean_grains = Tn / TF;
   r.mean_norm = TN / TF;

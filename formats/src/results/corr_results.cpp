@@ -31,6 +31,7 @@ constexpr Field<CorrResults, std::string> text_attrs[] = {{"method", &CorrResult
                                                           {"forces", &CorrResults::forces},
                                                           {"normalisation_C", &CorrResults::normalisation_C},
                                                           {"normalisation_C_pair", &CorrResults::normalisation_C_pair}};
+constexpr const char* time_average = "time_average";
 constexpr const char* force_check = "force_check_max_relative_deviation";
 constexpr const char* mpi_ranks = "mpi_ranks";
 constexpr const char* split = "split";
@@ -88,6 +89,9 @@ void write(ResultsWriter& w, const Provenance& provenance, const CorrResults& r)
   results_io::write_attributes(w, g, r, double_attrs);
   results_io::write_attributes(w, g, r, int_attrs);
   results_io::write_attributes(w, g, r, text_attrs);
+  if (r.time_average != "per-frame" && r.time_average != "pooled")
+    throw FormatError(w.path(), g, "time_average '" + r.time_average + "': expected per-frame or pooled");
+  w.attribute(g, time_average, r.time_average);
   if (r.force_check_max_relative_deviation) w.attribute(g, force_check, *r.force_check_max_relative_deviation);
   if (r.mpi_ranks) w.attribute(g, mpi_ranks, *r.mpi_ranks);
   if (r.hybrid) {
@@ -120,6 +124,7 @@ void write(ResultsWriter& w, const Provenance& provenance, const CorrResults& r)
     w.write(L::blocks_C_theta, b.C_theta, {G, nl, nt});
     w.write(L::blocks_C_pair_theta, b.C_pair_theta, {G, nl, nt});
     w.write(L::blocks_frames, b.frames, {G});
+    w.write(L::blocks_weight, b.weight, {G});
   }
   for (const auto& a : frame_arrays) w.write(a.name, r.*a.member, {(r.*a.member).size()});
   if (r.sk) {
@@ -148,6 +153,11 @@ CorrResults read_corr(const ResultsReader& reader) {
   results_io::read_attributes(in, g, r, text_attrs);
   if (r.n_l < 1) in.fail(g, "attribute 'n_l': expected at least 1, found " + std::to_string(r.n_l));
   if (r.n_theta < 1) in.fail(g, "attribute 'n_theta': expected at least 1, found " + std::to_string(r.n_theta));
+  if (in.has_attribute(g, time_average)) {
+    r.time_average = in.text(g, time_average);
+    if (r.time_average != "per-frame" && r.time_average != "pooled")
+      in.fail(g, "attribute 'time_average': expected per-frame or pooled, found '" + r.time_average + "'");
+  }
   r.force_check_max_relative_deviation = in.optional_number(g, force_check);
   if (in.has_attribute(g, mpi_ranks)) r.mpi_ranks = in.integer(g, mpi_ranks);
   if (in.has_attribute(g, split)) r.hybrid = CorrHybridSettings{in.number(g, split), in.integer(g, split_bins)};
@@ -170,6 +180,7 @@ CorrResults read_corr(const ResultsReader& reader) {
     CorrBlocks b;
     b.frames = in.doubles(L::blocks_frames);
     const std::uint64_t G = b.frames.size();
+    b.weight = in.exists(L::blocks_weight) ? in.doubles(L::blocks_weight, {G}) : b.frames;
     b.C = in.doubles(L::blocks_C, {G, nl});
     b.C_pair = in.doubles(L::blocks_C_pair, {G, nl});
     b.C_theta = in.doubles(L::blocks_C_theta, {G, nl, nt});

@@ -103,6 +103,8 @@ TEST_CASE("corr under mpirun: the direct method's results equal serial bit for b
   CHECK(serial_vs_mpi(dir, "--method direct --threads 1", 2) == 0.0);
   // 200 frames on 3 ranks: blocks of 67, 67, 66, not aligned with the error blocks.
   CHECK(serial_vs_mpi(dir, "--method direct --threads 1 --ntheta 8", 3) == 0.0);
+  // The pooled time average reads the same histograms in the same order: bit for bit too.
+  CHECK(serial_vs_mpi(dir, "--method direct --threads 1 --time-average pooled", 2) == 0.0);
 }
 
 TEST_CASE("corr under mpirun: the FFT and hybrid methods equal serial to rounding", "[corr][mpi]") {

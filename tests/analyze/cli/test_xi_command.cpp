@@ -94,7 +94,7 @@ void write_corr(const std::string& path, double xi, double a0, double theta0, do
   c.pair_sum = c.pair_count;
   c.pair_count_theta.assign(nl * nt, 1.0);
   c.pair_sum_theta = c.pair_count_theta;
-  if (blocks) c.blocks = formats::CorrBlocks{frames, flat_i, flat_i, flat_t, flat_t};
+  if (blocks) c.blocks = formats::CorrBlocks{frames, flat_i, flat_i, flat_t, flat_t, frames};
   if (oz_xi > 0) {
     // S(k) = 4/(1 + k²ξ²) + 1 on k = 2πn/60, n = 1..40, noise 2 % of S (no block samples).
     formats::CorrStructureFactor sk;

@@ -24,6 +24,15 @@
 // aligned forces, and independent of the local pair density: C_pair ≈ C · 2/(ρ g(ℓ)) where ρ is
 // the number density of contacting grains and g their pair correlation.
 //
+// Time average (`corr --time-average`, docs/analyses/corr.md). Both normalisations divide a pair
+// sum by a force scale; per-frame divides each frame by its own scale and then averages over
+// frames, pooled sums numerator and denominator over frames first:
+//   C     per-frame: (1/T) Σ_t [S_t / (A Σ_i F·F|_t)]      pooled: Σ_t S_t / (A Σ_t Σ_i F·F|_t)
+//   C_pair per-frame: Σ_t [S_t / ⟨F·F⟩_t] / Σ_t n_t       pooled: (Σ_t S_t / Σ_t n_t) / ⟨F·F⟩
+// (S_t the bin's pair sum, n_t its pairs, ⟨F·F⟩_t = Σ_i F·F / contacting grains of frame t).
+// Per-frame weighs every frame equally, pooled every unit of F²: in a dilute run, where a frame
+// holds about one collision, per-frame weighs collisions equally and pooled by their J².
+//
 // Errors: blocks of consecutive frames (BlockSeries), block length from the integrated
 // autocorrelation time of per-frame scalars, jackknife over blocks (see support/block_statistics.hpp).
 #include <cstddef>
@@ -35,6 +44,11 @@
 #include "grancorr/formats/lees_edwards.hpp"
 
 namespace grancorr::analyze {
+
+enum class TimeAverage { per_frame, pooled };
+[[nodiscard]] const char* time_average_name(TimeAverage t) noexcept;  // "per-frame", "pooled"
+// Throws std::invalid_argument unless `name` is "per-frame" or "pooled".
+[[nodiscard]] TimeAverage parse_time_average(const std::string& name);
 
 struct CorrelationBinning {
   double dl = 0.05;
@@ -106,6 +120,7 @@ struct Estimate {
 
 struct CorrelationResult {
   CorrelationBinning binning;
+  TimeAverage time_average = TimeAverage::per_frame;
   std::int64_t frames = 0;          // frames accumulated (frames without contacts are skipped)
   std::int64_t skipped_frames = 0;  // frames with no contacting grain
   double mean_grains = 0.0;         // contacting grains per frame
@@ -125,6 +140,11 @@ struct CorrelationResult {
   // analysis bootstraps ξ(θ) over these blocks, keeping the correlations between bins.
   std::vector<double> block_C_theta, block_C_pair_theta;
   std::vector<double> block_frames;  // frames in each block
+  // The weight of each block's C and C_theta rows: the weighted mean of the rows is C exactly
+  // (per-frame: the block's frames; pooled: its Σ_t Σ_i F·F, the denominator of its ratio). The
+  // C_pair rows are ratios of per-bin sums: re-averaged with block_frames they give C_pair to
+  // within the blocks' scatter only (a ratio estimator), which the bootstrap tolerates.
+  std::vector<double> block_weight;
   // Per-frame scalars (in accumulation order): Σ F·F, contacting grains, and the Eq. 3 integrals
   // I0 = Σ C_t(ℓ) dℓ, I1 = Σ ℓ C_t(ℓ) dℓ over [0, ℓ_max).
   std::vector<double> frame_norm, frame_grains, frame_I0, frame_I1;
@@ -141,13 +161,15 @@ class CorrelationAccumulator {
   explicit CorrelationAccumulator(const CorrelationBinning& binning, std::size_t max_blocks = 0);
   void add(const FrameHistogram& h);
   void merge(const CorrelationAccumulator& later);
-  [[nodiscard]] CorrelationResult finish() const;
+  // Both time averages come from the same accumulated frames.
+  [[nodiscard]] CorrelationResult finish(TimeAverage time_average = TimeAverage::per_frame) const;
   [[nodiscard]] std::int64_t frames() const noexcept { return frames_; }
   [[nodiscard]] const CorrelationBinning& binning() const noexcept { return binning_; }
 
  private:
   CorrelationBinning binning_;
-  support::BlockSeries blocks_;  // per frame: C_t[bins] | pair_sum[bins] | pair_count[bins] | norm | grains
+  // per frame: C_t[bins] | pair_sum[bins] | pair_count[bins] | pair_sum/⟨F·F⟩_t[bins] | norm | grains | 1
+  support::BlockSeries blocks_;
   std::int64_t frames_ = 0;
   std::int64_t skipped_ = 0;
   std::vector<double> frame_norm_, frame_grains_, frame_I0_, frame_I1_;

@@ -24,6 +24,10 @@ struct CorrBlocks {
   std::vector<double> frames;                 // [G] frames in each block
   std::vector<double> C, C_pair;              // [G][n_l]
   std::vector<double> C_theta, C_pair_theta;  // [G][n_l][n_theta]
+  // [G] the weight of each block's C and C_theta rows (their weighted mean is C): the frames for
+  // time_average per-frame, the block's Σ_t Σ_i F·F for pooled. A file without it reads as the
+  // frames. The C_pair rows are re-averaged with the frames (a ratio estimator: not exact).
+  std::vector<double> weight;
   friend bool operator==(const CorrBlocks&, const CorrBlocks&) = default;
 };
 
@@ -76,6 +80,9 @@ struct CorrResults {
   std::int64_t n_blocks = 0;
   std::string forces;  // grain or contacts: where the forces came from
   std::string normalisation_C, normalisation_C_pair;
+  // "per-frame" or "pooled" (corr --time-average): how C and C_pair average over frames. A file
+  // without the attribute (written before it existed) reads as per-frame; its C_pair was pooled.
+  std::string time_average = "per-frame";
   std::optional<double> force_check_max_relative_deviation;  // corr --check-forces
   std::optional<std::int64_t> mpi_ranks;                     // runs under mpirun
   std::optional<CorrHybridSettings> hybrid;                  // method hybrid
