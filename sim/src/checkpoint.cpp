@@ -12,7 +12,7 @@ namespace grancorr::sim {
 
 namespace {
 // 02: the run's recording options were added (a 01 checkpoint is refused as not a checkpoint).
-constexpr char magic[8] = {'G', 'R', 'C', 'K', 'P', 'T', '0', '2'};
+constexpr char magic[8] = {'G', 'R', 'C', 'K', 'P', 'T', '0', '3'};  // 03: contacting_fraction
 
 struct Out {
   std::ofstream f;
@@ -93,6 +93,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunP
     o.vec(progress.pressure);
     o.vec(progress.shear_stress);
     o.vec(progress.coordination);
+    o.vec(progress.contacting_fraction);
     o.pod(progress.iterations_sum);
     o.pod(progress.iterations_max);
     o.pod(progress.max_overlap);
@@ -159,6 +160,7 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
   progress.pressure = in.vec<double>();
   progress.shear_stress = in.vec<double>();
   progress.coordination = in.vec<double>();
+  progress.contacting_fraction = in.vec<double>();
   progress.iterations_sum = in.pod<std::int64_t>();
   progress.iterations_max = in.pod<std::int64_t>();
   progress.max_overlap = in.pod<double>();

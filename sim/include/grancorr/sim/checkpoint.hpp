@@ -16,6 +16,7 @@ namespace grancorr::sim {
 struct RunProgress {
   std::int64_t frames_recorded = 0;
   std::vector<double> temperature, pressure, shear_stress, coordination;  // per recorded frame
+  std::vector<double> contacting_fraction;                                // per recorded frame
   std::int64_t iterations_sum = 0, iterations_max = 0;                    // over recorded steps
   double max_overlap = 0.0;
   std::string output_part;  // the temporary trajectory file being written
