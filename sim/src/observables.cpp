@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace grancorr::sim {
 
@@ -81,6 +83,7 @@ Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, const C
     }
   o.temperature = m_total > 0.0 ? 0.5 * mc2 / m_total : 0.0;
   o.kinetic_energy = ke;
+  o.contacting = static_cast<std::int64_t>(with_contact);
   o.coordination =
       with_contact > 0 ? 2.0 * static_cast<double>(o.contact_count) / static_cast<double>(with_contact) : 0.0;
   o.candidates = static_cast<std::int64_t>(c.size());
@@ -96,6 +99,25 @@ void grain_forces(const Grains& g, const Contacts& c, double dt, std::vector<dou
     const ImpulseVector p = impulse_vector(c.pn[k], c.pt[k], c.nx[k], c.ny[k]);
     push_pair<2>(out.data(), out.data() + 1, a, b, {p.x / dt, p.y / dt}, 1.0, 1.0);
   }
+}
+
+Coordination pooled_coordination(const std::vector<double>& z, const std::vector<double>& fraction) {
+  if (z.size() != fraction.size())
+    throw std::invalid_argument("pooled_coordination: " + std::to_string(z.size()) + " coordinations for " +
+                                std::to_string(fraction.size()) + " contacting fractions");
+  Coordination c;
+  if (z.empty()) return c;
+  double zf = 0.0, f = 0.0, with = 0.0;
+  for (std::size_t t = 0; t < z.size(); ++t) {
+    zf += z[t] * fraction[t];
+    f += fraction[t];
+    with += fraction[t] > 0.0 ? 1.0 : 0.0;
+  }
+  const auto n = static_cast<double>(z.size());
+  c.z = f > 0.0 ? zf / f : 0.0;
+  c.contacting_fraction = f / n;
+  c.frames_with_contacts = with / n;
+  return c;
 }
 
 }  // namespace grancorr::sim

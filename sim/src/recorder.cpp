@@ -56,6 +56,7 @@ formats::FrameData frame_of(const Simulation& sim, formats::ElementMask elements
   f.scalars[6] = o.max_overlap;
   f.scalars[7] = static_cast<double>(sim.capped_steps_since_record());
   f.scalars[8] = static_cast<double>(o.candidates);
+  f.scalars[9] = n ? static_cast<double>(o.contacting) / static_cast<double>(n) : 0.0;
   return f;
 }
 

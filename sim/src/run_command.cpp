@@ -24,6 +24,7 @@
 
 #include "grancorr/formats/version.hpp"
 #include "grancorr/sim/checkpoint.hpp"
+#include "grancorr/sim/observables.hpp"
 #include "grancorr/sim/recorder.hpp"
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/sim/sweep.hpp"
@@ -474,6 +475,8 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
         prog.pressure.push_back(ob.pressure());
         prog.shear_stress.push_back(ob.shear_stress());
         prog.coordination.push_back(ob.coordination);
+        prog.contacting_fraction.push_back(static_cast<double>(ob.contacting) /
+                                           static_cast<double>(std::max<std::size_t>(sim.grains().size(), 1)));
         prog.iterations_sum += ob.solver_iterations;
         prog.iterations_max = std::max(prog.iterations_max, ob.solver_iterations);
         prog.max_overlap = std::max(prog.max_overlap, ob.max_overlap);
@@ -542,10 +545,14 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
               nf ? static_cast<double>(prog.iterations_sum) / static_cast<double>(nf) : 0.0,
               static_cast<long long>(prog.iterations_max), static_cast<long long>(sim.capped_total()));
   if (nf > 0) {
-    std::printf("  recorded window: T = %.5g, p = %.5g, tau = %.5g, tau/p = %.4f, z = %.3f, max overlap %.2e\n",
+    const Coordination zc = pooled_coordination(prog.coordination, prog.contacting_fraction);
+    std::printf("  recorded window: T = %.5g, p = %.5g, tau = %.5g, tau/p = %.4f, max overlap %.2e\n",
                 mean(prog.temperature, 0, nf), mean(prog.pressure, 0, nf), mean(prog.shear_stress, 0, nf),
-                mean(prog.shear_stress, 0, nf) / mean(prog.pressure, 0, nf), mean(prog.coordination, 0, nf),
-                prog.max_overlap);
+                mean(prog.shear_stress, 0, nf) / mean(prog.pressure, 0, nf), prog.max_overlap);
+    std::printf(
+        "  contacts: z = %.4f (contacts per grain with a contact, pooled over frames), grains in contact %.4g %%, "
+        "frames with contacts %.4g %%\n",
+        zc.z, 100.0 * zc.contacting_fraction, 100.0 * zc.frames_with_contacts);
     std::printf("  stationarity (second half - first half, relative): T %+.3f, p %+.3f, tau %+.3f\n",
                 drift(prog.temperature), drift(prog.pressure), drift(prog.shear_stress));
   }

@@ -1,10 +1,13 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 
 #include "grancorr/formats/trajectory_reader.hpp"
 #include "grancorr/sim/checkpoint.hpp"
+#include "grancorr/sim/observables.hpp"
 #include "sim_test_util.hpp"
 
 using namespace grancorr::sim;
@@ -92,5 +95,63 @@ TEST_CASE("grancorr-sim: an interrupted run resumed with --resume gives the same
     CHECK(a.contacts(f).force_normal == b.contacts(f).force_normal);
   }
   CHECK(a.observable("temperature", 0, 30) == b.observable("temperature", 0, 30));
+  CHECK(a.observable("contacting_fraction", 0, 30) == b.observable("contacting_fraction", 0, 30));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("grancorr-sim: z of a dilute run is the paper's (about 1, binary contacts), the fraction beside it",
+          "[sim][cli][coordination]") {
+  // ν = 0.1, e = 0.9: most frames hold no contact or one binary collision. Averaging z_t over all
+  // frames (0 in frames without contacts) gave ~0.1–0.4 here; the paper's z counts only grains
+  // with a contact. z = 1 exactly when every contact is binary; a grain touching two others in the
+  // same step raises it, which at ν = 0.1 concerns a few per cent of contacts at most: 1 ≤ z < 1.1.
+  const std::string dir = std::string(GRANCORR_BINARY_DIR) + "/test_sim_dilute_z";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string out = dir + "/dilute.h5";
+  std::string summary;
+  {
+    FILE* p = popen((exe +
+                     " run -q -N 400 --packing-fraction 0.1 -e 0.9 --warmup-strain 1 --frames 300"
+                     " --record-every 1 --seed 3 --elements contacts,observables -o " +
+                     out + " 2>&1")
+                        .c_str(),
+                    "r");
+    REQUIRE(p);
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) summary += buf;
+    REQUIRE(pclose(p) == 0);
+  }
+  INFO(summary);
+  grancorr::formats::TrajectoryReader r(out);
+  const std::int64_t T = r.frames();
+  REQUIRE(T == 300);
+  const auto z = r.observable("coordination", 0, T), f = r.observable("contacting_fraction", 0, T),
+             K = r.observable("contact_count", 0, T);
+  double zf = 0, fsum = 0, twoK = 0, contacting = 0;
+  for (std::int64_t t = 0; t < T; ++t) {
+    const auto k = static_cast<std::size_t>(t);
+    // Per frame: z_t · (contacting grains) = 2K_t, the contacting grains counted from /contacts.
+    const auto c = r.contacts(t);
+    std::vector<char> in(400, 0);
+    for (auto i : c.pair) in[static_cast<std::size_t>(i)] = 1;
+    const double n = std::count(in.begin(), in.end(), 1);
+    CHECK(f[k] * 400 == Approx(n).margin(1e-9));
+    CHECK(z[k] * n == Approx(2 * K[k]).margin(1e-9));
+    zf += z[k] * f[k];
+    fsum += f[k];
+    twoK += 2 * K[k];
+    contacting += n;
+  }
+  REQUIRE(contacting > 20);  // enough collisions for the bound to mean something
+  const Coordination pooled = pooled_coordination(z, f);
+  CHECK(pooled.z == Approx(twoK / contacting).epsilon(1e-12));
+  CHECK(pooled.z >= 1.0);
+  CHECK(pooled.z < 1.1);
+  CHECK(pooled.contacting_fraction == Approx(contacting / (400.0 * T)).epsilon(1e-12));
+  CHECK(pooled.contacting_fraction < 0.1);
+  char line[64];
+  std::snprintf(line, sizeof line, "z = %.4f", pooled.z);
+  CHECK(summary.find(line) != std::string::npos);
   std::filesystem::remove_all(dir);
 }

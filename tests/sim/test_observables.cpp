@@ -150,3 +150,43 @@ TEST_CASE("observe()'s largest overlap: the start-of-step value when larger, 0 w
   CHECK(observe(s.g, s.box, s.c, dt, 0.0).max_overlap == Approx(brute(s, 0.0).max_overlap).margin(overlap_margin));
   CHECK(brute(s, 0.0).max_overlap > 0.0);
 }
+
+TEST_CASE("coordination: a hand-built frame, and the pooled z of a series without contacts in some frames",
+          "[sim][observables][coordination]") {
+  // 10 grains: a binary contact 0–1, a chain 2–3–4 (two contacts), a candidate 5–6 without
+  // impulse, grains 7–9 free. Carrying contacts K = 3 among 5 contacting grains: z = 6/5 = 1.2,
+  // contacting fraction 5/10.
+  State s;
+  s.g.resize_from_diameters(std::vector<double>(10, 1.0));
+  for (std::size_t a = 0; a < 10; ++a) {
+    s.g.x[a] = -9.0 + 1.9 * static_cast<double>(a);
+    s.g.y[a] = 0.0;
+  }
+  auto contact = [&](int a, int b, double pn) {
+    s.c.i.push_back(a);
+    s.c.j.push_back(b);
+    s.c.nx.push_back(1.0);
+    s.c.ny.push_back(0.0);
+    s.c.dist.push_back(1.9);
+    s.c.pn.push_back(pn);
+    s.c.pt.push_back(0.0);
+  };
+  contact(0, 1, 0.5);
+  contact(2, 3, 0.1);
+  contact(3, 4, 0.2);
+  contact(5, 6, 0.0);
+  const Observables o = observe(s.g, s.box, s.c, dt, 0.0);
+  CHECK(o.contact_count == 3);
+  CHECK(o.contacting == 5);
+  CHECK(o.coordination == Approx(1.2).epsilon(1e-15));
+  // A series: that frame (z 1.2, fraction 0.5), a binary frame (z 1, fraction 0.2) and two
+  // frames without contacts (z 0, fraction 0). Pooled: (1.2·0.5 + 1·0.2)/(0.5 + 0.2) = 8/7; the
+  // mean over all frames would give 0.55, the mean over frames with contacts 1.1.
+  const Coordination c = pooled_coordination({1.2, 0.0, 1.0, 0.0}, {0.5, 0.0, 0.2, 0.0});
+  CHECK(c.z == Approx(8.0 / 7.0).epsilon(1e-15));
+  CHECK(c.contacting_fraction == Approx(0.7 / 4).epsilon(1e-15));
+  CHECK(c.frames_with_contacts == 0.5);
+  CHECK(pooled_coordination({}, {}).z == 0.0);
+  CHECK(pooled_coordination({0.0, 0.0}, {0.0, 0.0}).z == 0.0);
+  CHECK_THROWS_AS(pooled_coordination({1.0}, {}), std::invalid_argument);
+}

@@ -97,7 +97,8 @@ void read_run_results(const std::string& results, const std::vector<std::string>
     row.set("f_max", f.fmax.f_max);
     row.set("f_max_err", f.fmax.bootstrap_sd);
     row.set("ks", f.comparison.ks);
-    row.set("z", f.coordination.z);
+    row.set("z", f.coordination.z);  // pooled over frames: frames without contacts count for nothing
+    row.set("contacting_fraction", f.coordination.contacting_fraction);
     row.set("cluster_mean", f.clusters.mean_size);
   }
 }

@@ -79,7 +79,8 @@ const std::vector<std::string>& batch_float_columns() {
                                              "temperature",
                                              "pressure",
                                              "tau_over_p",
-                                             "sigma"};
+                                             "sigma",
+                                             "contacting_fraction"};
   return c;
 }
 
@@ -125,6 +126,11 @@ BatchResults read_batch(const ResultsReader& reader) {
   const auto& floats = batch_float_columns();
   for (auto& run : r.runs) run.values.resize(floats.size());
   for (std::size_t k = 0; k < floats.size(); ++k) {
+    // contacting_fraction came after the first tables: absent there, NaN.
+    if (floats[k] == "contacting_fraction" && !in.exists(join(L::runs, floats[k]))) {
+      for (auto& run : r.runs) run.values[k] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
     const auto v = in.doubles(join(L::runs, floats[k]), {n});
     for (std::size_t i = 0; i < n; ++i) r.runs[i].values[k] = v[i];
   }

@@ -32,10 +32,10 @@ using Parameters = std::map<std::string, ParameterValue>;
 
 // The scalar observables the simulator records per frame, in /observables/NAME (value [T]).
 // The stress tensor is /observables/stress (value [T][2][2]).
-inline constexpr const char* scalar_observables[] = {"temperature",  "kinetic_energy",    "contact_count",
-                                                     "coordination", "solver_iterations", "solver_residual",
-                                                     "max_overlap",  "solver_capped",     "candidate_contacts"};
-inline constexpr int n_scalar_observables = 9;
+inline constexpr const char* scalar_observables[] = {
+    "temperature",     "kinetic_energy", "contact_count", "coordination",       "solver_iterations",
+    "solver_residual", "max_overlap",    "solver_capped", "candidate_contacts", "contacting_fraction"};
+inline constexpr int n_scalar_observables = 10;
 // Observables stored as int64 (counts); the others are floating point.
 inline bool integer_observable(const std::string& name) {
   return name == "contact_count" || name == "solver_iterations" || name == "solver_capped" ||

@@ -6,7 +6,10 @@
 // with γ̇ > 0 the shear stress is τ = −σ_xy > 0.
 // Temperature T = Σ m c² / (2 Σ m) (per unit mass and degree of freedom, translational).
 // Kinetic energy = Σ ½ m c² + ½ I ω² (peculiar). Coordination = 2 × contacts / grains with at
-// least one contact (the paper's z: 1 in a binary-collision gas), contacts = pairs with P_n > 0.
+// least one contact (the paper's z: 1 in a binary-collision gas), contacts = pairs with P_n > 0;
+// 0 in a step without contacts, which a time average must leave out (run summary: frames with
+// contacts only). contacting = grains with at least one contact (their number fraction is
+// reported beside z: in a dilute gas z ≈ 1 while the fraction is ≈ 0).
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +27,7 @@ struct Observables {
   double kinetic_energy = 0.0;
   std::int64_t contact_count = 0;
   double coordination = 0.0;
+  std::int64_t contacting = 0;
   std::int64_t solver_iterations = 0;
   double solver_residual = 0.0;
   double max_overlap = 0.0;  // largest max(0, −gap): listed pairs at the step start, contacts at its end
@@ -46,6 +50,18 @@ inline Observables observe(const Grains& g, const formats::LeesEdwardsBox& box, 
   std::vector<unsigned char> touched;
   return observe(g, box, c, dt, max_overlap_start, touched);
 }
+
+// The paper's z over a series of frames, from each frame's coordination z_t and contacting
+// fraction f_t (= contacting grains / N): pooled, Σ_t 2K_t / Σ_t contacting_t = Σ z_t f_t / Σ f_t,
+// so frames without contacts count for nothing (as `grancorr-analyze forces` computes it);
+// the mean contacting fraction and the fraction of frames with contacts beside it. z is 0 when no
+// frame has a contact. Throws std::invalid_argument when the two series differ in length.
+struct Coordination {
+  double z = 0.0;
+  double contacting_fraction = 0.0;
+  double frames_with_contacts = 0.0;
+};
+Coordination pooled_coordination(const std::vector<double>& z, const std::vector<double>& fraction);
 
 // Total contact force on each grain during the step, 2N values (x, y), F = P/dt.
 void grain_forces(const Grains& g, const Contacts& c, double dt, std::vector<double>& out);
