@@ -135,7 +135,7 @@ TEST_CASE("grancorr-sim: z of a dilute run is the paper's (about 1, binary conta
     const auto c = r.contacts(t);
     std::vector<char> in(400, 0);
     for (auto i : c.pair) in[static_cast<std::size_t>(i)] = 1;
-    const double n = std::count(in.begin(), in.end(), 1);
+    const auto n = static_cast<double>(std::count(in.begin(), in.end(), 1));
     CHECK(f[k] * 400 == Approx(n).margin(1e-9));
     CHECK(z[k] * n == Approx(2 * K[k]).margin(1e-9));
     zf += z[k] * f[k];

@@ -4,6 +4,7 @@
 // accumulator behind every correlator (direct, fft, hybrid).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -83,8 +84,8 @@ Expected expected(const std::vector<Brute>& frames, const CorrelationBinning& b)
     }
     e.C_frame.push_back(cf / static_cast<double>(frames.size()));
     e.C_pool.push_back(S / (b.annulus_area(static_cast<int>(il)) * N));
-    e.Cp_frame.push_back(n > 0 ? q / n : NAN);
-    e.Cp_pool.push_back(n > 0 ? (S / n) / (N / g) : NAN);
+    e.Cp_frame.push_back(n > 0 ? q / n : std::numeric_limits<double>::quiet_NaN());
+    e.Cp_pool.push_back(n > 0 ? (S / n) / (N / g) : std::numeric_limits<double>::quiet_NaN());
   }
   return e;
 }
