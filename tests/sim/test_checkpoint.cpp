@@ -105,18 +105,21 @@ TEST_CASE("grancorr-sim: z of a dilute run is the paper's (about 1, binary conta
   // frames (0 in frames without contacts) gave ~0.1–0.4 here; the paper's z counts only grains
   // with a contact. z = 1 exactly when every contact is binary; a grain touching two others in the
   // same step raises it, which at ν = 0.1 concerns a few per cent of contacts at most: 1 ≤ z < 1.1.
+  // Started near the steady temperature of this state (T ≈ 80, docs/measurements/xi-elastic.md),
+  // so that the short window holds ~40 collisions.
   const std::string dir = std::string(GRANCORR_BINARY_DIR) + "/test_sim_dilute_z";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string out = dir + "/dilute.h5";
   std::string summary;
   {
-    FILE* p = popen((exe +
-                     " run -q -N 400 --packing-fraction 0.1 -e 0.9 --warmup-strain 1 --frames 300"
-                     " --record-every 1 --seed 3 --elements contacts,observables -o " +
-                     out + " 2>&1")
-                        .c_str(),
-                    "r");
+    FILE* p =
+        popen((exe +
+               " run -q -N 400 --packing-fraction 0.1 -e 0.9 --initial-temperature 80 --warmup-strain 0.2 --frames 300"
+               " --record-every 1 --seed 3 --elements contacts,observables -o " +
+               out + " 2>&1")
+                  .c_str(),
+              "r");
     REQUIRE(p);
     char buf[4096];
     while (std::fgets(buf, sizeof buf, p)) summary += buf;
@@ -148,7 +151,7 @@ TEST_CASE("grancorr-sim: z of a dilute run is the paper's (about 1, binary conta
   CHECK(pooled.z == Approx(twoK / contacting).epsilon(1e-12));
   CHECK(pooled.z >= 1.0);
   CHECK(pooled.z < 1.1);
-  CHECK(pooled.contacting_fraction == Approx(contacting / (400.0 * T)).epsilon(1e-12));
+  CHECK(pooled.contacting_fraction == Approx(contacting / (400.0 * static_cast<double>(T))).epsilon(1e-12));
   CHECK(pooled.contacting_fraction < 0.1);
   char line[64];
   std::snprintf(line, sizeof line, "z = %.4f", pooled.z);
