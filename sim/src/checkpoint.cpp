@@ -3,6 +3,8 @@
 #include "detect/cell_list.hpp"
 #include "test_kill.hpp"
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -122,7 +124,16 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
   char m[8];
   in.f.read(m, sizeof m);
   in.check();
-  if (!std::equal(m, m + 8, magic)) throw std::runtime_error(path + ": not a grancorr checkpoint");
+  if (!std::equal(m, m + 8, magic)) {
+    // An older build's checkpoint (GRCKPT01/02) says so, rather than "not a checkpoint": the user
+    // then knows to finish the run with that build or to start it again.
+    if (std::equal(m, m + 6, magic))
+      throw std::runtime_error(
+          fmt::format("{}: checkpoint format {} of an older grancorr; this build reads {} "
+                      "(finish the run with the build that began it, or start it again)",
+                      path, std::string(m, 8), std::string(magic, 8)));
+    throw std::runtime_error(path + ": not a grancorr checkpoint");
+  }
   const Scene scene = scene_from_toml(in.str());
   Grains g;
   const auto x = in.vec<double>(), y = in.vec<double>(), cx = in.vec<double>(), cy = in.vec<double>(),

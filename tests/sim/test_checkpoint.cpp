@@ -40,6 +40,26 @@ TEST_CASE("a restarted run is bit-identical to the uninterrupted one", "[sim][ch
       std::runtime_error);
 }
 
+TEST_CASE("an older build's checkpoint is refused naming its format, not as 'not a checkpoint'", "[sim][checkpoint]") {
+  const std::string path = std::string(GRANCORR_BINARY_DIR) + "/test_sim_checkpoint_old.ckpt";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    REQUIRE(f != nullptr);
+    std::fputs("GRCKPT02 and then whatever an older build wrote", f);
+    std::fclose(f);
+  }
+  RunProgress q;
+  CHECK_THROWS_WITH(read_checkpoint(path, q), Catch::Contains("checkpoint format GRCKPT02 of an older grancorr"));
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    REQUIRE(f != nullptr);
+    std::fputs("PNG\x89 not ours at all", f);
+    std::fclose(f);
+  }
+  CHECK_THROWS_WITH(read_checkpoint(path, q), Catch::Contains("not a grancorr checkpoint"));
+  std::filesystem::remove(path);
+}
+
 namespace {
 const std::string exe = std::string(GRANCORR_BINARY_DIR) + "/sim/grancorr-sim";
 int run(const std::string& args) {
