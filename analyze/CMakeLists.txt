@@ -32,6 +32,8 @@ add_library(grancorr_analyze
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
   src/pictures/batch_plots.cpp
+  src/pictures/comparison_figures.cpp
+  src/pictures/panels.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
@@ -50,6 +52,7 @@ add_executable(grancorr-analyze
   src/cli/info_command.cpp
   src/cli/snapshot_command.cpp
   src/cli/plot_command.cpp
+  src/cli/figure_command.cpp
   src/cli/corr_command.cpp
   src/cli/forces_command.cpp
   src/cli/xi_command.cpp

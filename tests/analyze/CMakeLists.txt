@@ -23,6 +23,7 @@ grancorr_add_test(test_analyze_stats SOURCES stats/test_kde.cpp LIBS grancorr_an
 grancorr_add_test(test_analyze_batch SOURCES batch/test_batch_state_diagram.cpp LIBS grancorr_analyze GSL::gsl)
 grancorr_add_test(test_analyze_pictures
   SOURCES pictures/test_snapshot.cpp pictures/test_figure.cpp pictures/test_batch_plots.cpp
+          pictures/test_comparison_figures.cpp
   LIBS grancorr_analyze PkgConfig::CAIRO)
 # The subcommands, run as a user runs them.
 grancorr_add_test(test_analyze_cli
@@ -38,6 +39,10 @@ grancorr_add_test(test_analyze_cli_checks
 target_compile_definitions(test_analyze_cli_checks PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
                            GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")
 add_dependencies(test_analyze_cli_checks grancorr-analyze grancorr-sim)
+# figure: several runs on one figure, on results made from the data samples; PNGs read back with cairo.
+grancorr_add_test(test_analyze_cli_figure SOURCES cli/test_figure_command.cpp LIBS grancorr_analyze PkgConfig::CAIRO)
+target_compile_definitions(test_analyze_cli_figure PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_analyze_cli_figure grancorr-analyze)
 if(GRANCORR_WITH_MPI)  # corr frame blocks under mpirun equal serial
   grancorr_add_test(test_analyze_cli_mpi SOURCES cli/test_corr_mpi.cpp LIBS grancorr_formats grancorr_hdf5)
   target_compile_definitions(test_analyze_cli_mpi PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"

@@ -21,6 +21,7 @@ struct CommandContext {
 void add_info_command(CLI::App& app, CommandContext& ctx);
 void add_snapshot_command(CLI::App& app, CommandContext& ctx);
 void add_plot_command(CLI::App& app, CommandContext& ctx);
+void add_figure_command(CLI::App& app, CommandContext& ctx);
 void add_corr_command(CLI::App&, CommandContext&);
 void add_forces_command(CLI::App&, CommandContext&);
 void add_xi_command(CLI::App& app, CommandContext& ctx);

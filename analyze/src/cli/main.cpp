@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   add_info_command(app, ctx);
   add_snapshot_command(app, ctx);
   add_plot_command(app, ctx);
+  add_figure_command(app, ctx);
   add_corr_command(app, ctx);
   add_forces_command(app, ctx);
   add_xi_command(app, ctx);
