@@ -420,10 +420,12 @@ void add_figure_command(CLI::App& app, CommandContext& ctx) {
         {"--xlabel", &O::xlabel, "x axis label (default: the column name)"},
         {"--ylabel", &O::ylabel, "y axis label (default: the column name)"},
         {"--hline", &O::hline, "Horizontal line at this y (repeatable)"},
-        {"--vline", &O::vline, "Vertical line at this x (repeatable)"},
+        {"--vline", &O::vline, "Vertical line at this x (repeatable; drawn when inside the data's x range)"},
     };
-    add_table_command(*fig, ctx, "xy", "Points from a CSV table (columns --x, --y, --yerr, --group)", table,
-                      [](const O& o, CommandContext&) { run_xy(o); });
+    auto* xy = add_table_command(*fig, ctx, "xy", "Points from a CSV table (columns --x, --y, --yerr, --group)", table,
+                                 [](const O& o, CommandContext&) { run_xy(o); });
+    // One value per --hline/--vline, so that a line does not swallow the table named after it.
+    for (const char* name : {"--hline", "--vline"}) xy->get_option(name)->allow_extra_args(false);
   }
 }
 

@@ -307,9 +307,9 @@ Figure xy_figure(const Table& t, const XYOptions& o) {
                              " '" + o.y + "'");
   }
   Figure f;
-  f.title = o.title.empty() ? o.y + " against " + o.x : o.title;
   f.xlabel = o.xlabel.empty() ? o.x : o.xlabel;
   f.ylabel = o.ylabel.empty() ? o.y : o.ylabel;
+  f.title = o.title.empty() ? f.ylabel + " against " + f.xlabel : o.title;
   f.log_y = o.log_y;
   f.pad_x = 0.04;  // end points off the frame
   for (const auto& g : order) {

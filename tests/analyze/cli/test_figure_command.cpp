@@ -149,6 +149,12 @@ TEST_CASE("figure xy: a CSV table, one series per group, error bars and lines", 
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   check_two_runs(out.file("xy.png"), 800, 600, 100);
+  // A line option takes one value: the table after it is still the table.
+  const auto r2 =
+      test::run_command(exe + " figure xy --x nu --y xi --hline 1.25 --hline 2 " + csv + " -o " + out.file("xy2.png"));
+  INFO(r2.output);
+  CHECK(r2.exit_code == 0);
+  CHECK(fs::exists(out.file("xy2.png")));
 }
 
 TEST_CASE("figure: bad input is one line naming the file and what is missing, nothing written", "[figure_command]") {
