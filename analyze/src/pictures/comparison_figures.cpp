@@ -115,6 +115,7 @@ Figure correlation_comparison(const std::vector<CorrelationCurve>& runs, bool lo
         model.y.push_back(y);
       }
       model.dashed = true;
+      model.model = true;  // clipped to the data range by the renderer, never widens it
       // One legend entry per run: the line is in the run's colour.
       data.label += ": ξ = " + fmt::format("{:.3g}", run.xi) + length_unit;
       estimator = r == 0 || estimator == run.xi_name ? run.xi_name : "several estimators";
@@ -147,6 +148,7 @@ Figure angular_comparison(const std::vector<AngularCurve>& runs, const std::stri
       fit.y.push_back(run.mean_xi * (1.0 - run.a0 * std::sin(2.0 * (t - run.theta0))));
     }
     fit.dashed = true;
+    fit.model = true;
     place(f.series, r + off, std::move(fit));
   }
   f.markers.push_back({3.0 * pi / 4.0, true, "3π/4"});
