@@ -464,4 +464,15 @@ std::int64_t TrajectoryWriter::frames() const noexcept { return impl_->frames; }
 std::int64_t TrajectoryWriter::contacts_written() const noexcept { return impl_->contacts; }
 const std::string& TrajectoryWriter::path() const noexcept { return impl_->path; }
 
+void add_parameters(const std::string& path, const Parameters& parameters) {
+  h5::silence_errors();
+  h5::Ctx ctx{path};
+  Handle file(ctx.check(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "", "cannot open file"));
+  Handle g(ctx.check(H5Gopen2(file, L::parameters, H5P_DEFAULT), L::parameters, "cannot open group"));
+  for (const auto& [k, v] : parameters) {
+    if (h5::has_attr(g, k)) ctx.check(H5Adelete(g, k.c_str()), L::parameters, "cannot replace attribute " + k);
+    h5::write_attr(ctx, g, k, v);
+  }
+}
+
 }  // namespace grancorr::formats

@@ -56,4 +56,9 @@ class TrajectoryWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+// Adds (or replaces) attributes of /parameters in a closed trajectory: for facts a writer learns
+// only after its last frame (a converter's checks over all frames), since SWMR writing forbids
+// creating attributes once frames are appended.
+void add_parameters(const std::string& path, const Parameters& parameters);
+
 }  // namespace grancorr::formats
