@@ -32,13 +32,17 @@ add_library(grancorr_analyze
   src/pictures/figure.cpp
   src/pictures/snapshot.cpp
   src/pictures/batch_plots.cpp
+  # import/: LAMMPS and LIGGGHTS text dumps converted into grancorr trajectories
+  src/import/dump_reader.cpp
+  src/import/lammps_log.cpp
+  src/import/dump_import.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
 target_include_directories(grancorr_analyze PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grancorr_analyze PUBLIC grancorr_formats grancorr_support Eigen3::Eigen PkgConfig::FFTW3 GSL::gsl
-                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+                      Threads::Threads PkgConfig::CAIRO PkgConfig::PLPLOT PRIVATE ZLIB::ZLIB fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr_analyze)
 set_target_properties(grancorr_analyze PROPERTIES EXPORT_NAME analyze POSITION_INDEPENDENT_CODE ON)
 
@@ -57,6 +61,7 @@ add_executable(grancorr-analyze
   src/cli/run_subcommand.cpp
   src/cli/batch_run.cpp
   src/cli/batch_command.cpp
+  src/cli/import_command.cpp
 )
 target_link_libraries(grancorr-analyze PRIVATE grancorr_analyze CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 grancorr_warnings(grancorr-analyze)

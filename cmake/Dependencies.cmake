@@ -53,6 +53,10 @@ grancorr_require(tomlplusplus_FOUND libtomlplusplus-dev "toml++")
 
 find_package(Threads REQUIRED)
 
+# zlib reads gzip-compressed LAMMPS / LIGGGHTS dumps (grancorr-analyze import).
+find_package(ZLIB QUIET)
+grancorr_require(ZLIB_FOUND zlib1g-dev "zlib")
+
 # MPI distributes sweeps, batches and frame blocks across ranks. A build option, on by
 # default when OpenMPI is found; without it the same commands run serially. The C API is used
 # from C++: the CXX component without the deprecated C++ bindings (MPI_CXX_SKIP_MPICXX), so that

@@ -9,6 +9,7 @@ packages=(
   nlohmann-json3-dev libtomlplusplus-dev libcairo2-dev
   libplplot-dev plplot-driver-cairo
   libopenmpi-dev openmpi-bin
+  zlib1g-dev
 )
 # Tools the tests use to check that other readers open our files.
 test_packages=(hdf5-tools python3-h5py clang-format clang-tidy)

@@ -44,3 +44,8 @@ if(GRANCORR_WITH_MPI)  # corr frame blocks under mpirun equal serial
                              GRANCORR_MPIEXEC="${GRANCORR_MPIEXEC}")
   add_dependencies(test_analyze_cli_mpi grancorr-analyze)
 endif()
+# Issue 21: grancorr-analyze import of LAMMPS / LIGGGHTS dumps (data-samples/lammps).
+grancorr_add_test(test_analyze_import SOURCES import/test_import.cpp
+  LIBS grancorr_analyze nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_compile_definitions(test_analyze_import PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_analyze_import grancorr-analyze)

@@ -17,3 +17,7 @@ grancorr_warnings(bench_corr_e2e)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
 grancorr_warnings(bench_sim)
+# Import of LAMMPS dumps: MB/s of dump text and peak memory (docs/measurements/import.md).
+add_executable(bench_import bench_import.cpp)
+target_link_libraries(bench_import PRIVATE grancorr_analyze CLI11::CLI11)
+grancorr_warnings(bench_import)

@@ -26,5 +26,6 @@ void add_forces_command(CLI::App&, CommandContext&);
 void add_xi_command(CLI::App& app, CommandContext& ctx);
 void add_aniso_command(CLI::App& app, CommandContext& ctx);
 void add_batch_command(CLI::App& app, CommandContext& ctx);
+void add_import_command(CLI::App& app, CommandContext& ctx);
 
 }  // namespace grancorr::analyze

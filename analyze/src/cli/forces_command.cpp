@@ -397,6 +397,15 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
     std::printf("%s\n", summary_json(fr, nr, o).dump(2).c_str());
   } else {
     print_summary(fr, nr, o);
+    // Imported soft-sphere runs store relative velocities at the recorded step, not before a
+    // collision (FORMAT.md, contact_velocity_definition).
+    for (std::size_t r = 0; r < src.runs(); ++r) {
+      if (src.run(r).parameters().count("contact_velocity_definition")) {
+        std::printf("  note: %s: contact velocities at the recorded step (imported soft-sphere run): F_bc (Eq. 4) is an "
+                    "approximation\n",
+                    src.run(r).path().c_str());
+      }
+    }
   }
 }
 

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   add_xi_command(app, ctx);
   add_aniso_command(app, ctx);
   add_batch_command(app, ctx);
+  add_import_command(app, ctx);
   // The commands that split their work across MPI ranks; the others run on rank 0 only. Under
   // MPI no process forks (OpenMPI and fork mix badly): MPI-aware commands work in-process.
   const std::set<std::string> mpi_aware = {"corr", "batch"};
