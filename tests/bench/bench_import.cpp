@@ -43,9 +43,12 @@ void write_dumps(const std::string& atoms, const std::string& pairs, int n, int 
     const long step = 1000L * f;
     double xy = std::fmod(rate * L * dt * static_cast<double>(step), L);
     if (xy > 0.5 * L) xy -= L;
-    const char* box = "ITEM: BOX BOUNDS xy xz yz pp pp pp\n%.16e %.16e %.16e\n0 %.16e 0\n-0.5 0.5 0\n";
+    auto box = [&](std::FILE* out) {
+      std::fprintf(out, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n%.16e %.16e %.16e\n0 %.16e 0\n-0.5 0.5 0\n", std::min(0.0, xy),
+                   L + std::max(0.0, xy), xy, L);
+    };
     std::fprintf(fa, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%d\n", step, n);
-    std::fprintf(fa, box, std::min(0.0, xy), L + std::max(0.0, xy), xy, L);
+    box(fa);
     std::fprintf(fa, "ITEM: ATOMS id type diameter mass x y vx vy fx fy omegaz\n");
     for (int a = 0; a < n; ++a) {
       const double d = 0.9 + 0.2 * u(rng);
@@ -54,7 +57,7 @@ void write_dumps(const std::string& atoms, const std::string& pairs, int n, int 
     }
     if (fp) {
       std::fprintf(fp, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ENTRIES\n%d\n", step, 2 * n);
-      std::fprintf(fp, box, std::min(0.0, xy), L + std::max(0.0, xy), xy, L);
+      box(fp);
       std::fprintf(fp, "ITEM: ENTRIES c_p[1] c_p[2] c_f[1] c_f[2] c_f[3]\n");
       for (int k = 0; k < 2 * n; ++k) {
         const int i = 1 + k / 2, j = 1 + (k / 2 + 1 + k % 2) % n;

@@ -82,6 +82,8 @@ void run_import(import::DumpSource source, const ImportCommandOptions& o, Comman
     std::printf("force check: largest relative deviation of the summed pair forces from the per-atom forces %.3g "
                 "(frame %lld)\n",
                 r.max_force_deviation, static_cast<long long>(r.max_force_deviation_frame));
+  if (r.max_distance_deviation >= 0)
+    std::printf("pair distances: largest deviation from the dump's dist %.3g\n", r.max_distance_deviation);
   if (!o.pairs.empty())
     std::printf("overlapping pairs without a positive normal force: %lld\n",
                 static_cast<long long>(r.overlapping_without_force));

@@ -1,6 +1,7 @@
 #include "grancorr/analyze/import/dump_import.hpp"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -79,13 +80,11 @@ std::vector<std::string> parse_pair_columns(const std::string& s) {
 std::string file_identity(const std::vector<std::string>& files) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& f : files) {
-    std::error_code ec;
-    const auto size = fs::file_size(f, ec);
-    const auto mtime = fs::last_write_time(f, ec);
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(mtime.time_since_epoch()).count();
+    struct stat st {};
+    if (::stat(f.c_str(), &st) != 0) throw ImportError(f + ": cannot stat");
     a.push_back({{"path", fs::absolute(f).lexically_normal().string()},
-                 {"size", static_cast<std::int64_t>(size)},
-                 {"mtime_ns", static_cast<std::int64_t>(ns)}});
+                 {"size", static_cast<std::int64_t>(st.st_size)},
+                 {"mtime_ns", static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec}});
   }
   return a.dump();
 }
@@ -314,10 +313,17 @@ ImportReport import_dump(const ImportOptions& o) {
       P["contact_force_definition"] =
           std::string("pairs of the local dump with a positive normal force -F_1.n (F_1: force on atom 1 from atom 2)");
     }
-    if (log && log->run_steps.size() > 1)
-      rep.notes.push_back(fmt::format("{}: {} 'run' commands: a new run recomputes the forces of its first step with the "
-                                      "header tilt (cross-boundary overlaps then shift by shear_rate*Ly*dt = {:.3g})",
-                                      o.log, log->run_steps.size(), lag));
+    // The first step of each `run` (from step 0, no reset_timestep): its forces come from the run's
+    // setup, computed with the header tilt (pitfall 3), not one step behind it.
+    std::vector<std::int64_t> run_starts;
+    if (log) {
+      std::int64_t s0 = 0;
+      for (auto n : log->run_steps) {
+        run_starts.push_back(s0);
+        s0 += n;
+      }
+    }
+    std::int64_t run_start_frames = 0, first_step = -1;
 
     formats::WriterOptions wo;
     wo.single_precision = o.single_precision;
@@ -377,7 +383,8 @@ ImportReport import_dump(const ImportOptions& o) {
       }
       formats::FrameData f;
       formats::LeesEdwardsBox le{Lx, Ly, 0.0};
-      le.offset = le.wrap_offset(h.box.xy - lag);
+      const bool at_run_start = std::find(run_starts.begin(), run_starts.end(), h.step) != run_starts.end();
+      le.offset = le.wrap_offset(at_run_start ? h.box.xy : h.box.xy - lag);
       f.step = h.step;
       f.time = std::isnan(h.time) ? static_cast<double>(h.step) * dt : h.time;
       f.offset = le.offset;
@@ -458,7 +465,7 @@ ImportReport import_dump(const ImportOptions& o) {
       } else {
         if (pairs_ok) {
           const int p1 = pc.of("id1"), p2 = pc.of("id2"), pfx = pc.of("fx"), pfy = pc.of("fy"), pnx = pc.of("fnx"),
-                    pny = pc.of("fny"), ptx = pc.of("ftx"), pty = pc.of("fty");
+                    pny = pc.of("fny"), ptx = pc.of("ftx"), pty = pc.of("fty"), pdist = pc.of("dist");
           const auto K = static_cast<std::size_t>(ph.rows);
           pair_force_sum.assign(2 * N, 0.0);
           double max_overlap = 0, stress[2][2] = {{0, 0}, {0, 0}};
@@ -494,6 +501,10 @@ ImportReport import_dump(const ImportOptions& o) {
             const formats::Vec2 dv = le.minimum_image(dxr, dyr);
             const double dist = std::hypot(dv.x, dv.y);
             if (!(dist > 0)) throw ImportError(fmt::format("{}, row {}: atoms {} and {} at the same place", pwhere, r, sorted[a], sorted[b]));
+            if (pdist >= 0) {  // LAMMPS's own distance: checks the offset that pairs forces and positions
+              const double e = std::abs(dist - pcol[static_cast<std::size_t>(pdist)][r]);
+              if (e > rep.max_distance_deviation) rep.max_distance_deviation = e;
+            }
             const double nx = dv.x / dist, ny = dv.y / dist;
             const double fn = -(F1x * nx + F1y * ny), ft = -(-F1x * ny + F1y * nx);
             const double overlap = 0.5 * (run.diameter[a] + run.diameter[b]) - dist;
@@ -565,6 +576,8 @@ ImportReport import_dump(const ImportOptions& o) {
           rep.contacts += static_cast<std::int64_t>(f.force_normal.size());
         }
         writer->append(f);
+        if (at_run_start) ++run_start_frames;
+        if (first_step < 0) first_step = h.step;
         ++rep.frames;
         last_step = h.step;
         last_tilt = h.box.xy;
@@ -597,6 +610,12 @@ ImportReport import_dump(const ImportOptions& o) {
                                       "of each; a later run recomputes forces with the header tilt",
                                       o.atoms, duplicates, duplicates + 1));
     if (rep.frames == 0) throw ImportError(o.atoms + ": no complete frame");
+    for (auto b : run_starts)
+      if (b > first_step && b <= last_step)
+        rep.notes.push_back(fmt::format("{}: the dump spans several 'run' commands (one starts at step {}): the forces "
+                                        "of a run's first step are computed with the header tilt, so overlaps across "
+                                        "the sheared boundary shift by shear_rate*Ly*dt = {:.3g} there",
+                                        o.atoms, b, lag));
     writer->close();
     writer.reset();
     formats::Parameters after;
@@ -605,11 +624,17 @@ ImportReport import_dump(const ImportOptions& o) {
     std::string notes;
     for (const auto& n : rep.notes) notes += (notes.empty() ? "" : "\n") + n;
     after["import_notes"] = notes;
+    after["import_run_start_frames"] = run_start_frames;
+    if (run_start_frames > 0)
+      after["import_run_start_definition"] =
+          std::string("frames at the first step of a 'run' (from the log) use the header tilt as offset: their forces "
+                      "come from the run's setup");
     if (pairs) {
       after["import_overlapping_without_force"] = rep.overlapping_without_force;
       if (!std::isnan(rep.max_force_deviation)) {
         after["import_force_check_max_relative_deviation"] = rep.max_force_deviation;
         after["import_force_check_frame"] = rep.max_force_deviation_frame;
+        if (rep.max_distance_deviation >= 0) after["import_pair_distance_max_deviation"] = rep.max_distance_deviation;
         after["import_force_check_definition"] =
             std::string("per frame |sum over pairs of the pair forces - per-atom forces| / |per-atom forces| (2-norms "
                         "over grains); LAMMPS compute pair/local mixes full-step local and half-step ghost velocities");

@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 namespace imp = grancorr::analyze::import;
 
 namespace {
-const std::string analyze = GRANCORR_ANALYZE_EXE;
+const std::string analyze_exe = GRANCORR_ANALYZE_EXE;
 const std::string sample_dir = std::string(GRANCORR_SOURCE_DIR) + "/data-samples/lammps";
 const std::string atoms_gz = sample_dir + "/atoms.dump.gz";
 const std::string pairs_gz = sample_dir + "/pairs.dump.gz";
@@ -82,7 +82,7 @@ struct Refusal {
   std::string out;
 };
 Refusal run_import(const std::string& args) {
-  const auto r = test::run_command(analyze + " import lammps " + args);
+  const auto r = test::run_command(analyze_exe + " import lammps " + args);
   return {r.exit_code, r.output};
 }
 }  // namespace
@@ -162,17 +162,20 @@ TEST_CASE("the LAMMPS sample imports into a valid trajectory with the Lees-Edwar
   CHECK(r.parameters().count("contact_velocity_definition") == 1);
   CHECK(r.parameters().count("import_atoms_files") == 1);
   const double Lx = r.Lx(), Ly = r.Ly(), rate = 1.0, dt = 1e-4;
-  // Offsets: header tilt - rate Ly dt (pitfall 1), modulo Lx. The first frame's header tilt is
-  // -9.4405150348891880 (step 15000; flipped once: 1.5 Ly rate t would be 33.4).
+  // Offsets: header tilt - rate Ly dt (pitfall 1), modulo Lx; but frame 0 (step 15000) is the first
+  // step of the log's second `run`, whose forces come from the run's setup at the header tilt
+  // (pitfall 3). Its header tilt is -9.4405150348891880 (flipped: 1.5 Ly rate t would be 33.4).
   {
-    double want = std::fmod(-9.4405150348891880 - rate * Ly * dt, Lx);
+    double want = std::fmod(-9.4405150348891880, Lx);
     if (want < 0) want += Lx;
     CHECK(r.offset(0) == Approx(want).margin(1e-12));
+    CHECK(r.require_parameter("import_run_start_frames") == 1);
   }
   for (std::int64_t t = 1; t < r.frames(); ++t) {
     double adv = std::fmod(r.offset(t) - r.offset(t - 1), Lx);
     if (adv < 0) adv += Lx;
-    CHECK(adv == Approx(rate * Ly * dt * 500).epsilon(1e-9));  // continuous modulo Lx, through the flip
+    const double steps = t == 1 ? 499 : 500;  // frame 0 has no lag: one step less
+    CHECK(adv == Approx(rate * Ly * dt * steps).epsilon(1e-9));  // continuous modulo Lx, through the flip
   }
   // Positions in the centred cell; Σ m c conserved through boundary crossings.
   const auto& m = r.mass();
@@ -191,7 +194,6 @@ TEST_CASE("the LAMMPS sample imports into a valid trajectory with the Lees-Edwar
       py += m[g] * v[2 * g + 1];
       if (!prev_y.empty() && std::abs(y - prev_y[g]) > 0.5 * Ly) ++crossings;
     }
-    prev_y.assign(p.begin() + 1, p.end());
     prev_y.clear();
     for (std::size_t g = 0; g < m.size(); ++g) prev_y.push_back(p[2 * g + 1]);
     if (t == 0) {
@@ -237,6 +239,27 @@ TEST_CASE("imported per-grain forces equal the summed contact forces within the 
     CHECK(std::sqrt(num / den) < 0.15);
   }
   CHECK(rep.overlapping_without_force >= 0);
+}
+
+TEST_CASE("the offset pairs forces with positions as LAMMPS did: pair distances match the dump's dist", "[import][lammps]") {
+  // pair/local's dist is computed at dump time from ghost atoms placed with the tilt the forces
+  // were computed with: our minimum-image distances under the stored offset must equal it for the
+  // pairs across the sheared boundary too.
+  test::TempDir dir;
+  imp::import_dump(sample_options(dir.file("run.h5")));
+  formats::TrajectoryReader r(dir.file("run.h5"));
+  const double dev = r.require_parameter("import_pair_distance_max_deviation");
+  INFO("largest |distance - dump dist| with the log: " << dev);
+  CHECK(dev < 1e-8);  // 12 significant digits of positions ~10 and of dist: ~1e-11
+  // Without the log the importer cannot know that frame 0 starts a run: it lags that frame's
+  // offset by rate Ly dt, and its cross-boundary pairs then miss by up to ~2e-3.
+  auto o = sample_options(dir.file("nolog.h5"));
+  o.log.clear();
+  o.shear_rate = 1.0;
+  o.time_step = 1e-4;
+  const auto rep = imp::import_dump(o);
+  INFO("without the log: " << rep.max_distance_deviation);
+  CHECK(rep.max_distance_deviation > 1e-5);
 }
 
 TEST_CASE("a direct C(l) of an imported frame equals a brute-force pair sum", "[import][lammps][corr]") {
@@ -312,12 +335,16 @@ TEST_CASE("import refuses bad input with one line naming file, frame and column;
   write_text(dir.file("pairs_shifted.dump"), p2);
   expect_refused("--atoms " + atoms_gz + " --pairs " + dir.file("pairs_shifted.dump") + lg,
                  "pairs_shifted.dump: frame 0 (step 15500): step 15500, but frame 0 of the atoms dump");
-  // an id out of range in the pairs dump (frame 2)
-  std::string p3 = fp[0] + fp[1] + replace_first(fp[2], "\n186 187 ", "\n186 99999 ");
-  for (std::size_t k = 3; k < fp.size(); ++k) p3 += fp[k];
-  if (p3.find("99999") != std::string::npos) {
+  // an id out of range in the pairs dump (frame 2): its first row's id1 becomes 99999
+  {
+    std::string f2 = fp[2];
+    const auto row = f2.find('\n', f2.find("ITEM: ENTRIES")) + 1;
+    f2.replace(row, f2.find(' ', row) - row, "99999");
+    std::string p3 = fp[0] + fp[1] + f2;
+    for (std::size_t k = 3; k < fp.size(); ++k) p3 += fp[k];
     write_text(dir.file("pairs_id.dump"), p3);
-    expect_refused("--atoms " + atoms_gz + " --pairs " + dir.file("pairs_id.dump") + lg, "column 'id2': atom id 99999");
+    expect_refused("--atoms " + atoms_gz + " --pairs " + dir.file("pairs_id.dump") + lg,
+                   "pairs_id.dump: frame 2 (step 16000), row 0, column 'id1': atom id 99999 is not in the atoms dump");
   }
   // a missing column
   write_text(dir.file("nomass.dump"), replace_first(atoms, " mass ", " massx "));
@@ -325,9 +352,7 @@ TEST_CASE("import refuses bad input with one line naming file, frame and column;
   write_text(dir.file("noy.dump"), replace_first(atoms, " y vx", " yy vx"));
   expect_refused("--atoms " + dir.file("noy.dump") + lg, "frame 0 (step 15000): missing column 'y'");
   // NaN in frame 1
-  const auto nan_frame = fa[1].substr(0, fa[1].rfind('\n', fa[1].size() - 2) + 1) + "4711 1 1 1 nan 0 0 0 0 0 0\n";
-  std::string an = fa[0] + replace_first(fa[1], " -7.48", " nan");
-  (void)nan_frame;
+  const std::string an = fa[0] + replace_first(fa[1], "\n186 1 ", "\n186 1 nan ");
   write_text(dir.file("nan.dump"), an);
   {
     const auto r = run_import("--atoms " + dir.file("nan.dump") + lg + " -o " + out);
@@ -458,8 +483,8 @@ TEST_CASE("LIGGGHTS compute pair/gran/local columns (a hand-made dump in that fo
     out += line + "\n";
   }
   write_gz(dir.file("pairs_liggghts.dump.gz"), out);
-  const auto r = test::run_command(analyze + " import liggghts --atoms " + atoms_gz + " --pairs " +
-                                   dir.file("pairs_liggghts.dump.gz") + " --shear-rate 1 --dt 1e-4 -o " +
+  const auto r = test::run_command(analyze_exe + " import liggghts --atoms " + atoms_gz + " --pairs " +
+                                   dir.file("pairs_liggghts.dump.gz") + " --log " + log_file + " -o " +
                                    dir.file("lig.h5"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -481,7 +506,7 @@ TEST_CASE("info shows the provenance; corr, xi, aniso, forces, snapshot, batch r
   auto r = run_import("--atoms " + atoms_gz + " --pairs " + pairs_gz + " --log " + log_file + " --float32 --compression 4 -o " + run);
   INFO(r.out);
   REQUIRE(r.code == 0);
-  auto c = test::run_command(analyze + " info " + run);
+  auto c = test::run_command(analyze_exe + " info " + run);
   INFO(c.output);
   REQUIRE(c.exit_code == 0);
   CHECK(c.output.find("source_program") != std::string::npos);
@@ -490,24 +515,24 @@ TEST_CASE("info shows the provenance; corr, xi, aniso, forces, snapshot, batch r
   CHECK(c.output.find("mtime_ns") != std::string::npos);
   CHECK(c.output.find("import_options") != std::string::npos);
   const auto res = dir.file("res.h5");
-  c = test::run_command(analyze + " corr " + run + " --lmax 6 --ntheta 4 -q -o " + res);
+  c = test::run_command(analyze_exe + " corr " + run + " --lmax 6 --ntheta 4 -q -o " + res);
   INFO(c.output);
   REQUIRE(c.exit_code == 0);
-  c = test::run_command(analyze + " xi " + res + " --bootstrap 20");
+  c = test::run_command(analyze_exe + " xi " + res + " --bootstrap 20");
   INFO(c.output);
   CHECK(c.exit_code == 0);
-  c = test::run_command(analyze + " aniso " + res + " --bootstrap 20");
+  c = test::run_command(analyze_exe + " aniso " + res + " --bootstrap 20");
   INFO(c.output);
   CHECK(c.exit_code == 0);
-  c = test::run_command(analyze + " forces " + run + " --bootstrap 20");
+  c = test::run_command(analyze_exe + " forces " + run + " --bootstrap 20");
   INFO(c.output);
   CHECK(c.exit_code == 0);
   CHECK(c.output.find("F_bc (Eq. 4) is an approximation") != std::string::npos);
-  c = test::run_command(analyze + " snapshot " + run + " -o " + dir.file("s.png"));
+  c = test::run_command(analyze_exe + " snapshot " + run + " -o " + dir.file("s.png"));
   INFO(c.output);
   CHECK(c.exit_code == 0);
   CHECK(fs::exists(dir.file("s.png")));
-  c = test::run_command(analyze + " batch " + run + " --analyses corr,xi,aniso,forces --corr-args '--lmax 6 --ntheta 4' "
+  c = test::run_command(analyze_exe + " batch " + run + " --analyses corr,xi,aniso,forces --corr-args '--lmax 6 --ntheta 4' "
                         "--xi-args '--bootstrap 20' --aniso-args '--bootstrap 20' --forces-args '--bootstrap 20' -o " +
                         dir.file("t.h5") + " --json");
   INFO(c.output);

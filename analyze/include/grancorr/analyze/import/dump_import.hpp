@@ -38,6 +38,7 @@ struct ImportReport {
   std::int64_t overlapping_without_force = 0;  // overlapping pairs whose normal force was ≤ 0
   double max_force_deviation = std::numeric_limits<double>::quiet_NaN();  // Σ pair forces vs per-atom forces
   std::int64_t max_force_deviation_frame = -1;
+  double max_distance_deviation = -1;  // |our pair distance - the dump's dist| (−1: no dist column)
   std::uint64_t text_bytes = 0;  // dump text read (uncompressed)
   std::vector<std::string> notes;  // what the user must know (truncation, several runs, ...)
 };
