@@ -401,9 +401,10 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
     // collision (FORMAT.md, contact_velocity_definition).
     for (std::size_t r = 0; r < src.runs(); ++r) {
       if (src.run(r).parameters().count("contact_velocity_definition")) {
-        std::printf("  note: %s: contact velocities at the recorded step (imported soft-sphere run): F_bc (Eq. 4) is an "
-                    "approximation\n",
-                    src.run(r).path().c_str());
+        std::printf(
+            "  note: %s: contact velocities at the recorded step (imported soft-sphere run): F_bc (Eq. 4) is an "
+            "approximation\n",
+            src.run(r).path().c_str());
       }
     }
   }

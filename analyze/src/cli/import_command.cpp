@@ -44,8 +44,7 @@ const OptionTable<ImportCommandOptions>& import_table() {
        at_least(0.0)},
       {"--restitution", &O::restitution, "Normal restitution, recorded as restitution_normal (default: not recorded)",
        in_range(0.0, 1.0)},
-      {"--columns", &O::columns,
-       "Renames of per-atom columns, NAME=HEADER,... (e.g. fx=c_myforce[1],fy=c_myforce[2])"},
+      {"--columns", &O::columns, "Renames of per-atom columns, NAME=HEADER,... (e.g. fx=c_myforce[1],fy=c_myforce[2])"},
       {"--pair-columns", &O::pair_columns,
        "Meaning of each local-dump column in order: id1 id2 fx fy fnx fny ftx fty dist delta or - (skip); force on "
        "atom id1 from id2 (default: lammps id1,id2,dist,fx,fy; liggghts id1,id2,-,fx,fy,-,fnx,fny,-,ftx,fty,-,delta)"},
@@ -79,9 +78,10 @@ void run_import(import::DumpSource source, const ImportCommandOptions& o, Comman
   std::printf("%s: %lld frames, %lld grains, %lld contacts\n", o.output.c_str(), static_cast<long long>(r.frames),
               static_cast<long long>(r.grains), static_cast<long long>(r.contacts));
   if (!std::isnan(r.max_force_deviation))
-    std::printf("force check: largest relative deviation of the summed pair forces from the per-atom forces %.3g "
-                "(frame %lld)\n",
-                r.max_force_deviation, static_cast<long long>(r.max_force_deviation_frame));
+    std::printf(
+        "force check: largest relative deviation of the summed pair forces from the per-atom forces %.3g "
+        "(frame %lld)\n",
+        r.max_force_deviation, static_cast<long long>(r.max_force_deviation_frame));
   if (r.max_distance_deviation >= 0)
     std::printf("pair distances: largest deviation from the dump's dist %.3g\n", r.max_distance_deviation);
   if (!o.pairs.empty())
@@ -99,14 +99,12 @@ void add_import_command(CLI::App& app, CommandContext& ctx) {
       "Convert the dumps of a sheared LAMMPS or LIGGGHTS run of 2D discs (fix deform xy erate ... remap v) into a\n"
       "grancorr trajectory (docs/analyses/import.md).");
   sub->require_subcommand(1);
-  add_table_command(*sub, ctx, "lammps", "LAMMPS dump custom + dump local (compute property/local + pair/local)",
-                    import_table(), [](const ImportCommandOptions& o, CommandContext& c) {
-                      run_import(import::DumpSource::lammps, o, c);
-                    });
-  add_table_command(*sub, ctx, "liggghts", "LIGGGHTS dump custom + dump local (compute pair/gran/local)",
-                    import_table(), [](const ImportCommandOptions& o, CommandContext& c) {
-                      run_import(import::DumpSource::liggghts, o, c);
-                    });
+  add_table_command(
+      *sub, ctx, "lammps", "LAMMPS dump custom + dump local (compute property/local + pair/local)", import_table(),
+      [](const ImportCommandOptions& o, CommandContext& c) { run_import(import::DumpSource::lammps, o, c); });
+  add_table_command(
+      *sub, ctx, "liggghts", "LIGGGHTS dump custom + dump local (compute pair/gran/local)", import_table(),
+      [](const ImportCommandOptions& o, CommandContext& c) { run_import(import::DumpSource::liggghts, o, c); });
 }
 
 }  // namespace grancorr::analyze

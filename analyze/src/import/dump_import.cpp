@@ -32,7 +32,7 @@ std::string default_pair_columns(DumpSource source) {
 
 namespace {
 
-const char* const atom_names[] = {"id", "type", "diameter", "radius", "mass", "x", "y", "z",
+const char* const atom_names[] = {"id", "type", "diameter", "radius", "mass", "x",  "y",     "z",
                                   "vx", "vy",   "vz",       "fx",     "fy",   "fz", "omegaz"};
 const char* const pair_names[] = {"id1", "id2", "fx", "fy", "fnx", "fny", "ftx", "fty", "dist", "delta", "-"};
 
@@ -61,7 +61,8 @@ std::map<std::string, std::string> parse_column_map(const std::string& s) {
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
       throw ImportError("--columns: '" + item + "' is not NAME=HEADER");
     if (std::find(std::begin(atom_names), std::end(atom_names), name) == std::end(atom_names))
-      throw ImportError("--columns: '" + name + "' is not one of id, type, diameter, radius, mass, x, y, z, vx, vy, vz, fx, fy, fz, omegaz");
+      throw ImportError("--columns: '" + name +
+                        "' is not one of id, type, diameter, radius, mass, x, y, z, vx, vy, vz, fx, fy, fz, omegaz");
     m[name] = item.substr(eq + 1);
   }
   return m;
@@ -71,9 +72,11 @@ std::vector<std::string> parse_pair_columns(const std::string& s) {
   auto v = split_list(s);
   for (const auto& n : v)
     if (std::find(std::begin(pair_names), std::end(pair_names), n) == std::end(pair_names))
-      throw ImportError("--pair-columns: '" + n + "' is not one of id1, id2, fx, fy, fnx, fny, ftx, fty, dist, delta, -");
+      throw ImportError("--pair-columns: '" + n +
+                        "' is not one of id1, id2, fx, fy, fnx, fny, ftx, fty, dist, delta, -");
   for (const char* need : {"id1", "id2"})
-    if (std::count(v.begin(), v.end(), need) != 1) throw ImportError(std::string("--pair-columns: needs '") + need + "' once");
+    if (std::count(v.begin(), v.end(), need) != 1)
+      throw ImportError(std::string("--pair-columns: needs '") + need + "' once");
   return v;
 }
 
@@ -114,7 +117,8 @@ AtomColumns resolve_atom_columns(const DumpHeader& h, const std::map<std::string
     const auto it = std::find(h.columns.begin(), h.columns.end(), header);
     if (it == h.columns.end()) {
       if (m != map.end())
-        throw ImportError(where + ": column '" + header + "' (--columns " + name + "=" + header + ") is not in the header");
+        throw ImportError(where + ": column '" + header + "' (--columns " + name + "=" + header +
+                          ") is not in the header");
       return -1;
     }
     return static_cast<int>(it - h.columns.begin());
@@ -163,7 +167,8 @@ ImportReport import_dump(const ImportOptions& o) {
   ImportReport rep;
   const char* program = o.source == DumpSource::lammps ? "LAMMPS" : "LIGGGHTS";
   const auto column_map = parse_column_map(o.columns);
-  const auto pair_meaning = parse_pair_columns(o.pair_columns.empty() ? default_pair_columns(o.source) : o.pair_columns);
+  const auto pair_meaning =
+      parse_pair_columns(o.pair_columns.empty() ? default_pair_columns(o.source) : o.pair_columns);
 
   std::optional<LammpsLog> log;
   if (!o.log.empty()) log = read_lammps_log(o.log);
@@ -171,14 +176,16 @@ ImportReport import_dump(const ImportOptions& o) {
   if (std::isnan(rate) && log) rate = log->shear_rate;
   if (std::isnan(dt) && log) dt = log->time_step;
   if (std::isnan(rate))
-    throw ImportError(o.log.empty() ? "no shear rate: give --shear-rate, or --log with the 'fix ... deform ... xy erate G' line"
-                                    : o.log + ": no 'fix ... deform ... xy erate G' line: give --shear-rate");
+    throw ImportError(o.log.empty()
+                          ? "no shear rate: give --shear-rate, or --log with the 'fix ... deform ... xy erate G' line"
+                          : o.log + ": no 'fix ... deform ... xy erate G' line: give --shear-rate");
   if (std::isnan(dt))
     throw ImportError(o.log.empty() ? "no time step: give --dt, or --log with the 'timestep' line"
                                     : o.log + ": no 'timestep' line: give --dt");
   if (!(rate > 0)) throw ImportError(fmt::format("shear rate {}: must be > 0 (a sheared run)", rate));
   if (!(dt > 0)) throw ImportError(fmt::format("time step {}: must be > 0", dt));
-  if (log && log->dimension == 3) throw ImportError(o.log + ": 'dimension 3': a 3D run; grancorr is 2D (dimension 2, fix enforce2d)");
+  if (log && log->dimension == 3)
+    throw ImportError(o.log + ": 'dimension 3': a 3D run; grancorr is 2D (dimension 2, fix enforce2d)");
   double friction = o.friction;
   if (std::isnan(friction) && log && !std::isnan(log->friction)) friction = log->friction;
   const bool has_tangential = std::count(pair_meaning.begin(), pair_meaning.end(), "ftx") > 0;
@@ -222,7 +229,8 @@ ImportReport import_dump(const ImportOptions& o) {
     std::vector<std::int64_t> ids(N);
     for (std::size_t a = 0; a < N; ++a) {
       const double v = col[static_cast<std::size_t>(c_id)][a];
-      if (v != std::floor(v) || v < 1 || v > 9e15) throw ImportError(where0 + ", column 'id': not a positive integer id");
+      if (v != std::floor(v) || v < 1 || v > 9e15)
+        throw ImportError(where0 + ", column 'id': not a positive integer id");
       ids[a] = static_cast<std::int64_t>(v);
     }
     std::vector<std::int64_t> sorted = ids;
@@ -233,12 +241,14 @@ ImportReport import_dump(const ImportOptions& o) {
     std::vector<std::int32_t> dense_index;
     if (dense) {
       dense_index.assign(static_cast<std::size_t>(sorted.back() + 1), -1);
-      for (std::size_t k = 0; k < N; ++k) dense_index[static_cast<std::size_t>(sorted[k])] = static_cast<std::int32_t>(k);
+      for (std::size_t k = 0; k < N; ++k)
+        dense_index[static_cast<std::size_t>(sorted[k])] = static_cast<std::int32_t>(k);
     }
     auto index_of = [&](double idv) -> std::int32_t {
       if (!(idv >= 1) || idv != std::floor(idv) || idv > 9e15) return -1;
       const auto id = static_cast<std::int64_t>(idv);
-      if (dense) return id < static_cast<std::int64_t>(dense_index.size()) ? dense_index[static_cast<std::size_t>(id)] : -1;
+      if (dense)
+        return id < static_cast<std::int64_t>(dense_index.size()) ? dense_index[static_cast<std::size_t>(id)] : -1;
       const auto it = std::lower_bound(sorted.begin(), sorted.end(), id);
       return it != sorted.end() && *it == id ? static_cast<std::int32_t>(it - sorted.begin()) : -1;
     };
@@ -251,9 +261,11 @@ ImportReport import_dump(const ImportOptions& o) {
     for (std::size_t a = 0; a < N; ++a) {
       const auto g = static_cast<std::size_t>(index_of(static_cast<double>(ids[a])));
       const double d = c_d >= 0 ? col[static_cast<std::size_t>(c_d)][a] : 2.0 * col[static_cast<std::size_t>(c_r)][a];
-      if (!(d > 0)) throw ImportError(where0 + ", column '" + std::string(c_d >= 0 ? "diameter" : "radius") + "': not positive");
+      if (!(d > 0))
+        throw ImportError(where0 + ", column '" + std::string(c_d >= 0 ? "diameter" : "radius") + "': not positive");
       run.diameter[g] = d;
-      run.mass[g] = !std::isnan(o.density) ? o.density * std::numbers::pi * d * d / 4.0 : col[static_cast<std::size_t>(c_m)][a];
+      run.mass[g] =
+          !std::isnan(o.density) ? o.density * std::numbers::pi * d * d / 4.0 : col[static_cast<std::size_t>(c_m)][a];
       if (!(run.mass[g] > 0)) throw ImportError(where0 + ", column 'mass': not positive");
     }
     double dsum = 0, dmin = run.diameter[0], dmax = dmin, area = 0;
@@ -293,23 +305,27 @@ ImportReport import_dump(const ImportOptions& o) {
     P["grancorr_version"] = std::string(formats::version());
     P["grancorr_revision"] = std::string(formats::source_revision());
     P["source_program"] = log && !log->version.empty() ? log->version : std::string(program);
-    P["source_format"] = std::string(program) + " text dumps: dump custom (atoms)" +
-                         (o.pairs.empty() ? "" : " + dump local (pairs: " + (o.pair_columns.empty() ? default_pair_columns(o.source) : o.pair_columns) + ")");
+    P["source_format"] =
+        std::string(program) + " text dumps: dump custom (atoms)" +
+        (o.pairs.empty() ? ""
+                         : " + dump local (pairs: " +
+                               (o.pair_columns.empty() ? default_pair_columns(o.source) : o.pair_columns) + ")");
     P["import_options"] = o.options_json;
     P["import_atoms_files"] = file_identity(atoms.files());
     if (pairs) P["import_pairs_files"] = file_identity(pairs->files());
     if (!o.log.empty()) P["import_log_file"] = file_identity({o.log});
-    P["import_shear_rate_source"] = std::string(!std::isnan(o.shear_rate) ? "--shear-rate" : "log: " + log->deform_line);
+    P["import_shear_rate_source"] =
+        std::string(!std::isnan(o.shear_rate) ? "--shear-rate" : "log: " + log->deform_line);
     P["import_time_step_source"] = std::string(!std::isnan(o.time_step) ? "--dt" : "log: timestep");
-    P["lees_edwards_offset_definition"] =
-        std::string("force tilt: dump header xy - shear_rate*Ly*time_step, modulo Lx (LAMMPS fix deform changes the tilt "
-                    "after the force call: the forces of step n were computed with the tilt of step n-1)");
+    P["lees_edwards_offset_definition"] = std::string(
+        "force tilt: dump header xy - shear_rate*Ly*time_step, modulo Lx (LAMMPS fix deform changes the tilt "
+        "after the force call: the forces of step n were computed with the tilt of step n-1)");
     P["lees_edwards_force_tilt_lag"] = lag;
     P["import_origin"] = fmt::format("positions moved by ({:.17g}, {:.17g}): the cell centre", -x0, -y0);
     if (pairs) {
-      P["contact_velocity_definition"] =
-          std::string("at_recorded_step: soft-sphere relative velocities (v_j - v_i).n, .t at the dumped step, "
-                      "not before a collision; F_bc (Eq. 4) from them is an approximation");
+      P["contact_velocity_definition"] = std::string(
+          "at_recorded_step: soft-sphere relative velocities (v_j - v_i).n, .t at the dumped step, "
+          "not before a collision; F_bc (Eq. 4) from them is an approximation");
       P["contact_force_definition"] =
           std::string("pairs of the local dump with a positive normal force -F_1.n (F_1: force on atom 1 from atom 2)");
     }
@@ -335,7 +351,8 @@ ImportReport import_dump(const ImportOptions& o) {
     if (has_f) m |= static_cast<unsigned>(Element::force);
     if (frictional && c_w >= 0) m |= static_cast<unsigned>(Element::angular_velocity);
     if (pairs) m |= static_cast<unsigned>(Element::contacts);
-    if (pairs && has_v) m |= static_cast<unsigned>(Element::contact_velocities) | static_cast<unsigned>(Element::observables);
+    if (pairs && has_v)
+      m |= static_cast<unsigned>(Element::contact_velocities) | static_cast<unsigned>(Element::observables);
     wo.elements = m;
     {
       std::error_code ec;
@@ -357,29 +374,35 @@ ImportReport import_dump(const ImportOptions& o) {
         throw ImportError(fmt::format("{}: {} atoms, frame 0 has {}", where, h.rows, N));
       if (std::abs(h.box.Lx() - Lx) > 1e-9 * Lx || std::abs(h.box.Ly() - Ly) > 1e-9 * Ly ||
           std::abs(h.box.xlo - box0.xlo) > 1e-9 * Lx || std::abs(h.box.ylo - box0.ylo) > 1e-9 * Ly)
-        throw ImportError(where + ": the box changes size or position: only simple shear at constant Lx, Ly (fix deform xy) is imported");
+        throw ImportError(
+            where +
+            ": the box changes size or position: only simple shear at constant Lx, Ly (fix deform xy) is imported");
       if (h.box.xz != 0 || h.box.yz != 0) throw ImportError(where + ": tilt xz or yz is not 0: a 3D run");
       if (!h.box.triclinic)
-        throw ImportError(fmt::format("{}: orthogonal box (no xy tilt in 'ITEM: BOX BOUNDS') but the shear rate is {}: "
-                                      "not a sheared run (fix deform xy erate ... remap v)",
-                                      where, rate));
+        throw ImportError(
+            fmt::format("{}: orthogonal box (no xy tilt in 'ITEM: BOX BOUNDS') but the shear rate is {}: "
+                        "not a sheared run (fix deform xy erate ... remap v)",
+                        where, rate));
       const bool duplicate = h.step == last_step;  // the first step of a later `run`
       if (!duplicate && h.step < last_step)
         throw ImportError(fmt::format("{}: step {} after step {}: steps must increase", where, h.step, last_step));
       if (frame_no > 0 && !duplicate) {
         const double expect = last_tilt + lag * static_cast<double>(h.step - last_step);
         if (mod_distance(h.box.xy, expect, Lx) > 1e-6 * Lx + 1e-9 * std::abs(expect - last_tilt))
-          throw ImportError(fmt::format("{}: tilt xy = {:.10g} where shear rate {} and time step {} give {:.10g} (mod Lx "
-                                        "= {:.10g}) from the previous frame: {}",
-                                        where, h.box.xy, rate, dt, std::fmod(expect, Lx), Lx,
-                                        std::abs(h.box.xy - last_tilt) < 1e-12 * Lx ? "the box is not sheared"
-                                                                                     : "the shear rate or time step does not match the box"));
+          throw ImportError(fmt::format(
+              "{}: tilt xy = {:.10g} where shear rate {} and time step {} give {:.10g} (mod Lx "
+              "= {:.10g}) from the previous frame: {}",
+              where, h.box.xy, rate, dt, std::fmod(expect, Lx), Lx,
+              std::abs(h.box.xy - last_tilt) < 1e-12 * Lx ? "the box is not sheared"
+                                                          : "the shear rate or time step does not match the box"));
       }
       if (c_z >= 0) {
         const auto& z = col[static_cast<std::size_t>(c_z)];
         const auto [lo, hi] = std::minmax_element(z.begin(), z.end());
         if (*hi - *lo > 1e-9 * Ly)
-          throw ImportError(fmt::format("{}, column 'z': spread {:.3g}: a 3D run; grancorr imports 2D runs (dimension 2, fix enforce2d)", where, *hi - *lo));
+          throw ImportError(fmt::format(
+              "{}, column 'z': spread {:.3g}: a 3D run; grancorr imports 2D runs (dimension 2, fix enforce2d)", where,
+              *hi - *lo));
       }
       formats::FrameData f;
       formats::LeesEdwardsBox le{Lx, Ly, 0.0};
@@ -416,8 +439,8 @@ ImportReport import_dump(const ImportOptions& o) {
         if (!f.angular_velocity.empty()) f.angular_velocity[gi] = col[static_cast<std::size_t>(c_w)][a];
         const double d = c_d >= 0 ? col[static_cast<std::size_t>(c_d)][a] : 2.0 * col[static_cast<std::size_t>(c_r)][a];
         if (std::abs(d - run.diameter[gi]) > 1e-9 * d)
-          throw ImportError(fmt::format("{}, column '{}': atom {} changes size: a trajectory has fixed diameters", where,
-                                        c_d >= 0 ? "diameter" : "radius", ids[a]));
+          throw ImportError(fmt::format("{}, column '{}': atom {} changes size: a trajectory has fixed diameters",
+                                        where, c_d >= 0 ? "diameter" : "radius", ids[a]));
       }
 
       // --- the pairs frame at the same step
@@ -437,10 +460,12 @@ ImportReport import_dump(const ImportOptions& o) {
         }
         const std::string pwhere = pairs->where();
         if (ph.step != h.step)
-          throw ImportError(fmt::format("{}: step {}, but frame {} of the atoms dump ({}) is step {}: the two dumps must be "
-                                        "written at the same steps",
-                                        pwhere, ph.step, atoms.frame(), atoms.files().front(), h.step));
-        if (ph.item != "ENTRIES") throw ImportError(pwhere + ": 'ITEM: " + ph.item + "': not a local dump (dump local)");
+          throw ImportError(
+              fmt::format("{}: step {}, but frame {} of the atoms dump ({}) is step {}: the two dumps must be "
+                          "written at the same steps",
+                          pwhere, ph.step, atoms.frame(), atoms.files().front(), h.step));
+        if (ph.item != "ENTRIES")
+          throw ImportError(pwhere + ": 'ITEM: " + ph.item + "': not a local dump (dump local)");
         if (ph.columns.size() != pair_meaning.size())
           throw ImportError(fmt::format("{}: {} columns, --pair-columns '{}' names {}", pwhere, ph.columns.size(),
                                         o.pair_columns.empty() ? default_pair_columns(o.source) : o.pair_columns,
@@ -497,10 +522,13 @@ ImportReport import_dump(const ImportOptions& o) {
             pair_force_sum[2 * a + 1] += F1y;
             pair_force_sum[2 * b] -= F1x;
             pair_force_sum[2 * b + 1] -= F1y;
-            const double dxr = f.position[2 * b] - f.position[2 * a], dyr = f.position[2 * b + 1] - f.position[2 * a + 1];
+            const double dxr = f.position[2 * b] - f.position[2 * a],
+                         dyr = f.position[2 * b + 1] - f.position[2 * a + 1];
             const formats::Vec2 dv = le.minimum_image(dxr, dyr);
             const double dist = std::hypot(dv.x, dv.y);
-            if (!(dist > 0)) throw ImportError(fmt::format("{}, row {}: atoms {} and {} at the same place", pwhere, r, sorted[a], sorted[b]));
+            if (!(dist > 0))
+              throw ImportError(
+                  fmt::format("{}, row {}: atoms {} and {} at the same place", pwhere, r, sorted[a], sorted[b]));
             if (pdist >= 0) {  // LAMMPS's own distance: checks the offset that pairs forces and positions
               const double e = std::abs(dist - pcol[static_cast<std::size_t>(pdist)][r]);
               if (e > rep.max_distance_deviation) rep.max_distance_deviation = e;
@@ -540,7 +568,8 @@ ImportReport import_dump(const ImportOptions& o) {
               num += (pair_force_sum[q] - f.force[q]) * (pair_force_sum[q] - f.force[q]);
               den += f.force[q] * f.force[q];
             }
-            const double dev = den > 0 ? std::sqrt(num / den) : (num > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+            const double dev =
+                den > 0 ? std::sqrt(num / den) : (num > 0 ? std::numeric_limits<double>::infinity() : 0.0);
             if (std::isnan(rep.max_force_deviation) || dev > rep.max_force_deviation) {
               rep.max_force_deviation = dev;
               rep.max_force_deviation_frame = rep.frames;
@@ -558,7 +587,8 @@ ImportReport import_dump(const ImportOptions& o) {
               cm[1][1] += mg * cy * cy;
               kin += 0.5 * mg * (cx * cx + cy * cy);
               if (!f.angular_velocity.empty())
-                spin += 0.5 * (mg * run.diameter[g] * run.diameter[g] / 8.0) * f.angular_velocity[g] * f.angular_velocity[g];
+                spin += 0.5 * (mg * run.diameter[g] * run.diameter[g] / 8.0) * f.angular_velocity[g] *
+                        f.angular_velocity[g];
             }
             const double A = Lx * Ly;
             for (int p = 0; p < 2; ++p)
@@ -595,7 +625,8 @@ ImportReport import_dump(const ImportOptions& o) {
       // --- the next atoms frame
       try {
         if (!atoms.next_header(h)) break;
-        if (h.item != "ATOMS" || h.columns.size() <= static_cast<std::size_t>(*std::max_element(ac.index.begin(), ac.index.end())))
+        if (h.item != "ATOMS" ||
+            h.columns.size() <= static_cast<std::size_t>(*std::max_element(ac.index.begin(), ac.index.end())))
           throw ImportError(atoms.where() + ": its columns differ from frame 0's");
         atoms.read_rows(ac.index, ac.names, col);
       } catch (const TruncatedFrame& e) {
@@ -606,16 +637,18 @@ ImportReport import_dump(const ImportOptions& o) {
     if (o.progress) print_progress("");
     if (o.progress) std::fprintf(stderr, "\r");
     if (duplicates > 0)
-      rep.notes.push_back(fmt::format("{}: {} steps dumped twice (the dump spans {} 'run' commands): kept the first copy "
-                                      "of each; a later run recomputes forces with the header tilt",
-                                      o.atoms, duplicates, duplicates + 1));
+      rep.notes.push_back(
+          fmt::format("{}: {} steps dumped twice (the dump spans {} 'run' commands): kept the first copy "
+                      "of each; a later run recomputes forces with the header tilt",
+                      o.atoms, duplicates, duplicates + 1));
     if (rep.frames == 0) throw ImportError(o.atoms + ": no complete frame");
     for (auto b : run_starts)
       if (b > first_step && b <= last_step)
-        rep.notes.push_back(fmt::format("{}: the dump spans several 'run' commands (one starts at step {}): the forces "
-                                        "of a run's first step are computed with the header tilt, so overlaps across "
-                                        "the sheared boundary shift by shear_rate*Ly*dt = {:.3g} there",
-                                        o.atoms, b, lag));
+        rep.notes.push_back(
+            fmt::format("{}: the dump spans several 'run' commands (one starts at step {}): the forces "
+                        "of a run's first step are computed with the header tilt, so overlaps across "
+                        "the sheared boundary shift by shear_rate*Ly*dt = {:.3g} there",
+                        o.atoms, b, lag));
     writer->close();
     writer.reset();
     formats::Parameters after;
@@ -626,18 +659,18 @@ ImportReport import_dump(const ImportOptions& o) {
     after["import_notes"] = notes;
     after["import_run_start_frames"] = run_start_frames;
     if (run_start_frames > 0)
-      after["import_run_start_definition"] =
-          std::string("frames at the first step of a 'run' (from the log) use the header tilt as offset: their forces "
-                      "come from the run's setup");
+      after["import_run_start_definition"] = std::string(
+          "frames at the first step of a 'run' (from the log) use the header tilt as offset: their forces "
+          "come from the run's setup");
     if (pairs) {
       after["import_overlapping_without_force"] = rep.overlapping_without_force;
       if (!std::isnan(rep.max_force_deviation)) {
         after["import_force_check_max_relative_deviation"] = rep.max_force_deviation;
         after["import_force_check_frame"] = rep.max_force_deviation_frame;
         if (rep.max_distance_deviation >= 0) after["import_pair_distance_max_deviation"] = rep.max_distance_deviation;
-        after["import_force_check_definition"] =
-            std::string("per frame |sum over pairs of the pair forces - per-atom forces| / |per-atom forces| (2-norms "
-                        "over grains); LAMMPS compute pair/local mixes full-step local and half-step ghost velocities");
+        after["import_force_check_definition"] = std::string(
+            "per frame |sum over pairs of the pair forces - per-atom forces| / |per-atom forces| (2-norms "
+            "over grains); LAMMPS compute pair/local mixes full-step local and half-step ghost velocities");
       }
     }
     formats::add_parameters(part, after);

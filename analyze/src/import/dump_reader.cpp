@@ -73,7 +73,8 @@ bool TextFile::refill() {
     begin_ = 0;
   }
   if (end_ == buf_.size()) {
-    if (buf_.size() >= max_line) throw ImportError(path_ + ": line " + std::to_string(line_ + 1) + ": longer than 64 MiB");
+    if (buf_.size() >= max_line)
+      throw ImportError(path_ + ": line " + std::to_string(line_ + 1) + ": longer than 64 MiB");
     buf_.resize(buf_.size() * 2);
   }
   const auto want = static_cast<unsigned>(std::min<std::size_t>(buf_.size() - end_, 1u << 30));
@@ -182,8 +183,7 @@ bool key_less(const std::vector<std::string>& a, const std::vector<std::string>&
 
 std::vector<std::vector<std::string>> expand_dump_pattern(const std::string& pattern, const std::string& option) {
   if (pattern.find_first_of("*?[%") == std::string::npos) {
-    if (!std::filesystem::is_regular_file(pattern))
-      throw ImportError(option + " '" + pattern + "': no such file");
+    if (!std::filesystem::is_regular_file(pattern)) throw ImportError(option + " '" + pattern + "': no such file");
     return {{pattern}};
   }
   std::string g = pattern;
@@ -276,8 +276,10 @@ bool DumpStream::read_part_header(TextFile& f, DumpHeader& h, bool have_first, s
     } while (trim(line).empty());
     first = line;
   }
-  if (trim(first) != "ITEM: TIMESTEP") bad("expected 'ITEM: TIMESTEP', found '" + std::string(trim(first).substr(0, 60)) + "'");
-  if (!parse_int(need("timestep"), h.step) || h.step < 0) bad("not a timestep: '" + std::string(line.substr(0, 40)) + "'");
+  if (trim(first) != "ITEM: TIMESTEP")
+    bad("expected 'ITEM: TIMESTEP', found '" + std::string(trim(first).substr(0, 60)) + "'");
+  if (!parse_int(need("timestep"), h.step) || h.step < 0)
+    bad("not a timestep: '" + std::string(line.substr(0, 40)) + "'");
   h.time = std::numeric_limits<double>::quiet_NaN();
   h.columns.clear();
   for (;;) {
@@ -299,7 +301,8 @@ bool DumpStream::read_part_header(TextFile& f, DumpHeader& h, bool have_first, s
       double v[3][3] = {};
       for (auto& row : v) {
         auto x = words(need("box bounds"));
-        if (x.size() != (h.box.triclinic ? 3u : 2u)) bad("box bounds: expected " + std::to_string(h.box.triclinic ? 3 : 2) + " numbers");
+        if (x.size() != (h.box.triclinic ? 3u : 2u))
+          bad("box bounds: expected " + std::to_string(h.box.triclinic ? 3 : 2) + " numbers");
         for (std::size_t k = 0; k < x.size(); ++k)
           if (!parse_number(x[k], row[k]) || !std::isfinite(row[k])) bad("box bounds: not a finite number");
       }

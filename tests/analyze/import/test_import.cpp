@@ -42,9 +42,7 @@ std::string read_gz(const std::string& path) {
   gzclose(g);
   return s;
 }
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 void write_gz(const std::string& path, const std::string& text) {
   gzFile g = gzopen(path.c_str(), "wb");
   REQUIRE(g != nullptr);
@@ -174,7 +172,7 @@ TEST_CASE("the LAMMPS sample imports into a valid trajectory with the Lees-Edwar
   for (std::int64_t t = 1; t < r.frames(); ++t) {
     double adv = std::fmod(r.offset(t) - r.offset(t - 1), Lx);
     if (adv < 0) adv += Lx;
-    const double steps = t == 1 ? 499 : 500;  // frame 0 has no lag: one step less
+    const double steps = t == 1 ? 499 : 500;                     // frame 0 has no lag: one step less
     CHECK(adv == Approx(rate * Ly * dt * steps).epsilon(1e-9));  // continuous modulo Lx, through the flip
   }
   // Positions in the centred cell; Σ m c conserved through boundary crossings.
@@ -241,7 +239,8 @@ TEST_CASE("imported per-grain forces equal the summed contact forces within the 
   CHECK(rep.overlapping_without_force >= 0);
 }
 
-TEST_CASE("the offset pairs forces with positions as LAMMPS did: pair distances match the dump's dist", "[import][lammps]") {
+TEST_CASE("the offset pairs forces with positions as LAMMPS did: pair distances match the dump's dist",
+          "[import][lammps]") {
   // pair/local's dist is computed at dump time from ghost atoms placed with the tilt the forces
   // were computed with: our minimum-image distances under the stored offset must equal it for the
   // pairs across the sheared boundary too.
@@ -368,15 +367,20 @@ TEST_CASE("import refuses bad input with one line naming file, frame and column;
     std::string g = f;
     const auto b = g.find("ITEM: BOX BOUNDS");
     const auto e = g.find("ITEM: ATOMS");
-    g.replace(b, e - b, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 21.399577446381993 0\n0 22.239093238583198 0\n-0.5 0.5 0\n");
+    g.replace(b, e - b,
+              "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 21.399577446381993 0\n0 22.239093238583198 0\n-0.5 0.5 0\n");
     flat += g;
   }
   write_text(dir.file("flat.dump"), flat);
   expect_refused("--atoms " + dir.file("flat.dump") + " --shear-rate 1 --dt 1e-4", "the box is not sheared");
   // an orthogonal box
-  write_text(dir.file("ortho.dump"),
-             replace_first(fa[0], "ITEM: BOX BOUNDS xy xz yz pp pp pp\n-9.4405150348891880e+00 2.1399577446381993e+01 -9.4405150348891880e+00\n0.0000000000000000e+00 2.2239093238583198e+01 0.0000000000000000e+00\n-5.3498943615954986e-01 5.3498943615954986e-01 0.0000000000000000e+00",
-                           "ITEM: BOX BOUNDS pp pp pp\n0 21.4\n0 22.2\n-0.5 0.5"));
+  write_text(
+      dir.file("ortho.dump"),
+      replace_first(fa[0],
+                    "ITEM: BOX BOUNDS xy xz yz pp pp pp\n-9.4405150348891880e+00 2.1399577446381993e+01 "
+                    "-9.4405150348891880e+00\n0.0000000000000000e+00 2.2239093238583198e+01 "
+                    "0.0000000000000000e+00\n-5.3498943615954986e-01 5.3498943615954986e-01 0.0000000000000000e+00",
+                    "ITEM: BOX BOUNDS pp pp pp\n0 21.4\n0 22.2\n-0.5 0.5"));
   expect_refused("--atoms " + dir.file("ortho.dump") + " --shear-rate 1 --dt 1e-4", "orthogonal box");
   // no shear rate, no time step
   expect_refused("--atoms " + atoms_gz, "no shear rate: give --shear-rate");
@@ -411,8 +415,8 @@ TEST_CASE("a truncated last frame: the complete frames are imported, and it is s
   const auto cut = atoms.substr(0, atoms.size() - 5000);  // inside frame 7's rows
   write_gz(dir.file("cut.dump.gz"), cut);
   const auto out = dir.file("cut.h5");
-  const auto r = run_import("--atoms " + dir.file("cut.dump.gz") + " --pairs " + pairs_gz + " --log " + log_file +
-                            " -o " + out);
+  const auto r =
+      run_import("--atoms " + dir.file("cut.dump.gz") + " --pairs " + pairs_gz + " --log " + log_file + " -o " + out);
   INFO(r.out);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("cut.dump.gz: frame 7 (step 18500): the file ends after") != std::string::npos);
@@ -427,7 +431,8 @@ TEST_CASE("a truncated last frame: the complete frames are imported, and it is s
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     write_text(dir.file("torn.dump.gz"), bytes.substr(0, bytes.size() * 9 / 10));
   }
-  const auto r2 = run_import("--atoms " + dir.file("torn.dump.gz") + " --log " + log_file + " -o " + dir.file("torn.h5"));
+  const auto r2 =
+      run_import("--atoms " + dir.file("torn.dump.gz") + " --log " + log_file + " -o " + dir.file("torn.h5"));
   INFO(r2.out);
   CHECK(r2.code == 0);
   CHECK(r2.out.find("complete frames") != std::string::npos);
@@ -483,9 +488,9 @@ TEST_CASE("LIGGGHTS compute pair/gran/local columns (a hand-made dump in that fo
     out += line + "\n";
   }
   write_gz(dir.file("pairs_liggghts.dump.gz"), out);
-  const auto r = test::run_command(analyze_exe + " import liggghts --atoms " + atoms_gz + " --pairs " +
-                                   dir.file("pairs_liggghts.dump.gz") + " --log " + log_file + " -o " +
-                                   dir.file("lig.h5"));
+  const auto r =
+      test::run_command(analyze_exe + " import liggghts --atoms " + atoms_gz + " --pairs " +
+                        dir.file("pairs_liggghts.dump.gz") + " --log " + log_file + " -o " + dir.file("lig.h5"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   imp::import_dump(sample_options(dir.file("lmp.h5")));
@@ -499,11 +504,13 @@ TEST_CASE("LIGGGHTS compute pair/gran/local columns (a hand-made dump in that fo
   }
 }
 
-TEST_CASE("info shows the provenance; corr, xi, aniso, forces, snapshot, batch run on an imported run", "[import][cli]") {
+TEST_CASE("info shows the provenance; corr, xi, aniso, forces, snapshot, batch run on an imported run",
+          "[import][cli]") {
   test::TempDir dir;
   const auto run = dir.file("runs/lammps.h5");
   fs::create_directories(dir.file("runs"));
-  auto r = run_import("--atoms " + atoms_gz + " --pairs " + pairs_gz + " --log " + log_file + " --float32 --compression 4 -o " + run);
+  auto r = run_import("--atoms " + atoms_gz + " --pairs " + pairs_gz + " --log " + log_file +
+                      " --float32 --compression 4 -o " + run);
   INFO(r.out);
   REQUIRE(r.code == 0);
   auto c = test::run_command(analyze_exe + " info " + run);
@@ -532,7 +539,8 @@ TEST_CASE("info shows the provenance; corr, xi, aniso, forces, snapshot, batch r
   INFO(c.output);
   CHECK(c.exit_code == 0);
   CHECK(fs::exists(dir.file("s.png")));
-  c = test::run_command(analyze_exe + " batch " + run + " --analyses corr,xi,aniso,forces --corr-args '--lmax 6 --ntheta 4' "
+  c = test::run_command(analyze_exe + " batch " + run +
+                        " --analyses corr,xi,aniso,forces --corr-args '--lmax 6 --ntheta 4' "
                         "--xi-args '--bootstrap 20' --aniso-args '--bootstrap 20' --forces-args '--bootstrap 20' -o " +
                         dir.file("t.h5") + " --json");
   INFO(c.output);

@@ -18,19 +18,19 @@ struct ImportOptions {
   std::string atoms;  // pattern of the per-atom dump (a file, a glob, LAMMPS '*' / '%' numbering)
   std::string pairs;  // pattern of the local dump of pairs ("": no contacts)
   std::string log;    // log.lammps ("": none)
-  double shear_rate = std::numeric_limits<double>::quiet_NaN();  // NaN: from the log
-  double time_step = std::numeric_limits<double>::quiet_NaN();   // NaN: from the log
-  double density = std::numeric_limits<double>::quiet_NaN();     // NaN: masses from the dump
-  double friction = std::numeric_limits<double>::quiet_NaN();    // NaN: from the log (gran/* xmu), else 0
-  double restitution = std::numeric_limits<double>::quiet_NaN(); // NaN: not recorded
-  std::string columns;       // NAME=HEADER,... renames of per-atom columns
+  double shear_rate = std::numeric_limits<double>::quiet_NaN();   // NaN: from the log
+  double time_step = std::numeric_limits<double>::quiet_NaN();    // NaN: from the log
+  double density = std::numeric_limits<double>::quiet_NaN();      // NaN: masses from the dump
+  double friction = std::numeric_limits<double>::quiet_NaN();     // NaN: from the log (gran/* xmu), else 0
+  double restitution = std::numeric_limits<double>::quiet_NaN();  // NaN: not recorded
+  std::string columns;                                            // NAME=HEADER,... renames of per-atom columns
   std::string pair_columns;  // the meaning of each local-dump column in order ("": the source's default)
   std::string output;
   bool single_precision = false;
   int compression = 0;
-  bool progress = false;       // a progress line on stderr
-  std::string command_line;    // recorded in /parameters
-  std::string options_json;    // every option, recorded in /parameters
+  bool progress = false;     // a progress line on stderr
+  std::string command_line;  // recorded in /parameters
+  std::string options_json;  // every option, recorded in /parameters
 };
 
 struct ImportReport {
@@ -39,8 +39,8 @@ struct ImportReport {
   double max_force_deviation = std::numeric_limits<double>::quiet_NaN();  // Σ pair forces vs per-atom forces
   std::int64_t max_force_deviation_frame = -1;
   double max_distance_deviation = -1;  // |our pair distance - the dump's dist| (−1: no dist column)
-  std::uint64_t text_bytes = 0;  // dump text read (uncompressed)
-  std::vector<std::string> notes;  // what the user must know (truncation, several runs, ...)
+  std::uint64_t text_bytes = 0;        // dump text read (uncompressed)
+  std::vector<std::string> notes;      // what the user must know (truncation, several runs, ...)
 };
 
 // The default meaning of the local dump's columns: LAMMPS `compute property/local patom1 patom2`

@@ -90,7 +90,7 @@ class DumpStream {
   // Where the current frame is, for messages: "FILE: frame K (step S)".
   [[nodiscard]] std::string where() const;
   [[nodiscard]] std::int64_t frame() const noexcept { return frame_; }  // index of the current frame
-  [[nodiscard]] std::uint64_t bytes() const noexcept;                    // text read so far
+  [[nodiscard]] std::uint64_t bytes() const noexcept;                   // text read so far
   [[nodiscard]] const std::vector<std::string>& files() const noexcept { return all_files_; }
   [[nodiscard]] const std::string& option() const noexcept { return option_; }
 
