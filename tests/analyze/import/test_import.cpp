@@ -564,3 +564,25 @@ TEST_CASE("optional: lmp regenerates the sample dumps and they import to the sam
   CHECK(read_gz(dir.file("atoms.dump")) == read_gz(atoms_gz));
   CHECK(read_gz(dir.file("pairs.dump")) == read_gz(pairs_gz));
 }
+
+TEST_CASE("--columns maps unusual header names; the result equals the plain import", "[import][cli]") {
+  test::TempDir dir;
+  std::string atoms = read_gz(atoms_gz);
+  for (std::size_t p = 0; (p = atoms.find(" fx fy ", p)) != std::string::npos;)
+    atoms.replace(p, 7, " c_myforce[1] c_myforce[2] ");
+  write_gz(dir.file("renamed.dump.gz"), atoms);
+  const auto r = run_import("--atoms " + dir.file("renamed.dump.gz") + " --log " + log_file +
+                            " --columns 'fx=c_myforce[1],fy=c_myforce[2]' -o " + dir.file("a.h5"));
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  auto o = sample_options(dir.file("b.h5"));
+  o.pairs.clear();
+  imp::import_dump(o);
+  formats::TrajectoryReader a(dir.file("a.h5")), b(dir.file("b.h5"));
+  REQUIRE(a.frames() == b.frames());
+  for (std::int64_t t = 0; t < a.frames(); ++t) CHECK(a.force(t) == b.force(t));
+  const auto bad = run_import("--atoms " + dir.file("renamed.dump.gz") + " --log " + log_file +
+                              " --columns 'fx=nothere' -o " + dir.file("c.h5"));
+  CHECK(bad.code == 2);
+  CHECK(bad.out.find("column 'nothere' (--columns fx=nothere) is not in the header") != std::string::npos);
+}
