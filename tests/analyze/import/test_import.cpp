@@ -565,7 +565,7 @@ TEST_CASE("optional: lmp regenerates the sample dumps and they import to the sam
   CHECK(read_gz(dir.file("pairs.dump")) == read_gz(pairs_gz));
 }
 
-TEST_CASE("--columns maps unusual header names; the result equals the plain import", "[import][cli]") {
+TEST_CASE("column renames (--columns) map unusual header names; the result equals the plain import", "[import][cli]") {
   test::TempDir dir;
   std::string atoms = read_gz(atoms_gz);
   for (std::size_t p = 0; (p = atoms.find(" fx fy ", p)) != std::string::npos;)
