@@ -52,16 +52,33 @@ bool significant(const Curve& c, const std::vector<double>& y, std::size_t b, do
   return usable_se(c.se[b]) && std::abs(y[b]) > k * c.se[b];
 }
 
-// The noise rule for the upper end: the last significant bin before the first run of `run`
-// consecutive insignificant bins, starting at `from`.
-std::optional<std::size_t> noise_rule_last(const Curve& c, std::size_t from, double k, std::size_t run) {
+// A quiet window: `run` consecutive bins from b, each within k standard errors of zero and their
+// sum too (bins taken as independent). Per-bin significance alone ends a tail of small but coherent
+// C (2 se per bin over many bins) at its first quiet stretch; the sum keeps it.
+bool quiet_window(const Curve& c, const std::vector<double>& y, std::size_t b, double k, std::size_t run) {
+  if (b + run > c.x.size()) run = c.x.size() - b;
+  if (run == 0) return true;
+  double sum = 0, var = 0;
+  for (std::size_t j = b; j < b + run; ++j) {
+    if (significant(c, y, j, k)) return false;
+    if (!usable_se(c.se[j])) continue;
+    sum += y[j];
+    var += c.se[j] * c.se[j];
+  }
+  return !(std::abs(sum) > k * std::sqrt(var));
+}
+
+// The noise rule for the upper end: the last significant bin before the first quiet window of
+// `run` bins, starting at `from`. Beyond a contact shell (`signal_at_from`: the signal runs up to
+// `from`) a quiet window before any significant bin ends the search: the signal ended with the
+// shell, and a significant bin far beyond is noise.
+std::optional<std::size_t> noise_rule_last(const Curve& c, std::size_t from, double k, std::size_t run,
+                                           bool signal_at_from = false) {
   std::optional<std::size_t> last_sig;
-  std::size_t quiet = 0;
   for (std::size_t b = from; b < c.x.size(); ++b) {
     if (significant(c, c.y, b, k)) {
       last_sig = b;
-      quiet = 0;
-    } else if (last_sig && ++quiet >= run) {
+    } else if ((last_sig || signal_at_from) && quiet_window(c, c.y, b, k, run)) {
       break;
     }
   }
@@ -109,15 +126,34 @@ ResolvedRange resolve_range(const Curve& c, const XiOptions& o, std::size_t defa
     last = b->last;
     r.rule += fmt::format(" to x_max = {:g} (given)", o.x_max);
   } else if (o.lmax_rule == LmaxRule::noise) {
-    auto l = noise_rule_last(c, first, o.noise_sigma, o.noise_run);
-    if (!l) {
-      r.why =
-          fmt::format("no bin above the noise floor ({:g} standard errors) from x = {:g}", o.noise_sigma, c.x[first]);
-      return r;
+    // The search starts beyond the contact shell: the shell's lobe ends abruptly at the largest
+    // contact distance, and a search through it stops there (at ℓ ≈ 1.75 in 5 of 6 real runs).
+    std::size_t from = first;
+    bool beyond_shell = false;
+    if (o.skip_contact_shell) {
+      const ContactShell sh = contact_shell(c, o.noise_sigma);
+      if (sh.found && sh.after_bin < c.x.size() && sh.after_bin >= first) {
+        from = sh.after_bin;
+        beyond_shell = true;
+      }
     }
-    last = *l;
-    r.rule +=
-        fmt::format(" to the last bin above {:g} se before {} quiet bins (noise rule)", o.noise_sigma, o.noise_run);
+    auto l = noise_rule_last(c, from, o.noise_sigma, o.noise_run, beyond_shell);
+    if (!l && beyond_shell && from > first) {
+      // Nothing significant beyond the shell: the signal ends with it (the dilute limit, where
+      // all of C is the contact lobe).
+      last = from - 1;
+      r.rule +=
+          fmt::format(" to the end of the contact shell (noise rule: no bin above {:g} se beyond it)", o.noise_sigma);
+    } else if (!l) {
+      r.why = fmt::format("no bin above the noise floor ({:g} standard errors) from x = {:g}{}", o.noise_sigma,
+                          c.x[from], beyond_shell ? " (beyond the contact shell)" : "");
+      return r;
+    } else {
+      last = *l;
+      r.rule += fmt::format(
+          " to the last bin above {:g} se before {} quiet bins (each and their sum within {:g} se; noise rule{})",
+          o.noise_sigma, o.noise_run, o.noise_sigma, beyond_shell ? ", searched beyond the contact shell" : "");
+    }
   } else {
     r.rule += " to the last bin (all)";
   }
@@ -141,6 +177,21 @@ std::size_t peak_bin(const Curve& c, double k) {
     }
   }
   return best;
+}
+
+// Default first bin of the fitting estimators: beyond the contact shell when there is one (its
+// lobe is the size distribution's structure, not a decay), otherwise the largest significant |C|.
+struct FitStart {
+  std::size_t bin = 0;
+  std::string rule;
+  bool beyond_shell = false;
+};
+FitStart fit_start(const Curve& c, const XiOptions& o) {
+  if (o.skip_contact_shell) {
+    const ContactShell sh = contact_shell(c, o.noise_sigma);
+    if (sh.found && sh.after_bin < c.x.size()) return {sh.after_bin, "from beyond the " + sh.rule, true};
+  }
+  return {peak_bin(c, o.noise_sigma), "from the largest significant |C| (no contact shell)", false};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -335,6 +386,56 @@ Moments moments(const std::vector<double>& x, const std::vector<double>& edges, 
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+
+ContactShell contact_shell(const Curve& c, double k) {
+  ContactShell sh;
+  const std::size_t n = c.x.size();
+  if (n < 2 || c.y.size() != n || c.se.size() != n) return sh;
+  const std::vector<double> e = c.bin_edges();
+  std::size_t first = 0;
+  while (first < n && !(usable_se(c.se[first]) && c.y[first] != 0)) ++first;
+  if (first >= n) return sh;
+  const double lc = e[first], width = e[first + 1] - e[first];
+  // A hard core: the signal starts well away from ℓ = 0 (a field that starts at 0, or a grid
+  // starting half a bin above it, has no shell and is not cut).
+  if (!(lc >= 5 * width)) return sh;
+  std::optional<std::size_t> peak;
+  for (std::size_t b = first; b < n && c.x[b] <= 2 * lc; ++b)
+    if (significant(c, c.y, b, k) && (!peak || std::abs(c.y[b]) > std::abs(c.y[*peak]))) peak = b;
+  if (!peak) return sh;
+  sh.found = true;
+  sh.first_bin = first;
+  sh.peak_bin = *peak;
+  sh.start = lc;
+  const double floor_frac = std::abs(c.y[*peak]) / 20;
+  std::size_t after = *peak + 1;
+  bool dropped = false;
+  for (; after < n && c.x[after] <= 2 * lc; ++after) {
+    const double a = std::abs(c.y[after]);
+    // The edge at the largest contact distance: |C| small against the peak, within the noise (this
+    // bin and the next two, each and their sum: one noisy bin of a dilute run's lobe is not its end), or
+    // a third of the previous bin's by more than the noise (no decay of a resolved length drops
+    // by 3× in one bin).
+    const double prev = std::abs(c.y[after - 1]);
+    const bool sharp = a <= prev / 3 && prev - a > k * std::hypot(c.se[after], c.se[after - 1]);  // not noise
+    if (a <= floor_frac || quiet_window(c, c.y, after, k, 3) || sharp) {
+      dropped = true;
+      // The largest contact distance lies in the drop bin or the next (a bin straddling it holds
+      // the last, few contacts): both belong to the shell.
+      after = std::min(after + 2, n);
+      break;
+    }
+  }
+  sh.after_bin = std::min(after, n);
+  sh.end = e[sh.after_bin];
+  sh.rule = dropped ? fmt::format(
+                          "contact shell [{:.4g}, {:.4g}]: peak |C| at {:.4g}, the edge (|C| ≤ peak/20, "
+                          "3 bins within {:g} se, or ≤ 1/3 of the previous bin) at {:.4g}, one bin of margin",
+                          sh.start, sh.end, c.x[*peak], k, c.x[sh.after_bin - 2])
+                    : fmt::format("contact shell [{:.4g}, {:.4g}]: peak |C| at {:.4g}, no drop before 2ℓ_c", sh.start,
+                                  sh.end, c.x[*peak]);
+  return sh;
+}
 
 void Curve::validate(const std::string& what) const {
   const std::size_t n = x.size();
@@ -576,14 +677,19 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
   c.validate("envelope");
   const auto edges = c.bin_edges();
   const double k = o.noise_sigma;
-  const std::size_t peak = peak_bin(c, k);
-  ResolvedRange rr = resolve_range(c, o, peak, "from the largest significant |C|");
+  const FitStart fs = fit_start(c, o);
+  ResolvedRange rr = resolve_range(c, o, fs.bin, fs.rule);
+  // Beyond a contact shell the signal must go on from the shell: a quiet window before the first
+  // lobe means it ended with the shell, and a lobe found far beyond is noise (a frictional sample
+  // gave ξ = 31 ± 61 from a noise lobe at ℓ ≈ 6.5 before this rule).
+  const bool after_shell = fs.beyond_shell && !std::isfinite(o.x_min);
   const std::string rule = fmt::format(
                                "weighted line fit of log|C| (σ = se/|model|, refitted 3×) through the extrema of |C| "
                                "(each refined by a parabola over its half-maximum bins) above "
-                               "{:g} se, one per lobe between sign changes (≥ 3 lobes), or through every bin from the "
-                               "peak to the first bin below {:g} se (no sign change); bins ",
-                               k, k) +
+                               "{:g} se, one per lobe between sign changes (≥ 3 lobes), or (no sign change) a weighted "
+                               "nonlinear fit of A e^(−ℓ/ξ) to C over every bin from the peak to the end of the signal "
+                               "(the first quiet window of {} bins); bins ",
+                               k, o.noise_run) +
                            rr.rule;
   if (!rr.bins) return without_range(Estimator::envelope, rule, rr);
   const BinRange br = *rr.bins;
@@ -591,31 +697,96 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
     CoreOut out;
     // Replicates keep the data's choice: in decay mode the same bins, in extrema mode the same end
     // of the signal (a resampled curve must not switch mode on a noise excursion).
-    const bool fixed_decay = !original && start.size() == 3 && start[0] == 0.0;
+    const bool fixed_decay = !original && start.size() == 5 && start[0] == 0.0;
     const std::size_t end = !original && start.size() == 2 ? static_cast<std::size_t>(start[1]) : br.last;
-    if (fixed_decay) {
-      const auto from = static_cast<std::size_t>(start[1]), to = static_cast<std::size_t>(start[2]);
-      std::vector<double> px, ly, w;
-      for (std::size_t b = from; b <= to; ++b) {
-        if (y[b] == 0) return out;
-        px.push_back(c.x[b]);
-        ly.push_back(std::log(std::abs(y[b])));
-        w.push_back((y[b] / c.se[b]) * (y[b] / c.se[b]));
+    // Decay mode: C = A e^(−(ℓ−ℓ0)/ξ) fitted to C itself (weights 1/se²) over every usable bin from
+    // the lobe's peak to the end of the signal. A fit of log|C| would need every bin significant and
+    // stop at the first one that is not (on real runs: 2–4 bins beyond the shell); the bins of a
+    // small tail near the noise floor carry the decay and enter here with their own weight.
+    auto decay_fit = [&](std::size_t from, std::size_t to, std::vector<double> p0) {
+      CoreOut d;
+      std::vector<double> ts, ys, w;
+      for (std::size_t b = from; b <= to; ++b)
+        if (usable_se(c.se[b])) {
+          ts.push_back(c.x[b] - c.x[from]);
+          ys.push_back(y[b]);
+          w.push_back(1 / (c.se[b] * c.se[b]));
+        }
+      d.points = ts.size();
+      d.range_min = c.x[from];
+      d.range_max = c.x[to];
+      if (ts.size() < std::max<std::size_t>(o.min_points, 3)) {
+        d.why = fmt::format("only {} usable bins from the peak of the decay to the end of the signal; need {}",
+                            ts.size(), std::max<std::size_t>(o.min_points, 3));
+        return d;
       }
-      double c0 = 0, c1 = 0, cov00 = 0, cov01 = 0, cov11 = 0, chi2 = 0;
-      GslErrorsOff guard;
-      for (int iter = 0; iter < 4; ++iter) {
-        if (gsl_fit_wlinear(px.data(), 1, w.data(), 1, ly.data(), 1, px.size(), &c0, &c1, &cov00, &cov01, &cov11,
-                            &chi2) != GSL_SUCCESS)
-          return out;
-        for (std::size_t i = 0; i < px.size(); ++i) {
-          const double mdl = std::exp(c0 + c1 * px[i]);
-          w[i] = (mdl / c.se[from + i]) * (mdl / c.se[from + i]);
+      const double span = ts.back();
+      const Model model = [](double t, const std::vector<double>& p, double* g) {
+        const double e = std::exp(-p[1] * t);
+        if (g) {
+          g[0] = e;
+          g[1] = -t * p[0] * e;
+        }
+        return p[0] * e;
+      };
+      if (p0.empty()) {
+        // Grid over ξ (amplitude linear), from a bin width to 10× the range.
+        const double dx = span / static_cast<double>(ts.size() - 1);
+        double best = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < 24; ++j) {
+          const double xi = dx * std::pow(10 * (span + dx) / dx, j / 23.0);
+          double sxy = 0, sxx = 0;
+          for (std::size_t i = 0; i < ts.size(); ++i) {
+            const double f = std::exp(-ts[i] / xi);
+            sxy += w[i] * f * ys[i];
+            sxx += w[i] * f * f;
+          }
+          const double a = sxy / sxx;
+          double chi2 = 0;
+          for (std::size_t i = 0; i < ts.size(); ++i) {
+            const double r = ys[i] - a * std::exp(-ts[i] / xi);
+            chi2 += w[i] * r * r;
+          }
+          if (chi2 < best) {
+            best = chi2;
+            p0 = {a, 1 / xi};
+          }
         }
       }
-      if (c1 < 0) out.xi = -1.0 / c1;
-      return out;
-    }
+      NlFit fit = nonlinear_fit(ts, ys, w, p0, model);
+      if (!fit.converged) {
+        d.why = fit.why;
+        return d;
+      }
+      const double kap = fit.p[1];
+      if (!(kap > 0)) {
+        d.why = fmt::format("the fitted decay does not decay (1/ξ = {:.3g})", kap);
+        return d;
+      }
+      if (original && 1 / kap > 10 * span) {
+        d.why = fmt::format("the fitted ξ = {:.3g} exceeds 10× the fitted range ({:.3g}): not determined by the data",
+                            1 / kap, span);
+        return d;
+      }
+      d.xi = 1 / kap;
+      if (!fit.cov.empty()) d.fit_se = std::sqrt(fit.cov[3]) / (kap * kap);
+      if (original && !(d.fit_se < *d.xi)) {
+        d.why = fmt::format("ξ = {:.3g} ± {:.3g} (fit): the decay is not determined by the data", *d.xi, d.fit_se);
+        d.xi.reset();
+        return d;
+      }
+      d.chi2 = fit.chi2;
+      d.dof = static_cast<double>(ts.size()) - 2;
+      d.start = {0.0, static_cast<double>(from), static_cast<double>(to), fit.p[0], fit.p[1]};
+      if (original) {
+        d.details.emplace_back("amplitude", std::abs(fit.p[0]) * std::exp(kap * c.x[from]));
+        d.details.emplace_back("lobes", 1.0);
+        d.details.emplace_back("extrema_mode", 0.0);
+      }
+      return d;
+    };
+    if (fixed_decay)
+      return decay_fit(static_cast<std::size_t>(start[1]), static_cast<std::size_t>(start[2]), {start[3], start[4]});
     // Lobes: maximal runs between sign changes of significant bins.
     struct Lobe {
       int sign = 0;
@@ -623,15 +794,14 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
       std::size_t count = 0;            // significant bins
     };
     std::vector<Lobe> raw;
-    // The signal ends at the first run of noise_run consecutive bins below the floor: beyond it,
-    // isolated noise excursions above the floor would make spurious lobes.
-    std::size_t quiet = 0, signal_end = br.first;
+    // The signal ends at the first quiet window (noise_run bins, each and their sum below the
+    // floor): beyond it, isolated noise excursions above the floor would make spurious lobes.
+    std::size_t signal_end = br.first;
     for (std::size_t b = br.first; b <= end; ++b) {
       if (!significant(c, y, b, k)) {
-        if (!raw.empty() && ++quiet >= o.noise_run) break;
+        if ((!raw.empty() || after_shell) && quiet_window(c, y, b, k, o.noise_run)) break;
         continue;
       }
-      quiet = 0;
       signal_end = b;
       const int s = y[b] > 0 ? 1 : -1;
       if (raw.empty() || raw.back().sign != s) raw.push_back(Lobe{s, std::nullopt, 0});
@@ -708,22 +878,16 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
         pse.push_back(sv);
       }
     } else if (lobes.size() == 1) {
-      mode = "decay";
-      const std::size_t from = *lobes.front().peak;
-      std::size_t to = from;
-      for (std::size_t b = from; b <= br.last; ++b) {
-        if (!significant(c, y, b, k)) break;
-        px.push_back(c.x[b]);
-        py.push_back(std::abs(y[b]));
-        pse.push_back(c.se[b]);
-        to = b;
-      }
-      out.start = {0.0, static_cast<double>(from), static_cast<double>(to)};
+      return decay_fit(*lobes.front().peak, std::max(*lobes.front().peak, signal_end), {});
     } else if (lobes.size() == 2) {
       out.why = "C changes sign once: neither a monotone decay nor the ≥ 3 extrema an envelope needs";
       return out;
     } else {
-      out.why = fmt::format("no bin of C above the noise floor ({:g} se) in the range", k);
+      out.why = after_shell ? fmt::format(
+                                  "no signal beyond the contact shell: C is within the noise ({:g} se) from "
+                                  "{:.4g} on",
+                                  k, c.x[br.first])
+                            : fmt::format("no bin of C above the noise floor ({:g} se) in the range", k);
       return out;
     }
     out.points = px.size();
@@ -784,8 +948,12 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
 XiEstimate xi_damped_oscillation(const Curve& c, const XiOptions& o) {
   c.validate("damped oscillation");
   const double k = o.noise_sigma;
-  const std::size_t peak = peak_bin(c, k);
-  ResolvedRange rr = resolve_range(c, o, peak, "from the largest significant |C|");
+  const FitStart fs = fit_start(c, o);
+  ResolvedRange rr = resolve_range(c, o, fs.bin, fs.rule);
+  // Beyond a contact shell the signal must go on from the shell: a quiet window before the first
+  // lobe means it ended with the shell, and a lobe found far beyond is noise (a frictional sample
+  // gave ξ = 31 ± 61 from a noise lobe at ℓ ≈ 6.5 before this rule).
+  const bool after_shell = fs.beyond_shell && !std::isfinite(o.x_min);
   const std::string rule =
       "weighted nonlinear least squares (GSL multifit_nlinear, trust region LM) of A e^(−ℓ/ξ) cos(2πℓ/λ + φ), "
       "weights 1/se², start from a grid over (ξ, λ) with linear amplitudes; bins " +
@@ -827,20 +995,18 @@ XiEstimate xi_damped_oscillation(const Curve& c, const XiOptions& o) {
     std::vector<double> ys(xs.size());
     for (std::size_t i = 0; i < xs.size(); ++i) ys[i] = yall[idx[i]];
     // Sign changes of the signal: lobes of significant bins (|C| > k se) of one sign, within the
-    // signal (it ends at noise_run quiet bins in a row); a lobe of a single significant bin is a
+    // signal (it ends at the first quiet window of noise_run bins); a lobe of a single significant bin is a
     // noise excursion and is dropped. Crossings are interpolated between neighbouring lobes.
     struct Run {
       bool pos;
       std::size_t first, last, count;
     };
     std::vector<Run> runs;
-    std::size_t quiet = 0;
     for (std::size_t i = 0; i < xs.size(); ++i) {
       if (!(std::abs(ys[i]) > k * c.se[idx[i]])) {
-        if (!runs.empty() && ++quiet >= o.noise_run) break;
+        if ((!runs.empty() || after_shell) && quiet_window(c, yall, idx[i], k, o.noise_run)) break;
         continue;
       }
-      quiet = 0;
       const bool pos = ys[i] > 0;
       if (runs.empty() || runs.back().pos != pos) runs.push_back(Run{pos, i, i, 0});
       runs.back().last = i;

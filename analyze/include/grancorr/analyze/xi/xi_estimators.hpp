@@ -64,11 +64,31 @@ inline constexpr Estimator all_estimators[] = {Estimator::integral_ratio, Estima
 // How the upper end of the ℓ range is chosen when x_max is not given.
 enum class LmaxRule {
   all,    // every bin up to the last one (the ℓ_max of the correlation analysis)
-  noise,  // up to the last bin whose |C| exceeds noise_sigma·se before the first run of
-          // noise_run consecutive bins that do not
+  noise,  // beyond the contact shell (if any), up to the last bin before the first window of
+          // noise_run consecutive bins that are quiet: each |C| ≤ noise_sigma·se and also their
+          // sum within noise_sigma standard errors of zero (a tail of small but coherent C goes on)
 };
 [[nodiscard]] std::string_view lmax_rule_name(LmaxRule r) noexcept;
 [[nodiscard]] LmaxRule parse_lmax_rule(std::string_view s);
+
+// The contact shell of a C(ℓ) of hard grains: no pair is closer than the smallest contact
+// distance, so C starts with bins holding no signal, then the pairs in contact make a lobe that
+// ends abruptly at the largest contact distance. Its structure is the grains' size distribution,
+// not a decay of correlations, so the fitting estimators start beyond it. Found from the data
+// (docs/analyses/xi.md): a shell exists when the first usable bin (se > 0) starts at
+// ℓ_c ≥ 5 bin widths; its peak is the largest significant |C| in [ℓ_c, 2ℓ_c]; its edge is the first
+// bin after the peak with |C| ≤ |C_peak|/20, or starting 3 bins within the noise (each and their
+// sum within noise_sigma·se), or ≤ 1/3 of the bin before by more than the noise; the shell ends one
+// bin after the edge bin (or at 2ℓ_c when no edge is found).
+struct ContactShell {
+  bool found = false;
+  std::size_t first_bin = 0;  // first usable bin (ℓ_c)
+  std::size_t peak_bin = 0;   // largest significant |C| of the shell
+  std::size_t after_bin = 0;  // first bin beyond the shell (== x.size(): none left)
+  double start = 0, end = 0;  // ℓ_c and the shell's upper end
+  std::string rule;           // one line: what was found
+};
+[[nodiscard]] ContactShell contact_shell(const Curve& c, double noise_sigma = 3.0);
 
 struct XiOptions {
   // Range of x (ℓ, or k for Ornstein–Zernike) used; NaN: the estimator's default (docs/analyses/xi.md).
@@ -79,6 +99,9 @@ struct XiOptions {
   double noise_sigma = 3.0;    // noise floor of |C| in units of its standard error
   std::size_t noise_run = 10;  // for LmaxRule::noise
   std::size_t min_points = 4;  // fewer usable points than this: not applicable
+  // Envelope and damped oscillation start beyond the contact shell (when x_min is not given), and
+  // the noise rule searches beyond it; false: from the largest significant |C| as before.
+  bool skip_contact_shell = true;
   // Integral ratio and second moment: not applicable when the value changes by more than this
   // (relative) between the cutoffs 3ℓ_max/4 and ℓ_max. A truncated exponential never changes by
   // more than 25 % (the limit L → 0, where ξ(L) → L/2), and noise in the tail moves it by tens of
