@@ -9,6 +9,10 @@ grancorr_add_test(test_analyze_xi
   SOURCES xi/test_xi_estimators.cpp xi/test_xi_bootstrap.cpp xi/test_xi_coverage.cpp xi/test_anisotropy.cpp
           xi/test_xi_chain.cpp
   LIBS grancorr_analyze)
+# Issue 20: the estimators on real sheared runs (the data samples through grancorr-analyze corr).
+grancorr_add_test(test_analyze_xi_real SOURCES xi/test_xi_real_runs.cpp LIBS grancorr_analyze grancorr_formats)
+target_compile_definitions(test_analyze_xi_real PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_analyze_xi_real grancorr-analyze)
 grancorr_add_test(test_analyze_forces
   SOURCES forces/test_force_binary_collision.cpp forces/test_force_statistics.cpp forces/test_force_clusters.cpp
   LIBS grancorr_analyze)
