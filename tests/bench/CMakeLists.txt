@@ -1,7 +1,7 @@
 # Benchmark programs: built with the project, run by hand or by scripts/bench.sh; they print tables.
 # ξ estimators: bias and spread against noise and run length (table in docs/analyses/xi.md).
 add_executable(bench_xi bench_xi.cpp)
-target_link_libraries(bench_xi PRIVATE grancorr_analyze)
+target_link_libraries(bench_xi PRIVATE grancorr_analyze CLI11::CLI11)
 grancorr_warnings(bench_xi)
 # Force–force correlation: direct pair rates; FFT vs direct error/time per scheme and grid.
 add_executable(bench_corr bench_corr.cpp)
@@ -11,9 +11,13 @@ add_executable(bench_corr_fft bench_corr_fft.cpp)
 target_link_libraries(bench_corr_fft PRIVATE grancorr_analyze CLI11::CLI11)
 grancorr_warnings(bench_corr_fft)
 add_executable(bench_corr_e2e bench_corr_e2e.cpp)
-target_link_libraries(bench_corr_e2e PRIVATE grancorr_formats)
+target_link_libraries(bench_corr_e2e PRIVATE grancorr_formats CLI11::CLI11)
 grancorr_warnings(bench_corr_e2e)
 # Simulator: time per step against N, sweep rate, threads, tolerance/dt table.
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
 grancorr_warnings(bench_sim)
+# ξ estimators on real runs: long reference and short runs per state (issue 20; docs/measurements/xi-estimators.md).
+add_executable(bench_xi_real bench_xi_real.cpp)
+target_link_libraries(bench_xi_real PRIVATE grancorr_analyze grancorr_formats CLI11::CLI11 fmt::fmt)
+grancorr_warnings(bench_xi_real)

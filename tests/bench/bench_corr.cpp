@@ -21,6 +21,7 @@
 
 #include "../analyze/correlation/test_corr_support.hpp"
 #include "bench_clock.hpp"
+#include "bench_cli.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 
@@ -67,7 +68,7 @@ Timing time_direct(const ForceFrame& f, const CorrelationBinning& b, int threads
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Direct C(l,theta) pair rates on 1 and 2 threads (table in docs/analyses/corr.md)"};
+  CLI::App app{"Direct C(l,theta) pair rates on 1 and 2 threads (table in docs/analyses/corr.md)", "bench_corr"};
   bool quick = false;
   double max_seconds = 20.0;
   int only_n = 0, ntheta = 16, frame = 0;
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   app.add_option("--trajectory", trajectory, "a grancorr-sim run: time one of its frames instead")
       ->check(CLI::ExistingFile);
   app.add_option("--frame", frame, "frame index of --trajectory")->capture_default_str()->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = grancorr::bench::parse(app, argc, argv)) return *code;
 
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];

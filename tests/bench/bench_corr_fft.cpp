@@ -25,6 +25,7 @@
 
 #include "../analyze/correlation/test_corr_support.hpp"
 #include "bench_clock.hpp"
+#include "bench_cli.hpp"
 #include "grancorr/analyze/correlation/fft_correlation.hpp"
 #include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/analyze/correlation/hybrid_correlation.hpp"
@@ -139,7 +140,8 @@ int main(int argc, char** argv) {
   std::vector<double> split_list;
   int threads = 2;
   std::string window;
-  CLI::App app{"FFT and hybrid against direct: error of C(l) and of xi against CPU time (docs/analyses/corr.md)"};
+  CLI::App app{"FFT and hybrid against direct: error of C(l) and of xi against CPU time (docs/analyses/corr.md)",
+               "bench_corr_fft"};
   app.add_option("--n", n, "synthetic grains")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--dl", dl, "bin width in |l| (scaled by the run's mean diameter / 1.4 for --trajectory)")
       ->capture_default_str()
@@ -162,7 +164,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads of every method (times are CPU seconds of all threads)")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = grancorr::bench::parse(app, argc, argv)) return *code;
   for (int p = 1; p <= 4; ++p)
     if (window == assignment_name(static_cast<Assignment>(p))) only_window = p;
   std::string cmd;

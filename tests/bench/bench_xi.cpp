@@ -8,7 +8,7 @@
 //   bias = (mean ξ̂ − ξ)/ξ, spread = sd(ξ̂)/ξ, SE/sd = mean reported error over the actual spread,
 //   cover = fraction of data sets with |ξ̂ − ξ| ≤ SE (68 % expected), n/a = data sets where the
 //   estimator declined.
-// Usage: bench_xi [R] [B]   (defaults 100 100)
+// Usage: bench_xi R [B]   (e.g. 100 100; no argument or --help: the usage)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,13 +18,23 @@
 #include <vector>
 
 #include "../analyze/xi/test_xi_synthetic.hpp"
+#include "bench_cli.hpp"
 #include "grancorr/analyze/xi/xi_estimators.hpp"
 
 using namespace grancorr::analyze;
 
 int main(int argc, char** argv) {
-  const int R = argc > 1 ? std::atoi(argv[1]) : 100;
-  const auto B = static_cast<std::size_t>(argc > 2 ? std::atoi(argv[2]) : 100);
+  CLI::App app{
+      "Bias, spread, SE calibration and coverage of the xi estimators on synthetic C(l) with known xi "
+      "against noise and run length (docs/measurements/xi-estimators.md)",
+      "bench_xi"};
+  int R = 100, replicates = 100;
+  app.add_option("R", R, "synthetic data sets per row (e.g. 100)")->required()->check(CLI::Range(2, 1000000));
+  app.add_option("B", replicates, "bootstrap replicates per estimate")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  if (auto code = grancorr::bench::parse(app, argc, argv, true)) return *code;
+  const auto B = static_cast<std::size_t>(replicates);
   std::printf("# bench_xi: command `%s %d %zu`; R = %d data sets per row, B = %zu bootstrap replicates\n", argv[0], R,
               B, R, B);
   std::printf("# bins dl = 0.05 on [0, 12); s = noise per bin of one block mean (C(0) = 1); K = blocks\n\n");

@@ -715,9 +715,12 @@ XiEstimate xi_envelope(const Curve& c, const XiOptions& o) {
       d.points = ts.size();
       d.range_min = c.x[from];
       d.range_max = c.x[to];
-      if (ts.size() < std::max<std::size_t>(o.min_points, 3)) {
-        d.why = fmt::format("only {} usable bins from the peak of the decay to the end of the signal; need {}",
-                            ts.size(), std::max<std::size_t>(o.min_points, 3));
+      // Three points at least for two parameters, as the extrema mode (min_points may ask fewer).
+      if (ts.size() < 3) {
+        d.why = fmt::format(
+            "only {} envelope point(s) (usable bins from the peak of the decay to the end of the signal; decay mode); "
+            "need 3",
+            ts.size());
         return d;
       }
       const double span = ts.back();
