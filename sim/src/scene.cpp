@@ -15,6 +15,19 @@ namespace grancorr::sim {
 
 namespace {
 [[noreturn]] void bad(const std::string& what) { throw std::invalid_argument(what); }
+
+// default_time_step: (1 − e²)/0.75 below which dt falls as (1 − e²)^{3/2} instead of √(1 − e²)
+// (e ≈ 0.79), and the near-jamming factor. The rigid model shear-jams at ν ≈ 0.835 for μ = 0 and
+// ≈ 0.80 for μ = 0.5 with these grains (docs/physics.md#limits-of-the-model); dt falls linearly
+// from ν = 0.80 (μ = 0; 0.76 at μ ≥ 0.5, linear in μ between) by 1 per kJamWidth of ν, down to
+// kJamFloor.
+constexpr double kElasticKnee = 0.5;
+constexpr double kJamWidth = 0.04, kJamFloor = 0.25;
+double jamming_factor(const Scene& s) {
+  const double start = 0.80 - 0.04 * std::min(1.0, s.friction / 0.5);  // exactly 0.8 at μ = 0
+  if (s.packing_fraction <= start) return 1.0;
+  return std::max(kJamFloor, 1.0 - (s.packing_fraction - start) / kJamWidth);
+}
 }  // namespace
 
 void validate(const Scene& s) {
@@ -58,15 +71,26 @@ void validate(const Scene& s) {
 }
 
 double default_time_step(const Scene& s) {
-  // The early-impact error of the discrete law is of order dt·|u| per collision (docs/physics.md):
-  // keep dt·√T ≲ 3·10⁻³ σ. √T/(γ̇σ) grows roughly like 1/ν and 1/√(1 − e²) in a dilute sheared
-  // gas (docs/references.md#kinetic-theory-of-inelastic-hard-discs), hence the factors; without shear, the initial
-  // temperature sets the scale.
-  const double e2 = std::max(1.0 - s.restitution_normal * s.restitution_normal, 0.05);
-  const double dilute = std::min(1.0, s.packing_fraction / 0.5) * std::sqrt(e2 / 0.75);
-  if (s.shear_rate > 0.0) return 2e-3 * dilute / s.shear_rate;
+  // Chosen by measurement so that T, p and τ are within 2 % of their dt → 0 limit across the
+  // paper's state diagram (docs/physics.md#defaults-and-why, docs/measurements/sim-accuracy.md).
+  // The early-impact error of the law is O(dt·|u|) per collision; in a dilute gas it moves T and p
+  // by ∝ dt√T/(σ(1 − e²)) (the steady T of a nearly elastic gas is as sensitive as 1/(1 − e²) to
+  // the dissipation), and √T/(γ̇σ) grows like 1/ν and 1/√(1 − e²)
+  // (docs/references.md#kinetic-theory-of-inelastic-hard-discs): hence dt ∝ ν below ν = 0.5 and
+  // ∝ √(1 − e²) for 0.5 ≤ e ≤ 0.79, ∝ (1 − e²)^{3/2} above. Near shear jamming the impulses of the
+  // force network grow and the error with them: jamming_factor() above.
+  const double e = s.restitution_normal;
+  const double q = std::max(1.0 - e * e, 0.05) / 0.75;
+  const double dilute = std::min(1.0, s.packing_fraction / 0.5);
+  // The factors that are 1 multiply last, so that states they leave alone keep the former rule's
+  // dt bit for bit (e.g. the demo state ν = 0.8, e = 0.5: 2·10⁻³).
+  // √q is capped at 1 (e < 0.5 no longer gets a larger dt): in dense flows T hardly falls with
+  // e (ν = 0.8: T = 1.97 at e = 0, 2.07 at e = 0.5) and the T error at e = 0 was −2.6 ± 1.5 % at
+  // the former 2.31·10⁻³.
+  const double extra = std::min(1.0, q / kElasticKnee) * jamming_factor(s);
+  if (s.shear_rate > 0.0) return 2e-3 * (dilute * std::sqrt(std::min(q, 1.0))) * extra / s.shear_rate;
   const double T0 = s.initial_temperature.value_or(0.1 * s.diameter_mean * s.diameter_mean);
-  return 2e-3 * s.diameter_mean / std::sqrt(T0) * std::min(1.0, s.packing_fraction / 0.5);
+  return 2e-3 * s.diameter_mean / std::sqrt(T0) * dilute;
 }
 
 Scene resolved(Scene s) {

@@ -1,6 +1,7 @@
 // Simulator benchmarks: time per step and per grain-step against N at ν = 0.8, contact
 // updates per second in the Gauss–Seidel sweeps, the 2-thread speed-up, and (--errors) run time
-// against error for the solver tolerance and the time step over long windows. Prints tables and
+// against error for the solver tolerance and the time step over long windows, per state (ν, e, μ, η)
+// of the state diagram, against the smallest dt or the extrapolated dt → 0 limit. Prints tables and
 // the command that made them.
 // Sizes above --max-pack grains are built by tiling a packed state of N/k² grains k × k times
 // (the periodic packing tiles exactly at the same ν; fresh Maxwellian velocities per grain break
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <ctime>
 #include <map>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <unistd.h>
@@ -182,7 +184,40 @@ struct WindowSettings {
   std::uint64_t first_seed = 1;
   std::size_t blocks = 10;  // per seed and window: 1 strain each by default
   std::int64_t max_pack = 10000;
+  std::optional<double> halfwidth;  // Δ of the grain sizes in units of σ; unset: the scene's default
+  // Strain run once per seed at the default dt and tol 10⁻⁴ before the cases, whose initial state
+  // it then is: a dilute gas heats from T0 = (γ̇σ)²/10 over many strains, and each case's own
+  // warm-up then only has to relax the O(dt) difference.
+  double pre_warmup = 0.0;
 };
+
+// One state of the state diagram for --errors: ν, e, μ and the contact compliance η.
+struct ErrorState {
+  double nu = 0.8, e = 0.5, mu = 0.0, eta = 0.0;
+};
+
+// "NU:E:MU[:ETA]" → ErrorState; throws std::invalid_argument naming the text.
+ErrorState parse_state(const std::string& text) {
+  std::vector<double> v;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(':', start), text.size());
+    const std::string part = text.substr(start, end - start);
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size())
+      throw std::invalid_argument("--error-states " + text + ": not NU:E:MU[:ETA] numbers");
+    v.push_back(x);
+    start = end + 1;
+  }
+  if (v.size() < 3 || v.size() > 4) throw std::invalid_argument("--error-states " + text + ": give NU:E:MU[:ETA]");
+  return {v[0], v[1], v[2], v.size() == 4 ? v[3] : 0.0};
+}
 
 // An observable of one case over the seeds: the seeds' block means and their pooled mean. Its error
 // is the larger of the pooled block error and, with ≥ 2 seeds, the error from the scatter of the
@@ -294,61 +329,170 @@ std::string with_error(const MeanWithError& m) {
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, std::min(digits, 6), m.error, std::min(digits, 6));
 }
 
+// The dt → 0 limit of one observable from the rows with dt factor ≤ fit_max: a weighted linear fit
+// X(dt) = X₀ + b·dt (weights 1/e²; the early-impact error of the law is O(dt), docs/physics.md), two
+// rows giving plain Richardson extrapolation. X₀ = Σ c_j X_j is linear in the rows, which are
+// independent windows, so every error below is exact propagation: Var X₀ = Σ c_j² e_j² and
+// X_i − X₀ = Σ (δ_ij − c_j) X_j. chi2: Σ w (X − fit)² over the fitted rows (dof = rows − 2).
+struct Limit {
+  MeanWithError x0;
+  std::vector<double> c;  // c_j per row (0 for rows outside the fit)
+  double chi2 = 0.0;
+  int dof = 0;
+};
+
+Limit extrapolate(const std::vector<const Pooled*>& rows, const std::vector<double>& dts, double dt_max) {
+  Limit L;
+  L.c.assign(rows.size(), 0.0);
+  double S = 0, Sh = 0, Shh = 0;
+  for (std::size_t j = 0; j < rows.size(); ++j)
+    if (dts[j] <= dt_max) {
+      const double w = 1.0 / (rows[j]->all.error * rows[j]->all.error);
+      S += w;
+      Sh += w * dts[j];
+      Shh += w * dts[j] * dts[j];
+      ++L.dof;
+    }
+  L.dof -= 2;
+  const double D = S * Shh - Sh * Sh;
+  if (L.dof < 0 || !(D > 0)) throw std::invalid_argument("the dt -> 0 limit needs >= 2 dt factors <= --fit-max-factor");
+  double var = 0, b = 0;
+  for (std::size_t j = 0; j < rows.size(); ++j)
+    if (dts[j] <= dt_max) {
+      const double w = 1.0 / (rows[j]->all.error * rows[j]->all.error);
+      L.c[j] = w * (Shh - Sh * dts[j]) / D;
+      b += w * (S * dts[j] - Sh) / D * rows[j]->all.mean;
+      L.x0.mean += L.c[j] * rows[j]->all.mean;
+      var += L.c[j] * L.c[j] * rows[j]->all.error * rows[j]->all.error;
+    }
+  L.x0.error = std::sqrt(var);
+  for (std::size_t j = 0; j < rows.size(); ++j)
+    if (dts[j] <= dt_max) {
+      const double r = (rows[j]->all.mean - L.x0.mean - b * dts[j]) / rows[j]->all.error;
+      L.chi2 += r * r;
+    }
+  return L;
+}
+
+// "d ± e" in per cent of row i against the limit (see extrapolate); '*' when |d| > 2e.
+std::string against_limit(const std::vector<const Pooled*>& rows, std::size_t i, const Limit& L) {
+  double d = 0, var = 0;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const double k = (i == j ? 1.0 : 0.0) - L.c[j];
+    d += k * rows[j]->all.mean;
+    var += k * k * rows[j]->all.error * rows[j]->all.error;
+  }
+  const double r = std::abs(L.x0.mean);
+  const double e = 100.0 * std::sqrt(var) / r;
+  d *= 100.0 / r;
+  return fmt::format("{:+.2f} ± {:.2f}{}", d, e, std::abs(d) > 2.0 * e ? "*" : "");
+}
+
 // One markdown table: the rows of `cases`, the first being the reference row of the
 // relative differences. by_dt: the cases differ in dt, so ⟨F⟩ is not compared (see the note).
-// Cases already measured for this ν (the dt0 / tol row belongs to both tables): (dt factor, tol) -> figures.
+// Cases already measured for this state (the dt0 / tol row belongs to both tables): (dt factor, tol) -> figures.
+// fit_max > 0 (dt tables only): the reference is instead the dt → 0 limit of the rows with dt factor
+// ≤ fit_max, printed as a first row "→ 0" (its χ²/dof in the sweeps column's place is not given:
+// see the printed note line), and the table is printed when all rows are measured.
 using CaseCache = std::map<std::pair<double, double>, WindowFigures>;
 
 void print_error_table(const Scene& base, const std::vector<ErrorCase>& cases, bool by_dt, const WindowSettings& w,
-                       const std::vector<InitialState>& initial, CaseCache& cache) {
-  fmt::print(
-      "\n| ν | dt | tol | T | ΔT % | p | Δp % | τ | Δτ % | ⟨F⟩ | Δ⟨F⟩ % | CPU s/strain | sweeps/step | capped "
+                       const std::vector<InitialState>& initial, CaseCache& cache, double fit_max = 0.0) {
+  const char* head =
+      "\n| ν | e | μ | dt | tol | T | ΔT % | p | Δp % | τ | Δτ % | ⟨F⟩ | Δ⟨F⟩ % | CPU s/strain | sweeps/step | capped "
       "| max overlap/σ | e_p(B/2)/e_p | e_p(seeds)/e_p "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const bool limit = fit_max > 0.0 && by_dt;
+  if (!limit) fmt::print("{}", head);
   std::fflush(stdout);
   std::vector<WindowFigures> rows;
   grancorr::support::ProgressLine progress(true, std::chrono::milliseconds(0));
+  const auto print_row = [&](const WindowFigures& f, double tol, const std::string& dT, const std::string& dp,
+                             const std::string& dtau, const std::string& dF) {
+    fmt::print(
+        "| {} | {} | {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | "
+        "{:.2f} | {:.2f} |\n",
+        base.packing_fraction, base.restitution_normal, base.friction, f.dt, tol, with_error(f.T.all), dT,
+        with_error(f.p.all), dp, with_error(f.tau.all), dtau, with_error(f.F.all), dF, f.cpu_per_strain, f.mean_sweeps,
+        f.capped, f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
+  };
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    progress.show(fmt::format("  nu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction, i + 1, cases.size(),
-                              cases[i].dt_factor, cases[i].tol));
+    progress.show(fmt::format("  nu {} e {} mu {} case {}/{} (dt x{}, tol {:.0e}) ...", base.packing_fraction,
+                              base.restitution_normal, base.friction, i + 1, cases.size(), cases[i].dt_factor,
+                              cases[i].tol));
     const std::pair<double, double> key{cases[i].dt_factor, cases[i].tol};
     if (!cache.count(key)) cache[key] = measure_window(base, cases[i], w, initial);
     rows.push_back(cache[key]);
+    if (limit) continue;
     const auto& f = rows.back();
     const auto& r = rows.front();
     const bool ref = i == 0;
-    fmt::print(
-        "| {} | {:.3g} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3g} | {:.1f} | {} | {:.1e} | {:.2f} | "
-        "{:.2f} |\n",
-        base.packing_fraction, f.dt, cases[i].tol, with_error(f.T.all), ref ? "ref" : relative_difference(f.T, r.T),
-        with_error(f.p.all), ref ? "ref" : relative_difference(f.p, r.p), with_error(f.tau.all),
-        ref ? "ref" : relative_difference(f.tau, r.tau), with_error(f.F.all),
-        ref ? "ref" : (by_dt ? "∝ 1/dt" : relative_difference(f.F, r.F)), f.cpu_per_strain, f.mean_sweeps, f.capped,
-        f.max_overlap, f.p_error_long_blocks / f.p.block_error, f.p_error_seeds / f.p.block_error);
+    progress.erase();
+    print_row(f, cases[i].tol, ref ? "ref" : relative_difference(f.T, r.T), ref ? "ref" : relative_difference(f.p, r.p),
+              ref ? "ref" : relative_difference(f.tau, r.tau),
+              ref ? "ref" : (by_dt ? "∝ 1/dt" : relative_difference(f.F, r.F)));
     std::fflush(stdout);
   }
   progress.erase();
+  if (!limit) return;
+  std::vector<double> factors;
+  std::vector<const Pooled*> T, p, tau;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    factors.push_back(cases[i].dt_factor);
+    T.push_back(&rows[i].T);
+    p.push_back(&rows[i].p);
+    tau.push_back(&rows[i].tau);
+  }
+  const Limit LT = extrapolate(T, factors, fit_max), Lp = extrapolate(p, factors, fit_max),
+              Ltau = extrapolate(tau, factors, fit_max);
+  fmt::print(
+      "\n(dt -> 0 limit: linear fit in dt of the rows with dt <= {} dt0; chi2/dof T {:.2f}, p {:.2f}, tau {:.2f}, "
+      "dof {})\n",
+      fit_max, LT.chi2 / std::max(LT.dof, 1), Lp.chi2 / std::max(Lp.dof, 1), Ltau.chi2 / std::max(Ltau.dof, 1), LT.dof);
+  fmt::print("{}", head);
+  fmt::print("| {} | {} | {} | → 0 | {:.0e} | {} | limit | {} | limit | {} | limit | | | | | | | | |\n",
+             base.packing_fraction, base.restitution_normal, base.friction, cases.front().tol, with_error(LT.x0),
+             with_error(Lp.x0), with_error(Ltau.x0));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    print_row(rows[i], cases[i].tol, against_limit(T, i, LT), against_limit(p, i, Lp), against_limit(tau, i, Ltau),
+              "∝ 1/dt");
+  std::fflush(stdout);
 }
 
-void print_error_tables(double nu, const std::vector<double>& dt_factors, const std::vector<double>& tolerances,
-                        double dt_set_tol, const std::vector<ErrorCase>& given, const WindowSettings& w) {
+void print_error_tables(const ErrorState& st, const std::vector<double>& dt_factors,
+                        const std::vector<double>& tolerances, double dt_set_tol, const std::vector<ErrorCase>& given,
+                        const WindowSettings& w, double fit_max) {
   Scene base;
   base.grains = w.grains;
-  base.packing_fraction = nu;
+  base.packing_fraction = st.nu;
+  base.restitution_normal = st.e;
+  base.friction = st.mu;
+  base.solver.compliance = st.eta;
+  if (w.halfwidth) base.diameter_halfwidth = *w.halfwidth * base.diameter_mean;
+  validate(base);
   std::vector<InitialState> initial;
   for (std::int64_t k = 0; k < w.seeds; ++k) {
     Scene s = base;
     s.seed = w.first_seed + static_cast<std::uint64_t>(k);
     std::int64_t tile = 1;
-    const Simulation sim = make_simulation(s, w.max_pack, tile);
-    initial.push_back({sim.grains(), sim.box()});
+    Simulation sim = make_simulation(s, w.max_pack, tile);
+    if (w.pre_warmup > 0.0) {
+      s.solver.tolerance = 1e-4;
+      Simulation warm(s, sim.grains(), sim.box());
+      warm.run(std::llround(w.pre_warmup / (s.shear_rate * *warm.scene().time_step)));
+      initial.push_back({warm.grains(), warm.box()});
+    } else {
+      initial.push_back({sim.grains(), sim.box()});
+    }
   }
   const double dt0 = default_time_step(base);
   CaseCache cache;
   fmt::print(
-      "\n## nu = {}: N = {}, e = 0.5, mu = 0, dt0 = {:.3g} (the default), warm-up strain {}, window strain {}, "
-      "{} seed(s) from {} pooled, {} blocks per window\n",
-      nu, w.grains, dt0, w.warmup, w.window, w.seeds, w.first_seed, w.blocks);
+      "\n## nu = {}, e = {}, mu = {}, compliance {}: N = {}, Delta = {:.3g} sigma, dt0 = {:.3g} (the default), "
+      "pre-warm-up strain {} at dt0, warm-up strain {}, window strain {}, {} seed(s) from {} pooled, {} blocks per "
+      "window\n",
+      st.nu, st.e, st.mu, st.eta, w.grains, base.diameter_halfwidth / base.diameter_mean, dt0, w.pre_warmup, w.warmup,
+      w.window, w.seeds, w.first_seed, w.blocks);
   if (!given.empty()) {
     bool by_dt = false;
     for (const auto& c : given) by_dt = by_dt || c.dt_factor != given.front().dt_factor;
@@ -357,13 +501,15 @@ void print_error_tables(double nu, const std::vector<double>& dt_factors, const 
     return;
   }
   if (!dt_factors.empty()) {
-    // Reference: the smallest dt.
     std::vector<ErrorCase> cases;
     std::vector<double> fs = dt_factors;
     std::sort(fs.begin(), fs.end());
     for (const double x : fs) cases.push_back({x, dt_set_tol});
-    fmt::print("\n### time step at tol {:.0e} (reference: the smallest dt)\n", dt_set_tol);
-    print_error_table(base, cases, true, w, initial, cache);
+    if (fit_max > 0.0)
+      fmt::print("\n### time step at tol {:.0e} (reference: the dt -> 0 limit)\n", dt_set_tol);
+    else
+      fmt::print("\n### time step at tol {:.0e} (reference: the smallest dt)\n", dt_set_tol);
+    print_error_table(base, cases, true, w, initial, cache, fit_max);
   }
   if (!tolerances.empty()) {
     std::vector<ErrorCase> cases;
@@ -380,8 +526,11 @@ int run(int argc, char** argv) {
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{
-      "grancorr simulator benchmarks: time per step against N (default), and with --errors run time "
-      "against error for the time step and the solver tolerance over long windows"};
+      "grancorr simulator benchmarks. Default: a timing table (wall and CPU time per step and per grain-step, "
+      "sweeps per step) against N at nu = --nu, e = 0.5, mu = 0. With --errors: run time against error over long "
+      "windows for the time step and the solver tolerance, per state of --error-nu or --error-states (T, p, tau, "
+      "<F> with block and seed-scatter errors; reference the smallest dt / tightest tolerance, or with "
+      "--dt-reference limit the extrapolated dt -> 0 limit). Prints markdown tables and the command line."};
   std::vector<std::int64_t> sizes{1000, 10000};
   std::int64_t steps = 100, warm = 100, max_pack = 10000;
   double nu = 0.8;
@@ -432,7 +581,28 @@ int run(int argc, char** argv) {
                "run time against error tables: per nu of --error-nu a dt table (--dt-factors at --dt-set-tolerance) "
                "and a tolerance table (--error-tolerances at dt0), T, p, tau, <F> averaged over a window with block "
                "errors, relative differences to the smallest dt / tightest tolerance");
-  app.add_option("--error-nu", error_nus, "packing fractions of the --errors tables")->capture_default_str();
+  app.add_option("--error-nu", error_nus, "packing fractions of the --errors tables (at e = 0.5, mu = 0)")
+      ->capture_default_str();
+  std::vector<std::string> error_states;
+  app.add_option("--error-states", error_states,
+                 "instead of --error-nu: states NU:E:MU[:ETA] (packing fraction, restitution, friction, contact "
+                 "compliance), one set of tables each, e.g. --error-states 0.3:0.9:0 0.8:0.5:0 0.76:0:0.5");
+  double halfwidth = -1.0;
+  app.add_option("--error-halfwidth", halfwidth,
+                 "half-width Delta of the uniform grain-size distribution of the --errors cases, in units of sigma "
+                 "(0: monodisperse) [default: the scene's 0.26]")
+      ->check(CLI::Range(0.0, 0.99));
+  std::string dt_reference = "smallest";
+  app.add_option("--dt-reference", dt_reference,
+                 "reference of the dt table: smallest (the row of the smallest dt) or limit (the dt -> 0 limit of a "
+                 "weighted linear fit in dt of the rows with dt <= --fit-max-factor dt0, errors propagated; two "
+                 "rows: Richardson extrapolation)")
+      ->check(CLI::IsMember({"smallest", "limit"}))
+      ->capture_default_str();
+  double fit_max = 1.0;
+  app.add_option("--fit-max-factor", fit_max, "largest dt factor in the dt -> 0 fit of --dt-reference limit")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--error-grains", ws.grains, "grains N of the --errors cases")
       ->capture_default_str()
       ->check(CLI::Range(std::int64_t{2}, std::int64_t{10000000}));
@@ -448,6 +618,11 @@ int run(int argc, char** argv) {
   app.add_option("--error-tolerances", error_tols, "solver tolerances of the tolerance table (at dt0)")
       ->capture_default_str();
   app.add_option("--warmup-strain", ws.warmup, "strain run before each window (unit strain = 1/shear rate)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--pre-warmup-strain", ws.pre_warmup,
+                 "strain run once per seed at dt0 (tol 1e-4) before the cases, the cases' common initial state "
+                 "(dilute gases heat slowly from T0)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--window-strain", ws.window, "strain of the averaging window")
@@ -466,6 +641,7 @@ int run(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a bad option: its message, exit code 2
   }
   ws.max_pack = max_pack;
+  if (halfwidth >= 0.0) ws.halfwidth = halfwidth;
   if (dts.size() > 1 && tols.size() > 1 && dts.size() != tols.size()) {
     fmt::print(stderr, "--dt has {} values and --tolerance {}: give one value or as many as the other\n", dts.size(),
                tols.size());
@@ -565,9 +741,14 @@ int run(int argc, char** argv) {
     const auto wants = [&](const char* t) {
       return std::find(error_tables.begin(), error_tables.end(), t) != error_tables.end();
     };
-    for (const double v : error_nus)
-      print_error_tables(v, wants("dt") ? dt_factors : std::vector<double>{},
-                         wants("tol") ? error_tols : std::vector<double>{}, dt_set_tol, given, ws);
+    std::vector<ErrorState> states;
+    for (const auto& t : error_states) states.push_back(parse_state(t));
+    if (states.empty())
+      for (const double v : error_nus) states.push_back({v, 0.5, 0.0, 0.0});
+    for (const auto& st : states)
+      print_error_tables(st, wants("dt") ? dt_factors : std::vector<double>{},
+                         wants("tol") ? error_tols : std::vector<double>{}, dt_set_tol, given, ws,
+                         dt_reference == "limit" ? fit_max : 0.0);
   }
   return 0;
 }
