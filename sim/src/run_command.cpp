@@ -196,7 +196,7 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
   if (run) r->add_option("--friction", o.mu, "Coulomb friction coefficient mu >= 0 [default 0]");
   r->add_option("--shear-rate", o.gamma, "shear rate, 1/time [default 1]");
   r->add_option("--dt", o.dt,
-                "time step, time units [default: 2e-3/shear-rate, smaller for dilute (nu < 0.5), elastic (e > 0.79) "
+                "time step, time units [default: 1e-3/shear-rate, smaller for dilute (nu < 0.5), elastic (e > 0.5) "
                 "or near-jamming (nu > 0.8; > 0.76 at mu 0.5) flows: docs/physics.md]");
   r->add_option("--seed", o.seed, "random seed of the initial state [default 1]");
   r->add_option("--initial-temperature", o.T0,

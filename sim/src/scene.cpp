@@ -22,6 +22,9 @@ namespace {
 // from ν = 0.80 (μ = 0; 0.76 at μ ≥ 0.5, linear in μ between) by 1 per kJamWidth of ν, down to
 // kJamFloor.
 constexpr double kElasticKnee = 0.5;
+// γ̇·dt at 0.5 ≤ ν ≤ 0.80 and e ≤ 0.5: 10⁻³, half the former 2·10⁻³, whose T, p or τ were 2.7–6 %
+// off their dt → 0 limit in dense flows at e = 0 (ν = 0.8) and e = 0.75 (ν = 0.77).
+constexpr double kStrainPerStep = 1e-3;
 constexpr double kJamWidth = 0.04, kJamFloor = 0.25;
 double jamming_factor(const Scene& s) {
   const double start = 0.80 - 0.04 * std::min(1.0, s.friction / 0.5);  // exactly 0.8 at μ = 0
@@ -82,15 +85,12 @@ double default_time_step(const Scene& s) {
   const double e = s.restitution_normal;
   const double q = std::max(1.0 - e * e, 0.05) / 0.75;
   const double dilute = std::min(1.0, s.packing_fraction / 0.5);
-  // The factors that are 1 multiply last, so that states they leave alone keep the former rule's
-  // dt bit for bit (e.g. the demo state ν = 0.8, e = 0.5: 2·10⁻³).
   // √q is capped at 1 (e < 0.5 no longer gets a larger dt): in dense flows T hardly falls with
-  // e (ν = 0.8: T = 1.97 at e = 0, 2.07 at e = 0.5) and the T error at e = 0 was −2.6 ± 1.5 % at
-  // the former 2.31·10⁻³.
+  // e (ν = 0.8: T = 1.97 at e = 0, 2.07 at e = 0.5) and the T error at e = 0 was the largest.
   const double extra = std::min(1.0, q / kElasticKnee) * jamming_factor(s);
-  if (s.shear_rate > 0.0) return 2e-3 * (dilute * std::sqrt(std::min(q, 1.0))) * extra / s.shear_rate;
+  if (s.shear_rate > 0.0) return kStrainPerStep * (dilute * std::sqrt(std::min(q, 1.0))) * extra / s.shear_rate;
   const double T0 = s.initial_temperature.value_or(0.1 * s.diameter_mean * s.diameter_mean);
-  return 2e-3 * s.diameter_mean / std::sqrt(T0) * dilute;
+  return 2e-3 * s.diameter_mean / std::sqrt(T0) * dilute;  // not measured here: the former rule
 }
 
 Scene resolved(Scene s) {

@@ -553,9 +553,10 @@ int run(int argc, char** argv) {
                  "one timing row each, "
                  "paired in order with --dt")
       ->capture_default_str();
-  app.add_option("--dt", dts,
-                 "time step (in 1/shear rate); default: the scene's default dt (2e-3 for nu >= 0.5, e = 0.5); several "
-                 "values: one timing row each, paired in order with --tolerance (a single value serves every row)");
+  app.add_option(
+      "--dt", dts,
+      "time step (in 1/shear rate); default: the scene's default dt (1e-3 for 0.5 <= nu <= 0.8, e <= 0.5); several "
+      "values: one timing row each, paired in order with --tolerance (a single value serves every row)");
   double compliance = 0.0;
   app.add_option("--compliance", compliance,
                  "contact compliance eta of the timing rows (scene.hpp; 0 = rigid, 0.01 for flows near nu = 0.84)")
