@@ -60,10 +60,12 @@ struct Scene {
 // Throws std::invalid_argument with one line naming the parameter, its value and the allowed range.
 void validate(const Scene& s);
 
-// dt used when time_step is unset: a strain γ̇·dt of 2·10⁻³ per step at ν ≥ 0.5 and e = 0.5, scaled
-// by min(1, ν/0.5)·√((1 − e²)/0.75) (1 − e² floored at 0.05), so that dt·√T stays ≈ constant as the
-// sheared gas heats up (dilute or nearly elastic); without shear, 2·10⁻³ σ/√T0 · min(1, ν/0.5).
-// A documented choice (docs/physics.md), not a stability limit.
+// dt used when time_step is unset: a strain γ̇·dt of 10⁻³ per step at 0.5 ≤ ν ≤ 0.8 and e ≤ 0.5,
+// times min(1, ν/0.5)·√min(q, 1)·min(1, q/0.5), q = max(1 − e², 0.05)/0.75 (smaller in dilute or
+// nearly elastic flows, which are hotter and more sensitive), times a near-jamming factor (1 up to
+// ν = 0.80 − 0.04·min(1, μ/0.5), then falling by 1 per 0.04 of ν to 0.25). Without shear,
+// 2·10⁻³ σ/√T0 · min(1, ν/0.5). Chosen so that T, p, τ are within 2 % of their dt → 0 limit where
+// that was measured (docs/physics.md#defaults-and-why); not a stability limit.
 double default_time_step(const Scene& s);
 
 // Fills the unset derived values (time_step, initial_temperature, skin) of a validated scene.
