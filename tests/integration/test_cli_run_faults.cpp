@@ -29,7 +29,9 @@ const std::string exe = GRANCORR_SIM_EXE;
 
 // 150 grains, warm-up 100 steps (strain 0.2, dt 0.002), frames at steps 104, 108, ..., 180,
 // checkpoints at 30, 60, ..., 180: about 0.2 s a run.
-const std::string scene = " -N 150 --packing-fraction 0.72 --friction 0.2 --seed 5 --checkpoint-every 30";
+// dt given: the fault points below are step numbers of this schedule, not of the default dt.
+const std::string scene_without_dt = " -N 150 --packing-fraction 0.72 --friction 0.2 --seed 5 --checkpoint-every 30";
+const std::string scene = scene_without_dt + " --dt 0.002";
 const std::string recording = " --warmup-strain 0.2 --frames 20 --record-every 4";
 
 struct Result {
@@ -207,7 +209,7 @@ TEST_CASE("run: bad outputs and impossible options are refused before any work, 
       scene + " --frames 0 -o " + out,                               // a file of no frames is no trajectory
       scene + " --config " + (dir / "sub").string() + " -o " + out,  // a directory as the scene file
       " -N 3000000000 -o " + out,                                    // beyond the 32-bit grain indices
-      scene + " --dt 1e300 --frames 2 -o " + out,                    // blows up at the first step: never a NaN frame
+      scene_without_dt + " --dt 1e300 --frames 2 -o " + out,         // blows up at the first step: never a NaN frame
   };
   for (const auto& args : bad) {
     INFO(args);
@@ -218,7 +220,7 @@ TEST_CASE("run: bad outputs and impossible options are refused before any work, 
     CHECK(listing(dir) == std::vector<std::string>{"sub"});
     CHECK(fs::is_empty(dir / "sub"));
   }
-  const Result blowup = sim_run(scene + " --dt 1e300 --frames 2 -o " + out, log);
+  const Result blowup = sim_run(scene_without_dt + " --dt 1e300 --frames 2 -o " + out, log);
   CHECK_THAT(blowup.err, Catch::Contains("step 1:") && Catch::Contains("no longer finite"));
 }
 

@@ -40,6 +40,7 @@ TEST_CASE("clusters of a dense flow share no grain and are each connected; the l
   // 400 under the sanitizers: at 200 grains the flow at 0.82 may form no first-round cluster of
   // kNetworkContacts contacts (it did not with the initial states of the packing since 19 Dec).
   Scene s = test::flow(test::sanitized ? 400 : 600, nu, 0.0, 5);
+  s.time_step = 2e-3;  // the former default: the cluster sizes these checks need grow with dt
   s.solver.tolerance = 1e-8;
   Simulation sim(s);
   sim.run(20);
@@ -277,6 +278,7 @@ TEST_CASE("incremental active-set rounds equal a full regrouping every round, bi
   s.solver.tolerance = 1e-4;
   s.solver.max_iterations = 400;
   s.threads = 2;
+  s.time_step = 2e-3;  // the former default: the rounds and clusters these checks need grow with dt
   Simulation sim(s);
   sim.run(test::sanitized ? 3 : 15);
   struct Variant {

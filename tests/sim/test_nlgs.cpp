@@ -166,6 +166,7 @@ Simulation dense_state_before_solve(std::int64_t grains, double mu, std::uint64_
   s.packing_fraction = 0.8;
   s.friction = mu;
   s.seed = seed;
+  s.time_step = 2e-3;  // the former default: the giant cluster's size grows with dt
   Simulation sim(s);
   sim.run(test::sanitized ? 5 : 30);
   sim.free_flight();

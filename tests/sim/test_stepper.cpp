@@ -219,6 +219,7 @@ TEST_CASE("dense flow at nu = 0.82, e = 0, frictionless and frictional: no blow-
     Scene s = test::flow(test::sanitized ? 150 : 400, mu > 0.0 ? 0.76 : 0.82, mu, 7);
     s.restitution_normal = 0.0;
     s.solver.tolerance = 1e-4;
+    s.time_step = 2e-3 * std::sqrt(1.0 / 0.75);  // the former default at e = 0: the strains and bounds below
     Simulation sim(s);
     const DenseRun r = run_dense(sim, test::sanitized ? 50 : 250);  // strain ≈ 0.12 / 0.6
     INFO("mu = " << mu << ": max overlap " << r.max_overlap << ", max T " << r.max_T << ", max iterations " << r.max_it
@@ -245,6 +246,10 @@ TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded,
   s.restitution_normal = 0.0;
   s.solver.tolerance = 1e-4;
   s.solver.compliance = 0.01;
+  // The former default dt at e = 0, for which the bounds below were measured: the compliant
+  // stiffness grows as 1/dt², and at the present default (8.6× smaller dt here) 87 of these 250
+  // steps were capped (docs/physics.md#defaults-and-why).
+  s.time_step = 2e-3 * std::sqrt(1.0 / 0.75);
   Simulation sim(s);
   const std::int64_t steps = test::sanitized ? 50 : 250;  // strain ≈ 0.12 / 0.58
   const DenseRun r = run_dense(sim, steps);
