@@ -247,7 +247,7 @@ TEST_CASE("dense flow at nu = 0.84, e = 0, mu = 0 with compliance 0.01: bounded,
   s.solver.tolerance = 1e-4;
   s.solver.compliance = 0.01;
   // The former default dt at e = 0, for which the bounds below were measured: the compliant
-  // stiffness grows as 1/dt², and at the present default (8.6× smaller dt here) 87 of these 250
+  // stiffness grows as 1/dt², and at the present default (9.2× smaller dt here) 87 of these 250
   // steps were capped (docs/physics.md#defaults-and-why).
   s.time_step = 2e-3 * std::sqrt(1.0 / 0.75);
   Simulation sim(s);
