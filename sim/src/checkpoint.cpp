@@ -3,6 +3,8 @@
 #include "detect/cell_list.hpp"
 #include "test_kill.hpp"
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +14,7 @@ namespace grancorr::sim {
 
 namespace {
 // 02: the run's recording options were added (a 01 checkpoint is refused as not a checkpoint).
-constexpr char magic[8] = {'G', 'R', 'C', 'K', 'P', 'T', '0', '2'};
+constexpr char magic[8] = {'G', 'R', 'C', 'K', 'P', 'T', '0', '3'};  // 03: contacting_fraction
 
 struct Out {
   std::ofstream f;
@@ -93,6 +95,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunP
     o.vec(progress.pressure);
     o.vec(progress.shear_stress);
     o.vec(progress.coordination);
+    o.vec(progress.contacting_fraction);
     o.pod(progress.iterations_sum);
     o.pod(progress.iterations_max);
     o.pod(progress.max_overlap);
@@ -121,7 +124,16 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
   char m[8];
   in.f.read(m, sizeof m);
   in.check();
-  if (!std::equal(m, m + 8, magic)) throw std::runtime_error(path + ": not a grancorr checkpoint");
+  if (!std::equal(m, m + 8, magic)) {
+    // An older build's checkpoint (GRCKPT01/02) says so, rather than "not a checkpoint": the user
+    // then knows to finish the run with that build or to start it again.
+    if (std::equal(m, m + 6, magic))
+      throw std::runtime_error(
+          fmt::format("{}: checkpoint format {} of an older grancorr; this build reads {} "
+                      "(finish the run with the build that began it, or start it again)",
+                      path, std::string(m, 8), std::string(magic, 8)));
+    throw std::runtime_error(path + ": not a grancorr checkpoint");
+  }
   const Scene scene = scene_from_toml(in.str());
   Grains g;
   const auto x = in.vec<double>(), y = in.vec<double>(), cx = in.vec<double>(), cy = in.vec<double>(),
@@ -159,6 +171,7 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
   progress.pressure = in.vec<double>();
   progress.shear_stress = in.vec<double>();
   progress.coordination = in.vec<double>();
+  progress.contacting_fraction = in.vec<double>();
   progress.iterations_sum = in.pod<std::int64_t>();
   progress.iterations_max = in.pod<std::int64_t>();
   progress.max_overlap = in.pod<double>();

@@ -48,11 +48,13 @@ int main(int argc, char** argv) {
   add_info_command(app, ctx);
   add_snapshot_command(app, ctx);
   add_plot_command(app, ctx);
+  add_figure_command(app, ctx);
   add_corr_command(app, ctx);
   add_forces_command(app, ctx);
   add_xi_command(app, ctx);
   add_aniso_command(app, ctx);
   add_batch_command(app, ctx);
+  add_import_command(app, ctx);
   // The commands that split their work across MPI ranks; the others run on rank 0 only. Under
   // MPI no process forks (OpenMPI and fork mix badly): MPI-aware commands work in-process.
   const std::set<std::string> mpi_aware = {"corr", "batch"};
