@@ -164,9 +164,12 @@ fi
 [[ -x $sim && -x $ana ]] || { echo "reproduce: $sim or $ana missing (build them or drop --no-build)" >&2; exit 2; }
 sim_version=$("$sim" --version | tr '\n' ' ')   # a new build re-checks every sweep (sweep itself skips what is done)
 have_figure=0
-"$ana" --help 2>/dev/null | grep -q '^ *figure ' && have_figure=1
+# (the help is captured first: grep -q closing the pipe early would fail the pipeline under pipefail)
+help=$("$ana" --help 2>/dev/null || true)
+grep -q '^ *figure ' <<< "$help" && have_figure=1
 have_timeavg=0
-"$ana" corr --help 2>/dev/null | grep -q -- '--time-average' && have_timeavg=1
+help=$("$ana" corr --help 2>/dev/null || true)
+grep -q -- '--time-average' <<< "$help" && have_timeavg=1
 # C normalised per frame, then averaged over frames (the paper: "the average value of C(l) over at
 # least 5000 time steps"), named explicitly when this build can also pool; the pooled variant beside.
 corr_default=""
