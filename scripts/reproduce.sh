@@ -326,11 +326,13 @@ figure() {
     printf 'reproduce: %-38sskipped (no run of this figure in the tables)\n' "figure $name"
     return
   fi
-  if fresh "$fig/$name.png" "${inputs[@]}" "$ana"; then
+  mkdir -p "$out/figure-cmds"
+  if fresh "$fig/$name.png" "${inputs[@]}" "$ana" && [[ "$(cat "$out/figure-cmds/$name" 2> /dev/null)" == "$*" ]]; then
     skip "figure $name"
     return
   fi
   stage "figure $name" "$ana" figure "$@" -o "$fig/$name.png"
+  printf '%s' "$*" > "$out/figure-cmds/$name"
 }
 sel() { "${py[@]}" select "$out" "$@"; }   # results files of chosen runs (tables.py select)
 mapfile -t r < <(sel main "e=0.25" "nu=$sel_cl")
@@ -346,13 +348,13 @@ figure figmuxi xy "$fig/figmuxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sig
   --xlabel "nu" --ylabel "xi/sigma (e = 0)"
 mapfile -t r < <(sel main "e=0" "nu=$sel_angle")
 figure e0anglexi xi-theta "${r[@]}" --label nu --title "xi(theta), e = 0"
-mapfile -t r < <(sel main "regime=network" "a0=finite")
-figure anglexicollapse xi-theta "${r[@]}" --collapse --title "xi(theta)/xi, network-regime runs"
+mapfile -t r < <(sel main "regime=network" "a0=finite" "limit=6")
+figure anglexicollapse xi-theta "${r[@]}" --collapse --title "xi(theta)/xi, the 6 best-measured network-regime runs"
 mapfile -t r < <(sel main "e=0.75" "nu=$sel_pdf")
-figure figkineticpdf pdf "${r[@]}" --xi-el "$("${py[@]}" xi-el-sigma "$out")" --title "P(f) and P(f_bc), e = 0.75"
-figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
+figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" --xi-el "$("${py[@]}" xi-el-sigma "$out")" --title "P(f) and P(f_bc), e = 0.75"
+figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group run --log-y --xlabel "f" \
   --ylabel "P(f), offset by decades"
-figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group state --log-y --xlabel "f" \
+figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group run --log-y --xlabel "f" \
   --ylabel "P(f), offset by decades"
 figure phasediagram_nuc xy "$fig/nubce.csv" --x nu_bc --y e --vline 0.845 --xlabel "nu_bc (line: the paper's nu_c)" \
   --ylabel "e" --title "nu_bc(e) and the paper's nu_c = 0.845"

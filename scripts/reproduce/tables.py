@@ -135,10 +135,15 @@ def kde_peak(out, r):
 
 def select(out, name, *filters):
     table = load(out, name)
+    chosen = []
+    limit = None
     for r in runs(table):
         ok = True
         for flt in filters:
             key, _, want = flt.partition("=")
+            if key == "limit":
+                limit = int(want)
+                continue
             v = r.get(key)
             if want == "finite":
                 ok = ok and num(v)
@@ -147,7 +152,11 @@ def select(out, name, *filters):
             else:
                 ok = ok and num(v) and any(close(v, float(w)) for w in want.split(","))
         if ok:
-            print(results_file(out, name, r))
+            chosen.append(r)
+    if limit is not None:   # the best-measured runs (smallest a0 error), in nu order
+        chosen = sorted(sorted(chosen, key=lambda r: nan(r.get("a0_err")))[:limit], key=lambda r: (r["e"], r["nu"]))
+    for r in chosen:
+        print(results_file(out, name, r))
 
 
 def xi_el(out, variant="eq2"):
@@ -197,6 +206,7 @@ def make_csv(out, fig):
                 if num(r.get("xi_integral_ratio")):
                     rows.append([label, r["delta"] / SIGMA, r["xi_integral_ratio"] / r["sigma"],
                                  nan(r.get("xi_integral_ratio_err")) / r["sigma"], r["nu"], r["e"], r["frames"]])
+    rows.append(["paper (Delta = 0.26)", 0.26, PAPER_XI_EL, float("nan"), float("nan"), float("nan"), float("nan")])
     write_csv(os.path.join(fig, "xielastic.csv"),
               ["definition", "delta_over_sigma", "xi_el_over_sigma", "xi_el_over_sigma_err", "nu", "e", "frames"],
               rows)
@@ -209,20 +219,22 @@ def make_csv(out, fig):
     write_csv(os.path.join(fig, "figmuxi.csv"),
               ["mu", "nu", "xi_over_sigma", "xi_over_sigma_err", "xi_ratio", "regime"], rows)
 
-    for part, pick in (("a", lambda r: close(r["nu"], PDF_A_NU)), ("b", lambda r: close(r["e"], PDF_B_E))):
+    b_nu = (0.5, 0.7, 0.77, 0.79, 0.81)   # (b): five states, one decade apart, so that they stay apart
+    for part, pick in (("a", lambda r: close(r["nu"], PDF_A_NU)),
+                       ("b", lambda r: close(r["e"], PDF_B_E) and any(close(r["nu"], x) for x in b_nu))):
         chosen = sorted([r for r in main if pick(r)], key=lambda r: (r["e"], r["nu"]) if part == "a" else r["nu"])
         rows = []
         for k, r in enumerate(chosen):
             path = os.path.join(pdf_dir(out, r), "pdf_linear.csv")
             if not os.path.exists(path):
                 continue
-            label = f"nu={r['nu']:g} e={r['e']:g} xi/xi_el={nan(r.get('xi_ratio')):.2f}"
+            label = (f"e={r['e']:g}" if part == "a" else f"nu={r['nu']:g}") + f" xi/xi_el={nan(r.get('xi_ratio')):.2f}"
             with open(path) as f:
                 for p in csv.DictReader(f):
                     pv = float(p["p"])
                     if pv > 0:
                         rows.append([label, float(p["f_center"]), pv, float(p["p_error"]), pv * 10.0 ** (-k)])
-        write_csv(os.path.join(fig, f"forcedists_{part}.csv"), ["state", "f", "p", "p_err", "p_offset"], rows)
+        write_csv(os.path.join(fig, f"forcedists_{part}.csv"), ["run", "f", "p", "p_err", "p_offset"], rows)
 
     rows = []
     fm = runs(load(out, "fmax")) + [r for r in main if close(r["e"], 0.75)]
@@ -419,6 +431,13 @@ def page(out, template, dest, opts):
     v["A0_VERDICT"] = verdict(num(a0) and abs(a0 - 0.21) <= 2 * a0e)
     v["THETA0_VERDICT"] = verdict(num(t0) and abs(t0 - 0.013) <= 2 * t0e)
     ar = sorted([r for r in net if num(r.get("a0"))], key=lambda r: r["a0"])
+    pooled_fit = "n/a (no collapse figure)"
+    logp = os.path.join(out, "reproduce.log")
+    if os.path.exists(logp):
+        hits = [l.strip() for l in open(logp, errors="replace") if l.startswith("Eq. 5 pooled over")]
+        if hits:
+            pooled_fit = hits[-1]
+    v["A0_POOLED"] = pooled_fit
     v["A0_RANGE"] = f"{ar[0]['a0']:.2f}–{ar[-1]['a0']:.2f}" if ar else "n/a"
 
     # nu_bc(e), nu_c(e).
