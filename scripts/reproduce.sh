@@ -79,7 +79,7 @@ case $mode in
     nu_mu05=0.5,0.6,0.65,0.7,0.74
     N_el=1000 frames_el=1000 every_el=5 nu_el=0.1
     nu_dt=0.6,0.7,0.74,0.77 dt_factors="0.5 2"
-    sel_cl=0.6,0.77,0.81 sel_angle=0.7,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81
+    sel_cl=0.6,0.77,0.81 sel_angle=0.65,0.7,0.77 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81   # e = 0, 0.81: declined
     boot=200 ;;
   paper)
     # 100 x 100 grains, 1000 frames every 5 steps = 5000 recorded steps per state (the paper's

@@ -237,7 +237,7 @@ def make_csv(out, fig):
         write_csv(os.path.join(fig, f"forcedists_{part}.csv"), ["run", "f", "p", "p_err", "p_offset"], rows)
 
     rows = []
-    fm = runs(load(out, "fmax")) + [r for r in main if close(r["e"], 0.75)]
+    fm = runs(load(out, "fmax")) + [r for r in main if close(r["e"], 0.75) and r["nu"] >= 0.74 - 1e-9]
     for r in sorted(fm, key=lambda r: r["nu"]):
         rows.append([r["nu"], nan(r.get("f_max")), nan(r.get("f_max_err")), kde_peak(out, r), nan(r.get("xi_ratio")),
                      nan(r.get("xi_ratio_err")), nan(r.get("ks")), nan(r.get("z")), r["N"], r["frames"]])
