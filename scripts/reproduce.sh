@@ -64,7 +64,7 @@ case $mode in
     e_list=0,0.25,0.75
     nu_fmax=0.76,0.77
     nu_mu01=0.6,0.7 nu_mu05=0.6,0.7
-    N_el=150 frames_el=100 every_el=2 nu_el=0.3
+    N_el=150 frames_el=100 every_el=10 nu_el=0.3
     delta_list="0 0.26"
     nu_dt=0.7 dt_factors="0.5 2"
     sel_cl=0.5,0.7,0.78 sel_angle=0.5,0.7,0.78 sel_pdf=0.5,0.7,0.78
@@ -260,22 +260,32 @@ for d in $delta_list; do
       batch "$name-pooled-pair" "$runs/$name/sweep.json" --analyses corr,xi
   fi
 done
-xi_ref=$(ls "$res/delta0.260-eq2/"*.results.h5 | head -n 1)
+# The reference exists only when the dilute run had contacts and its analysis succeeded; without
+# it, batch's default xi_el (1.013 sigma, docs/analyses/batch.md) is used and the page says so.
+ref_of() {
+  local f
+  f=$(ls "$res/$1/"*.results.h5 2> /dev/null | head -n 1)
+  if [[ -n $f && -s $f ]]; then echo "--xi-el $f"; fi
+}
+# shellcheck disable=SC2207
+xi_ref=($(ref_of delta0.260-eq2))
+((${#xi_ref[@]})) || echo "reproduce: no measured xi_el (the dilute Delta = 0.26 sigma run has none): batch's default is used"
 
 sweep main --nu "$nu_main" --e "$e_list"
-batch main "$runs/main/sweep.json" --xi-el "$xi_ref"
+batch main "$runs/main/sweep.json" "${xi_ref[@]}"
 sweep fmax --nu "$nu_fmax" --e 0.75
-batch fmax "$runs/fmax/sweep.json" --xi-el "$xi_ref"
+batch fmax "$runs/fmax/sweep.json" "${xi_ref[@]}"
 sweep mu0.1 --nu "$nu_mu01" --e 0 --mu 0.1
-batch mu0.1 "$runs/mu0.1/sweep.json" --xi-el "$xi_ref"
+batch mu0.1 "$runs/mu0.1/sweep.json" "${xi_ref[@]}"
 sweep mu0.5 --nu "$nu_mu05" --e 0 --mu 0.5
-batch mu0.5 "$runs/mu0.5/sweep.json" --xi-el "$xi_ref"
+batch mu0.5 "$runs/mu0.5/sweep.json" "${xi_ref[@]}"
 if ((have_timeavg)); then
   # The same runs with the pooled normalisation over time (and its own pooled xi_el): does it move
   # the xi/xi_el at which P(f) loses its peak?
-  xi_ref_pooled=$(ls "$res/delta0.260-pooled/"*.results.h5 | head -n 1)
-  corr_args="--time-average pooled" batch main-pooled "$runs/main/sweep.json" --analyses corr,xi --xi-el "$xi_ref_pooled"
-  corr_args="--time-average pooled" batch fmax-pooled "$runs/fmax/sweep.json" --analyses corr,xi --xi-el "$xi_ref_pooled"
+  # shellcheck disable=SC2207
+  xi_ref_pooled=($(ref_of delta0.260-pooled))
+  corr_args="--time-average pooled" batch main-pooled "$runs/main/sweep.json" --analyses corr,xi "${xi_ref_pooled[@]}"
+  corr_args="--time-average pooled" batch fmax-pooled "$runs/fmax/sweep.json" --analyses corr,xi "${xi_ref_pooled[@]}"
 fi
 
 # figxi inset: e = 0 at multiples of the default time step of each state (read from the main table).
@@ -284,7 +294,7 @@ fi
 while read -r factor nu dt; do
   name=$(printf 'dt-x%s-nu%s' "$factor" "$nu")
   sweep "$name" --nu "$nu" --e 0 --dt "$dt"
-  batch "$name" "$runs/$name/sweep.json" --xi-el "$xi_ref"
+  batch "$name" "$runs/$name/sweep.json" "${xi_ref[@]}"
   echo "$name" >> "$out/dt-tables.txt"
 done < <("${py[@]}" dt-plan "$tab/main.json" "$nu_dt" $dt_factors)
 
@@ -331,27 +341,35 @@ figure() {
     skip "figure $name"
     return
   fi
-  stage "figure $name" "$ana" figure "$@" -o "$fig/$name.png"
-  printf '%s' "$*" > "$out/figure-cmds/$name"
+  # A figure the data cannot give (e.g. no run with an applicable /aniso) is left out, not fatal:
+  # the page then says it was not drawn.
+  if tolerate=2 stage "figure $name" "$ana" figure "$@" -o "$fig/$name.png"; then
+    printf '%s' "$*" > "$out/figure-cmds/$name"
+  else
+    rm -f "$fig/$name.png" "$out/figure-cmds/$name"
+  fi
 }
 sel() { "${py[@]}" select "$out" "$@"; }   # results files of chosen runs (tables.py select)
+xe=$("${py[@]}" xi-el-sigma "$out")          # the measured xi_el/sigma, nan without the reference
+xe_line=() xe_pdf=()
+if [[ $xe != nan ]]; then xe_line=(--hline "$xe"); xe_pdf=(--xi-el "$xe"); fi
 mapfile -t r < <(sel main "e=0.25" "nu=$sel_cl")
 figure figcl cl "${r[@]}" --label nu --title "C(l), e = 0.25"
 figure figcl_log cl "${r[@]}" --label nu --log --title "log10|C(l)|, e = 0.25"
 figure figxi xy "$fig/figxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group e --log-y \
-  --vline 0.845 --xlabel "nu" --ylabel "xi/sigma" --hline "$("${py[@]}" xi-el-sigma "$out")"
+  --vline 0.845 --xlabel "nu" --ylabel "xi/sigma" "${xe_line[@]}"
 figure figxi_inset xy "$fig/figxi_inset.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group dt_factor \
   --log-y --xlabel "nu" --ylabel "xi/sigma (e = 0)"
 figure xielastic xy "$fig/xielastic.csv" --x delta_over_sigma --y xi_el_over_sigma --yerr xi_el_over_sigma_err \
   --group definition --vline 0.26 --hline 0.785 --xlabel "Delta/sigma" --ylabel "xi_el/sigma"
 figure figmuxi xy "$fig/figmuxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group mu --log-y \
   --xlabel "nu" --ylabel "xi/sigma (e = 0)"
-mapfile -t r < <(sel main "e=0" "nu=$sel_angle")
+mapfile -t r < <(sel main "e=0" "nu=$sel_angle" "a0=finite")
 figure e0anglexi xi-theta "${r[@]}" --label nu --title "xi(theta), e = 0"
 mapfile -t r < <(sel main "regime=network" "a0=finite" "limit=6")
 figure anglexicollapse xi-theta "${r[@]}" --collapse --title "xi(theta)/xi, the 6 best-measured network-regime runs"
 mapfile -t r < <(sel main "e=0.75" "nu=$sel_pdf")
-figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" --xi-el "$("${py[@]}" xi-el-sigma "$out")" --title "P(f) and P(f_bc), e = 0.75"
+figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" "${xe_pdf[@]}" --title "P(f) and P(f_bc), e = 0.75"
 figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group run --log-y --xlabel "f" \
   --ylabel "P(f), offset by decades"
 figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group run --log-y --xlabel "f" \
