@@ -382,6 +382,7 @@ def page(out, template, dest, opts):
     xe, xee, sig = xi_el(out, "eq2")
     v["XI_EL"] = fmt(xe / sig, xee / sig)
     v["XI_EL_SCALE"] = f"{xe / sig / PAPER_XI_EL:.2f}" if num(xe) else "n/a"
+    v["XI_EL_THR"] = f"{THRESHOLD / (xe / sig / PAPER_XI_EL):.2f}" if num(xe) else "n/a"
     v["XI_EL_VERDICT"] = verdict(num(xe) and abs(xe / sig - PAPER_XI_EL) < 2 * xee / sig, "agrees",
                                  f"differs ({(xe / sig - PAPER_XI_EL) / (xee / sig):+.0f} σ of ours)" if num(xee) and xee > 0 else "differs")
     for variant in ("pair", "pooled", "pooled-pair"):
@@ -493,6 +494,16 @@ def page(out, template, dest, opts):
                                 f"(argmax {kde_peak(out, pair[0]):.3g}, ξ/ξ_el = {fmt(pair[0].get('xi_ratio'), pair[0].get('xi_ratio_err'))}) "
                                 f"and ν = {pair[1]['nu']:g} (ξ/ξ_el = {fmt(pair[1].get('xi_ratio'), pair[1].get('xi_ratio_err'))})")
     a, b = peak_loss(fmax + [r for r in main if close(r["e"], 0.75)])
+    pa = pooled.get((round(a["nu"], 6), round(a["e"], 6))) if a else None
+    pb = pooled.get((round(b["nu"], 6), round(b["e"], 6))) if b else None
+    if pa and pb and num(pa.get("xi_ratio")) and num(pb.get("xi_ratio")):
+        moves = max(abs(pa["xi_ratio"] - a["xi_ratio"]), abs(pb["xi_ratio"] - b["xi_ratio"]))
+        v["POOLED_VERDICT"] = (f"with pooling the loss lies at ξ/ξ_el = {pa['xi_ratio']:.2f}–{pb['xi_ratio']:.2f} "
+                               f"(a change of at most {moves:.2f}), so the normalisation over time "
+                               + ("does not explain" if pb["xi_ratio"] < THRESHOLD - 0.05 else "may explain")
+                               + " the difference from 1.25")
+    else:
+        v["POOLED_VERDICT"] = "not measured in this run"
     v["FMAX_VERDICT"] = ("no drop in these runs" if a is None else
                          verdict(a["nu"] <= 0.767 and b["nu"] >= 0.766, "agrees", "differs"))
     rows = ["| ν | ξ/ξ_el | f_max (forces) | KDE argmax | KS(P(f), P(f_bc)) | z |", "|---|---|---|---|---|---|"]
