@@ -474,6 +474,7 @@ def page(out, template, dest, opts):
             v["PEAK_" + key] = f"between {ratio_txt(a)} and {ratio_txt(b)}"
         elif srt and all(r["f_max"] == 0 for r in srt):
             v["PEAK_" + key] = f"nowhere: the maximum is at f = 0 already in the most dilute run, {ratio_txt(srt[0])}"
+            v["PEAK_" + key + "_RATIO"] = f"≤ {fmt(srt[0].get('xi_ratio'), None)} (no peak in any run)"
         else:
             v["PEAK_" + key] = "not in these runs (the peak stays at f > 0)"
         bc0 = [r for r in srt if kde_peak_bc(out, r) == 0]
