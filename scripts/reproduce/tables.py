@@ -479,7 +479,8 @@ def page(out, template, dest, opts):
             v["PEAK_" + key] = "not in these runs (the peak stays at f > 0)"
         bc0 = [r for r in srt if kde_peak_bc(out, r) == 0]
         v["PBC0_" + key] = f"{len(bc0)} of {len(srt)}"
-        v["PEAK_" + key + "_RATIO"] = (f"{fmt(a.get('xi_ratio'), None)}–{fmt(b.get('xi_ratio'), None)}" if a else "n/a")
+        if a or "PEAK_" + key + "_RATIO" not in v:
+            v["PEAK_" + key + "_RATIO"] = (f"{fmt(a.get('xi_ratio'), None)}–{fmt(b.get('xi_ratio'), None)}" if a else "n/a")
         if a:
             v["PEAK_" + key + "_NU"] = f"{a['nu']:g}–{b['nu']:g}"
         else:
