@@ -126,7 +126,8 @@ TEST_CASE("grancorr-sim: z of a dilute run is the paper's (about 1, binary conta
   // with a contact. z = 1 exactly when every contact is binary; a grain touching two others in the
   // same step raises it, which at ν = 0.1 concerns a few per cent of contacts at most: 1 ≤ z < 1.1.
   // Started near the steady temperature of this state (T ≈ 80, docs/measurements/xi-elastic.md),
-  // so that the short window holds ~40 collisions.
+  // so that the short window holds ~40 collisions. dt is given: the window's collision count is
+  // what matters here, not the accuracy rule that sets the default (4× smaller at this state).
   const std::string dir = std::string(GRANCORR_BINARY_DIR) + "/test_sim_dilute_z";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -136,7 +137,7 @@ TEST_CASE("grancorr-sim: z of a dilute run is the paper's (about 1, binary conta
     FILE* p =
         popen((exe +
                " run -q -N 400 --packing-fraction 0.1 -e 0.9 --initial-temperature 80 --warmup-strain 0.2 --frames 300"
-               " --record-every 1 --seed 3 --elements contacts,observables -o " +
+               " --dt 2e-4 --record-every 1 --seed 3 --elements contacts,observables -o " +
                out + " 2>&1")
                   .c_str(),
               "r");
