@@ -38,7 +38,7 @@ stage() {
 stage install   's/^(install-deps: .*)/\1/p' bash scripts/install-deps.sh
 stage configure '' cmake --preset release
 stage build     '' cmake --build --preset release --target grancorr-sim grancorr-analyze
-stage simulate  's/.*recorded window: (T = [^,]*, p = [^,]*, tau = [^,]*, tau\/p = [^,]*, z = [^,]*).*/\1/p' \
+stage simulate  's/.*recorded window: (T = [^,]*, p = [^,]*, tau = [^,]*, tau\/p = [^,]*),.*/\1/p' \
   "$sim" run -o out/demo.h5
 stage corr      's/^# Eq. 3 over (.*): xi\(C\) = ([0-9.]+).*/C(l) by Eq. 2; Eq. 3 over \1: xi = \2/p' \
   "$ana" corr out/demo.h5 -o out/demo-results.h5
