@@ -330,6 +330,28 @@ Figure xy_figure(const Table& t, const XYOptions& o) {
   }
   for (double v : o.hlines) f.markers.push_back({v, false, fmt::format("{:g}", v)});
   for (double v : o.vlines) f.markers.push_back({v, true, fmt::format("{:g}", v)});
+  // A reference line outside the data (the paper's ν_c = 0.845 beyond our last ν, say) is the point
+  // of asking for it: the axes are widened to show it instead of leaving it out.
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& s : f.series)
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i]);
+      y1 = std::max(y1, s.y[i]);
+    }
+  const double vx0 = std::min(x0, o.vlines.empty() ? x0 : *std::min_element(o.vlines.begin(), o.vlines.end()));
+  const double vx1 = std::max(x1, o.vlines.empty() ? x1 : *std::max_element(o.vlines.begin(), o.vlines.end()));
+  if (vx0 < x0 || vx1 > x1) {
+    const double pad = 0.04 * (vx1 > vx0 ? vx1 - vx0 : 1.0);
+    f.x_min = vx0 - pad;
+    f.x_max = vx1 + pad;
+  }
+  for (double v : o.hlines) {
+    if (o.log_y && !(v > 0.0)) continue;
+    if (v < y0) f.y_min = o.log_y ? v / 1.15 : v - 0.04 * (y1 - v);
+    if (v > y1) f.y_max = o.log_y ? v * 1.15 : v + 0.04 * (v - y0);
+  }
   f.headroom = has_group ? legend_headroom(order.size()) : 0.0;
   return f;
 }

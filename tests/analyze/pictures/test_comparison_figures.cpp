@@ -136,6 +136,19 @@ TEST_CASE("CSV table: quoted fields, groups in x order, refusals name the file",
   CHECK(f.series[1].yerr[0] == 0.0);                      // NaN error: no bar
   REQUIRE(f.markers.size() == 1);
   CHECK_FALSE(f.markers[0].vertical);
+  CHECK(std::isnan(f.x_min));  // lines inside the data's range leave the ranges to the data
+  CHECK(std::isnan(f.y_max));
+
+  // Lines outside the data (x in [0.6, 0.8], y in [2, 3] and [1.5, 2.5]) widen the axes to show them.
+  o.vlines = {0.845};
+  o.hlines = {4.0};
+  const auto w = analyze::xy_figure(t, o);
+  CHECK(w.x_max > 0.845);
+  CHECK(w.x_min < 0.6);
+  CHECK(w.y_max > 4.0);
+  CHECK(std::isnan(w.y_min));
+  o.vlines.clear();
+  o.hlines = {1.25};
 
   o.y = "missing";
   CHECK_THROWS_WITH(analyze::xy_figure(t, o), Contains(p) && Contains("no column 'missing'"));
