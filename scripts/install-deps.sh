@@ -10,6 +10,7 @@ packages=(
   libplplot-dev plplot-driver-cairo
   libopenmpi-dev openmpi-bin
   zlib1g-dev
+  python3   # scripts/reproduce.sh writes its tables and page with it (standard library only)
 )
 # Tools the tests use to check that other readers open our files.
 test_packages=(hdf5-tools python3-h5py clang-format clang-tidy)

@@ -158,6 +158,8 @@ fresh() {
 
 # --- build --------------------------------------------------------------------------------------
 if ((build)); then
+  # On a fresh machine: the compiler, the libraries and python3 (tables.py), only what is missing.
+  stage install bash "$root/scripts/install-deps.sh"
   stage configure cmake --preset release
   stage build cmake --build --preset release -j "$jobs" --target grancorr-sim grancorr-analyze
 fi
