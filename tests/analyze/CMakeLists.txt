@@ -67,3 +67,8 @@ grancorr_add_test(test_analyze_import SOURCES import/test_import.cpp
   LIBS grancorr_analyze nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(test_analyze_import PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_analyze_import grancorr-analyze)
+# The frictional pair path (data-samples/lammps-friction).
+grancorr_add_test(test_analyze_import_friction SOURCES import/test_import_friction.cpp
+  LIBS grancorr_analyze)
+target_compile_definitions(test_analyze_import_friction PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
+add_dependencies(test_analyze_import_friction grancorr-analyze)
