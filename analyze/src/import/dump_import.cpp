@@ -559,7 +559,14 @@ ImportReport import_dump(const ImportOptions& o) {
               const double rvx = f.velocity[2 * b] - k * rate * Ly - f.velocity[2 * a];
               const double rvy = f.velocity[2 * b + 1] - f.velocity[2 * a + 1];
               f.velocity_normal_pre.push_back(rvx * nx + rvy * ny);
-              f.velocity_tangential_pre.push_back(-rvx * ny + rvy * nx);
+              // at the contact point, as grancorr-sim records it: each spin acts on its arm, the
+              // centre distance split in proportion to the radii
+              double spin_t = 0;
+              if (!f.angular_velocity.empty()) {
+                const double arm_a = dist * run.diameter[a] / (run.diameter[a] + run.diameter[b]);
+                spin_t = f.angular_velocity[a] * arm_a + f.angular_velocity[b] * (dist - arm_a);
+              }
+              f.velocity_tangential_pre.push_back(-rvx * ny + rvy * nx - spin_t);
             }
           }
           if (has_f) {  // pitfall 2: pair forces against per-atom forces
