@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "grancorr/analyze/correlation/pair_correlation.hpp"
 #include "grancorr/analyze/import/dump_import.hpp"
 #include "grancorr/analyze/import/dump_reader.hpp"
+#include "grancorr/formats/lees_edwards.hpp"
 #include "grancorr/formats/trajectory_reader.hpp"
 
 using namespace grancorr;
@@ -462,46 +464,161 @@ TEST_CASE("a dump over two run commands: the repeated step is dropped, with a wa
   for (std::size_t g = 0; g < 480; ++g) CHECK(t.mass()[g] == Approx(ref_sample.mass()[g]).epsilon(1e-10));
 }
 
-TEST_CASE("LIGGGHTS compute pair/gran/local columns (a hand-made dump in that format)", "[import][liggghts]") {
-  // LIGGGHTS is not in Debian: the pairs of the LAMMPS sample are rewritten in the column order of
-  // LIGGGHTS's `compute pair/gran/local id force force_normal force_tangential delta` (its doc):
-  // id1 id2 periodic, fx fy fz, fnx fny fnz, ftx fty ftz, delta. Frictionless: ft = 0, fn = f.
-  test::TempDir dir;
-  const std::string pairs = read_gz(pairs_gz);
-  std::istringstream in(pairs);
-  std::string line, out;
-  bool rows = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("ITEM: TIMESTEP", 0) == 0) rows = false;
-    if (rows) {
+namespace {
+// A LAMMPS pairs dump (columns id1 id2 dist and the force on id1, or its normal and tangential
+// parts) rewritten as LIGGGHTS writes `compute pair/gran/local` (LIGGGHTS-PUBLIC
+// src/compute_pair_gran_local.cpp, add_pair and count_pairs): only pairs that overlap
+// (r < r_i + r_j), the values in the compute's fixed order whatever the keyword order, pos (6), vel
+// (6), id (3: the two ids and a periodic-image flag), force (3: on the first atom), force_normal
+// (3: (F.n) n with n along x_j - x_i), force_tangential (3: F minus that), torque (3), history,
+// contactArea (1), delta (1: r_i + r_j - r). `keywords` selects them; values not known here (pos,
+// vel, torque, history, area, the periodic flag) are written as 0: the importer skips them.
+// The ids must be 1..N (the samples'); positions and offsets from `run`, the LAMMPS import.
+std::string liggghts_pairs(const std::string& lammps_pairs, int force_columns, const formats::TrajectoryReader& run,
+                           const std::vector<std::string>& keywords) {
+  const auto has = [&](const char* k) { return std::find(keywords.begin(), keywords.end(), k) != keywords.end(); };
+  std::ostringstream out;
+  out.precision(17);
+  const auto frames = split_frames(lammps_pairs);
+  REQUIRE(static_cast<std::int64_t>(frames.size()) == run.frames());
+  const auto& diam = run.diameter();
+  const auto N = static_cast<double>(diam.size());
+  for (std::size_t t = 0; t < frames.size(); ++t) {
+    const auto p = run.position(static_cast<std::int64_t>(t));
+    const formats::LeesEdwardsBox le{run.Lx(), run.Ly(), run.offset(static_cast<std::int64_t>(t))};
+    std::istringstream in(frames[t]);
+    std::string line, head, rows;
+    std::int64_t count = 0;
+    bool in_rows = false;
+    while (std::getline(in, line)) {
+      if (!in_rows) {
+        if (line.rfind("ITEM: ENTRIES", 0) == 0) {
+          int ncol = 0;
+          line = "ITEM: ENTRIES";
+          ncol = 6 * has("pos") + 6 * has("vel") + 3 * has("id") + 3 * has("force") + 3 * has("force_normal") +
+                 3 * has("force_tangential") + 3 * has("torque") + 3 * has("history") + has("contactArea") +
+                 has("delta");
+          for (int k = 1; k <= ncol; ++k) line += " c_pgl[" + std::to_string(k) + "]";
+          in_rows = true;
+        }
+        head += line + "\n";
+        continue;
+      }
       std::istringstream w(line);
-      std::string a, b, dist, fx, fy;
-      w >> a >> b >> dist >> fx >> fy;
-      out += a + " " + b + " 0 " + fx + " " + fy + " 0 " + fx + " " + fy + " 0 0 0 0 0.01\n";
-      continue;
+      double id1 = 0, id2 = 0, dist = 0, F[2] = {0, 0};
+      w >> id1 >> id2 >> dist;
+      for (int k = 0; k < force_columns; ++k) {  // the parts given (normal, tangential) add up to F
+        double v = 0;
+        w >> v;
+        F[k % 2] += v;
+      }
+      REQUIRE((id1 >= 1 && id1 <= N && id2 >= 1 && id2 <= N));
+      const auto a = static_cast<std::size_t>(id1) - 1, b = static_cast<std::size_t>(id2) - 1;
+      const double delta = 0.5 * (diam[a] + diam[b]) - dist;
+      if (!(delta > 0)) continue;  // count_pairs: rsq < (r_i + r_j)^2 only
+      ++count;
+      const auto d = le.minimum_image(p[2 * b] - p[2 * a], p[2 * b + 1] - p[2 * a + 1]);
+      const double r = std::hypot(d.x, d.y), nx = d.x / r, ny = d.y / r, fdn = F[0] * nx + F[1] * ny;
+      const double fn[2] = {fdn * nx, fdn * ny}, ft[2] = {F[0] - fn[0], F[1] - fn[1]};
+      if (has("pos")) rows += "0 0 0 0 0 0 ";
+      if (has("vel")) rows += "0 0 0 0 0 0 ";
+      std::ostringstream v;
+      v.precision(17);
+      if (has("id")) v << id1 << ' ' << id2 << " 0 ";
+      if (has("force")) v << F[0] << ' ' << F[1] << " 0 ";
+      if (has("force_normal")) v << fn[0] << ' ' << fn[1] << " 0 ";
+      if (has("force_tangential")) v << ft[0] << ' ' << ft[1] << " 0 ";
+      if (has("torque")) v << "0 0 0 ";
+      if (has("history")) v << "0 0 0 ";
+      if (has("contactArea")) v << "0 ";
+      if (has("delta")) v << delta;
+      rows += v.str() + "\n";
     }
-    if (line.rfind("ITEM: ENTRIES", 0) == 0) {
-      line = "ITEM: ENTRIES";
-      for (int k = 1; k <= 13; ++k) line += " c_pgl[" + std::to_string(k) + "]";
-      rows = true;
-    }
-    out += line + "\n";
+    head = replace_first(head, "ITEM: NUMBER OF ENTRIES\n", "ITEM: NUMBER OF ENTRIES\n@");
+    const auto at = head.find('@'), eol = head.find('\n', at);
+    out << head.substr(0, at) << count << head.substr(eol) << rows;
   }
-  write_gz(dir.file("pairs_liggghts.dump.gz"), out);
-  const auto r =
-      test::run_command(analyze_exe + " import liggghts --atoms " + atoms_gz + " --pairs " +
-                        dir.file("pairs_liggghts.dump.gz") + " --log " + log_file + " -o " + dir.file("lig.h5"));
+  return out.str();
+}
+}  // namespace
+
+TEST_CASE("LIGGGHTS compute pair/gran/local columns (a hand-made dump in that format)", "[import][liggghts]") {
+  // LIGGGHTS is not in Debian: the pairs of the LAMMPS sample are rewritten in the layout of
+  // LIGGGHTS's `compute pair/gran/local id force force_normal force_tangential delta` (13 columns,
+  // the importer's default for `import liggghts`), and of the compute's default keywords (pos vel id
+  // force torque history contactArea: 25 columns with a 3-value history), mapped by --pair-columns.
+  test::TempDir dir;
+  imp::import_dump(sample_options(dir.file("lmp.h5")));
+  formats::TrajectoryReader b(dir.file("lmp.h5"));
+  const std::string lammps = read_gz(pairs_gz);
+  write_gz(dir.file("lig.dump.gz"),
+           liggghts_pairs(lammps, 2, b, {"id", "force", "force_normal", "force_tangential", "delta"}));
+  write_gz(dir.file("lig_default.dump.gz"),
+           liggghts_pairs(lammps, 2, b, {"pos", "vel", "id", "force", "torque", "history", "contactArea"}));
+  const std::string skip12 = "-,-,-,-,-,-,-,-,-,-,-,-,";
+  const std::string common = " --atoms " + atoms_gz + " --log " + log_file;
+  for (const auto& args : {" --pairs " + dir.file("lig.dump.gz") + " -o " + dir.file("lig.h5"),
+                           " --pairs " + dir.file("lig_default.dump.gz") + " --pair-columns " + skip12 +
+                               "id1,id2,-,fx,fy,-,-,-,-,-,-,-,- -o " + dir.file("lig_default.h5")}) {
+    const auto r = test::run_command(analyze_exe + " import liggghts" + common + args);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+  }
+  for (const auto& file : {dir.file("lig.h5"), dir.file("lig_default.h5")}) {
+    formats::TrajectoryReader a(file);
+    INFO(file);
+    REQUIRE(a.frames() == b.frames());
+    CHECK(std::get<std::string>(a.parameters().at("source_format")).find("LIGGGHTS") != std::string::npos);
+    for (std::int64_t t = 0; t < a.frames(); ++t) {
+      const auto ca = a.contacts(t), cb = b.contacts(t);
+      REQUIRE(ca.size() == cb.size());  // positive normal force implies overlap: the same contacts
+      CHECK(ca.pair == cb.pair);
+      for (std::size_t k = 0; k < ca.size(); ++k)  // 17 digits written here against the dump's 12
+        CHECK(ca.force_normal[k] == Approx(cb.force_normal[k]).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("LIGGGHTS layout with friction (hand-made from the frictional LAMMPS sample)",
+          "[import][liggghts][friction]") {
+  // The tangential path of `import liggghts`: the force on atom 1 with its normal and tangential
+  // parts as pair/gran/local decomposes them, from data-samples/lammps-friction (gran/hooke/history).
+  const std::string fdir = std::string(GRANCORR_SOURCE_DIR) + "/data-samples/lammps-friction";
+  test::TempDir dir;
+  imp::ImportOptions o;
+  o.atoms = fdir + "/atoms.dump.gz";
+  o.pairs = fdir + "/pairs.dump.gz";
+  o.log = fdir + "/log.lammps";
+  o.pair_columns = "id1,id2,dist,fnx,fny,ftx,fty";
+  o.output = dir.file("lmp.h5");
+  imp::import_dump(o);
+  formats::TrajectoryReader b(o.output);
+  REQUIRE(b.frictional());
+  write_gz(dir.file("lig.dump.gz"),
+           liggghts_pairs(read_gz(o.pairs), 4, b, {"id", "force", "force_normal", "force_tangential", "delta"}));
+  // Without the total force columns the importer adds the normal and tangential parts.
+  const auto r = test::run_command(
+      analyze_exe + " import liggghts --atoms " + o.atoms + " --log " + o.log + " --pairs " + dir.file("lig.dump.gz") +
+      " --pair-columns id1,id2,-,-,-,-,fnx,fny,-,ftx,fty,-,delta -o " + dir.file("lig.h5"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  imp::import_dump(sample_options(dir.file("lmp.h5")));
-  formats::TrajectoryReader a(dir.file("lig.h5")), b(dir.file("lmp.h5"));
+  formats::TrajectoryReader a(dir.file("lig.h5"));
   REQUIRE(a.frames() == b.frames());
+  CHECK(a.require_parameter("friction") == 0.5);
+  std::size_t nonzero = 0;
   for (std::int64_t t = 0; t < a.frames(); ++t) {
     const auto ca = a.contacts(t), cb = b.contacts(t);
     REQUIRE(ca.size() == cb.size());
     CHECK(ca.pair == cb.pair);
-    CHECK(ca.force_normal == cb.force_normal);
+    REQUIRE(ca.force_tangential.size() == ca.size());
+    for (std::size_t k = 0; k < ca.size(); ++k) {  // 17 digits written here against the dump's 12
+      const double scale = cb.force_normal[k] + std::abs(cb.force_tangential[k]);
+      CHECK(ca.force_normal[k] == Approx(cb.force_normal[k]).margin(1e-12 * scale).epsilon(0));
+      CHECK(ca.force_tangential[k] == Approx(cb.force_tangential[k]).margin(1e-12 * scale).epsilon(0));
+      nonzero += std::abs(cb.force_tangential[k]) > 1e-3 * cb.force_normal[k];
+    }
   }
+  CHECK(nonzero > 100);  // the tangential forces under test are there
 }
 
 TEST_CASE("info shows the provenance; corr, xi, aniso, forces, snapshot, batch run on an imported run",

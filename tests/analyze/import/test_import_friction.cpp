@@ -120,7 +120,7 @@ TEST_CASE("frictional LAMMPS sample: tangential pair forces along t, within Coul
       CHECK(c.pair[2 * k] == i);
       CHECK(c.pair[2 * k + 1] == j);
       CHECK(c.force_normal[k] == Approx(fn).epsilon(1e-9));
-      CHECK(c.force_tangential[k] == Approx(ft).margin(1e-9 * scale));
+      CHECK(c.force_tangential[k] == Approx(ft).margin(1e-9 * scale).epsilon(0));
       CHECK(std::abs(c.force_tangential[k]) <= mu * c.force_normal[k] * (1 + 3e-3) + 1e-12);  // run start: as above
       if (std::abs(c.force_tangential[k]) > (1 - 1e-6) * mu * c.force_normal[k])
         ++sliding;
@@ -223,8 +223,9 @@ TEST_CASE("frictional import: tangential velocities at the contact point, spins 
       const double arm_i = dist * diam[i] / (diam[i] + diam[j]);
       const double spin = w[i] * arm_i + w[j] * (dist - arm_i);
       const double want = -dvx * ny + dvy * nx - spin;
-      CHECK(c.velocity_tangential_pre[k] == Approx(want).margin(1e-9 * (std::abs(want) + 1)));
-      CHECK(c.velocity_normal_pre[k] == Approx(dvx * nx + dvy * ny).margin(1e-9 * (std::abs(dvx) + std::abs(dvy) + 1)));
+      CHECK(c.velocity_tangential_pre[k] == Approx(want).margin(1e-9 * (std::abs(want) + 1)).epsilon(0));
+      CHECK(c.velocity_normal_pre[k] ==
+            Approx(dvx * nx + dvy * ny).margin(1e-9 * (std::abs(dvx) + std::abs(dvy) + 1)).epsilon(0));
       spin_part = std::max(spin_part, std::abs(spin));
     }
   }
