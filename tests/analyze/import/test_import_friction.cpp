@@ -254,3 +254,21 @@ TEST_CASE("frictional import: forces and corr run on it, the frictional statisti
   INFO(c.output);
   CHECK(c.exit_code == 0);
 }
+
+TEST_CASE("optional: lmp regenerates the frictional sample byte for byte", "[import][lammps][friction][.lmp]") {
+  // Hidden by default ([.lmp]) as it runs LAMMPS (~1 CPU-s).
+  if (test::run_command("command -v lmp").exit_code != 0) {
+    WARN("lmp not found: LAMMPS regeneration skipped");
+    return;
+  }
+  test::TempDir dir;
+  const std::string d = dir.path().string();
+  auto r = test::run_command("cp " + dir_f + "/in.shear2d-friction " + d + " && cd " + d +
+                             " && lmp -in in.shear2d-friction -log log.lammps -screen none");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_command("zcat " + atoms_gz + " | cmp - " + d + "/atoms.dump && zcat " + pairs_gz + " | cmp - " + d +
+                        "/pairs.dump");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+}
