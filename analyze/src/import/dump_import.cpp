@@ -656,6 +656,13 @@ ImportReport import_dump(const ImportOptions& o) {
                         "of a run's first step are computed with the header tilt, so overlaps across "
                         "the sheared boundary shift by shear_rate*Ly*dt = {:.3g} there",
                         o.atoms, b, lag));
+    // gran/* single() gives pair/local only the normal force: friction needs its p1 p2 columns too
+    if (o.source == DumpSource::lammps && pairs && friction > 0 && !has_tangential)
+      rep.notes.push_back(fmt::format(
+          "{}: friction {} but no tangential force column: for the LAMMPS gran/* styles pair/local fx fy are "
+          "the normal force only; dump the tangential force too (pair/local p1 p2) and give --pair-columns "
+          "id1,id2,dist,fnx,fny,ftx,fty",
+          o.pairs, friction));
     writer->close();
     writer.reset();
     formats::Parameters after;

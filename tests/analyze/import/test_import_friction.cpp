@@ -153,7 +153,17 @@ TEST_CASE("frictional LAMMPS sample: summed pair forces and torques match the pe
   // 1.53; bound: 10 times the full import's bound.
   auto o = options(dir.file("normal_only.h5"));
   o.pair_columns = "id1,id2,dist,fnx,fny,-,-";
-  CHECK(imp::import_dump(o).max_force_deviation > 0.5);
+  const auto normal_only = imp::import_dump(o);
+  CHECK(normal_only.max_force_deviation > 0.5);
+  // pair/local fx fy taken as the total force, as for other pair styles (for gran/* styles they are
+  // the normal force only) on a frictional run: the same miss, and the import says what to do.
+  o.pair_columns = "id1,id2,dist,fx,fy,-,-";
+  o.output = dir.file("default_columns.h5");
+  const auto defaults = imp::import_dump(o);
+  CHECK(defaults.max_force_deviation > 0.5);
+  REQUIRE(defaults.notes.size() == 1);
+  CHECK(defaults.notes[0].find("no tangential force column") != std::string::npos);
+  CHECK(rep.notes.empty());
 
   formats::TrajectoryReader r(dir.file("run.h5"));
   const auto tq = read_all(atoms_gz, "--atoms", {"id", "tqz", "omegaz"}, false);
