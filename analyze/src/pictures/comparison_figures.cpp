@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -30,6 +31,20 @@ void place(std::vector<Series>& series, std::size_t index, Series s) {
 
 // Room above the data for a legend of n entries inside the top right of the frame.
 double legend_headroom(std::size_t entries) { return std::min(0.8, 0.09 * static_cast<double>(entries)); }
+
+// A sweep's file stem (nu0.700_e0.25_mu0.00[.results]) as "ν = 0.7, e = 0.25" (μ when not 0): the
+// stem is what a run without --label is called, and in a legend of several runs it is too long to
+// read. Any other label is kept as it is.
+std::string short_run_label(const std::string& label) {
+  double nu = 0, e = 0, mu = 0;
+  int used = 0;
+  if (std::sscanf(label.c_str(), "nu%lf_e%lf_mu%lf%n", &nu, &e, &mu, &used) != 3) return label;
+  const std::string tail = label.substr(static_cast<std::size_t>(used));
+  if (!tail.empty() && tail != ".results") return label;
+  std::string out = fmt::format("ν = {:g}, e = {:g}", nu, e);
+  if (mu != 0.0) out += fmt::format(", μ = {:g}", mu);
+  return out;
+}
 
 double parse_cell(const Table& t, std::size_t row, std::size_t col) {
   const std::string& s = t.rows[row][col];
@@ -73,12 +88,27 @@ Figure correlation_comparison(const std::vector<CorrelationCurve>& runs, bool lo
   f.log_y = log;
   const std::size_t off = companion_offset(runs.size());
   std::string estimator;  // named in the title when every run's ξ comes from the same one
+  double noise = 0.0;     // log: the largest noise floor of the runs, drawn as one marker line
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const auto& run = runs[r];
     Series data;
-    data.label = run.label;
+    data.label = short_run_label(run.label);
     data.points = true;
-    double floor = std::numeric_limits<double>::infinity();  // smallest |C| > 0 shown (log)
+    // log: bins whose |C| is within two standard errors of 0 are noise, and on a log axis their
+    // error bars reach to the bottom and bury the decay. Only the significant bins are drawn (with
+    // a band), and the level noise reaches, 2 × the median standard error, is marked instead.
+    double floor = std::numeric_limits<double>::infinity();  // log: the model line stops here
+    if (log) {
+      std::vector<double> se;
+      for (std::size_t i = 0; i < run.C_err.size() && i < run.C.size(); ++i)
+        if (std::isfinite(run.C_err[i]) && run.C_err[i] > 0.0 && run.C[i] != 0.0) se.push_back(run.C_err[i]);
+      if (!se.empty()) {
+        std::nth_element(se.begin(), se.begin() + static_cast<std::ptrdiff_t>(se.size() / 2), se.end());
+        floor = 2.0 * se[se.size() / 2];
+        noise = std::max(noise, floor);
+      }
+      data.band = true;
+    }
     bool started = false;
     for (std::size_t i = 0; i < run.l.size() && i < run.C.size(); ++i) {
       const double c = log ? std::abs(run.C[i]) : run.C[i];
@@ -86,10 +116,15 @@ Figure correlation_comparison(const std::vector<CorrelationCurve>& runs, bool lo
       // Below the closest contact no pair exists and C is exactly 0: those bins only squeeze the shell.
       started = started || c != 0.0;
       if (!started) continue;
+      const double e = i < run.C_err.size() ? run.C_err[i] : 0.0;
+      if (log && !(c > 2.0 * e)) continue;
       data.x.push_back(run.l[i]);
       data.y.push_back(c);
-      data.yerr.push_back(i < run.C_err.size() ? run.C_err[i] : 0.0);
-      if (c > 0.0) floor = std::min(floor, c);
+      data.yerr.push_back(e);
+    }
+    if (log && !std::isfinite(floor)) {  // no errors: the model stops at the smallest |C| shown
+      for (double c : data.y)
+        if (c > 0.0) floor = std::min(floor, c);
     }
     // The model starts at the largest |C| (the contact shell) with its sign, and decays from there.
     Series model;
@@ -103,9 +138,9 @@ Figure correlation_comparison(const std::vector<CorrelationCurve>& runs, bool lo
         const double l = l0 + (lmax - l0) * k / steps;
         const double y = A * std::exp(-(l - l0) / run.xi);
         if (log && y < floor) {
-          // Cut exactly where the line meets the smallest value shown, not at the next step.
+          // Cut exactly where the line meets the noise floor, not at the next step.
           const double lc = l0 + run.xi * std::log(A / floor);
-          if (lc > model.x.back()) {
+          if (!model.x.empty() && lc > model.x.back()) {
             model.x.push_back(lc);
             model.y.push_back(floor);
           }
@@ -125,9 +160,13 @@ Figure correlation_comparison(const std::vector<CorrelationCurve>& runs, bool lo
     place(f.series, r, std::move(data));
     if (!model.x.empty()) place(f.series, r + off, std::move(model));
   }
+  if (log && noise > 0.0) {
+    f.markers.push_back({noise, false, "noise: 2 × median standard error"});
+    f.y_min = noise / 3.0;  // the floor inside the frame, a little above its bottom
+  }
   if (title.empty() && !estimator.empty() && estimator != "several estimators") f.title += " (" + estimator + ")";
   if (!log) f.markers.push_back({0.0, false, ""});
-  f.headroom = legend_headroom(runs.size());
+  f.headroom = legend_headroom(runs.size() + (log && noise > 0.0 ? 1 : 0));
   return f;
 }
 
@@ -140,7 +179,7 @@ Figure angular_comparison(const std::vector<AngularCurve>& runs, const std::stri
   const std::size_t off = companion_offset(runs.size());
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const auto& run = runs[r];
-    place(f.series, r, {run.theta, run.xi, run.xi_err, run.label, true, false, true});
+    place(f.series, r, {run.theta, run.xi, run.xi_err, short_run_label(run.label), true, false, true});
     Series fit;
     for (int i = 0; i <= 180; ++i) {
       const double t = pi * i / 180.0;
@@ -177,7 +216,8 @@ Figure angular_collapse(const std::vector<AngularCurve>& runs, const Eq5Fit& fit
   f.title = title.empty() ? "Collapse ξ(θ)/⟨ξ⟩ and the Eq. 5 fit to all runs" : title;
   f.xlabel = "θ (rad, from the flow direction)";
   f.ylabel = "ξ(θ)/⟨ξ⟩";
-  for (const auto& run : runs) f.series.push_back({run.theta, run.ratio, run.ratio_err, run.label, true, false, false});
+  for (const auto& run : runs)
+    f.series.push_back({run.theta, run.ratio, run.ratio_err, short_run_label(run.label), true, false, false});
   if (fit.ok) {
     Series line;
     for (int i = 0; i <= 180; ++i) {
@@ -189,8 +229,13 @@ Figure angular_collapse(const std::vector<AngularCurve>& runs, const Eq5Fit& fit
                  ", θ#d0#u = " + fmt::format("{:.3f} ± {:.3f}", fit.theta0, fit.theta0_se);
     f.series.push_back(std::move(line));
   }
-  f.markers.push_back({3.0 * pi / 4.0, true, "3π/4"});
-  f.headroom = legend_headroom(f.series.size());
+  // The compressional axis unlabelled (named on the x axis): one legend row less over the data.
+  f.xlabel = "θ (rad, from the flow direction; dotted: 3π/4)";
+  f.markers.push_back({3.0 * pi / 4.0, true, ""});
+  // A legend row takes about 0.065 of the frame's height at 800 × 600 (the renderer's spacing):
+  // the data keep the lower part of the frame, the legend the upper.
+  const double rows = static_cast<double>(f.series.size()), share = std::min(0.7, 0.065 * rows + 0.05);
+  f.headroom = share / (1.0 - share);
   return f;
 }
 
@@ -201,7 +246,7 @@ std::vector<Figure> force_panels(const std::vector<ForceCurve>& runs) {
     f.log_y = true;
     f.xlabel = "f = F#dn#u/⟨F#dn#u⟩";
     f.ylabel = "P(f)";
-    f.title = run.label;
+    f.title = short_run_label(run.label);
     if (std::isfinite(run.ratio)) {
       f.title +=
           (run.label.empty() ? "" : ": ") + std::string("ξ/ξ#del#u = ") +
@@ -320,7 +365,8 @@ Figure xy_figure(const Table& t, const XYOptions& o) {
     Series s;
     s.points = true;
     s.joined = true;
-    s.label = has_group ? o.group + " = " + g : "";
+    // A value that names itself ("nu=0.7 xi/xi_el=1.03") needs no "column = " before it.
+    s.label = !has_group ? "" : g.find('=') != std::string::npos ? g : o.group + " = " + g;
     for (const auto& p : pts) {
       s.x.push_back(p.x);
       s.y.push_back(p.y);

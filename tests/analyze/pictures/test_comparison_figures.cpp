@@ -96,10 +96,14 @@ TEST_CASE("C(l) comparison: model lines in the run's colour, inside the data's r
   CHECK(f.series[9].dashed);
   CHECK(analyze::series_colour(8) == analyze::series_colour(0));
   for (std::size_t s = 2; s < 8; ++s) CHECK(f.series[s].x.empty());
-  double floor = 1e300;
-  for (std::size_t s = 0; s < 2; ++s)
-    for (double y : f.series[s].y)
-      if (y > 0) floor = std::min(floor, y);
+  // The noise floor is 2 × the median standard error, 0.02: only bins above 2 se are drawn (with
+  // a band), the model lines stop at the floor, and the floor is marked and inside the frame.
+  const double floor = 0.02;
+  for (std::size_t s = 0; s < 2; ++s) {
+    CHECK(f.series[s].band);
+    REQUIRE_FALSE(f.series[s].y.empty());
+    for (double y : f.series[s].y) CHECK(y > floor);
+  }
   for (std::size_t s = 8; s < 10; ++s) {
     REQUIRE_FALSE(f.series[s].y.empty());
     for (double y : f.series[s].y) CHECK(y >= floor * (1 - 1e-12));
@@ -107,6 +111,47 @@ TEST_CASE("C(l) comparison: model lines in the run's colour, inside the data's r
   // The steep line stops at the floor, well before the end of the data.
   CHECK(f.series[8].x.back() < 2.0);
   CHECK(f.series[8].y.back() == Approx(floor).epsilon(1e-9));
+  REQUIRE(f.markers.size() == 1);
+  CHECK_FALSE(f.markers[0].vertical);
+  CHECK(f.markers[0].at == Approx(floor).epsilon(1e-12));
+  CHECK_THAT(f.markers[0].label, Contains("noise"));
+  CHECK(f.y_min == Approx(floor / 3).epsilon(1e-12));
+  // Of the 100 bins of run 1 (|C| = 0.5 e^(−i/20) |cos 0.4 i|), exactly those above 0.02 remain.
+  std::size_t above = 0;
+  for (int i = 0; i < 100; ++i) above += std::abs(0.5 * std::exp(-0.1 * i / 2.0) * std::cos(i * 0.4)) > floor;
+  CHECK(f.series[1].x.size() == above);
+  CHECK(above < 100);
+  // The linear view keeps every bin, with error bars and no floor.
+  const auto lin = analyze::correlation_comparison(runs, false, "", "σ");
+  CHECK(lin.series[1].x.size() == 100);
+  CHECK_FALSE(lin.series[1].band);
+}
+
+TEST_CASE("comparison legends: a sweep's file stems read as nu and e, the collapse keeps its legend above the data",
+          "[comparison]") {
+  std::vector<analyze::AngularCurve> runs;
+  const char* stems[] = {"nu0.700_e0.00_mu0.00.results", "nu0.790_e0.25_mu0.50.results", "my run"};
+  for (unsigned s = 0; s < 3; ++s) {
+    runs.push_back(eq5_run(0.21, 0.013, 0.02, 20 + s));
+    runs.back().label = stems[s];
+  }
+  const auto fit = analyze::pooled_eq5_fit(runs);
+  const auto f = analyze::angular_collapse(runs, fit, "");
+  REQUIRE(f.series.size() == 4);
+  CHECK(f.series[0].label == "ν = 0.7, e = 0");
+  CHECK(f.series[1].label == "ν = 0.79, e = 0.25, μ = 0.5");
+  CHECK(f.series[2].label == "my run");  // not a stem: as given
+  // 4 legend rows (3 runs, the fit; the 3π/4 line is unlabelled): 0.31 of the frame above the data.
+  for (const auto& m : f.markers) CHECK(m.label.empty());
+  CHECK(f.headroom == Approx(0.31 / 0.69).epsilon(1e-12));
+  // The same shortening in the P(f) panels' titles.
+  analyze::ForceCurve fc;
+  fc.label = stems[0];
+  fc.f = fc.P = fc.P_err = {0.5};
+  fc.ratio = 1.1;
+  const auto panels = analyze::force_panels({fc});
+  REQUIRE(panels.size() == 1);
+  CHECK_THAT(panels[0].title, Contains("ν = 0.7, e = 0: "));
 }
 
 TEST_CASE("CSV table: quoted fields, groups in x order, refusals name the file", "[comparison]") {
@@ -149,6 +194,16 @@ TEST_CASE("CSV table: quoted fields, groups in x order, refusals name the file",
   CHECK(std::isnan(w.y_min));
   o.vlines.clear();
   o.hlines = {1.25};
+  // A group value that names itself ("nu=0.7 xi/xi_el=1.03") is the label as it is.
+  std::ofstream(dir.file("named.csv")) << "run,f,p\n\"nu=0.7 xi/xi_el=1.03\",1,2\nplain,1,3\n";
+  analyze::XYOptions on;
+  on.x = "f";
+  on.y = "p";
+  on.group = "run";
+  const auto named = analyze::xy_figure(analyze::read_csv(dir.file("named.csv")), on);
+  REQUIRE(named.series.size() == 2);
+  CHECK(named.series[0].label == "nu=0.7 xi/xi_el=1.03");
+  CHECK(named.series[1].label == "run = plain");
 
   o.y = "missing";
   CHECK_THROWS_WITH(analyze::xy_figure(t, o), Contains(p) && Contains("no column 'missing'"));

@@ -5,12 +5,14 @@
 #include <cairo.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
+#include "grancorr/analyze/pictures/comparison_figures.hpp"
 #include "grancorr/analyze/pictures/results_figures.hpp"
 
 using namespace grancorr;
@@ -195,4 +197,49 @@ TEST_CASE("plot figures: the shell view shows ℓ < 3σ with the y range of what
     tinted += p[0] < 250 || p[1] < 250 || p[2] < 250;
   }
   CHECK(tinted > 10);
+}
+
+TEST_CASE("figure cl --log on a dense run: the decay above a marked noise floor, the noise bins left out",
+          "[plot][figure][comparison]") {
+  const formats::ResultsReader reader(results_file());
+  const auto corr = formats::read_corr(reader);
+  const auto xi = formats::read_xi(reader);
+  const auto* ir = xi.find("integral_ratio");
+  REQUIRE(ir != nullptr);
+  CorrelationCurve c;
+  c.label = "dense";
+  c.l = corr.l_centers;
+  c.C = corr.C.value;
+  c.C_err = corr.C.error;
+  c.xi = ir->value;
+  c.xi_name = "integral_ratio";
+  const Figure f = correlation_comparison({c}, true, "", "");
+  // The floor: 2 × the median standard error of the bins with C ≠ 0 (computed here independently).
+  std::vector<double> se;
+  for (std::size_t i = 0; i < c.C.size(); ++i)
+    if (c.C[i] != 0.0 && c.C_err[i] > 0.0) se.push_back(c.C_err[i]);
+  std::sort(se.begin(), se.end());
+  const double floor = 2.0 * se[se.size() / 2];
+  REQUIRE(f.markers.size() == 1);
+  CHECK(f.markers[0].at == Approx(floor).epsilon(1e-12));
+  // The run has both: a significant decay (bins above 2 se, at least a decade above the floor) and
+  // noise (bins within 2 se, left out), so the test can fail either way.
+  const auto& d = f.series[0];
+  REQUIRE(d.y.size() >= 5);
+  std::size_t noisy = 0;
+  for (std::size_t i = 0; i < c.C.size(); ++i) noisy += c.C[i] != 0.0 && !(std::abs(c.C[i]) > 2.0 * c.C_err[i]);
+  CHECK(noisy > 0);
+  CHECK(d.x.size() + noisy <= c.C.size());
+  for (std::size_t i = 0; i < d.y.size(); ++i) CHECK(d.y[i] > 2.0 * d.yerr[i]);
+  CHECK(*std::max_element(d.y.begin(), d.y.end()) > 10.0 * floor);
+  CHECK(d.band);
+  // Drawn: the frame's bottom is the floor / 3 (log10), so the floor line and the decay above it
+  // are both inside it, and the plot area has ink.
+  test::TempDir dir;
+  const std::string png = dir.file("cl_log.png");
+  const PlotFrame fr = render_figure(f, png, 800, 600);
+  CHECK(fr.ymin == Approx(std::log10(floor / 3.0)).margin(1e-9));
+  CHECK(std::log10(floor) < fr.ymax);
+  const Image im(png);
+  CHECK(inked(im, fr) > static_cast<long>(0.005 * (fr.right - fr.left) * (fr.bottom - fr.top)));
 }
