@@ -68,6 +68,8 @@ case $mode in
     delta_list="0 0.26"
     nu_dt=0.7 dt_factors="0.5 2"
     sel_cl=0.5,0.7,0.78 sel_angle=0.5,0.7,0.78 sel_pdf=0.5,0.7,0.78
+    nu_angle=0.7,0.78 frames_angle=40
+    nu_fdrop=0.77,0.78 nu_fdrop2=0.76,0.77 N_fdrop=300 nu_seed=0.5 seeds="2"
     boot=40 ;;
   quick)
     N=1000 frames=300 every=10 warm=10 extra=""
@@ -79,7 +81,14 @@ case $mode in
     nu_mu05=0.5,0.6,0.65,0.7,0.74
     N_el=1000 frames_el=1000 every_el=5 nu_el=0.1
     nu_dt=0.6,0.7,0.74,0.77 dt_factors="0.5 2"
-    sel_cl=0.6,0.77,0.81 sel_angle=0.65,0.7,0.77 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81   # e = 0, 0.81: declined
+    sel_cl=0.6,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81   # e = 0, 0.81: declined
+    # e0anglexi: at e = 0 and 300 frames the integral of C along the dilational axis is within its
+    # noise at nu = 0.6-0.74 (aniso declines): these states again with a 4x longer window.
+    nu_angle=0.6,0.65,0.7,0.74,0.77,0.79 frames_angle=1200 sel_angle=0.6,0.65,0.7,0.74,0.77,0.79
+    # The differences' tests: the f_max drop at half the time step and at twice the grains; the
+    # friction at nu = 0.5 with other seeds and another tangential restitution.
+    nu_fdrop=0.77,0.775,0.78,0.785,0.79 nu_fdrop2=0.75,0.755,0.76,0.763,0.766,0.767,0.77 N_fdrop=2000
+    nu_seed=0.5 seeds="2 3"
     boot=200 ;;
   paper)
     # 100 x 100 grains, 1000 frames every 5 steps = 5000 recorded steps per state (the paper's
@@ -91,7 +100,9 @@ case $mode in
     nu_mu05=0.5,0.6,0.7,0.74,0.76,0.77,0.78
     N_el=10000 frames_el=5000 every_el=2 nu_el=0.1
     nu_dt=0.6,0.7,0.77,0.81 dt_factors="0.25 0.5 2"
-    sel_cl=0.6,0.77,0.81 sel_angle=0.7,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81
+    sel_cl=0.6,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81
+    nu_angle=0.6,0.7,0.77,0.81 frames_angle=4000 sel_angle=0.6,0.7,0.77,0.81
+    nu_fdrop=0.76,0.765,0.77,0.775,0.78 nu_fdrop2=0.75,0.76,0.765,0.77 N_fdrop=20000 nu_seed=0.5 seeds="2 3"
     boot=400 ;;
 esac
 
@@ -281,6 +292,43 @@ sweep mu0.1 --nu "$nu_mu01" --e 0 --mu 0.1
 batch mu0.1 "$runs/mu0.1/sweep.json" "${xi_ref[@]}"
 sweep mu0.5 --nu "$nu_mu05" --e 0 --mu 0.5
 batch mu0.5 "$runs/mu0.5/sweep.json" "${xi_ref[@]}"
+# --- tests of the differences the page explains (sweeps with their own sizes) ---------------------
+# with_common OPTIONS... -- COMMAND...: COMMAND with the sweep options of `common` replaced by OPTIONS
+# (the rest as in common).
+with_common() {
+  local saved=("${common[@]}") o=()
+  while [[ $1 != -- ]]; do o+=("$1"); shift; done
+  shift
+  common=("${o[@]}" --elements "$elements" -j "$jobs" -q)
+  # shellcheck disable=SC2206
+  common+=($extra)
+  "$@"
+  common=("${saved[@]}")
+}
+# e0anglexi and theta0: e = 0 with a longer window (theta0 against the window, too).
+with_common -N "$N" --warmup-strain "$warm" --record-every "$every" --frames "$frames_angle" -- \
+  sweep angle --nu "$nu_angle" --e 0
+batch angle "$runs/angle/sweep.json" "${xi_ref[@]}"
+# The f_max drop at e = 0.75: at half the default time step of these states, and with twice the grains.
+# (the default dt is the same at every nu of the list, all below 0.8: docs/physics.md)
+dt_half=$("${py[@]}" dt-of "$tab/fmax.json" 0.75 "${nu_fmax%%,*}" 0.5)
+sweep fdrop-dt0.5 --nu "$nu_fdrop" --e 0.75 --dt "$dt_half"
+batch fdrop-dt0.5 "$runs/fdrop-dt0.5/sweep.json" "${xi_ref[@]}"
+# Half the step moves the drop up in nu (measured): twice the step, over the paper's range.
+dt_twice=$("${py[@]}" dt-of "$tab/fmax.json" 0.75 "${nu_fmax%%,*}" 2)
+sweep fdrop-dt2 --nu "$nu_fdrop2" --e 0.75 --dt "$dt_twice"
+batch fdrop-dt2 "$runs/fdrop-dt2/sweep.json" "${xi_ref[@]}"
+with_common -N "$N_fdrop" --warmup-strain "$warm" --record-every "$every" --frames "$frames" -- \
+  sweep fdrop-N --nu "$nu_fdrop" --e 0.75
+batch fdrop-N "$runs/fdrop-N/sweep.json" "${xi_ref[@]}"
+# Friction at moderate nu: the same three mu from other initial states, and mu > 0 with e_t = 0.5.
+for s in $seeds; do
+  sweep "seed$s" --nu "$nu_seed" --e 0 --mu 0,0.1,0.5 --seed "$s"
+  batch "seed$s" "$runs/seed$s/sweep.json" "${xi_ref[@]}"
+done
+sweep et0.5 --nu "$nu_seed" --e 0 --mu 0.1,0.5 --restitution-tangential 0.5
+batch et0.5 "$runs/et0.5/sweep.json" "${xi_ref[@]}"
+
 if ((have_timeavg)); then
   # The same runs with the pooled normalisation over time (and its own pooled xi_el): does it move
   # the xi/xi_el at which P(f) loses its peak?
@@ -356,30 +404,30 @@ xe=$("${py[@]}" xi-el-sigma "$out")          # the measured xi_el/sigma, nan wit
 xe_line=() xe_pdf=()
 if [[ $xe != nan ]]; then xe_line=(--hline "$xe"); xe_pdf=(--xi-el "$xe"); fi
 mapfile -t r < <(sel main "e=0.25" "nu=$sel_cl")
-figure figcl cl "${r[@]}" --label nu --title "C(l), e = 0.25"
-figure figcl_log cl "${r[@]}" --label nu --log --title "log10|C(l)|, e = 0.25"
+figure figcl cl "${r[@]}" --label nu --title "C(ℓ), e = 0.25"
+figure figcl_log cl "${r[@]}" --label nu --log --title "|C(ℓ)|, e = 0.25 (log axis)"
 figure figxi xy "$fig/figxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group e --log-y \
-  --vline 0.845 --xlabel "nu" --ylabel "xi/sigma" "${xe_line[@]}"
+  --vline 0.845 --xlabel "ν" --ylabel "ξ/σ" "${xe_line[@]}"
 figure figxi_inset xy "$fig/figxi_inset.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group dt_factor \
-  --log-y --xlabel "nu" --ylabel "xi/sigma (e = 0)"
+  --log-y --xlabel "ν" --ylabel "ξ/σ (e = 0)"
 figure xielastic xy "$fig/xielastic.csv" --x delta_over_sigma --y xi_el_over_sigma --yerr xi_el_over_sigma_err \
-  --group definition --vline 0.26 --hline 0.785 --xlabel "Delta/sigma" --ylabel "xi_el/sigma"
+  --group definition --vline 0.26 --hline 0.785 --xlabel "Δ/σ" --ylabel "ξ#del#u/σ"
 figure figmuxi xy "$fig/figmuxi.csv" --x nu --y xi_over_sigma --yerr xi_over_sigma_err --group mu --log-y \
-  --xlabel "nu" --ylabel "xi/sigma (e = 0)"
-mapfile -t r < <(sel main "e=0" "nu=$sel_angle" "a0=finite")
-figure e0anglexi xi-theta "${r[@]}" --label nu --title "xi(theta), e = 0"
+  --xlabel "ν" --ylabel "ξ/σ (e = 0)"
+mapfile -t r < <(sel angle "e=0" "nu=$sel_angle" "a0=finite")
+figure e0anglexi xi-theta "${r[@]}" --label nu --title "ξ(θ), e = 0"
 mapfile -t r < <(sel main "regime=network" "a0=finite" "limit=6")
-figure anglexicollapse xi-theta "${r[@]}" --collapse --title "xi(theta)/xi, the 6 best-measured network-regime runs"
+figure anglexicollapse xi-theta "${r[@]}" --collapse --title "ξ(θ)/⟨ξ⟩, the 6 best-measured network-regime runs"
 mapfile -t r < <(sel main "e=0.75" "nu=$sel_pdf")
-figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" "${xe_pdf[@]}" --title "P(f) and P(f_bc), e = 0.75"
-figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group run --log-y --xlabel "f" \
+figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" "${xe_pdf[@]}" --title "P(f) and P(f#dbc#u), e = 0.75"
+figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group run --log-y --xlabel "f = F#dn#u/⟨F#dn#u⟩" \
   --ylabel "P(f), offset by decades"
-figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group run --log-y --xlabel "f" \
+figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group run --log-y --xlabel "f = F#dn#u/⟨F#dn#u⟩" \
   --ylabel "P(f), offset by decades"
-figure phasediagram_nuc xy "$fig/nubce.csv" --x nu_bc --y e --vline 0.845 --xlabel "nu_bc (line: the paper's nu_c)" \
-  --ylabel "e" --title "nu_bc(e) and the paper's nu_c = 0.845"
-figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vline 0.7665 --xlabel "nu" \
-  --ylabel "f_max (e = 0.75)"
+figure phasediagram_nuc xy "$fig/nubce.csv" --x nu_bc --y e --vline 0.845 --xlabel "ν#dbc#u (line: the paper's ν#dc#u)" \
+  --ylabel "e" --title "ν#dbc#u(e) and the paper's ν#dc#u = 0.845"
+figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vline 0.7665 --xlabel "ν (line: the paper's drop, 0.766–0.767)" \
+  --ylabel "f#dmax#u (e = 0.75)"
 
 # --- the page --------------------------------------------------------------------------------------
 total=$(awk -F'\t' '{ s += $3 } END { printf "%.0f", s }' "$stages")   # every invocation's stages

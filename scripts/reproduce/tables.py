@@ -4,6 +4,7 @@
 template. Standard library only (the script must run where only the Debian build deps are).
 
   tables.py dt-plan MAIN.json NU_LIST FACTOR...   lines "factor nu dt" for the figxi inset
+  tables.py dt-of TABLE.json E NU [FACTOR]       FACTOR x the time step of the run (e, nu) of TABLE
   tables.py pdf-runs MAIN.json                    trajectories whose P(f) forcedists draws
   tables.py select OUT TABLE FILTER...            results files of the runs of TABLE that pass
   tables.py xi-el-sigma OUT | xi-el-length OUT    the measured xi_el (Delta = 0.26 sigma)
@@ -48,6 +49,13 @@ def close(a, b):
     return abs(a - b) < 1e-9
 
 
+def trajectory(out, table, run):
+    """The run's trajectory in this OUT (a copied or moved OUT keeps the runs under runs/SWEEP, the
+    table under the same name; the path recorded in the table otherwise)."""
+    local = os.path.join(out, "runs", table, os.path.basename(run["path"]))
+    return local if os.path.exists(local) else run["path"]
+
+
 def stem(run):
     return os.path.splitext(os.path.basename(run["path"]))[0]
 
@@ -66,10 +74,10 @@ def write_csv(path, header, rows):
                     (f"{v:.6g}" if isinstance(v, float) else v) for v in row])
     text = buf.getvalue()
     if os.path.exists(path):
-        with open(path) as f:
+        with open(path, encoding="utf-8") as f:
             if f.read() == text:
                 return
-    with open(path + ".tmp", "w") as f:
+    with open(path + ".tmp", "w", encoding="utf-8") as f:
         f.write(text)
     os.replace(path + ".tmp", path)
 
@@ -91,6 +99,17 @@ def dt_plan(main_json, nu_list, *factors):
             if close(r["e"], 0.0) and close(r["mu"], 0.0) and close(r["nu"], float(token)):
                 for fac in factors:
                     print(fac, token, f"{float(fac) * r['dt']:.6g}")
+
+
+def dt_of(table_json, e, nu, factor="1"):
+    """FACTOR x the time step of the run (e, nu) of a table: its default, which batch records."""
+    with open(table_json) as f:
+        table = json.load(f)
+    for r in runs(table):
+        if close(r["e"], float(e)) and close(r["nu"], float(nu)):
+            print(f"{float(factor) * r['dt']:.6g}")
+            return
+    raise SystemExit(f"tables.py: no run e = {e}, nu = {nu} in {table_json}")
 
 
 PDF_A_NU = 0.7
@@ -168,6 +187,126 @@ def xi_el(out, variant="eq2"):
     return r["xi_integral_ratio"], nan(r.get("xi_integral_ratio_err")), r["sigma"]
 
 
+# --- the measurements behind the explanations -------------------------------------------------------
+def h5_numbers(path, dataset):
+    """The numbers of one HDF5 dataset, flattened, read with h5dump (hdf5-tools; Python's standard
+    library has no HDF5 reader). None when h5dump or the dataset is missing."""
+    try:
+        res = subprocess.run(["h5dump", "-d", dataset, "-y", "-w", "0", path], capture_output=True, text=True)
+    except OSError:
+        return None
+    if res.returncode != 0:
+        return None
+    m = re.search(r"DATA \{(.*?)\}", res.stdout, re.S)
+    if not m:
+        return None
+    return [float(x) for x in re.findall(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|nan|-nan", m.group(1))
+            if x not in ("nan", "-nan")] if "nan" not in m.group(1) else [
+        float(x) for x in re.split(r"[,\s]+", m.group(1).strip()) if x]
+
+
+def eq5_chi2(theta, ratio, se, theta0=None):
+    """Weighted least squares of ratio - 1 = -a0 sin 2(theta - theta0): (a0, theta0, chi2, dof), theta0
+    fitted (linear in u = a0 cos 2 theta0, v = a0 sin 2 theta0, as aniso's fit_eq5) or fixed."""
+    pts = [(t, r - 1.0, 1.0 / e ** 2) for t, r, e in zip(theta, ratio, se) if math.isfinite(r) and e > 0]
+    if theta0 is not None:
+        g = [(-math.sin(2 * (t - theta0)), y, w) for t, y, w in pts]
+        a0 = sum(w * gi * y for gi, y, w in g) / sum(w * gi * gi for gi, y, w in g)
+        return a0, theta0, sum(w * (y - a0 * gi) ** 2 for gi, y, w in g), len(pts) - 1
+    # y = -u sin 2t + v cos 2t
+    A = [[0.0, 0.0], [0.0, 0.0]]
+    b = [0.0, 0.0]
+    for t, y, w in pts:
+        x = (-math.sin(2 * t), math.cos(2 * t))
+        for i in range(2):
+            b[i] += w * x[i] * y
+            for j in range(2):
+                A[i][j] += w * x[i] * x[j]
+    det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+    u = (A[1][1] * b[0] - A[0][1] * b[1]) / det
+    vv = (A[0][0] * b[1] - A[1][0] * b[0]) / det
+    chi2 = sum(w * (y - (-u * math.sin(2 * t) + vv * math.cos(2 * t))) ** 2 for t, y, w in pts)
+    return math.hypot(u, vv), 0.5 * math.atan2(vv, u), chi2, len(pts) - 2
+
+
+def axis_rotation(xx, xy, yy):
+    """The major principal axis of a symmetric 2 x 2 tensor, minus 3 pi/4 (the compressional axis
+    of the strain rate), in (-pi/2, pi/2]: positive is towards the flow direction."""
+    phi = 0.5 * math.atan2(2 * xy, xx - yy) % math.pi
+    return phi - 3 * math.pi / 4
+
+
+def principal_axes(traj):
+    """The rotations (axis_rotation) of the contact-normal fabric sum n n over every recorded
+    contact, of the force-weighted fabric sum F_n n n, and of the time-averaged stress; NaN each
+    when its datasets cannot be read."""
+    nan3 = [float("nan")] * 3
+    n, f, st = (h5_numbers(traj, d) for d in ("/contacts/normal", "/contacts/force_normal", "/observables/stress/value"))
+    if n and f and len(n) == 2 * len(f):
+        nx, ny = n[0::2], n[1::2]
+        nan3[0] = axis_rotation(sum(x * x for x in nx), sum(x * y for x, y in zip(nx, ny)), sum(y * y for y in ny))
+        nan3[1] = axis_rotation(sum(w * x * x for w, x in zip(f, nx)), sum(w * x * y for w, x, y in zip(f, nx, ny)),
+                                sum(w * y * y for w, y in zip(f, ny)))
+    if st and len(st) % 4 == 0:
+        nan3[2] = axis_rotation(sum(st[0::4]), sum(st[1::4]), sum(st[3::4]))
+    return nan3
+
+
+def fdrop_variants(out):
+    """(name, runs) of the f_max drop at e = 0.75: the default (fmax grid and main), half and twice
+    the time step, twice the grains."""
+    main = runs(load(out, "main"))
+    base = [r for r in runs(load(out, "fmax")) + [r for r in main if close(r["e"], 0.75) and r["nu"] >= 0.74 - 1e-9]]
+    out_v = [("default", base)]
+    for name, label in (("fdrop-dt0.5", "dt x 0.5"), ("fdrop-dt2", "dt x 2"), ("fdrop-N", "N x 2")):
+        rs = runs(load(out, name))
+        if rs:
+            out_v.append((label, rs))
+    return out_v
+
+
+def friction_runs(out):
+    """The runs at the friction test's nu (e = 0): seed 1 from main and the mu sweeps, the other
+    seeds, and e_t = 0.5. Each run carries its seed as _seed."""
+    chosen = []
+    seed_tables = sorted(n[:-5] for n in os.listdir(os.path.join(out, "tables"))
+                         if re.fullmatch(r"seed[0-9]+\.json", n))
+    nus = {round(r["nu"], 6) for n in seed_tables for r in runs(load(out, n))}
+    for name in ["main", "mu0.1", "mu0.5"] + seed_tables + ["et0.5"]:
+        seed = int(name[4:]) if name.startswith("seed") else 1
+        for r in runs(load(out, name)):
+            if close(r["e"], 0) and round(r["nu"], 6) in nus:
+                r["_seed"] = seed
+                chosen.append(r)
+    return sorted(chosen, key=lambda r: (r["e_t"], r["mu"], r["_seed"]))
+
+
+def theta0_study(out):
+    """theta0 against the paper's 0.013: per network-regime run, chi2 with theta0 free and fixed;
+    theta0 against e, nu, window and dt; the rotation of the stress axis beside it."""
+    rows = []
+    for name in ["main", "angle"] + [n for n in (open(os.path.join(out, "dt-tables.txt")).read().split()
+                                            if os.path.exists(os.path.join(out, "dt-tables.txt")) else [])]:
+        for r in runs(load(out, name)):
+            if not num(r.get("a0")) or not num(r.get("theta0_err")):
+                continue
+            res = results_file(out, name, r)
+            th, ra, se = (h5_numbers(res, "/aniso/" + d) for d in ("theta", "ratio", "ratio_se"))
+            if not th or not ra or not se or len(th) != len(ra):
+                continue
+            a_free, t_free, c_free, d_free = eq5_chi2(th, ra, se)
+            a_fix, _, c_fix, d_fix = eq5_chi2(th, ra, se, 0.013)
+            fab_n, fab_f, stress = principal_axes(trajectory(out, name, r)) if r.get("regime") == "network" else [
+                float("nan")] * 3
+            rows.append({"table": name, "nu": r["nu"], "e": r["e"], "frames": r["frames"], "dt": r["dt"],
+                         "regime": r.get("regime"), "a0": r["a0"], "theta0": r["theta0"], "theta0_err": r["theta0_err"],
+                         "chi2_free": c_free, "dof_free": d_free, "chi2_fixed": c_fix, "dof_fixed": d_fix,
+                         "a0_fixed": a_fix, "ratio": nan(r.get("xi_ratio")),
+                         "temperature": nan(r.get("temperature")), "pressure": nan(r.get("pressure")),
+                         "fabric_rotation": fab_n, "force_fabric_rotation": fab_f, "stress_rotation": stress})
+    return rows
+
+
 # --- the CSV tables -----------------------------------------------------------------------------
 def make_csv(out, fig):
     main = runs(load(out, "main"))
@@ -228,7 +367,7 @@ def make_csv(out, fig):
             path = os.path.join(pdf_dir(out, r), "pdf_linear.csv")
             if not os.path.exists(path):
                 continue
-            label = (f"e={r['e']:g}" if part == "a" else f"nu={r['nu']:g}") + f" xi/xi_el={nan(r.get('xi_ratio')):.2f}"
+            label = (f"e = {r['e']:g}" if part == "a" else f"ν = {r['nu']:g}") + f", ξ/ξ#del#u = {nan(r.get('xi_ratio')):.2f}"
             with open(path) as f:
                 for p in csv.DictReader(f):
                     pv = float(p["p"])
@@ -243,6 +382,32 @@ def make_csv(out, fig):
                      nan(r.get("xi_ratio_err")), nan(r.get("ks")), nan(r.get("z")), r["N"], r["frames"]])
     write_csv(os.path.join(fig, "fmaxclose.csv"),
               ["nu", "f_max", "f_max_err", "f_peak_kde", "xi_ratio", "xi_ratio_err", "ks", "z", "N", "frames"], rows)
+
+    # The tests of the differences: theta0 (with the principal axes), the f_max drop, friction.
+    rows = []
+    for x in theta0_study(out):
+        rows.append([x["table"], x["nu"], x["e"], x["frames"], x["dt"], x["regime"], x["ratio"], x["a0"], x["theta0"],
+                     x["theta0_err"], x["chi2_free"], x["dof_free"], x["a0_fixed"], x["chi2_fixed"], x["dof_fixed"],
+                     x["fabric_rotation"], x["force_fabric_rotation"], x["stress_rotation"]])
+    write_csv(os.path.join(fig, "theta0.csv"),
+              ["table", "nu", "e", "frames", "dt", "regime", "xi_ratio", "a0", "theta0", "theta0_err", "chi2_free",
+               "dof_free", "a0_theta0_fixed", "chi2_theta0_fixed", "dof_theta0_fixed", "fabric_rotation",
+               "force_fabric_rotation", "stress_rotation"], rows)
+    rows = []
+    for variant, rs in fdrop_variants(out):
+        for r in sorted(rs, key=lambda r: r["nu"]):
+            rows.append([variant, r["nu"], nan(r.get("f_max")), nan(r.get("f_max_err")), nan(r.get("xi_ratio")),
+                         nan(r.get("xi_ratio_err")), nan(r.get("z")), r["dt"], r["N"], r["frames"]])
+    write_csv(os.path.join(fig, "fdrop.csv"),
+              ["variant", "nu", "f_max", "f_max_err", "xi_ratio", "xi_ratio_err", "z", "dt", "N", "frames"], rows)
+    rows = []
+    for r in friction_runs(out):
+        x, xe = xi_over_sigma(r)
+        rows.append([r["mu"], r["e_t"], r["_seed"], r["nu"], x, xe, nan(r.get("z")), nan(r.get("cluster_mean")),
+                     nan(r.get("contacting_fraction")), nan(r.get("temperature")), nan(r.get("tau_over_p"))])
+    write_csv(os.path.join(fig, "friction.csv"),
+              ["mu", "e_t", "seed", "nu", "xi_over_sigma", "xi_over_sigma_err", "z", "cluster_mean",
+               "contacting_fraction", "temperature", "tau_over_p"], rows)
 
     d = (load(out, "main") or {}).get("derived", {})
     rows = [[x["e"], x["mu"], nan(x.get("nu_bc")), nan(x.get("nu_bc_err")), x.get("crossings", 0)]
@@ -631,6 +796,139 @@ def page(out, template, dest, opts):
     v["MU"] = "; ".join(parts) or "n/a"
     v["MU_VERDICT"] = "see the figure" if parts else "not measured"
 
+    # --- the tests of the differences (theta0.csv, fdrop.csv, friction.csv, written by `csv`) -------
+    def read(name):
+        path = os.path.join(fig, name)
+        if not os.path.exists(path):
+            return []
+        with open(path, encoding="utf-8") as f:
+            return [{k: (float(x) if re.fullmatch(r"[-+0-9.eE]+|nan|inf|-inf", x or "") else x) for k, x in row.items()}
+                    for row in csv.DictReader(f)]
+    th = read("theta0.csv")
+    net = [r for r in th if r["table"] == "main" and r["regime"] == "network"]
+    if net:
+        cf, df, cx, dx = (sum(r[k] for r in net) for k in ("chi2_free", "dof_free", "chi2_theta0_fixed",
+                                                           "dof_theta0_fixed"))
+        dchi = sorted(r["chi2_theta0_fixed"] - r["chi2_free"] for r in net)
+        v["THETA0_FIXED"] = (f"over the {len(net)} network-regime runs, χ² = {cf:.1f} for {df:.0f} degrees of freedom "
+                             f"with θ0 fitted and {cx:.1f} for {dx:.0f} with θ0 = 0.013 (a0 refitted): "
+                             f"Δχ² = {cx - cf:.1f} for {len(net)} fewer parameters; per run Δχ² = "
+                             f"{dchi[0]:.1f}–{dchi[-1]:.1f}, above 4 (2σ for one parameter) in "
+                             f"{sum(d > 4 for d in dchi)} of {len(net)}")
+        pairs = [(r["theta0"] - r["fabric_rotation"], r["theta0_err"]) for r in net if num(r["fabric_rotation"])]
+        m, me, n_, chi = weighted_mean(pairs)
+        fr = sorted(r["fabric_rotation"] for r in net if num(r["fabric_rotation"]))
+        ff = sorted(r["force_fabric_rotation"] for r in net if num(r["force_fabric_rotation"]))
+        sr = sorted(r["stress_rotation"] for r in net if num(r["stress_rotation"]))
+        v["THETA0_FABRIC"] = (f"the contact-normal fabric Σ n n is rotated from 3π/4 towards the flow by "
+                              f"{fr[0]:.3f}–{fr[-1]:.3f} rad in the same runs, and θ0 minus that rotation averages "
+                              f"{fmt(m, me, 2)} rad (χ²/dof = {fmt(chi, None, 2)}, {n_} runs); the force-weighted "
+                              f"fabric Σ F_n n n ({ff[0]:.3f}–{ff[-1]:.3f}) and the stress ({sr[0]:.3f}–{sr[-1]:.3f}) "
+                              f"are nearly on the compressional axis" if fr and ff and sr else "n/a (h5dump missing?)")
+        v["THETA0_RUNS"] = "; ".join(f"ν = {r['nu']:g}, e = {r['e']:g}: θ0 = {fmt(r['theta0'], r['theta0_err'], 2)}, "
+                                     f"fabric {r['fabric_rotation']:.2f}"
+                                     for r in sorted(net, key=lambda r: (r["e"], r["nu"])))
+    else:
+        v["THETA0_FIXED"] = v["THETA0_FABRIC"] = v["THETA0_RUNS"] = "n/a (no network-regime run with an Eq. 5 fit)"
+    base0 = {round(r["nu"], 6): r for r in th if r["table"] == "main" and close(r["e"], 0)}
+    win = [(r, base0.get(round(r["nu"], 6))) for r in th if r["table"] == "angle"]
+    v["THETA0_WINDOW"] = "; ".join(
+        f"ν = {r['nu']:g}: {fmt(r['theta0'], r['theta0_err'], 2)}" + (
+            f" (300 frames: {fmt(b['theta0'], b['theta0_err'], 2)})" if b else " (300 frames: no fit)")
+        for r, b in sorted(win, key=lambda t: t[0]["nu"])) or "n/a"
+    v["E0_ANGLE_N"] = str(len(win))
+    v["E0_ANGLE_FRAMES"] = f"{win[0][0]['frames']:.0f}" if win else "n/a"
+    dtr = [(r, base0.get(round(r["nu"], 6))) for r in th if r["table"].startswith("dt-")]
+    v["THETA0_DT"] = "; ".join(
+        f"ν = {r['nu']:g}, dt × {r['dt'] / b['dt']:.2g}: {fmt(r['theta0'], r['theta0_err'], 2)} "
+        f"(× 1: {fmt(b['theta0'], b['theta0_err'], 2)})" for r, b in sorted(dtr, key=lambda t: (t[0]["nu"], t[0]["dt"]))
+        if b) or "n/a"
+
+    fd = read("fdrop.csv")
+    lines, drops = [], []
+    for variant in dict.fromkeys(r["variant"] for r in fd):
+        rs = [dict(r) for r in fd if r["variant"] == variant]
+        a, b = peak_loss(rs)
+        if a is None:
+            drops.append(f"{variant} (N = {rs[0]['N']:.0f}, dt = {rs[0]['dt']:.3g}): no drop within ν = "
+                         f"{min(r['nu'] for r in rs):g}–{max(r['nu'] for r in rs):g}")
+        else:
+            drops.append(f"{variant} (N = {a['N']:.0f}, dt = {a['dt']:.3g}): between ν = {a['nu']:g} "
+                         f"(f_max = {fmt(a['f_max'], a['f_max_err'], 2)}, ξ/ξ_el = {fmt(a['xi_ratio'], a['xi_ratio_err'])}) "
+                         f"and {b['nu']:g} (ξ/ξ_el = {fmt(b['xi_ratio'], b['xi_ratio_err'])})")
+    v["FDROP"] = "; ".join(drops) or "n/a"
+    brackets = {}
+    for variant in dict.fromkeys(r["variant"] for r in fd):
+        a, b = peak_loss([dict(r) for r in fd if r["variant"] == variant])
+        brackets[variant] = (a["nu"], b["nu"]) if a else None
+    base_b = brackets.get("default")
+    moved = [(k, x) for k, x in brackets.items() if k != "default"]
+    if base_b and moved and all(x for _, x in moved):
+        same = [k for k, x in moved if x[0] <= base_b[1] + 1e-9 and x[1] >= base_b[0] - 1e-9]
+        v["FDROP_VERDICT"] = ("Neither moves the drop out of the default's bracket (ν = "
+                              f"{base_b[0]:g}–{base_b[1]:g}) by more than the grid spacing: time step and system "
+                              "size do not explain the shift from 0.766." if len(same) == len(moved) else
+                              "The drop moves: " + "; ".join(f"{k}: ν = {x[0]:g}–{x[1]:g}" for k, x in moved) +
+                              f" (default {base_b[0]:g}–{base_b[1]:g}); towards 0.766 it moves "
+                              + ("with " + ", ".join(k for k, x in moved if x[1] < base_b[1] - 1e-9)
+                                 if any(x[1] < base_b[1] - 1e-9 for _, x in moved) else "with neither") + ".")
+    else:
+        v["FDROP_VERDICT"] = ("A variant without a drop in its range: " + ", ".join(k for k, x in moved if not x)
+                              + "." if moved else "(the tests were not run)")
+    nus = sorted({r["nu"] for r in fd if r["variant"] != "default"})
+    variants = list(dict.fromkeys(r["variant"] for r in fd))
+    lines = ["| ν | " + " | ".join(f"f_max, {x}" for x in variants) + " |", "|---" * (len(variants) + 1) + "|"]
+    for nu in nus:
+        cells = []
+        for x in variants:
+            m = [r for r in fd if r["variant"] == x and close(r["nu"], nu)]
+            cells.append(f"{fmt(m[0]['f_max'], m[0]['f_max_err'], 2)} (ξ/ξ_el {fmt(m[0]['xi_ratio'], None, 3)})" if m else "")
+        lines.append(f"| {nu:g} | " + " | ".join(cells) + " |")
+    v["FDROP_TABLE"] = "\n".join(lines) if nus else "(no f_max test runs)"
+    bc75 = [x for x in d.get("nu_bc", []) if close(x["e"], 0.75) and close(x["mu"], 0)]
+    v["NU_BC_75"] = fmt(bc75[0].get("nu_bc"), bc75[0].get("nu_bc_err")) if bc75 else "n/a"
+
+    fr = read("friction.csv")
+    parts, zs = [], []
+    base_mu = [r for r in fr if close(r["mu"], 0) and close(r["e_t"], 0)]
+    b_mean = sum(r["xi_over_sigma"] for r in base_mu) / len(base_mu) if base_mu else float("nan")
+    for mu in sorted({r["mu"] for r in fr}):
+        rs = [r for r in fr if close(r["mu"], mu) and close(r["e_t"], 0)]
+        if not rs:
+            continue
+        xs = [r["xi_over_sigma"] for r in rs]
+        mean = sum(xs) / len(xs)
+        sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 else float("nan")
+        boot = sum(r["xi_over_sigma_err"] for r in rs) / len(rs)
+        parts.append(f"μ = {mu:g}: ξ/σ = " + ", ".join(f"{x:.3f}" for x in xs) + f" over {len(xs)} seeds "
+                     f"(seed-to-seed sd {fmt(sd, None, 2)}, bootstrap error {boot:.2g}"
+                     + ("" if close(mu, 0) or not num(b_mean) else f"; {100 * (mean / b_mean - 1):+.0f} % on μ = 0")
+                     + ")")
+        zs.append(f"μ = {mu:g}: z = {sum(r['z'] for r in rs) / len(rs):.3f}, mean cluster "
+                  f"{sum(r['cluster_mean'] for r in rs) / len(rs):.2f} grains, in contact "
+                  f"{100 * sum(r['contacting_fraction'] for r in rs) / len(rs):.2f} %")
+    v["FRICTION_SEEDS"] = "; ".join(parts) or "n/a"
+    verdict_f, sig = [], []
+    for mu in sorted({r["mu"] for r in fr if r["mu"] > 0}):
+        rs = sorted([r for r in fr if close(r["mu"], mu) and close(r["e_t"], 0)], key=lambda r: r["seed"])
+        diffs = [r["xi_over_sigma"] - b["xi_over_sigma"] for r in rs for b in base_mu if close(b["seed"], r["seed"])]
+        if len(diffs) >= 2:
+            m = sum(diffs) / len(diffs)
+            sd = math.sqrt(sum((x - m) ** 2 for x in diffs) / (len(diffs) - 1))
+            sig.append(sd > 0 and abs(m) > 3 * sd / math.sqrt(len(diffs)))
+            verdict_f.append(f"μ = {mu:g} − μ = 0, seed by seed: {m:+.3f} ± {sd / math.sqrt(len(diffs)):.3f} "
+                             f"(mean ± its error from the seed-to-seed spread, {len(diffs)} seeds; the same sign "
+                             f"in {max(sum(x > 0 for x in diffs), sum(x < 0 for x in diffs))} of {len(diffs)})")
+    v["FRICTION_VERDICT"] = ((("The difference is real (beyond 3 errors of the seed-to-seed spread): " if all(sig)
+                               else "Not beyond 3 errors of the seed-to-seed spread for every μ: ")
+                              + "; ".join(verdict_f) + ".") if verdict_f else "")
+    v["FRICTION_Z"] = "; ".join(zs) or "n/a"
+    et = [r for r in fr if not close(r["e_t"], 0)]
+    v["FRICTION_ET"] = "; ".join(
+        f"μ = {r['mu']:g}, e_t = {r['e_t']:g}: ξ/σ = {fmt(r['xi_over_sigma'], r['xi_over_sigma_err'])}, z = {r['z']:.3f}"
+        for r in et) or "n/a"
+    v["FRICTION_NU"] = f"{fr[0]['nu']:g}" if fr else "n/a"
+
     v["FIGURE_NOTE"] = ("" if opts.get("have_figure") == "1" else
                         "\n> **Note**: this page was made with a `grancorr-analyze` without the `figure` subcommand: "
                         "the multi-run figures are missing; their tables are there.\n")
@@ -660,6 +958,8 @@ def main(argv):
     cmd, args = argv[1], argv[2:]
     if cmd == "dt-plan":
         dt_plan(*args)
+    elif cmd == "dt-of":
+        dt_of(*args)
     elif cmd == "pdf-runs":
         pdf_runs(*args)
     elif cmd == "select":

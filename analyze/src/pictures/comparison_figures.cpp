@@ -232,9 +232,9 @@ Figure angular_collapse(const std::vector<AngularCurve>& runs, const Eq5Fit& fit
   // The compressional axis unlabelled (named on the x axis): one legend row less over the data.
   f.xlabel = "θ (rad, from the flow direction; dotted: 3π/4)";
   f.markers.push_back({3.0 * pi / 4.0, true, ""});
-  // A legend row takes about 0.065 of the frame's height at 800 × 600 (the renderer's spacing):
+  // A legend row takes about 0.07 of the frame's height at 800 × 600 (the renderer's spacing):
   // the data keep the lower part of the frame, the legend the upper.
-  const double rows = static_cast<double>(f.series.size()), share = std::min(0.7, 0.065 * rows + 0.05);
+  const double rows = static_cast<double>(f.series.size()), share = std::min(0.7, 0.07 * rows + 0.06);
   f.headroom = share / (1.0 - share);
   return f;
 }

@@ -141,9 +141,9 @@ TEST_CASE("comparison legends: a sweep's file stems read as nu and e, the collap
   CHECK(f.series[0].label == "ν = 0.7, e = 0");
   CHECK(f.series[1].label == "ν = 0.79, e = 0.25, μ = 0.5");
   CHECK(f.series[2].label == "my run");  // not a stem: as given
-  // 4 legend rows (3 runs, the fit; the 3π/4 line is unlabelled): 0.31 of the frame above the data.
+  // 4 legend rows (3 runs, the fit; the 3π/4 line is unlabelled): 0.34 of the frame above the data.
   for (const auto& m : f.markers) CHECK(m.label.empty());
-  CHECK(f.headroom == Approx(0.31 / 0.69).epsilon(1e-12));
+  CHECK(f.headroom == Approx(0.34 / 0.66).epsilon(1e-12));
   // The same shortening in the P(f) panels' titles.
   analyze::ForceCurve fc;
   fc.label = stems[0];
