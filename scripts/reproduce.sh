@@ -84,10 +84,10 @@ case $mode in
     sel_cl=0.6,0.77,0.81 sel_pdf=0.5,0.6,0.7,0.74,0.77,0.81   # e = 0, 0.81: declined
     # e0anglexi: at e = 0 and 300 frames the integral of C along the dilational axis is within its
     # noise at nu = 0.6-0.74 (aniso declines): these states again with a 4x longer window.
-    nu_angle=0.6,0.65,0.7,0.74,0.77,0.79 frames_angle=1200 sel_angle=0.6,0.65,0.7,0.74,0.77,0.79
+    nu_angle=0.6,0.65,0.7,0.74,0.77,0.79 frames_angle=1200 sel_angle=0.6,0.7,0.77,0.79
     # The differences' tests: the f_max drop at half the time step and at twice the grains; the
     # friction at nu = 0.5 with other seeds and another tangential restitution.
-    nu_fdrop=0.77,0.775,0.78,0.785,0.79 nu_fdrop2=0.75,0.755,0.76,0.763,0.766,0.767,0.77 N_fdrop=2000
+    nu_fdrop=0.77,0.775,0.78,0.785,0.79 nu_fdrop2=0.75,0.755,0.76,0.763,0.766,0.767,0.77,0.775,0.78 N_fdrop=2000
     nu_seed=0.5 seeds="2 3"
     boot=200 ;;
   paper)
@@ -419,15 +419,15 @@ figure e0anglexi xi-theta "${r[@]}" --label nu --title "ξ(θ), e = 0"
 mapfile -t r < <(sel main "regime=network" "a0=finite" "limit=6")
 figure anglexicollapse xi-theta "${r[@]}" --collapse --title "ξ(θ)/⟨ξ⟩, the 6 best-measured network-regime runs"
 mapfile -t r < <(sel main "e=0.75" "nu=$sel_pdf")
-figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" "${xe_pdf[@]}" --title "P(f) and P(f#dbc#u), e = 0.75"
+figure figkineticpdf pdf --width 1000 --height 640 "${r[@]}" "${xe_pdf[@]}" --title "P(f) and P(f_bc), e = 0.75"
 figure forcedists_a xy "$fig/forcedists_a.csv" --x f --y p_offset --group run --log-y --xlabel "f = F#dn#u/⟨F#dn#u⟩" \
   --ylabel "P(f), offset by decades"
 figure forcedists_b xy "$fig/forcedists_b.csv" --x f --y p_offset --group run --log-y --xlabel "f = F#dn#u/⟨F#dn#u⟩" \
   --ylabel "P(f), offset by decades"
 figure phasediagram_nuc xy "$fig/nubce.csv" --x nu_bc --y e --vline 0.845 --xlabel "ν#dbc#u (line: the paper's ν#dc#u)" \
   --ylabel "e" --title "ν#dbc#u(e) and the paper's ν#dc#u = 0.845"
-figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vline 0.7665 --xlabel "ν (line: the paper's drop, 0.766–0.767)" \
-  --ylabel "f#dmax#u (e = 0.75)"
+figure fmaxclose xy "$fig/fmaxclose.csv" --x nu --y f_max --yerr f_max_err --vline 0.7665 --xlabel "ν (dotted: the paper's drop)" \
+  --ylabel "f#dmax#u (e = 0.75)" --title "f#dmax#u against ν at e = 0.75"
 
 # --- the page --------------------------------------------------------------------------------------
 total=$(awk -F'\t' '{ s += $3 } END { printf "%.0f", s }' "$stages")   # every invocation's stages

@@ -453,6 +453,18 @@ def peak_loss(rs):
     return None, None
 
 
+def drop_bracket(rs):
+    """The neighbouring runs (in nu) between which f_max goes from significantly above 0 (more than
+    2 errors) to consistent with 0 (within 2 errors, or 0): the drop of the f_max study, where a
+    KDE maximum a bandwidth or so above 0 is not yet at 0 for forces but is within its error."""
+    rs = sorted([r for r in rs if num(r.get("f_max"))], key=lambda r: r["nu"])
+    err = lambda r: nan(r.get("f_max_err")) if num(r.get("f_max_err")) else 0.0
+    for a, b in zip(rs, rs[1:]):
+        if a["f_max"] > 2 * err(a) and b["f_max"] <= 2 * err(b):
+            return a, b
+    return None, None
+
+
 def verdict(ok, text_ok="agrees", text_no="differs"):
     return text_ok if ok else text_no
 
@@ -848,33 +860,45 @@ def page(out, template, dest, opts):
     lines, drops = [], []
     for variant in dict.fromkeys(r["variant"] for r in fd):
         rs = [dict(r) for r in fd if r["variant"] == variant]
-        a, b = peak_loss(rs)
+        a, b = drop_bracket(rs)
         if a is None:
             drops.append(f"{variant} (N = {rs[0]['N']:.0f}, dt = {rs[0]['dt']:.3g}): no drop within ν = "
                          f"{min(r['nu'] for r in rs):g}–{max(r['nu'] for r in rs):g}")
         else:
             drops.append(f"{variant} (N = {a['N']:.0f}, dt = {a['dt']:.3g}): between ν = {a['nu']:g} "
-                         f"(f_max = {fmt(a['f_max'], a['f_max_err'], 2)}, ξ/ξ_el = {fmt(a['xi_ratio'], a['xi_ratio_err'])}) "
-                         f"and {b['nu']:g} (ξ/ξ_el = {fmt(b['xi_ratio'], b['xi_ratio_err'])})")
+                         f"(f_max = {fmt(a['f_max'], a['f_max_err'], 2)}, ξ/ξ_el = {fmt(a['xi_ratio'], a['xi_ratio_err'])}, "
+                         f"z = {a['z']:.2f}) and {b['nu']:g} (f_max = {fmt(b['f_max'], b['f_max_err'], 2)}, "
+                         f"ξ/ξ_el = {fmt(b['xi_ratio'], b['xi_ratio_err'])}, z = {b['z']:.2f})")
     v["FDROP"] = "; ".join(drops) or "n/a"
     brackets = {}
     for variant in dict.fromkeys(r["variant"] for r in fd):
-        a, b = peak_loss([dict(r) for r in fd if r["variant"] == variant])
+        a, b = drop_bracket([dict(r) for r in fd if r["variant"] == variant])
         brackets[variant] = (a["nu"], b["nu"]) if a else None
     base_b = brackets.get("default")
-    moved = [(k, x) for k, x in brackets.items() if k != "default"]
-    if base_b and moved and all(x for _, x in moved):
-        same = [k for k, x in moved if x[0] <= base_b[1] + 1e-9 and x[1] >= base_b[0] - 1e-9]
-        v["FDROP_VERDICT"] = ("Neither moves the drop out of the default's bracket (ν = "
-                              f"{base_b[0]:g}–{base_b[1]:g}) by more than the grid spacing: time step and system "
-                              "size do not explain the shift from 0.766." if len(same) == len(moved) else
-                              "The drop moves: " + "; ".join(f"{k}: ν = {x[0]:g}–{x[1]:g}" for k, x in moved) +
-                              f" (default {base_b[0]:g}–{base_b[1]:g}); towards 0.766 it moves "
-                              + ("with " + ", ".join(k for k, x in moved if x[1] < base_b[1] - 1e-9)
-                                 if any(x[1] < base_b[1] - 1e-9 for _, x in moved) else "with neither") + ".")
+    top = {k: max(r["nu"] for r in fd if r["variant"] == k) for k in brackets}
+    desc = [f"{k}: " + (f"ν = {x[0]:g}–{x[1]:g}" if x else f"none up to ν = {top[k]:g}")
+            for k, x in brackets.items() if k != "default"]
+    if base_b and desc:
+        says = []
+        lo, hi = base_b
+        for k, word in (("dt x 2", "twice the time step"), ("dt x 0.5", "half the time step")):
+            if k not in brackets:
+                continue
+            x = brackets[k]
+            if x and x[1] <= lo + 1e-9:
+                says.append(f"{word} moves it down in ν")
+            elif (x and x[0] >= hi - 1e-9) or (not x and top[k] >= hi - 1e-9):
+                says.append(f"{word} moves it up in ν")
+            else:
+                says.append(f"{word} leaves it in the default's bracket")
+        if "N x 2" in brackets:
+            x = brackets["N x 2"]
+            says.append("twice the grains " + ("leaves it within one run of the default's bracket"
+                                               if x and abs(x[0] - lo) <= 0.0051 else "moves it"))
+        v["FDROP_VERDICT"] = (f"Where f_max becomes consistent with 0 (default: ν = {lo:g}–{hi:g}): "
+                              + "; ".join(desc) + ". So " + ", ".join(says) + ".")
     else:
-        v["FDROP_VERDICT"] = ("A variant without a drop in its range: " + ", ".join(k for k, x in moved if not x)
-                              + "." if moved else "(the tests were not run)")
+        v["FDROP_VERDICT"] = "(the tests were not run, or the default has no drop in its range)"
     nus = sorted({r["nu"] for r in fd if r["variant"] != "default"})
     variants = list(dict.fromkeys(r["variant"] for r in fd))
     lines = ["| ν | " + " | ".join(f"f_max, {x}" for x in variants) + " |", "|---" * (len(variants) + 1) + "|"]
@@ -928,6 +952,17 @@ def page(out, template, dest, opts):
         f"μ = {r['mu']:g}, e_t = {r['e_t']:g}: ξ/σ = {fmt(r['xi_over_sigma'], r['xi_over_sigma_err'])}, z = {r['z']:.3f}"
         for r in et) or "n/a"
     v["FRICTION_NU"] = f"{fr[0]['nu']:g}" if fr else "n/a"
+    inside = []
+    for r in et:
+        xs = [b["xi_over_sigma"] for b in fr if close(b["mu"], r["mu"]) and close(b["e_t"], 0)]
+        if xs:
+            inside.append((min(xs) <= r["xi_over_sigma"] <= max(xs),
+                           all(r["xi_over_sigma"] > b["xi_over_sigma"] for b in base_mu)))
+    v["FRICTION_ET_VERDICT"] = (
+        "n/a" if not inside else
+        "each inside the range of the e_t = 0 seeds at its μ" + (", above every μ = 0 seed" if all(
+            b for _, b in inside) else "") + ": e_t does not explain the difference" if all(a for a, _ in inside) else
+        "outside the range of the e_t = 0 seeds at some μ: e_t changes ξ here (see friction.csv)")
 
     v["FIGURE_NOTE"] = ("" if opts.get("have_figure") == "1" else
                         "\n> **Note**: this page was made with a `grancorr-analyze` without the `figure` subcommand: "

@@ -30,6 +30,14 @@ for t in figxi figxi_inset xielastic figmuxi forcedists_a forcedists_b fmaxclose
   f=$work/out/docs/reproduction/$t.csv
   check "$t.csv has a header and at least one row" test "$(wc -l < "$f" 2> /dev/null || echo 0)" -ge 2
 done
+# The tests of the differences: the f_max drop (default, dt x 0.5, dt x 2, N x 2) and friction at
+# nu = 0.5 (seed 2 at mu = 0, 0.1, 0.5; e_t = 0.5 at mu = 0.1, 0.5; seed 1 from the main grid, which
+# has mu = 0 only there in the tiny plan); theta0.csv may hold no run at this size.
+check "fdrop.csv holds the four variants" \
+  bash -c "cut -d, -f1 '$work/out/docs/reproduction/fdrop.csv' | sort -u | tr '\n' '|' | grep -q '^N x 2|default|dt x 0.5|dt x 2|variant|$'"
+check "friction.csv holds the 6 runs at nu = 0.5" \
+  test "$(($(wc -l < "$work/out/docs/reproduction/friction.csv") - 1))" -eq 6
+check "theta0.csv has its header" grep -q '^table,nu,e,frames,dt,regime,xi_ratio,a0,theta0' "$work/out/docs/reproduction/theta0.csv"
 # The tiny main grid has e = 0, 0.25, 0.75 at three nu: nine rows, each with a finite xi or NaN.
 check "figxi.csv holds the nine runs of the main grid" test "$(($(wc -l < "$work/out/docs/reproduction/figxi.csv") - 1))" -eq 9
 check "the inset holds dt factors 0.5, 1 and 2" \
