@@ -535,7 +535,9 @@ def page(out, template, dest, opts):
             sweeps.append(f"- `{name}`: `grancorr-sim sweep {args}`")
     v["SWEEPS"] = "\n".join(sweeps) if sweeps else "(none)"
     plan = os.path.join(out, "dt-tables.txt")
-    names = ["main", "fmax", "mu0.1", "mu0.5"] + (open(plan).read().split() if os.path.exists(plan) else [])
+    tests = [n for n in (open(listed).read().split() if os.path.exists(listed) else [])
+             if n == "angle" or n.startswith(("fdrop-", "seed", "et"))]   # the differences' tests
+    names = ["main", "fmax", "mu0.1", "mu0.5"] + (open(plan).read().split() if os.path.exists(plan) else []) + tests
     v["NRUNS"] = str(sum(len(runs(load(out, n))) for n in names))
     if main:
         v["N"] = f"{main[0]['N']:.0f}"
