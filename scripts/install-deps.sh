@@ -11,9 +11,10 @@ packages=(
   libopenmpi-dev openmpi-bin
   zlib1g-dev
   python3   # scripts/reproduce.sh writes its tables and page with it (standard library only)
+  hdf5-tools  # h5dump: reproduce's tables read the contact fabric with it; the tests check other readers
 )
 # Tools the tests use to check that other readers open our files.
-test_packages=(hdf5-tools python3-h5py clang-format clang-tidy)
+test_packages=(python3-h5py clang-format clang-tidy)
 
 want=("${packages[@]}")
 if [[ "${1:-}" == "--with-tests" ]]; then
