@@ -25,3 +25,11 @@ grancorr_warnings(bench_import)
 add_executable(bench_xi_real bench_xi_real.cpp)
 target_link_libraries(bench_xi_real PRIVATE grancorr_analyze grancorr_formats CLI11::CLI11 fmt::fmt)
 grancorr_warnings(bench_xi_real)
+# bench_sim and tests/bench/anchor_ab.sh: --help, bad options, bench_sim's steady-state timing table on
+# tiny runs (its columns, the warm-up rule's two outcomes), anchor_ab.sh's skip without LAMMPS and its
+# arithmetic on a stand-in LAMMPS (tests/bench/check/). A few CPU seconds.
+add_test(NAME bench.sim_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check/test_bench_cli.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/bench-cli)
+set_tests_properties(bench.sim_cli PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "all checks passed"
+                                              FAIL_REGULAR_EXPRESSION "FAIL:")

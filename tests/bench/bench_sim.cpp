@@ -9,6 +9,7 @@
 // benchmark itself, and the packing is not what is measured.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -42,18 +43,38 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 double thread_cpu_seconds() { return grancorr::bench::cpu_seconds(CLOCK_THREAD_CPUTIME_ID); }
 
 struct Timing {
-  double pack_s = 0, ms_per_step = 0, cpu_ms_per_step = 0, us_per_grain_step = 0, updates_per_s = 0,
-         mean_iterations = 0;
+  double pack_s = 0, cpu_s = 0, wall_s = 0, us_per_grain_step = 0, updates_per_s = 0;
+  double mean_sweeps = 0;          // per step: the step's largest sweep count, mean over the window
+  std::int64_t max_sweeps = 0;     // its largest value in the window
   double mean_rounds = 0;          // active-set rounds per step (sim/src/solve/active_set.hpp, solve_step)
   double sweep_updates_per_s = 0;  // local solves per CPU second of the solve stage alone (1 thread)
-  double T = 0, p = 0, tau = 0, mean_force = 0;
-  std::int64_t capped = 0, tile = 1;
+  MeanWithError T, p;              // block means of the timed window
+  double tau = 0;
+  std::int64_t capped = 0, tile = 1, steps = 0;
   double team_share = 0;  // share of the giant-cluster solves done by the whole team (≥ 2 threads)
+  // The warm-up (see WarmupRule): its strain, whether p reached a plateau, and p of its last two windows.
+  double warm_strain = 0;
+  bool steady = false;
+  MeanWithError p_before, p_last;
   // CPU ns per grain-step of each stage of Simulation::step(), on the calling thread (--stages).
   static constexpr int kStages = 6;
   double stage_ns[kStages] = {};
 };
 constexpr const char* kStageNames[Timing::kStages] = {"free_flight", "detect", "solve", "update", "wrap", "observe"};
+
+// How the timing rows warm up to the steady state before they are timed. A fresh packing starts
+// cold and its pressure rises over a strain of order 1 (the 10⁵-grain row of 2026-12-20 timed a state
+// 40 steps old: p = 59 against ≈ 90 at steady state), and the sweep count grows with the force
+// network, so timing a young state flatters the solver. Rule: run min_strain, then windows of
+// `window` strain each; stop when the mean p of the last two windows agree within z combined
+// standard errors (block errors, `blocks` per window), else add a window, up to max_strain (then the
+// row is marked not steady).
+struct WarmupRule {
+  double min_strain = 0.5, window = 0.5, max_strain = 10.0;
+  std::int64_t min_steps = 0;  // --warm: at least this many steps as well
+  std::size_t blocks = 5;
+  double z = 2.0;
+};
 
 // The initial state of scene s: packed directly when N ≤ max_pack, else tiled k × k from a packing
 // of N/k² grains (k the smallest integer with k² | N and N/k² ≤ max_pack).
@@ -99,20 +120,63 @@ Simulation make_simulation(const Scene& s, std::int64_t max_pack, std::int64_t& 
   return Simulation(s, std::move(g), grancorr::formats::LeesEdwardsBox{L, L, 0.0});
 }
 
+std::int64_t steps_for_strain(const Simulation& sim, double strain) {
+  return std::max<std::int64_t>(1, std::llround(strain / (sim.scene().shear_rate * sim.law().dt)));
+}
+
+// p of each of `steps` steps (observables on every step: warm-up only, not timed).
+std::vector<double> pressure_series(Simulation& sim, std::int64_t steps) {
+  std::vector<double> p(static_cast<std::size_t>(steps));
+  for (auto& x : p) {
+    sim.step();
+    x = sim.observables().pressure();
+  }
+  return p;
+}
+
+void warm_up(Simulation& sim, const WarmupRule& rule, Timing& t) {
+  const std::int64_t first = std::max(rule.min_steps, steps_for_strain(sim, rule.min_strain));
+  const std::int64_t window =
+      std::max<std::int64_t>(static_cast<std::int64_t>(rule.blocks), steps_for_strain(sim, rule.window));
+  const std::int64_t most = std::max(first + 2 * window, steps_for_strain(sim, rule.max_strain));
+  sim.run(first);
+  std::int64_t done = first;
+  t.p_before = block_mean(pressure_series(sim, window), rule.blocks);
+  t.p_last = block_mean(pressure_series(sim, window), rule.blocks);
+  done += 2 * window;
+  for (;;) {
+    t.steady = std::abs(t.p_last.mean - t.p_before.mean) <= rule.z * std::hypot(t.p_last.error, t.p_before.error);
+    if (t.steady || done + window > most) break;
+    t.p_before = t.p_last;
+    t.p_last = block_mean(pressure_series(sim, window), rule.blocks);
+    done += window;
+  }
+  t.warm_strain = static_cast<double>(done) * sim.scene().shear_rate * sim.law().dt;
+}
+
+// One timing row: pack (or tile), warm up by `rule`, then time `steps` steps (0: `strain` of strain).
 // split_way: how a giant cluster is solved on ≥ 2 threads (grancorr/support/split_choice.hpp): 1 whole team,
 // 0 one thread, −1 measured. The team's measured choice is reported as the share of team solves.
-Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_pack = 10000, int split_way = -1) {
+// The CPU time is that of the process (all threads) over the five stages a step of a run does
+// (Simulation::step()); the observables, computed here on every step for p, T and the sweep counts,
+// are left out (a run computes them for recorded steps only): their stage is in --stages.
+Timing measure(Scene s, const WarmupRule& rule, double strain, std::int64_t steps, std::int64_t max_pack = 10000,
+               int split_way = -1, std::size_t blocks = 5) {
   Timing t;
   auto t0 = std::chrono::steady_clock::now();
   Simulation sim = make_simulation(s, max_pack, t.tile);
   sim.team().split.force(split_way);
   t.pack_s = seconds_since(t0);
-  sim.run(warm);
-  std::int64_t updates = 0, its = 0;
-  double force_sum = 0;
-  std::int64_t force_n = 0;
+  warm_up(sim, rule, t);
+  if (steps <= 0) steps = steps_for_strain(sim, strain);
+  steps = std::max<std::int64_t>(steps, static_cast<std::int64_t>(blocks));
+  t.steps = steps;
+  std::int64_t updates = 0;
+  double sweeps = 0;
+  std::vector<double> T(static_cast<std::size_t>(steps)), p(static_cast<std::size_t>(steps));
+  const std::int64_t capped0 = sim.capped_total();
   t0 = std::chrono::steady_clock::now();
-  const std::clock_t c0 = std::clock();
+  const double c0 = grancorr::bench::cpu_seconds();
   double stage_cpu[Timing::kStages] = {};
   for (std::int64_t k = 0; k < steps; ++k) {
     // The stages of Simulation::step(), each timed on its own (thread CPU clock, ~0.1 µs a read
@@ -132,36 +196,31 @@ Timing measure(Scene s, std::int64_t warm, std::int64_t steps, std::int64_t max_
     stage(5, [&] { sim.observe(); });
     const auto& o = sim.observables();
     updates += o.contact_updates;
-    its += o.solver_iterations;
+    sweeps += static_cast<double>(o.solver_iterations);
+    t.max_sweeps = std::max(t.max_sweeps, o.solver_iterations);
     t.mean_rounds += static_cast<double>(o.rounds);
-    t.T += o.temperature;
-    t.p += o.pressure();
+    T[static_cast<std::size_t>(k)] = o.temperature;
+    p[static_cast<std::size_t>(k)] = o.pressure();
     t.tau += o.shear_stress();
-    for (std::size_t q = 0; q < sim.contacts().size(); ++q)
-      if (sim.contacts().pn[q] > 0) {
-        force_sum += sim.contacts().pn[q] / sim.law().dt;
-        ++force_n;
-      }
   }
   const double wall = seconds_since(t0);
-  t.cpu_ms_per_step = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / static_cast<double>(steps);
   const auto n = static_cast<double>(steps);
-  t.ms_per_step = 1e3 * wall / n;
-  t.us_per_grain_step = 1e6 * wall / (n * static_cast<double>(s.grains));
-  // Per CPU second of the whole step (detection, clustering, observers included): a lower bound on
-  // the sweep rate itself.
-  t.updates_per_s = static_cast<double>(updates) / (t.cpu_ms_per_step * 1e-3 * static_cast<double>(steps));
+  // The observe stage runs on the calling thread only: its thread CPU is what to take off.
+  t.cpu_s = grancorr::bench::cpu_seconds() - c0 - stage_cpu[5];
+  t.wall_s = wall;
+  t.us_per_grain_step = 1e6 * t.cpu_s / (n * static_cast<double>(s.grains));
+  // Per CPU second of the whole step (detection, clustering included): a lower bound on the sweep rate itself.
+  t.updates_per_s = static_cast<double>(updates) / t.cpu_s;
   // The solve stage alone (clustering, active-set checks and sweeps), on the calling thread:
   // meaningful for 1 thread only.
   t.sweep_updates_per_s = s.threads == 1 ? static_cast<double>(updates) / stage_cpu[2] : 0.0;
   for (int q = 0; q < Timing::kStages; ++q) t.stage_ns[q] = 1e9 * stage_cpu[q] / (n * static_cast<double>(s.grains));
-  t.mean_iterations = static_cast<double>(its) / n;
+  t.mean_sweeps = sweeps / n;
   t.mean_rounds /= n;
-  t.T /= n;
-  t.p /= n;
+  t.T = block_mean(T, blocks);
+  t.p = block_mean(p, blocks);
   t.tau /= n;
-  t.mean_force = force_n ? force_sum / static_cast<double>(force_n) : 0.0;
-  t.capped = sim.capped_total();
+  t.capped = sim.capped_total() - capped0;
   const auto& sp = sim.team().split;
   const auto total = sp.samples(true) + sp.samples(false);
   t.team_share = total > 0 ? static_cast<double>(sp.samples(true)) / static_cast<double>(total) : 0.0;
@@ -197,7 +256,7 @@ struct ErrorState {
 };
 
 // "NU:E:MU[:ETA]" → ErrorState; throws std::invalid_argument naming the text.
-ErrorState parse_state(const std::string& text) {
+ErrorState parse_state(const std::string& text, const std::string& option = "--error-states") {
   std::vector<double> v;
   std::size_t start = 0;
   while (start <= text.size()) {
@@ -211,11 +270,11 @@ ErrorState parse_state(const std::string& text) {
       used = 0;
     }
     if (part.empty() || used != part.size())
-      throw std::invalid_argument("--error-states " + text + ": not NU:E:MU[:ETA] numbers");
+      throw std::invalid_argument(option + " " + text + ": not NU:E:MU[:ETA] numbers");
     v.push_back(x);
     start = end + 1;
   }
-  if (v.size() < 3 || v.size() > 4) throw std::invalid_argument("--error-states " + text + ": give NU:E:MU[:ETA]");
+  if (v.size() < 3 || v.size() > 4) throw std::invalid_argument(option + " " + text + ": give NU:E:MU[:ETA]");
   return {v[0], v[1], v[2], v.size() == 4 ? v[3] : 0.0};
 }
 
@@ -520,20 +579,58 @@ void print_error_tables(const ErrorState& st, const std::vector<double>& dt_fact
     print_error_table(base, cases, false, w, initial, cache);
   }
 }
+// "m±e" without spaces (one column of the timing table).
+std::string compact(const MeanWithError& m) {
+  const std::string s = with_error(m);
+  std::string out;
+  for (const char c : s)
+    if (c != ' ') out += c;
+  return out;
+}
+
+// --sim-option KEY=VALUE on top of scene s, each as the TOML line "KEY = VALUE" (scene_from_toml:
+// the keys of a scene file). A VALUE that does not parse as TOML is retried as a string, so a bare
+// word (a solver's name) needs no quotes; then the string attempt's error is the one reported.
+Scene with_sim_options(Scene s, const std::vector<std::string>& options) {
+  for (const auto& o : options) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == o.size())
+      throw std::invalid_argument("--sim-option " + o + ": give KEY=VALUE");
+    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+    try {
+      s = scene_from_toml(key + " = " + value, s);
+    } catch (const std::invalid_argument& raw) {
+      const bool not_toml = std::string(raw.what()).find("(line") != std::string::npos;
+      if (!not_toml) throw std::invalid_argument("--sim-option " + o + ": " + raw.what());
+      try {
+        s = scene_from_toml(key + " = \"" + value + "\"", s);
+      } catch (const std::invalid_argument& quoted) {
+        throw std::invalid_argument("--sim-option " + o + ": " + quoted.what());
+      }
+    }
+  }
+  return s;
+}
 }  // namespace
 
 int run(int argc, char** argv) {
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{
-      "grancorr simulator benchmarks. Default: a timing table (wall and CPU time per step and per grain-step, "
-      "sweeps per step) against N at nu = --nu, e = 0.5, mu = 0. With --errors: run time against error over long "
+      "grancorr simulator benchmarks. Default: a timing table at steady state against N, one row per size and state "
+      "(--states, default nu = --nu, e = 0.5, mu = 0): each row is packed, warmed up until the pressure has reached "
+      "its plateau (the rule of --min-warmup-strain, --plateau-window, --max-warmup-strain), then a window of "
+      "--timed-strain is timed; it reports the warm-up used, sweeps per step (mean, max), CPU us per grain-step, "
+      "CPU s per unit strain, and p, T of the timed window. With --errors: run time against error over long "
       "windows for the time step and the solver tolerance, per state of --error-nu or --error-states (T, p, tau, "
       "<F> with block and seed-scatter errors; reference the smallest dt / tightest tolerance, or with "
       "--dt-reference limit the extrapolated dt -> 0 limit). Prints markdown tables and the command line."};
   std::vector<std::int64_t> sizes{1000, 10000};
-  std::int64_t steps = 100, warm = 100, max_pack = 10000;
-  double nu = 0.8;
+  std::int64_t steps = 0, max_pack = 10000;
+  double nu = 0.8, timed_strain = 0.5;
+  WarmupRule rule;
+  std::size_t timed_blocks = 5;
+  std::vector<std::string> timing_states, sim_options;
   std::vector<double> tols{1e-4}, dts;
   bool threads = false, errors = false, stages = false;
   std::vector<std::string> splits{"auto"};
@@ -544,10 +641,46 @@ int run(int argc, char** argv) {
   std::vector<double> error_cases;
   WindowSettings ws;
   app.add_option("--sizes", sizes, "grain counts of the timing table (with --errors: only if given)")
-      ->capture_default_str();
-  app.add_option("--steps", steps, "timed steps per timing row")->capture_default_str();
-  app.add_option("--warm", warm, "untimed steps before timing")->capture_default_str();
-  app.add_option("--nu", nu, "packing fraction of the timing table")->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(std::int64_t{2}, std::int64_t{100000000}));
+  app.add_option("--states", timing_states,
+                 "states of the timing table NU:E:MU[:ETA] (packing fraction, restitution, friction, contact "
+                 "compliance), one row per size and state, e.g. --states 0.8:0.5:0 0.78:0:0.5 [default: --nu, e = 0.5, "
+                 "mu = 0, --compliance]");
+  app.add_option("--timed-strain", timed_strain, "strain of the timed window of each timing row")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "timed steps per timing row instead of --timed-strain (0: use --timed-strain)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--timed-blocks", timed_blocks,
+                 "blocks of the timed window for the standard errors of its p and T (and of each warm-up window)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{2}, std::size_t{1000}));
+  app.add_option("--min-warmup-strain", rule.min_strain,
+                 "warm-up: strain always run (untimed) before the plateau check starts")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--warm", rule.min_steps, "warm-up: at least this many steps before the plateau check as well")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--plateau-window", rule.window,
+                 "warm-up: strain of each of the two successive windows whose mean p are compared; the warm-up "
+                 "ends when they agree within --plateau-z combined block errors, else it adds one window")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--plateau-z", rule.z, "warm-up: agreement threshold in combined standard errors")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-warmup-strain", rule.max_strain,
+                 "warm-up: give up extending at this strain; the row is then timed and marked 'no' in 'steady'")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--sim-option", sim_options,
+                 "KEY=VALUE, repeatable: a scene setting applied to every timing row after the others, KEY as in a "
+                 "scene TOML file (docs/physics.md; dotted for tables, e.g. solver.max_iterations=500); a VALUE "
+                 "that is not TOML is taken as a string. The way to pass a solver choice once the scene has one");
+  app.add_option("--nu", nu, "packing fraction of the timing table (without --states)")->capture_default_str();
   app.add_option("--tolerance", tols,
                  "solver tolerance (relative, the stopping rule of sim/src/solve/stopping_rule.hpp); several values: "
                  "one timing row each, "
@@ -559,7 +692,8 @@ int run(int argc, char** argv) {
       "values: one timing row each, paired in order with --tolerance (a single value serves every row)");
   double compliance = 0.0;
   app.add_option("--compliance", compliance,
-                 "contact compliance eta of the timing rows (scene.hpp; 0 = rigid, 0.01 for flows near nu = 0.84)")
+                 "contact compliance eta of the timing rows without --states (scene.hpp; 0 = rigid, 0.01 for flows "
+                 "near nu = 0.84)")
       ->capture_default_str();
   double relaxation = Scene{}.solver.relaxation;
   app.add_option("--relaxation", relaxation,
@@ -664,62 +798,86 @@ int run(int argc, char** argv) {
 
   fmt::print("# {}\n", cmd);
   const bool timing = !errors || app.count("--sizes") > 0;
+  std::vector<ErrorState> row_states;
+  for (const auto& t : timing_states) row_states.push_back(parse_state(t, "--states"));
+  if (row_states.empty()) row_states.push_back({nu, 0.5, 0.0, compliance});
   if (timing) {
-    fmt::print("# nu = {}, e = 0.5, mu = 0, shear rate 1\n", nu);
+    fmt::print("# shear rate 1; states nu:e:mu:eta;{}\n",
+               sim_options.empty() ? std::string(" no --sim-option")
+                                   : " --sim-option " + fmt::format("{}", fmt::join(sim_options, " ")));
     fmt::print(
-        "# wall and CPU time (all threads) per step; the machine may be shared: CPU time is the steadier figure\n");
+        "# Each row: packed (or tiled), warmed up untimed until p has its plateau: {} strain (at least {} steps), "
+        "then\n"
+        "# windows of {} strain until the mean p of the last two agree within {} combined block errors ({} blocks\n"
+        "# each), at most {} strain; warm = the warm-up strain used, steady = whether p agreed (no: the row times\n"
+        "# a state still changing), p_warm = p of the last warm-up window. Then the timed window (timed = its\n"
+        "# strain): sw_mean, sw_max: the step's largest sweep count, mean and max over the window;\n"
+        "# cpu_us/gr-st, cpu_s/strain: CPU time (all threads) of the steps per grain-step and per unit strain,\n"
+        "# the observables computed for this table left out (a run computes them for recorded steps only);\n"
+        "# wall_s/str: wall seconds per unit strain (on a shared machine CPU time is the steadier figure);\n"
+        "# updates/s: local solves per CPU s of the step, sweep/s: per CPU s of the solve stage (1 thread);\n"
+        "# T, p: means of the timed window ± block errors ({} blocks); capped: cluster solves at the sweep cap\n"
+        "# in it; split: how the giant cluster is solved on 2 threads (team: share of its solves done by both);\n"
+        "# rounds: active-set rounds per step\n",
+        rule.min_strain, rule.min_steps, rule.window, rule.z, rule.blocks, rule.max_strain, timed_blocks);
     fmt::print(
-        "# updates/s: local solves per CPU s of the whole step; sweep/s: per CPU s of the solve stage (1 thread)\n");
-    fmt::print(
-        "# s/strain, cpu_s/strain: wall and CPU seconds per unit strain; split: how the giant cluster is solved\n"
-        "# on 2 threads (team share: the share of its solves done by both threads); T, p, tau: means over\n"
-        "# the timed steps (a short window: chaotic scatter of several per cent); rounds: active-set rounds\n"
-        "# per step\n");
-    fmt::print(
-        "{:>8} {:>4} {:>3} {:>9} {:>8} {:>9} {:>10} {:>10} {:>12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8} {:>8} "
-        "{:>8} {:>8} {:>6} {:>6} {:>6}\n",
-        "N", "tile", "thr", "dt", "tol", "pack_s", "ms/step", "cpu_ms/st", "us/grain-st", "updates/s", "sweep/s",
-        "mean_it", "s/strain", "cpu_s/strain", "T", "p", "tau", "capped", "split", "team", "rounds");
+        "{:>8} {:>4} {:>3} {:>16} {:>9} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>12} {:>12} {:>10} {:>9} "
+        "{:>9} {:>16} {:>16} {:>8} {:>8} {:>6} {:>6} {:>6} {:>6}\n",
+        "N", "tile", "thr", "nu:e:mu:eta", "dt", "tol", "warm", "steady", "timed", "steps", "pack_s", "sw_mean",
+        "sw_max", "cpu_us/gr-st", "cpu_s/strain", "wall_s/str", "updates/s", "sweep/s", "T", "p", "p_warm", "tau",
+        "capped", "split", "team", "rounds");
   }
   const std::size_t timing_rows = std::max(dts.size(), tols.size());
   std::vector<std::string> stage_rows;
-  for (const auto n : timing ? sizes : std::vector<std::int64_t>{}) {
-    std::vector<std::pair<int, std::string>> cases{{1, "-"}};
-    if (threads)
-      for (const auto& w : splits) cases.emplace_back(2, w);
-    for (std::size_t r = 0; r < timing_rows; ++r)
-      for (const auto& [th, way] : cases) {
-        Scene s;
-        s.grains = n;
-        s.packing_fraction = nu;
-        s.solver.tolerance = tols[tols.size() > 1 ? r : 0];
-        s.solver.compliance = compliance;
-        s.solver.relaxation = relaxation;
-        if (!dts.empty()) s.time_step = dts[dts.size() > 1 ? r : 0];
-        s.threads = th;
-        const Timing t = measure(s, warm, steps, max_pack, th > 1 ? split_ways.at(way) : -1);
-        const double dt = *resolved(s).time_step;
-        fmt::print(
-            "{:>8} {:>4} {:>3} {:>9.3g} {:>8.0e} {:>9.2f} {:>10.3f} {:>10.3f} {:>12.3f} {:>10.3g} {:>10.3g} "
-            "{:>8.1f} {:>10.2f} {:>12.2f} {:>8.3f} {:>8.1f} {:>8.2f} {:>8} {:>6} {:>6.2f} {:>6.2f}\n",
-            n, t.tile, th, dt, s.solver.tolerance, t.pack_s, t.ms_per_step, t.cpu_ms_per_step, t.us_per_grain_step,
-            t.updates_per_s, t.sweep_updates_per_s, t.mean_iterations, t.ms_per_step * 1e-3 / dt,
-            t.cpu_ms_per_step * 1e-3 / dt, t.T, t.p, t.tau, t.capped, way, t.team_share, t.mean_rounds);
-        std::fflush(stdout);  // long runs: each row as soon as it is measured
-        std::string row = fmt::format("{:>8} {:>3} {:>6} {:>9.3g} {:>8.0e}", n, th, way, dt, s.solver.tolerance);
-        double total = 0.0;
-        for (const double ns : t.stage_ns) {
-          row += fmt::format(" {:>11.1f}", ns);
-          total += ns;
+  for (const auto n : timing ? sizes : std::vector<std::int64_t>{})
+    for (const auto& st : row_states) {
+      std::vector<std::pair<int, std::string>> cases{{1, "-"}};
+      if (threads)
+        for (const auto& w : splits) cases.emplace_back(2, w);
+      for (std::size_t r = 0; r < timing_rows; ++r)
+        for (const auto& [th, way] : cases) {
+          Scene s;
+          s.grains = n;
+          s.packing_fraction = st.nu;
+          s.restitution_normal = st.e;
+          s.friction = st.mu;
+          s.solver.tolerance = tols[tols.size() > 1 ? r : 0];
+          s.solver.compliance = st.eta;
+          s.solver.relaxation = relaxation;
+          if (!dts.empty()) s.time_step = dts[dts.size() > 1 ? r : 0];
+          s.threads = th;
+          s = with_sim_options(s, sim_options);
+          validate(s);
+          const Timing t =
+              measure(s, rule, timed_strain, steps, max_pack, th > 1 ? split_ways.at(way) : -1, timed_blocks);
+          const double dt = *resolved(s).time_step;
+          const double strain = static_cast<double>(t.steps) * dt * s.shear_rate;
+          const std::string state = fmt::format("{:g}:{:g}:{:g}:{:g}", s.packing_fraction, s.restitution_normal,
+                                                s.friction, s.solver.compliance);
+          fmt::print(
+              "{:>8} {:>4} {:>3} {:>16} {:>9.3g} {:>7.0e} {:>6.2f} {:>6} {:>6.3f} {:>7} {:>7.2f} {:>7.1f} {:>7} "
+              "{:>12.3f} {:>12.3f} {:>10.3f} {:>9.3g} {:>9.3g} {:>16} {:>16} {:>8.2f} {:>8.2f} {:>6} {:>6} {:>6.2f} "
+              "{:>6.2f}\n",
+              s.grains, t.tile, th, state, dt, s.solver.tolerance, t.warm_strain, t.steady ? "yes" : "no", strain,
+              t.steps, t.pack_s, t.mean_sweeps, t.max_sweeps, t.us_per_grain_step, t.cpu_s / strain, t.wall_s / strain,
+              t.updates_per_s, t.sweep_updates_per_s, compact(t.T), compact(t.p), t.p_last.mean, t.tau, t.capped, way,
+              t.team_share, t.mean_rounds);
+          std::fflush(stdout);  // long runs: each row as soon as it is measured
+          std::string row = fmt::format("{:>8} {:>3} {:>6} {:>16} {:>9.3g} {:>8.0e}", s.grains, th, way, state, dt,
+                                        s.solver.tolerance);
+          double total = 0.0;
+          for (const double ns : t.stage_ns) {
+            row += fmt::format(" {:>11.1f}", ns);
+            total += ns;
+          }
+          stage_rows.push_back(row + fmt::format(" {:>11.1f}", total));
         }
-        stage_rows.push_back(row + fmt::format(" {:>11.1f}", total));
-      }
-  }
+    }
   if (stages && !stage_rows.empty()) {
     fmt::print(
         "\n# CPU ns per grain-step of each stage of Simulation::step() (stepper.hpp), on the calling thread\n"
         "# (with 2 threads the other thread's share of the solve is not in these)\n");
-    fmt::print("{:>8} {:>3} {:>6} {:>9} {:>8}", "N", "thr", "split", "dt", "tol");
+    fmt::print("{:>8} {:>3} {:>6} {:>16} {:>9} {:>8}", "N", "thr", "split", "nu:e:mu:eta", "dt", "tol");
     for (const char* name : kStageNames) fmt::print(" {:>11}", name);
     fmt::print(" {:>11}\n", "total");
     for (const auto& row : stage_rows) fmt::print("{}\n", row);
