@@ -28,8 +28,8 @@ Options:
   --cpu C             the vCPU both are pinned to with taskset (default 1)
   --timed S           strain of both timed windows (default 1)
   --lammps-warm S     LAMMPS warm-up strain after the compression (default 2)
-  --skin X            LAMMPS neighbour skin (default 0.3, the best of 0.1-0.5 at 1e4 grains,
-                      docs/measurements/lammps-anchor.md)
+  --skin X            LAMMPS neighbour skin (default 0.8, the best of 0.1-1.2 at 1e4 grains:
+                      the shearing box forces rebuilds, docs/measurements/lammps-anchor.md)
   --bench-args "..."  more bench_sim options for the grancorr rows (e.g. "--dt 0.002 --tolerance 1e-4";
                       default none: the scene's defaults)
   --build DIR         build directory with tests/bench/bench_sim (default build/release)
@@ -45,7 +45,7 @@ EOF
 die() { echo "anchor_ab.sh: $*" >&2; exit 2; }
 
 here=$(cd "$(dirname "$0")" && pwd)
-sizes=10000 pairs=3 cpu=1 timed=1 lwarm=2 skin=0.3 bench_args="" build=build/release logs="" niceness=10
+sizes=10000 pairs=3 cpu=1 timed=1 lwarm=2 skin=0.8 bench_args="" build=build/release logs="" niceness=10
 need() { [ $# -ge 2 ] || die "$1 needs a value (see --help)"; }
 while [ $# -gt 0 ]; do
   case $1 in
