@@ -114,7 +114,7 @@ run_grancorr() { # N k
        END { if (!found) exit 1 }' "$out" || die "no timing row in $out"
 }
 
-echo "# anchor_ab.sh $(date -u '+%Y-%m-%d %H:%M UTC'), vCPU $cpu, load $(cut -d' ' -f1-3 /proc/loadavg), $("$LMP" -h 2>/dev/null | awk '/Large-scale Atomic/ { $1 = ""; print; exit }' | sed 's/^ *//')"
+echo "# anchor_ab.sh $(date -u '+%Y-%m-%d %H:%M UTC'), vCPU $cpu, load $(cut -d' ' -f1-3 /proc/loadavg), LAMMPS $("$LMP" -h 2>/dev/null | sed -n 's/^Large-scale Atomic.* Simulator - //p' | head -n 1)"
 echo "# bench_sim --timed-strain $timed $bench_args; LAMMPS warm-up strain $lwarm, timed strain $timed, skin $skin"
 echo "# CPU s per unit strain of the timed windows; ratio = grancorr / LAMMPS; grancorr p, T ± block errors"
 printf '%8s %4s %6s %10s %10s %7s %9s %8s %14s %12s %6s %6s %7s\n' N pair order lammps_s grancorr_s ratio lammps_p lammps_T grancorr_p grancorr_T steady warm sweeps
