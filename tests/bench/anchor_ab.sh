@@ -129,6 +129,7 @@ for n in $sizes; do
       order=BA
       g=$(run_grancorr "$n" "$k"); l=$(run_lammps "$n" "$k")
     fi
+    # shellcheck disable=SC2086 # split the two runs' figures into fields
     set -- $l $g
     ratio=$(awk -v a="$4" -v b="$1" 'BEGIN { printf "%.3f", a / b }')
     ratios="$ratios $ratio"

@@ -86,9 +86,10 @@ if command -v taskset >/dev/null 2>&1 && taskset -c 0 true 2>/dev/null; then
         --timed 0.1 --bench-args "--min-warmup-strain 0.1 --plateau-window 0.1" --logs "$work/anchor" 2>&1); rc=$?
   [ $rc -eq 0 ] || fail "anchor_ab.sh on the stand-in: exit $rc: $out"
   row=$(echo "$out" | awk '$1 == 324')
+  # shellcheck disable=SC2086 # the row's fields
   set -- $row
   [ "${4:-}" = 2.0000 ] || fail "anchor_ab.sh: LAMMPS CPU s per strain '${4:-}', not 2.0000 (4.0 s x 50 % / strain 1)"
-  [ "${7:-}" = 123.00 ] && [ "${8:-}" = 3.100 ] || fail "anchor_ab.sh: LAMMPS p, T '${7:-} ${8:-}'"
+  if [ "${7:-}" != 123.00 ] || [ "${8:-}" != 3.100 ]; then fail "anchor_ab.sh: LAMMPS p, T '${7:-} ${8:-}'"; fi
   g=$(column "$work/anchor/grancorr-324-1.txt" cpu_s/strain)
   # The ratio is printed to 3 decimals: within half a unit of the last (plus float slack) of g/2.
   awk -v g="$g" -v s="${5:-}" -v r="${6:-}" 'BEGIN { exit !(s == g && (r - g / 2) <= 0.00051 && (g / 2 - r) <= 0.00051) }' ||
