@@ -40,9 +40,11 @@ grancorr_add_test(test_analyze_cli
   LIBS grancorr_analyze nlohmann_json::nlohmann_json)
 target_compile_definitions(test_analyze_cli PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_analyze_cli grancorr-analyze)
-# Issue 19: option checks of both programs, pooled runs, batch inputs, the fft chain (data samples).
+# Issue 19: option checks of both programs, pooled runs, batch inputs, the fft chain (data samples);
+# issue 20: corr --forces contacts-persistent|contacts-new on a real run.
 grancorr_add_test(test_analyze_cli_checks
   SOURCES cli/test_option_checks.cpp cli/test_pooled_runs_and_batch_inputs.cpp cli/test_fft_empty_bins_chain.cpp
+          cli/test_corr_contact_age.cpp
   LIBS grancorr_formats nlohmann_json::nlohmann_json)
 target_compile_definitions(test_analyze_cli_checks PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
                            GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>")

@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <unordered_set>
 #include <vector>
 
 #include "command_support.hpp"
@@ -56,7 +57,7 @@ struct CorrOptions {
   std::string output;
   std::string csv;
   std::string time_average = "per-frame";  // how C and C_pair average over frames (corr.md)
-  std::string forces = "grain";            // grain: /particles/grains/force; contacts: recomputed from /contacts
+  std::string forces = "grain";  // grain: /particles/grains/force; contacts(-persistent, -new): from /contacts
   bool check_forces = false;
   bool allow_mixed_states = false;
   bool json = false;
@@ -105,8 +106,10 @@ const OptionTable<CorrOptions>& corr_table() {
        "their F^2)",
        one_of({"per-frame", "pooled"})},
       {"--forces", &O::forces,
-       "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, force_tangential)",
-       one_of({"grain", "contacts"})},
+       "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, force_tangential); "
+       "contacts-persistent / contacts-new: recomputed from only the contacts that did / did not carry a force at "
+       "the step before (needs the frame of that step: a run recorded every step, frames from 1)",
+       one_of({"grain", "contacts", "contacts-persistent", "contacts-new"})},
       {"--check-forces", &O::check_forces,
        "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation (relative "
        "to the rms force) is reported as force_check_max_relative_deviation"},
@@ -332,11 +335,21 @@ CorrelationBinning corr_binning(const CorrOptions& o, const BoxLimit& limit, dou
 }
 
 // The forces of a frame: stored (--forces grain), or recomputed from its contacts (--forces
-// contacts); with --check-forces the largest deviation between the two so far.
+// contacts); with --check-forces the largest deviation between the two so far. --forces
+// contacts-persistent / contacts-new first keep only the contacts of the frame that were (were not)
+// in the frame of the step before: that splits enduring contacts from the one-step collisions of
+// the rigid model (docs/measurements/sim-accuracy.md, "ξ against dt").
 class FrameForces {
  public:
-  explicit FrameForces(const CorrOptions& o) : stored_(o.forces == "grain"), check_(o.check_forces) {}
-  std::vector<double> operator()(const Frame& fr) {
+  FrameForces(const CorrOptions& o, const FrameSource& src)
+      : stored_(o.forces == "grain"), check_(o.check_forces), src_(src) {
+    if (o.forces == "contacts-persistent") age_ = Age::persistent;
+    if (o.forces == "contacts-new") age_ = Age::fresh;
+  }
+  // Filters fr.contacts first when a contact age is asked, so that the caller's contacting grains
+  // are those of the kept contacts.
+  std::vector<double> operator()(Frame& fr) {
+    if (age_ != Age::any) keep_by_age(fr);
     if (stored_ && !check_) return fr.force;
     const auto& c = fr.contacts;
     auto F = forces_from_contacts(fr.position.size() / 2, c.pair, c.normal, c.force_normal, c.force_tangential);
@@ -356,7 +369,45 @@ class FrameForces {
   [[nodiscard]] double worst_deviation() const noexcept { return worst_deviation_; }
 
  private:
+  enum class Age { any, persistent, fresh };
+  static std::uint64_t key(std::int32_t i, std::int32_t j) {
+    const auto a = static_cast<std::uint32_t>(std::min(i, j)), b = static_cast<std::uint32_t>(std::max(i, j));
+    return (std::uint64_t{a} << 32) | b;
+  }
+  void keep_by_age(Frame& fr) const {
+    const auto& run = src_.run(fr.run);
+    const char* opt = age_ == Age::persistent ? "contacts-persistent" : "contacts-new";
+    if (fr.index == 0)
+      throw std::invalid_argument(
+          fmt::format("--forces {}: {} frame 0 has no frame before it: select frames from 1 "
+                      "(--frames 1:)",
+                      opt, run.path()));
+    const auto& steps = run.steps();
+    const auto t = static_cast<std::size_t>(fr.index);
+    if (steps[t] - steps[t - 1] != 1)
+      throw std::invalid_argument(
+          fmt::format("--forces {}: {} frames {} and {} are steps {} and {}, not consecutive "
+                      "steps: record the run every step (grancorr-sim --record-every 1)",
+                      opt, run.path(), t - 1, t, steps[t - 1], steps[t]));
+    const auto before = run.contacts(fr.index - 1, false);
+    std::unordered_set<std::uint64_t> was;
+    was.reserve(2 * before.size());
+    for (std::size_t k = 0; k < before.size(); ++k) was.insert(key(before.pair[2 * k], before.pair[2 * k + 1]));
+    auto& c = fr.contacts;
+    formats::FrameContacts kept;
+    const bool tangential = !c.force_tangential.empty();
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      if (was.contains(key(c.pair[2 * k], c.pair[2 * k + 1])) != (age_ == Age::persistent)) continue;
+      kept.pair.insert(kept.pair.end(), {c.pair[2 * k], c.pair[2 * k + 1]});
+      kept.normal.insert(kept.normal.end(), {c.normal[2 * k], c.normal[2 * k + 1]});
+      kept.force_normal.push_back(c.force_normal[k]);
+      if (tangential) kept.force_tangential.push_back(c.force_tangential[k]);
+    }
+    c = std::move(kept);
+  }
   bool stored_, check_;
+  Age age_ = Age::any;
+  const FrameSource& src_;
   double worst_deviation_ = 0.0;
 };
 
@@ -426,8 +477,9 @@ BlockSums correlate_block(const FrameSource& src, Frame first, const support::Ra
   for (std::size_t k = block.begin; k < block.end; ++k) {
     Frame fr = k == 0 ? std::move(first) : (k == block.begin ? src.load(k) : next.get());
     if (k + 1 < block.end) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
+    const auto F = forces(fr);  // first: it may filter the contacts
     sums.contacts += static_cast<double>(fr.contacts.size());
-    const ForceFrame f = make_force_frame(fr.box, fr.position, forces(fr), fr.contacts.pair);
+    const ForceFrame f = make_force_frame(fr.box, fr.position, F, fr.contacts.pair);
     const auto t0 = std::chrono::steady_clock::now();
     correlator.compute(f, h, sk);
     sums.seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -520,6 +572,9 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const support::MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
   const support::MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
   FrameNeeds needs;
+  if (o.check_forces && o.forces.starts_with("contacts-"))
+    throw std::invalid_argument(
+        "--check-forces compares the sum of all contacts with the stored forces: not with --forces " + o.forces);
   needs.force = o.forces == "grain" || o.check_forces;
   needs.contacts = true;
   check_pooled_runs(o.runs, o.allow_mixed_states);
@@ -530,10 +585,13 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto binning = corr_binning(o, limit, sigma);
 
   // The first frame: contacting grains for the cost model; also catches a file without contacts early.
-  FrameForces forces(o);
+  FrameForces forces(o, src);
   Frame first = src.load(0);
-  const CorrSetup setup = corr_setup(o, world, binning, sigma,
-                                     make_force_frame(first.box, first.position, forces(first), first.contacts.pair));
+  const CorrSetup setup = [&] {
+    Frame probe = first;  // `first` itself is filtered when its block computes it
+    const auto F = forces(probe);
+    return corr_setup(o, world, binning, sigma, make_force_frame(probe.box, probe.position, F, probe.contacts.pair));
+  }();
   const auto correlator = make_correlator(setup.plan.method, binning, setup.fft, setup.split, setup.threads, first.box);
   const bool talk = !o.quiet && !o.json && world.rank() == 0;
   if (talk) announce(src, setup, binning, world);
