@@ -59,6 +59,7 @@ struct CorrOptions {
   std::string time_average = "per-frame";  // how C and C_pair average over frames (corr.md)
   std::string forces = "grain";  // grain: /particles/grains/force; contacts(-persistent, -new): from /contacts
   bool check_forces = false;
+  double force_window = std::numeric_limits<double>::quiet_NaN();  // not given: the force of the step
   bool allow_mixed_states = false;
   bool json = false;
   bool quiet = false;
@@ -110,6 +111,11 @@ const OptionTable<CorrOptions>& corr_table() {
        "contacts-persistent / contacts-new: recomputed from only the contacts that did / did not carry a force at "
        "the step before (needs the frame of that step: a run recorded every step, frames from 1)",
        one_of({"grain", "contacts", "contacts-persistent", "contacts-new"})},
+      {"--force-window", &O::force_window,
+       "each grain's force averaged over the last TAU of time (its contacts' impulses over the steps of TAU, divided "
+       "by TAU), a force that does not depend on dt as the force of one step does; recomputed from /contacts, needs "
+       "a run recorded every step, TAU a whole number of steps (time units)",
+       positive()},
       {"--check-forces", &O::check_forces,
        "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation (relative "
        "to the rms force) is reported as force_check_max_relative_deviation"},
@@ -342,14 +348,19 @@ CorrelationBinning corr_binning(const CorrOptions& o, const BoxLimit& limit, dou
 class FrameForces {
  public:
   FrameForces(const CorrOptions& o, const FrameSource& src)
-      : stored_(o.forces == "grain"), check_(o.check_forces), src_(src) {
+      : stored_(o.forces == "grain" && !(o.force_window > 0.0)),
+        check_(o.check_forces),
+        src_(src),
+        window_(o.force_window > 0.0 ? o.force_window : 0.0) {
     if (o.forces == "contacts-persistent") age_ = Age::persistent;
     if (o.forces == "contacts-new") age_ = Age::fresh;
   }
-  // Filters fr.contacts first when a contact age is asked, so that the caller's contacting grains
-  // are those of the kept contacts.
+  // Filters fr.contacts first when a contact age is asked (with --force-window: replaces them by
+  // the contacts of the window's steps, forces divided by the step count), so that the caller's
+  // contacting grains are those of the kept contacts.
   std::vector<double> operator()(Frame& fr) {
     if (age_ != Age::any) keep_by_age(fr);
+    if (window_ > 0.0) merge_window(fr);
     if (stored_ && !check_) return fr.force;
     const auto& c = fr.contacts;
     auto F = forces_from_contacts(fr.position.size() / 2, c.pair, c.normal, c.force_normal, c.force_tangential);
@@ -405,9 +416,45 @@ class FrameForces {
     }
     c = std::move(kept);
   }
+  // The contacts of the window's K = TAU/dt steps ending at this frame's, each force divided by K:
+  // their sum per grain is the impulse over TAU divided by TAU.
+  void merge_window(Frame& fr) const {
+    const auto& run = src_.run(fr.run);
+    const double dt = run.require_parameter("time_step");
+    const double k_real = window_ / dt;
+    const auto K = static_cast<std::int64_t>(std::llround(k_real));
+    if (K < 1 || std::abs(k_real - static_cast<double>(K)) > 1e-6 * k_real)
+      throw std::invalid_argument(
+          fmt::format("--force-window {:.6g}: not a whole number of steps of {} (dt {:.6g})", window_, run.path(), dt));
+    if (fr.index < K - 1)
+      throw std::invalid_argument(
+          fmt::format("--force-window {:.6g}: {} frame {} has fewer than the {} frames of the "
+                      "window before it: select frames from {} (--frames {}:)",
+                      window_, run.path(), fr.index, K - 1, K - 1, K - 1));
+    const auto& steps = run.steps();
+    const auto t = static_cast<std::size_t>(fr.index);
+    const auto first = t + 1 - static_cast<std::size_t>(K);
+    if (steps[t] - steps[first] != K - 1)
+      throw std::invalid_argument(
+          fmt::format("--force-window {:.6g}: {} frames {} to {} are not consecutive steps: "
+                      "record the run every step (grancorr-sim --record-every 1)",
+                      window_, run.path(), first, t));
+    formats::FrameContacts all = std::move(fr.contacts);
+    for (auto u = first; u < t; ++u) {
+      const auto c = run.contacts(static_cast<std::int64_t>(u), false);
+      all.pair.insert(all.pair.end(), c.pair.begin(), c.pair.end());
+      all.normal.insert(all.normal.end(), c.normal.begin(), c.normal.end());
+      all.force_normal.insert(all.force_normal.end(), c.force_normal.begin(), c.force_normal.end());
+      all.force_tangential.insert(all.force_tangential.end(), c.force_tangential.begin(), c.force_tangential.end());
+    }
+    for (auto& f : all.force_normal) f /= static_cast<double>(K);
+    for (auto& f : all.force_tangential) f /= static_cast<double>(K);
+    fr.contacts = std::move(all);
+  }
   bool stored_, check_;
   Age age_ = Age::any;
   const FrameSource& src_;
+  double window_ = 0.0;
   double worst_deviation_ = 0.0;
 };
 
@@ -515,7 +562,7 @@ CorrRun corr_run(const CorrOptions& o, const CorrSetup& setup, const Correlator&
   CorrRun run;
   run.method = method_name(correlator.method());
   run.reason = setup.plan.reason;
-  run.forces = o.forces;
+  run.forces = o.force_window > 0.0 ? "contacts" : o.forces;  // the window is in the provenance
   run.box_limit = limit.length;
   run.runs = static_cast<std::int64_t>(runs);
   if (o.check_forces) run.force_check = sums.worst_deviation;
@@ -572,10 +619,13 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const support::MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
   const support::MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
   FrameNeeds needs;
-  if (o.check_forces && o.forces.starts_with("contacts-"))
+  if (o.check_forces && (o.forces.starts_with("contacts-") || o.force_window > 0.0))
     throw std::invalid_argument(
-        "--check-forces compares the sum of all contacts with the stored forces: not with --forces " + o.forces);
-  needs.force = o.forces == "grain" || o.check_forces;
+        "--check-forces compares the sum of a step's contacts with the stored forces: not with " +
+        (o.force_window > 0.0 ? std::string("--force-window") : "--forces " + o.forces));
+  if (o.force_window > 0.0 && o.forces.starts_with("contacts-"))
+    throw std::invalid_argument("--force-window averages every contact of its steps: not with --forces " + o.forces);
+  needs.force = (o.forces == "grain" && !(o.force_window > 0.0)) || o.check_forces;
   needs.contacts = true;
   check_pooled_runs(o.runs, o.allow_mixed_states);
   FrameSource src(o.runs, FrameSelection::parse(o.frames), needs);
