@@ -26,6 +26,15 @@ constexpr double kElasticKnee = 0.5;
 // off their dt → 0 limit in dense flows at e = 0 (ν = 0.8) and e = 0.75 (ν = 0.77).
 constexpr double kStrainPerStep = 1e-3;
 constexpr double kJamWidth = 0.04, kJamFloor = 0.25;
+// Dense and nearly elastic (ν ≥ 0.7, e > 0.79): the factor min(1, q/0.5) is raised to the power
+// 1 + 2·clamp((ν − 0.7)/0.1, 0, 1), floored at kDenseElasticFloor of the dilute rule's dt: at ν = 0.8,
+// e = 0.9 a quarter of it. Measured there (2026-12-21): T −5 to −9 % at the former 2.55·10⁻⁴, within
+// 2 % at 6.4·10⁻⁵; at ν = 0.7 the former dt was within 1 %.
+constexpr double kDenseElasticFloor = 0.25;
+double dense_elastic_factor(const Scene& s, double q) {
+  const double w = std::clamp((s.packing_fraction - 0.7) / 0.1, 0.0, 1.0);
+  return std::max(kDenseElasticFloor, std::pow(std::min(1.0, q / kElasticKnee), 2.0 * w));
+}
 double jamming_factor(const Scene& s) {
   const double start = 0.80 - 0.04 * std::min(1.0, s.friction / 0.5);  // exactly 0.8 at μ = 0
   if (s.packing_fraction <= start) return 1.0;
@@ -87,7 +96,7 @@ double default_time_step(const Scene& s) {
   const double dilute = std::min(1.0, s.packing_fraction / 0.5);
   // √q is capped at 1 (e < 0.5 no longer gets a larger dt): in dense flows T hardly falls with
   // e (ν = 0.8: T = 1.97 at e = 0, 2.07 at e = 0.5) and the T error at e = 0 was the largest.
-  const double extra = std::min(1.0, q / kElasticKnee) * jamming_factor(s);
+  const double extra = std::min(1.0, q / kElasticKnee) * dense_elastic_factor(s, q) * jamming_factor(s);
   if (s.shear_rate > 0.0) return kStrainPerStep * (dilute * std::sqrt(std::min(q, 1.0))) * extra / s.shear_rate;
   const double T0 = s.initial_temperature.value_or(0.1 * s.diameter_mean * s.diameter_mean);
   return 2e-3 * s.diameter_mean / std::sqrt(T0) * dilute;  // not measured here: the former rule

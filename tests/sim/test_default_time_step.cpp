@@ -23,7 +23,8 @@ Scene state(double nu, double e, double mu) {
 }  // namespace
 
 TEST_CASE("default_time_step: the rule's values", "[sim][scene]") {
-  // dt = 10⁻³/γ̇ · min(1, ν/0.5) · √min(q, 1) · min(1, q/0.5) · J(ν, μ), q = max(1 − e², 0.05)/0.75,
+  // dt = 10⁻³/γ̇ · min(1, ν/0.5) · √min(q, 1) · min(1, q/0.5) · D(ν, q) · J(ν, μ),
+  // q = max(1 − e², 0.05)/0.75, D = max(0.25, min(1, q/0.5)^(2 w)) with w = clamp((ν − 0.7)/0.1, 0, 1),
   // J = 1 up to ν₀ = 0.80 − 0.04 min(1, μ/0.5), then 1 − (ν − ν₀)/0.04, floored at 0.25.
   // The demo state: half the former 2·10⁻³.
   CHECK(default_time_step(state(0.8, 0.5, 0.0)) == 1e-3);
@@ -38,6 +39,16 @@ TEST_CASE("default_time_step: the rule's values", "[sim][scene]") {
   CHECK(default_time_step(state(0.05, 0.95, 0.0)) == Approx(1e-3 * 0.1 * std::sqrt(q95) * q95 / 0.5).epsilon(1e-12));
   CHECK(default_time_step(state(0.05, 1.0, 0.0)) ==
         Approx(1e-3 * 0.1 * std::sqrt(0.05 / 0.75) * (0.05 / 0.75) / 0.5).epsilon(1e-12));
+  // Dense and nearly elastic: D = 1 up to ν = 0.7, (q/0.5)¹ at 0.75, (q/0.5)² at 0.8 (e = 0.9: a
+  // quarter of the former 2.55·10⁻⁴, whose T was 5–9 % low), floored at 0.25 (e = 0.95).
+  const double k9 = q9 / 0.5;
+  CHECK(default_time_step(state(0.7, 0.9, 0.0)) == Approx(1e-3 * std::sqrt(q9) * k9).epsilon(1e-12));
+  CHECK(default_time_step(state(0.75, 0.9, 0.0)) == Approx(1e-3 * std::sqrt(q9) * k9 * k9).epsilon(1e-12));
+  CHECK(default_time_step(state(0.8, 0.9, 0.0)) == Approx(1e-3 * std::sqrt(q9) * k9 * k9 * k9).epsilon(1e-12));
+  CHECK(default_time_step(state(0.8, 0.9, 0.0)) == Approx(6.55e-5).epsilon(2e-3));
+  CHECK(default_time_step(state(0.8, 0.95, 0.0)) == Approx(1e-3 * std::sqrt(q95) * (q95 / 0.5) * 0.25).epsilon(1e-12));
+  // e ≤ 0.79 (q ≥ 0.5): D = 1 at any ν.
+  CHECK(default_time_step(state(0.8, 0.75, 0.0)) == Approx(1e-3 * std::sqrt(0.4375 / 0.75)).epsilon(1e-12));
   // e = 0.75 (q = 0.583 > 0.5): only √q.
   CHECK(default_time_step(state(0.7, 0.75, 0.0)) == Approx(1e-3 * std::sqrt(0.4375 / 0.75)).epsilon(1e-12));
   // Near shear jamming, frictionless: half at 0.82, the floor from 0.83.
