@@ -8,14 +8,14 @@
 # Prints CSV: e,dt,strain,forces,frames,contacting_grains,sum_FF_per_frame,xi,xi_err (nan: Eq. 3 declined,
 # its ratio not a positive length)
 # Usage: dt-xi.sh BUILD_DIR WORK_DIR [NU] [W] [E...] > table.csv
-#   (about 2 CPU-min of runs and 3 CPU-min of corr for the default set; the trajectories take
-#   ~1.5 GB: delete WORK_DIR afterwards)
+#   (about 10 CPU-min of runs and corr for the default set, ν = 0.8 and e = 0.5, 0; the trajectories take
+#   ~1.7 GB: delete WORK_DIR afterwards)
 set -e
 B=$(cd "${1:-build/release}" && pwd)
 W=${2:-dt-xi-work}
 NU=${3:-0.8}
 STRAIN=${4:-2}
-shift 4 2>/dev/null || shift $#
+if [ $# -ge 4 ]; then shift 4; else set --; fi
 ES=${*:-0.5 0}
 SIM=$B/sim/grancorr-sim
 A=$B/analyze/grancorr-analyze
