@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <unordered_set>
 #include <vector>
 
 #include "command_support.hpp"
@@ -56,8 +57,9 @@ struct CorrOptions {
   std::string output;
   std::string csv;
   std::string time_average = "per-frame";  // how C and C_pair average over frames (corr.md)
-  std::string forces = "grain";            // grain: /particles/grains/force; contacts: recomputed from /contacts
+  std::string forces = "grain";  // grain: /particles/grains/force; contacts(-persistent, -new): from /contacts
   bool check_forces = false;
+  double force_window = std::numeric_limits<double>::quiet_NaN();  // not given: the force of the step
   bool allow_mixed_states = false;
   bool json = false;
   bool quiet = false;
@@ -105,8 +107,15 @@ const OptionTable<CorrOptions>& corr_table() {
        "their F^2)",
        one_of({"per-frame", "pooled"})},
       {"--forces", &O::forces,
-       "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, force_tangential)",
-       one_of({"grain", "contacts"})},
+       "grain: the stored total forces; contacts: recomputed from /contacts (normal, force_normal, force_tangential); "
+       "contacts-persistent / contacts-new: recomputed from only the contacts that did / did not carry a force at "
+       "the step before (needs the frame of that step: a run recorded every step, frames from 1)",
+       one_of({"grain", "contacts", "contacts-persistent", "contacts-new"})},
+      {"--force-window", &O::force_window,
+       "each grain's force averaged over the last TAU of time (its contacts' impulses over the steps of TAU, divided "
+       "by TAU), a force that does not depend on dt as the force of one step does; recomputed from /contacts, needs "
+       "a run recorded every step, TAU a whole number of steps (time units)",
+       positive()},
       {"--check-forces", &O::check_forces,
        "compare the stored forces of the contacting grains with the contacts' sum; the largest deviation (relative "
        "to the rms force) is reported as force_check_max_relative_deviation"},
@@ -332,11 +341,26 @@ CorrelationBinning corr_binning(const CorrOptions& o, const BoxLimit& limit, dou
 }
 
 // The forces of a frame: stored (--forces grain), or recomputed from its contacts (--forces
-// contacts); with --check-forces the largest deviation between the two so far.
+// contacts); with --check-forces the largest deviation between the two so far. --forces
+// contacts-persistent / contacts-new first keep only the contacts of the frame that were (were not)
+// in the frame of the step before: that splits enduring contacts from the one-step collisions of
+// the rigid model (docs/measurements/sim-accuracy.md, "ξ against dt").
 class FrameForces {
  public:
-  explicit FrameForces(const CorrOptions& o) : stored_(o.forces == "grain"), check_(o.check_forces) {}
-  std::vector<double> operator()(const Frame& fr) {
+  FrameForces(const CorrOptions& o, const FrameSource& src)
+      : stored_(o.forces == "grain" && !(o.force_window > 0.0)),
+        check_(o.check_forces),
+        src_(src),
+        window_(o.force_window > 0.0 ? o.force_window : 0.0) {
+    if (o.forces == "contacts-persistent") age_ = Age::persistent;
+    if (o.forces == "contacts-new") age_ = Age::fresh;
+  }
+  // Filters fr.contacts first when a contact age is asked (with --force-window: replaces them by
+  // the contacts of the window's steps, forces divided by the step count), so that the caller's
+  // contacting grains are those of the kept contacts.
+  std::vector<double> operator()(Frame& fr) {
+    if (age_ != Age::any) keep_by_age(fr);
+    if (window_ > 0.0) merge_window(fr);
     if (stored_ && !check_) return fr.force;
     const auto& c = fr.contacts;
     auto F = forces_from_contacts(fr.position.size() / 2, c.pair, c.normal, c.force_normal, c.force_tangential);
@@ -356,7 +380,81 @@ class FrameForces {
   [[nodiscard]] double worst_deviation() const noexcept { return worst_deviation_; }
 
  private:
+  enum class Age { any, persistent, fresh };
+  static std::uint64_t key(std::int32_t i, std::int32_t j) {
+    const auto a = static_cast<std::uint32_t>(std::min(i, j)), b = static_cast<std::uint32_t>(std::max(i, j));
+    return (std::uint64_t{a} << 32) | b;
+  }
+  void keep_by_age(Frame& fr) const {
+    const auto& run = src_.run(fr.run);
+    const char* opt = age_ == Age::persistent ? "contacts-persistent" : "contacts-new";
+    if (fr.index == 0)
+      throw std::invalid_argument(
+          fmt::format("--forces {}: {} frame 0 has no frame before it: select frames from 1 "
+                      "(--frames 1:)",
+                      opt, run.path()));
+    const auto& steps = run.steps();
+    const auto t = static_cast<std::size_t>(fr.index);
+    if (steps[t] - steps[t - 1] != 1)
+      throw std::invalid_argument(
+          fmt::format("--forces {}: {} frames {} and {} are steps {} and {}, not consecutive "
+                      "steps: record the run every step (grancorr-sim --record-every 1)",
+                      opt, run.path(), t - 1, t, steps[t - 1], steps[t]));
+    const auto before = run.contacts(fr.index - 1, false);
+    std::unordered_set<std::uint64_t> was;
+    was.reserve(2 * before.size());
+    for (std::size_t k = 0; k < before.size(); ++k) was.insert(key(before.pair[2 * k], before.pair[2 * k + 1]));
+    auto& c = fr.contacts;
+    formats::FrameContacts kept;
+    const bool tangential = !c.force_tangential.empty();
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      if (was.contains(key(c.pair[2 * k], c.pair[2 * k + 1])) != (age_ == Age::persistent)) continue;
+      kept.pair.insert(kept.pair.end(), {c.pair[2 * k], c.pair[2 * k + 1]});
+      kept.normal.insert(kept.normal.end(), {c.normal[2 * k], c.normal[2 * k + 1]});
+      kept.force_normal.push_back(c.force_normal[k]);
+      if (tangential) kept.force_tangential.push_back(c.force_tangential[k]);
+    }
+    c = std::move(kept);
+  }
+  // The contacts of the window's K = TAU/dt steps ending at this frame's, each force divided by K:
+  // their sum per grain is the impulse over TAU divided by TAU.
+  void merge_window(Frame& fr) const {
+    const auto& run = src_.run(fr.run);
+    const double dt = run.require_parameter("time_step");
+    const double k_real = window_ / dt;
+    const auto K = static_cast<std::int64_t>(std::llround(k_real));
+    if (K < 1 || std::abs(k_real - static_cast<double>(K)) > 1e-6 * k_real)
+      throw std::invalid_argument(
+          fmt::format("--force-window {:.6g}: not a whole number of steps of {} (dt {:.6g})", window_, run.path(), dt));
+    if (fr.index < K - 1)
+      throw std::invalid_argument(
+          fmt::format("--force-window {:.6g}: {} frame {} has fewer than the {} frames of the "
+                      "window before it: select frames from {} (--frames {}:)",
+                      window_, run.path(), fr.index, K - 1, K - 1, K - 1));
+    const auto& steps = run.steps();
+    const auto t = static_cast<std::size_t>(fr.index);
+    const auto first = t + 1 - static_cast<std::size_t>(K);
+    if (steps[t] - steps[first] != K - 1)
+      throw std::invalid_argument(
+          fmt::format("--force-window {:.6g}: {} frames {} to {} are not consecutive steps: "
+                      "record the run every step (grancorr-sim --record-every 1)",
+                      window_, run.path(), first, t));
+    formats::FrameContacts all = std::move(fr.contacts);
+    for (auto u = first; u < t; ++u) {
+      const auto c = run.contacts(static_cast<std::int64_t>(u), false);
+      all.pair.insert(all.pair.end(), c.pair.begin(), c.pair.end());
+      all.normal.insert(all.normal.end(), c.normal.begin(), c.normal.end());
+      all.force_normal.insert(all.force_normal.end(), c.force_normal.begin(), c.force_normal.end());
+      all.force_tangential.insert(all.force_tangential.end(), c.force_tangential.begin(), c.force_tangential.end());
+    }
+    for (auto& f : all.force_normal) f /= static_cast<double>(K);
+    for (auto& f : all.force_tangential) f /= static_cast<double>(K);
+    fr.contacts = std::move(all);
+  }
   bool stored_, check_;
+  Age age_ = Age::any;
+  const FrameSource& src_;
+  double window_ = 0.0;
   double worst_deviation_ = 0.0;
 };
 
@@ -426,8 +524,9 @@ BlockSums correlate_block(const FrameSource& src, Frame first, const support::Ra
   for (std::size_t k = block.begin; k < block.end; ++k) {
     Frame fr = k == 0 ? std::move(first) : (k == block.begin ? src.load(k) : next.get());
     if (k + 1 < block.end) next = std::async(std::launch::async, [&src, k] { return src.load(k + 1); });
+    const auto F = forces(fr);  // first: it may filter the contacts
     sums.contacts += static_cast<double>(fr.contacts.size());
-    const ForceFrame f = make_force_frame(fr.box, fr.position, forces(fr), fr.contacts.pair);
+    const ForceFrame f = make_force_frame(fr.box, fr.position, F, fr.contacts.pair);
     const auto t0 = std::chrono::steady_clock::now();
     correlator.compute(f, h, sk);
     sums.seconds_compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -463,7 +562,7 @@ CorrRun corr_run(const CorrOptions& o, const CorrSetup& setup, const Correlator&
   CorrRun run;
   run.method = method_name(correlator.method());
   run.reason = setup.plan.reason;
-  run.forces = o.forces;
+  run.forces = o.force_window > 0.0 ? "contacts" : o.forces;  // the window is in the provenance
   run.box_limit = limit.length;
   run.runs = static_cast<std::int64_t>(runs);
   if (o.check_forces) run.force_check = sums.worst_deviation;
@@ -520,7 +619,13 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const support::MpiWorld serial;  // in-process runs (xi, batch) have no MpiWorld: serial
   const support::MpiWorld& world = ctx.mpi ? *ctx.mpi : serial;
   FrameNeeds needs;
-  needs.force = o.forces == "grain" || o.check_forces;
+  if (o.check_forces && (o.forces.starts_with("contacts-") || o.force_window > 0.0))
+    throw std::invalid_argument(
+        "--check-forces compares the sum of a step's contacts with the stored forces: not with " +
+        (o.force_window > 0.0 ? std::string("--force-window") : "--forces " + o.forces));
+  if (o.force_window > 0.0 && o.forces.starts_with("contacts-"))
+    throw std::invalid_argument("--force-window averages every contact of its steps: not with --forces " + o.forces);
+  needs.force = (o.forces == "grain" && !(o.force_window > 0.0)) || o.check_forces;
   needs.contacts = true;
   check_pooled_runs(o.runs, o.allow_mixed_states);
   FrameSource src(o.runs, FrameSelection::parse(o.frames), needs);
@@ -530,10 +635,13 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   const auto binning = corr_binning(o, limit, sigma);
 
   // The first frame: contacting grains for the cost model; also catches a file without contacts early.
-  FrameForces forces(o);
+  FrameForces forces(o, src);
   Frame first = src.load(0);
-  const CorrSetup setup = corr_setup(o, world, binning, sigma,
-                                     make_force_frame(first.box, first.position, forces(first), first.contacts.pair));
+  const CorrSetup setup = [&] {
+    Frame probe = first;  // `first` itself is filtered when its block computes it
+    const auto F = forces(probe);
+    return corr_setup(o, world, binning, sigma, make_force_frame(probe.box, probe.position, F, probe.contacts.pair));
+  }();
   const auto correlator = make_correlator(setup.plan.method, binning, setup.fft, setup.split, setup.threads, first.box);
   const bool talk = !o.quiet && !o.json && world.rank() == 0;
   if (talk) announce(src, setup, binning, world);
