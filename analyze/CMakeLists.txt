@@ -13,8 +13,9 @@ add_library(grancorr_analyze
   src/correlation/correlation_method.cpp
   src/correlation/correlator.cpp
   src/correlation/frame_block_reduction.cpp
-  # xi/: correlation-length estimators and the anisotropy ξ(θ)
+  # xi/: correlation-length estimators, their curves from /corr, and the anisotropy ξ(θ)
   src/xi/xi_estimators.cpp
+  src/xi/corr_curves.cpp
   src/xi/anisotropy.cpp
   # forces/: binary-collision forces, P(f) and f_max, force clusters
   src/forces/binary_collision.cpp

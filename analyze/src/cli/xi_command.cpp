@@ -16,6 +16,7 @@
 #include "command_support.hpp"
 #include "commands.hpp"
 #include "grancorr/analyze/stats/bootstrap.hpp"
+#include "grancorr/analyze/xi/corr_curves.hpp"
 #include "grancorr/analyze/xi/xi_estimators.hpp"
 #include "grancorr/formats/results/corr_results.hpp"
 #include "grancorr/formats/results/xi_results.hpp"
@@ -91,54 +92,21 @@ const OptionTable<XiCommandOptions>& xi_table() {
   return table;
 }
 
-// The isotropic C(ℓ) (or C_pair) of /corr, with its block samples when stored.
+// The curves of /corr (corr_curves.hpp), a bad one reported with its file.
 Curve c_of_l(const formats::CorrResults& corr, const std::string& file, bool pair) {
-  Curve c;
-  c.x = corr.l_centers;
-  c.edges = corr.l_edges;
-  const auto& est = pair ? corr.C_pair : corr.C;
-  c.y = est.value;
-  c.se = est.error;
-  if (corr.blocks) {
-    const auto& b = pair ? corr.blocks->C_pair : corr.blocks->C;
-    const std::size_t n = c.x.size(), G = corr.blocks->frames.size();
-    c.blocks.assign(G, std::vector<double>(n));
-    for (std::size_t k = 0; k < G; ++k)
-      for (std::size_t i = 0; i < n; ++i) c.blocks[k][i] = b[k * n + i];
-    // C's rows re-average exactly with their weights (pooled: Σ F·F per block); C_pair's with the frames.
-    c.block_weights = pair ? corr.blocks->frames : corr.blocks->weight;
-  }
-  c = without_empty_bins(c, corr.pair_count.value);  // e.g. fft below the grid spacing (FORMAT.md)
   try {
-    c.validate(file + ": " + formats::dataset_path(pair ? formats::CorrQuantity::C_pair : formats::CorrQuantity::C));
+    return curve_from_corr(corr, pair);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(e.what());
+    throw std::runtime_error(file + ": " + e.what());
   }
-  return c;
 }
 
 std::optional<Curve> s_of_k(const formats::CorrResults& corr, const std::string& file) {
-  if (!corr.sk) return std::nullopt;
-  const auto& sk = *corr.sk;
-  Curve s;
-  s.x = sk.k_centers;
-  s.edges = sk.k_edges;
-  s.y = sk.S;
-  s.se = sk.S_err;
-  if (!sk.block_S.empty()) {
-    const std::size_t n = s.x.size(), G = corr.blocks->frames.size();
-    s.blocks.assign(G, std::vector<double>(n));
-    for (std::size_t k = 0; k < G; ++k)
-      for (std::size_t i = 0; i < n; ++i) s.blocks[k][i] = sk.block_S[k * n + i];
-    s.block_weights = corr.blocks->frames;
-  }
-  s = without_empty_bins(s, sk.modes);
   try {
-    s.validate(file + ": " + formats::dataset_path(formats::CorrQuantity::S));
+    return structure_factor_from_corr(corr);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(e.what());
+    throw std::runtime_error(file + ": " + e.what());
   }
-  return s;
 }
 
 // The /corr estimate the lengths come from.

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "common/run_command.hpp"
 #include "common/temp_dir.hpp"
@@ -28,17 +29,30 @@ const std::string samples = std::string(GRANCORR_SOURCE_DIR) + "/data-samples/";
 const char* const runs[] = {"dense_nu0.80_e0.5_mu0", "transition_nu0.70_e0.5_mu0", "dilute_nu0.30_e0.9_mu0",
                             "frictional_nu0.76_e0_mu0.5"};
 
-// corr of a data sample (direct, all frames), computed once per test process.
-const formats::CorrResults& corr_of(const std::string& run) {
+// corr of a data sample (direct, all frames; extra corr options), computed once per test process.
+const formats::CorrResults& corr_of(const std::string& run, const std::string& options = "") {
   static test::TempDir dir;
   static std::map<std::string, formats::CorrResults> cache;
-  if (auto it = cache.find(run); it != cache.end()) return it->second;
-  const std::string out = dir.file(run + ".results.h5");
-  const auto r =
-      test::run_command(analyze_exe + " corr " + samples + run + ".h5 --method direct --threads 1 -q -o " + out);
+  const std::string key = run + options;
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  const std::string out = dir.file(std::to_string(cache.size()) + ".results.h5");
+  const auto r = test::run_command(analyze_exe + " corr " + samples + run + ".h5 --method direct --threads 1 -q " +
+                                   options + " -o " + out);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  return cache.emplace(run, xi_real::read(out)).first->second;
+  return cache.emplace(key, xi_real::read(out)).first->second;
+}
+
+// The largest |y_b − Σ_k w_k y_kb / Σ_k w_k| over the curve's bins, relative to its largest |y|.
+double reaveraging_error(const Curve& c, const std::vector<double>& w) {
+  double worst = 0, scale = 0;
+  for (std::size_t b = 0; b < c.y.size(); ++b) {
+    double num = 0, den = 0;
+    for (std::size_t k = 0; k < c.blocks.size(); ++k) num += w[k] * c.blocks[k][b], den += w[k];
+    worst = std::max(worst, std::abs(c.y[b] - num / den));
+    scale = std::max(scale, std::abs(c.y[b]));
+  }
+  return worst / scale;
 }
 
 // The largest and smallest possible contact distances (d_i + d_j)/2 of the run's grains.
@@ -90,6 +104,38 @@ double chi2_scan_xi(const Curve& c, double lo, double hi) {
 }
 
 }  // namespace
+
+TEST_CASE("real runs: the curve's block samples re-average to it with their stored weights", "[xi][real]") {
+  // The bootstrap averages resampled blocks with Curve::block_weights, so these must be the
+  // weights whose weighted mean of the blocks is the curve itself (FORMAT.md /corr/blocks/weight).
+  // Pooled C = Σ_t S_t / Σ_t N_t: each block's C is its own ratio, and re-averages exactly only
+  // weighted by its Σ F·F; weighted by its frames it gives another curve (a dense run's force
+  // scale varies from block to block). Exact identities: 1e-10 of max|C| is rounding of sums
+  // over ~10 blocks of doubles; the frames' misfit on this run is 0.13, far above it.
+  const std::string run = "dense_nu0.80_e0.5_mu0";
+  const formats::CorrResults& pooled = corr_of(run, "--time-average pooled");
+  REQUIRE(pooled.time_average == "pooled");
+  REQUIRE(pooled.blocks);
+  REQUIRE(pooled.blocks->frames.size() >= 4);
+  const Curve c = curve_from_corr(pooled, false);
+  CHECK(c.block_weights == pooled.blocks->weight);
+  CHECK(reaveraging_error(c, c.block_weights) < 1e-10);
+  const double with_frames = reaveraging_error(c, pooled.blocks->frames);
+  INFO("re-averaged with the frames: " << with_frames);
+  CHECK(with_frames > 1e-4);  // the case under test occurs: the frames would give another curve
+
+  // Per-frame C is a mean over frames: its weights are the frames.
+  const formats::CorrResults& per_frame = corr_of(run);
+  REQUIRE(per_frame.time_average == "per-frame");
+  REQUIRE(per_frame.blocks);
+  const Curve cf = curve_from_corr(per_frame, false);
+  CHECK(cf.block_weights == per_frame.blocks->frames);
+  CHECK(reaveraging_error(cf, cf.block_weights) < 1e-10);
+
+  // C_pair is a ratio estimator: re-averaged with the frames, as documented.
+  const Curve cp = curve_from_corr(pooled, true);
+  CHECK(cp.block_weights == pooled.blocks->frames);
+}
 
 TEST_CASE("real runs: the contact shell is found from the data, at the run's contact distances", "[xi][real]") {
   for (const char* run : runs) {
