@@ -159,7 +159,9 @@ class OptionEntry {
 template <class O>
 class OptionTable {
  public:
-  OptionTable(std::initializer_list<OptionEntry<O>> entries) : entries_(entries) {
+  OptionTable(std::initializer_list<OptionEntry<O>> entries) : OptionTable(std::vector<OptionEntry<O>>(entries)) {}
+  // Rows put together by a function (e.g. the options several subcommands share).
+  explicit OptionTable(std::vector<OptionEntry<O>> entries) : entries_(std::move(entries)) {
     std::set<std::string> keys;
     for (const auto& e : entries_)
       if (!keys.insert(e.key()).second) throw std::logic_error("option table: two options record '" + e.key() + "'");
