@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -33,42 +34,29 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-// The options of each kind (flat structs: the option tables take members of the struct itself).
-struct ClOptions {
+// What every kind takes: the inputs, the figure, its title and size, and (but xy) the runs' labels.
+struct FigureOptions {
   std::vector<std::string> files;
   std::string output;
   std::string title;
   int width = 0;  // 0: the kind's default (800, or 560 per panel)
   int height = 0;
   std::string label;
+};
+// The options of each kind: FigureOptions and its own (the option tables take members of the
+// struct itself, so the common part is a base, not a member).
+struct ClOptions : FigureOptions {
   std::string estimator;
   bool log = false;
 };
-struct XiThetaOptions {
-  std::vector<std::string> files;
-  std::string output;
-  std::string title;
-  int width = 0;  // 0: the kind's default (800, or 560 per panel)
-  int height = 0;
-  std::string label;
+struct XiThetaOptions : FigureOptions {
   bool collapse = false;
 };
-struct PdfOptions {
-  std::vector<std::string> files;
-  std::string output;
-  std::string title;
-  int width = 0;  // 0: the kind's default (800, or 560 per panel)
-  int height = 0;
-  std::string label;
+struct PdfOptions : FigureOptions {
   std::string estimator;
   double xi_el = nan;
 };
-struct XYCommandOptions {
-  std::vector<std::string> files;
-  std::string output;
-  std::string title;
-  int width = 0;  // 0: the kind's default (800, or 560 per panel)
-  int height = 0;
+struct XYCommandOptions : FigureOptions {  // label: not an option (the input is a table, not runs)
   std::string x, y, yerr, group, xlabel, ylabel;
   bool log_y = false;
   std::vector<double> hline, vline;
@@ -82,6 +70,29 @@ const std::string width_help = "Width in pixels (default: 800; pdf: 560 per pane
 const std::string height_help = "Height in pixels (default: 600; pdf: 420 per panel)";
 const std::string estimator_help =
     "The /xi estimator whose xi is drawn (default: the first applicable one, in the order /xi lists them)";
+
+// A FigureOptions field as a field of the kind's options O.
+template <class O, class T>
+T O::*of_kind(T FigureOptions::*field) {
+  return field;
+}
+
+// The table of a kind: the FigureOptions rows (files described by files_help; --label when the
+// inputs are runs), then the kind's own.
+template <class O>
+OptionTable<O> figure_table(const std::string& files_help, bool labels, std::initializer_list<OptionEntry<O>> own) {
+  std::vector<OptionEntry<O>> rows{
+      {"files", of_kind<O>(&FigureOptions::files), files_help, required},
+      {"-o,--output", of_kind<O>(&FigureOptions::output),
+       "The figure: .png, .svg or .pdf (written whole or not at all)", required},
+      {"--title", of_kind<O>(&FigureOptions::title), "Title (default: says what is drawn)"},
+      {"--width", of_kind<O>(&FigureOptions::width), width_help, in_range(200, 10000)},
+      {"--height", of_kind<O>(&FigureOptions::height), height_help, in_range(150, 10000)},
+  };
+  if (labels) rows.emplace_back("--label", of_kind<O>(&FigureOptions::label), label_help, one_of(label_words));
+  rows.insert(rows.end(), own.begin(), own.end());
+  return OptionTable<O>(std::move(rows));
+}
 
 // The output: a known format and a directory that exists, checked before any input is read.
 void check_output(const std::string& out) {
@@ -362,66 +373,50 @@ void add_figure_command(CLI::App& app, CommandContext& ctx) {
 
   {
     using O = ClOptions;
-    static const OptionTable<O> table{
-        {"files", &O::files, "Results files with /corr (and /xi for the model lines)", required},
-        {"-o,--output", &O::output, "The figure: .png, .svg or .pdf (written whole or not at all)", required},
-        {"--title", &O::title, "Title (default: says what is drawn)"},
-        {"--width", &O::width, width_help, in_range(200, 10000)},
-        {"--height", &O::height, height_help, in_range(150, 10000)},
-        {"--label", &O::label, label_help, one_of(label_words)},
-        {"--estimator", &O::estimator, estimator_help},
-        {"--log", &O::log, "log10 |C(l)|"},
-    };
+    static const OptionTable<O> table = figure_table<O>("Results files with /corr (and /xi for the model lines)", true,
+                                                        {
+                                                            {"--estimator", &O::estimator, estimator_help},
+                                                            {"--log", &O::log, "log10 |C(l)|"},
+                                                        });
     add_table_command(*fig, ctx, "cl", "C(l) of several runs with each run's exp(-l/xi)", table,
                       [](const O& o, CommandContext&) { run_cl(o); });
   }
   {
     using O = XiThetaOptions;
-    static const OptionTable<O> table{
-        {"files", &O::files, "Results files with /aniso", required},
-        {"-o,--output", &O::output, "The figure: .png, .svg or .pdf (written whole or not at all)", required},
-        {"--title", &O::title, "Title (default: says what is drawn)"},
-        {"--width", &O::width, width_help, in_range(200, 10000)},
-        {"--height", &O::height, height_help, in_range(150, 10000)},
-        {"--label", &O::label, label_help, one_of(label_words)},
-        {"--collapse", &O::collapse, "xi(theta)/<xi> of all runs with the Eq. 5 fit to all pooled"},
-    };
+    static const OptionTable<O> table =
+        figure_table<O>("Results files with /aniso", true,
+                        {
+                            {"--collapse", &O::collapse, "xi(theta)/<xi> of all runs with the Eq. 5 fit to all pooled"},
+                        });
     add_table_command(*fig, ctx, "xi-theta", "xi(theta) of several runs; --collapse: the pooled Eq. 5 fit", table,
                       [](const O& o, CommandContext&) { run_xi_theta(o); });
   }
   {
     using O = PdfOptions;
-    static const OptionTable<O> table{
-        {"files", &O::files, "Results files with /forces (and /xi for xi/xi_el)", required},
-        {"-o,--output", &O::output, "The figure: .png, .svg or .pdf (written whole or not at all)", required},
-        {"--title", &O::title, "Title (default: says what is drawn)"},
-        {"--width", &O::width, width_help, in_range(200, 10000)},
-        {"--height", &O::height, height_help, in_range(150, 10000)},
-        {"--label", &O::label, label_help, one_of(label_words)},
-        {"--estimator", &O::estimator, estimator_help},
-        {"--xi-el", &O::xi_el, "xi_el in units of sigma: the titles give xi/xi_el", positive()},
-    };
+    static const OptionTable<O> table =
+        figure_table<O>("Results files with /forces (and /xi for xi/xi_el)", true,
+                        {
+                            {"--estimator", &O::estimator, estimator_help},
+                            {"--xi-el", &O::xi_el, "xi_el in units of sigma: the titles give xi/xi_el", positive()},
+                        });
     add_table_command(*fig, ctx, "pdf", "P(f) beside P(f_bc), one panel per run", table,
                       [](const O& o, CommandContext&) { run_pdf(o); });
   }
   {
     using O = XYCommandOptions;
-    static const OptionTable<O> table{
-        {"files", &O::files, "One CSV table with a header row", required},
-        {"-o,--output", &O::output, "The figure: .png, .svg or .pdf (written whole or not at all)", required},
-        {"--title", &O::title, "Title (default: says what is drawn)"},
-        {"--width", &O::width, width_help, in_range(200, 10000)},
-        {"--height", &O::height, height_help, in_range(150, 10000)},
-        {"--x", &O::x, "Column of x", required},
-        {"--y", &O::y, "Column of y", required},
-        {"--yerr", &O::yerr, "Column of the error bars of y"},
-        {"--group", &O::group, "Column whose values split the rows into series"},
-        {"--log-y", &O::log_y, "log10 y (rows with y <= 0 left out)"},
-        {"--xlabel", &O::xlabel, "x axis label (default: the column name)"},
-        {"--ylabel", &O::ylabel, "y axis label (default: the column name)"},
-        {"--hline", &O::hline, "Horizontal line at this y (repeatable)"},
-        {"--vline", &O::vline, "Vertical line at this x (repeatable; drawn when inside the data's x range)"},
-    };
+    static const OptionTable<O> table = figure_table<O>(
+        "One CSV table with a header row", false,
+        {
+            {"--x", &O::x, "Column of x", required},
+            {"--y", &O::y, "Column of y", required},
+            {"--yerr", &O::yerr, "Column of the error bars of y"},
+            {"--group", &O::group, "Column whose values split the rows into series"},
+            {"--log-y", &O::log_y, "log10 y (rows with y <= 0 left out)"},
+            {"--xlabel", &O::xlabel, "x axis label (default: the column name)"},
+            {"--ylabel", &O::ylabel, "y axis label (default: the column name)"},
+            {"--hline", &O::hline, "Horizontal line at this y (repeatable)"},
+            {"--vline", &O::vline, "Vertical line at this x (repeatable; drawn when inside the data's x range)"},
+        });
     auto* xy = add_table_command(*fig, ctx, "xy", "Points from a CSV table (columns --x, --y, --yerr, --group)", table,
                                  [](const O& o, CommandContext&) { run_xy(o); });
     // One value per --hline/--vline, so that a line does not swallow the table named after it.
