@@ -42,13 +42,8 @@ add_library(grancorr_analyze
   src/import/dump_import.cpp
 )
 add_library(grancorr::analyze ALIAS grancorr_analyze)
-# GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s std::regex (std::function members of a
-# regex automaton state, <bits/regex_automaton.h>) when built -O1 with the sanitizers: a known false
-# positive of that compiler in a system header, which -Werror turns into a failed build. The
-# importer's glob-pattern captures are the only std::regex of the libraries.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(src/import/dump_reader.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-endif()
+# The importer's glob-pattern captures are the only std::regex of the libraries (cmake/Warnings.cmake).
+grancorr_gcc_regex_workaround(src/import/dump_reader.cpp)
 target_include_directories(grancorr_analyze PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

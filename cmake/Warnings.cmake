@@ -13,6 +13,18 @@ function(grancorr_warnings target)
   endif()
 endfunction()
 
+# GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s std::regex (the std::function members of
+# a regex automaton state, <bits/regex_automaton.h>) when built -O1 with the sanitizers (the
+# ci-sanitize preset): a known false positive of that compiler in a system header, which -Werror
+# turns into a failed build. Every source file that uses std::regex is named here, from the
+# CMakeLists.txt of its own directory (source properties are per directory); the warning stays on
+# everywhere else.
+function(grancorr_gcc_regex_workaround)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  endif()
+endfunction()
+
 if(GRANCORR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

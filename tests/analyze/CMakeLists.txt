@@ -51,11 +51,6 @@ add_dependencies(test_analyze_cli_checks grancorr-analyze grancorr-sim)
 grancorr_add_test(test_analyze_cli_figure SOURCES cli/test_figure_command.cpp LIBS grancorr_analyze PkgConfig::CAIRO)
 target_compile_definitions(test_analyze_cli_figure PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>")
 add_dependencies(test_analyze_cli_figure grancorr-analyze)
-# std::regex under GCC 12 at -O1 with the sanitizers: the same false -Wmaybe-uninitialized inside
-# libstdc++ as for analyze/src/import/dump_reader.cpp (analyze/CMakeLists.txt).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(cli/test_figure_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-endif()
 if(GRANCORR_WITH_MPI)  # corr frame blocks under mpirun equal serial
   grancorr_add_test(test_analyze_cli_mpi SOURCES cli/test_corr_mpi.cpp LIBS grancorr_formats grancorr_hdf5)
   target_compile_definitions(test_analyze_cli_mpi PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"

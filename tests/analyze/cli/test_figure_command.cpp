@@ -5,7 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <sstream>
 #include <string>
 
 #include "analyze/pictures/png_check.hpp"
@@ -104,13 +104,20 @@ TEST_CASE("figure xi-theta: two runs, and the collapse's pooled fit equals aniso
   r = test::run_command(exe + " figure xi-theta --collapse " + R.a + " " + R.a + " -o " + out.file("twice.png"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  std::smatch m;
-  REQUIRE(std::regex_search(r.output, m, std::regex(R"(a0 = (\S+) \+- \S+, theta0 = (\S+) \+-)")));
+  // The line "... a0 = A +- E, theta0 = T +- E rad, ...": its words from "a0".
+  const auto at = r.output.find("a0 = ");
+  REQUIRE(at != std::string::npos);
+  std::istringstream words(r.output.substr(at));
+  std::string a0_name, eq_a0, a0, pm_a0, a0_se, theta0_name, eq_theta0, theta0, pm_theta0;
+  words >> a0_name >> eq_a0 >> a0 >> pm_a0 >> a0_se >> theta0_name >> eq_theta0 >> theta0 >> pm_theta0;
+  REQUIRE(pm_a0 == "+-");
+  REQUIRE(theta0_name == "theta0");
+  REQUIRE(pm_theta0 == "+-");
   const auto aniso = formats::read_aniso(formats::ResultsReader(R.a));
   REQUIRE(aniso.fit);
   // Printed with 4 significant digits.
-  CHECK(std::stod(m[1]) == Approx(aniso.fit->a0).epsilon(1e-3));
-  CHECK(std::stod(m[2]) == Approx(aniso.fit->theta0).epsilon(1e-3).margin(1e-4));
+  CHECK(std::stod(a0) == Approx(aniso.fit->a0).epsilon(1e-3));
+  CHECK(std::stod(theta0) == Approx(aniso.fit->theta0).epsilon(1e-3).margin(1e-4));
 }
 
 TEST_CASE("figure pdf: one panel per run, P(f) and P(f_bc)", "[figure_command]") {
