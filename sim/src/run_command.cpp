@@ -28,6 +28,7 @@
 #include "grancorr/sim/recorder.hpp"
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/sim/sweep.hpp"
+#include "grancorr/support/output_probe.hpp"
 #include "grancorr/support/progress_line.hpp"
 #include "test_kill.hpp"
 
@@ -52,15 +53,10 @@ void check_writable(const std::string& path, const char* option) {
   if (fs::is_directory(p)) bad_input(fmt::format("{}: is a directory", path));
 }
 
-// Creates (and removes) the file, or opens it for writing if it exists: proves before any work
-// that it can be written there, which access(W_OK) cannot (it says yes to root, even on /proc).
+// Proves before any work that the file can be written there (support/output_probe.hpp).
 void probe_writable(const std::string& path, const char* option) {
-  std::error_code ec;
-  const bool existed = fs::exists(path, ec);
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) bad_input(fmt::format("{} {}: cannot be written ({})", option, path, std::strerror(errno)));
-  ::close(fd);
-  if (!existed) ::unlink(path.c_str());
+  if (const std::string why = support::cannot_write(path); !why.empty())
+    bad_input(fmt::format("{} {}: cannot be written ({})", option, path, why));
 }
 
 // OUTPUT.lock, held (flock) for the whole run: a resume must know that no writer of the .part is
