@@ -24,54 +24,49 @@ formats::Provenance make_provenance(const std::string& analysis, const std::stri
   return p;
 }
 
-void check_pooled_runs(const std::vector<std::string>& runs, bool allow_mixed_states) {
+void check_pooled_runs(const FrameSource& src, bool allow_mixed_states) {
   struct Seen {
-    std::string path;
     dev_t dev = 0;
     ino_t ino = 0;
-    std::vector<std::int64_t> steps;
     std::vector<double> first_position;
   };
   std::vector<Seen> seen;
-  std::optional<formats::TrajectoryReader> first;
-  for (const auto& path : runs) {
-    formats::TrajectoryReader t(path);  // a missing or malformed run: its own message
+  const formats::TrajectoryReader& first = src.run(0);
+  for (std::size_t r = 0; r < src.runs(); ++r) {
+    const formats::TrajectoryReader& t = src.run(r);
+    const std::string& path = t.path();
     Seen s;
-    s.path = path;
     if (struct stat st{}; ::stat(path.c_str(), &st) == 0) {
       s.dev = st.st_dev;
       s.ino = st.st_ino;
     }
-    s.steps = t.steps();
     if (t.frames() > 0) s.first_position = t.position(0);
-    for (const auto& o : seen) {
+    for (std::size_t q = 0; q < seen.size(); ++q) {
+      const Seen& o = seen[q];
+      const formats::TrajectoryReader& other = src.run(q);
       if (o.dev == s.dev && o.ino == s.ino)
         throw std::invalid_argument(
-            fmt::format("{} and {} are the same file: pooling it twice counts its frames twice", o.path, path));
-      if (!s.steps.empty() && o.steps == s.steps && o.first_position == s.first_position)
+            fmt::format("{} and {} are the same file: pooling it twice counts its frames twice", other.path(), path));
+      if (!t.steps().empty() && other.steps() == t.steps() && o.first_position == s.first_position)
         throw std::invalid_argument(fmt::format(
             "{} and {} hold the same run (the same steps and positions): pooling a copy counts its frames twice",
-            o.path, path));
+            other.path(), path));
     }
     seen.push_back(std::move(s));
-    if (!first) {
-      first.emplace(std::move(t));
-      continue;
-    }
-    if (allow_mixed_states) continue;
-    const auto state = [&](const formats::TrajectoryReader& r, const char* name) {
-      return std::string(name) == "grain_count" ? std::optional<double>(static_cast<double>(r.grains()))
-                                                : r.parameter(name);
+    if (r == 0 || allow_mixed_states) continue;
+    const auto state = [&](const formats::TrajectoryReader& run, const char* name) {
+      return std::string(name) == "grain_count" ? std::optional<double>(static_cast<double>(run.grains()))
+                                                : run.parameter(name);
     };
     for (const char* name :
          {"packing_fraction", "restitution_normal", "friction", "grain_count", "diameter_halfwidth"}) {
       // One configuration stores the same doubles; 1e-12 relative only forgives a last-bit rounding.
-      const auto a = state(*first, name), b = state(t, name);
+      const auto a = state(first, name), b = state(t, name);
       if (a && b && std::abs(*a - *b) > 1e-12 * std::max(std::abs(*a), std::abs(*b)))
         throw std::invalid_argument(
             fmt::format("{} and {} are runs of different states ({} {:g} and {:g}): pass --allow-mixed-states to pool "
                         "them anyway",
-                        first->path(), path, name, *a, *b));
+                        first.path(), path, name, *a, *b));
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "grancorr/analyze/frames/frame_source.hpp"
 #include "grancorr/formats/results_file.hpp"
 
 namespace grancorr::analyze {
@@ -22,7 +23,7 @@ formats::Provenance make_provenance(const std::string& analysis, const std::stri
 // file twice (by device and inode: also through another path or a link), a copy of a run (the same
 // steps and first-frame positions), and, unless allow_mixed_states, runs that differ in ν, e, μ, N
 // or Δ (the /parameters of FORMAT.md). Pooling either would give wrong values or error bars
-// without a word.
-void check_pooled_runs(const std::vector<std::string>& runs, bool allow_mixed_states);
+// without a word. Reads the runs the command's FrameSource has open (each file opened once).
+void check_pooled_runs(const FrameSource& src, bool allow_mixed_states);
 
 }  // namespace grancorr::analyze

@@ -522,8 +522,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
   FrameNeeds needs;
   needs.force = o.forces == "grain" || o.check_forces;
   needs.contacts = true;
-  check_pooled_runs(o.runs, o.allow_mixed_states);
   FrameSource src(o.runs, FrameSelection::parse(o.frames), needs);
+  check_pooled_runs(src, o.allow_mixed_states);
   if (src.size() == 0) throw std::out_of_range("--frames '" + o.frames + "' selects no frame");
   const BoxLimit limit = box_limit(src);
   const double sigma = mean_diameter(src);

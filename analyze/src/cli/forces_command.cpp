@@ -339,8 +339,8 @@ void run_forces(const ForcesCommandOptions& o, const CommandContext& ctx) {
   FrameNeeds needs;
   needs.contacts = true;
   needs.contact_velocities = true;
-  check_pooled_runs(o.files, o.allow_mixed_states);
   const FrameSource src(o.files, FrameSelection::parse(o.frames), needs);
+  check_pooled_runs(src, o.allow_mixed_states);
   std::vector<RunForceParameters> params(src.runs());
   bool all_frictional = true;
   for (std::size_t r = 0; r < src.runs(); ++r) {
