@@ -52,6 +52,5 @@ else()
   set(GRANCORR_HOSTILE_RANDOM_CASES 24)
 endif()
 target_compile_definitions(test_hostile_files PRIVATE GRANCORR_ANALYZE_EXE="$<TARGET_FILE:grancorr-analyze>"
-                           GRANCORR_SIM_EXE="$<TARGET_FILE:grancorr-sim>"
                            GRANCORR_HOSTILE_RANDOM_CASES=${GRANCORR_HOSTILE_RANDOM_CASES})
-add_dependencies(test_hostile_files grancorr-analyze grancorr-sim)
+add_dependencies(test_hostile_files grancorr-analyze)

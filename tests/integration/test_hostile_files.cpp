@@ -1,11 +1,12 @@
 // Hostile files through every subcommand that reads them: truncations, random byte flips (fixed
 // seeds), each inconsistency the reader must refuse, NaN/Inf values and absurd claimed sizes,
-// generated here from a small real run. Every case must end with exit 0 (a result) or exit 2 and
-// one line; never a signal, a hang (60 s, then killed) or a partial output file. The cases that
-// the reader must refuse are checked to be refused, naming the dataset.
+// generated here from a small real run and its results (committed: tests/integration/hostile/).
+// Every case must end with exit 0 (a result) or exit 2 and one line; never a signal, a hang (60 s,
+// then killed) or a partial output file. The cases that the reader must refuse are checked to be
+// refused, naming the dataset.
 //
-// GRANCORR_TEST_ANALYZE_EXE / GRANCORR_TEST_SIM_EXE in the environment run the same cases
-// against other binaries (e.g. an older build).
+// GRANCORR_TEST_ANALYZE_EXE in the environment runs the same cases against another binary (e.g.
+// an older build).
 #include <hdf5.h>
 
 #include <algorithm>
@@ -34,7 +35,7 @@ std::string exe_from(const char* env, const char* built) {
   return e && *e ? e : built;
 }
 const std::string analyze = exe_from("GRANCORR_TEST_ANALYZE_EXE", GRANCORR_ANALYZE_EXE);
-const std::string sim = exe_from("GRANCORR_TEST_SIM_EXE", GRANCORR_SIM_EXE);
+const std::string base_dir = std::string(GRANCORR_SOURCE_DIR) + "/tests/integration/hostile/";
 
 // Case counts: the sanitize build runs each command ~5x slower, so it takes a third of the random
 // cases (GRANCORR_HOSTILE_RANDOM_CASES, set by tests/integration/CMakeLists.txt); every designed
@@ -182,13 +183,23 @@ struct Corpus {
   std::string run, results;
   std::vector<Case> trajectories, results_files;
   std::size_t frames = 0;
+  // The base files are committed (tests/integration/hostile/, made as its README says), not made
+  // here: a run records the build's git revision and the paths it was run with, each string at
+  // its own length, so a file made here by another commit (a "-dirty" revision, another process
+  // id in the temporary directory) has every byte after them moved, and the same seeds would cut
+  // and flip other bytes. From fixed bytes every case is the same on every commit.
   Corpus() {
     run = dir.file("base.h5");
-    auto r = test::run_command(sim + " run -q -N 40 --frames 8 --record-every 1 --warmup-strain 0.01 -o " + run);
-    REQUIRE(r.exit_code == 0);
     results = dir.file("base.results.h5");
-    for (const auto& a : {"corr " + run + " -q -o " + results, "xi " + results, "aniso " + results,
-                          "forces " + run + " -o " + results}) {
+    for (const auto& f : {run, results})
+      fs::copy_file(base_dir + fs::path(f).filename().string(), f, fs::copy_options::overwrite_existing);
+    // The base files still read: an accepted trajectory of 8 frames, and every results group.
+    auto r = test::run_command(analyze + " info " + run);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    REQUIRE(r.output.find("frames       8") != std::string::npos);
+    for (const auto& a :
+         {"xi " + results + " -o " + dir.file("check.h5"), "plot " + results + " --out " + dir.file("check")}) {
       r = test::run_command(analyze + " " + a);
       INFO(a << "\n" << r.output);
       REQUIRE(r.exit_code == 0);
