@@ -627,8 +627,8 @@ void run_corr(const CorrOptions& o, CommandContext& ctx) {
     throw std::invalid_argument("--force-window averages every contact of its steps: not with --forces " + o.forces);
   needs.force = (o.forces == "grain" && !(o.force_window > 0.0)) || o.check_forces;
   needs.contacts = true;
-  check_pooled_runs(o.runs, o.allow_mixed_states);
   FrameSource src(o.runs, FrameSelection::parse(o.frames), needs);
+  check_pooled_runs(src, o.allow_mixed_states);
   if (src.size() == 0) throw std::out_of_range("--frames '" + o.frames + "' selects no frame");
   const BoxLimit limit = box_limit(src);
   const double sigma = mean_diameter(src);
