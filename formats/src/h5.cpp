@@ -170,11 +170,20 @@ std::string type_name(hid_t dset) {
 }
 
 namespace {
-Handle string_type() {
-  Handle t(H5Tcopy(H5T_C_S1));
-  H5Tset_size(t, H5T_VARIABLE);
-  H5Tset_cset(t, H5T_CSET_UTF8);
-  return t;
+// Fixed-length, NUL-terminated strings of one common length (the longest + 1), and their type.
+struct FixedStrings {
+  Handle type;
+  std::vector<char> bytes;
+};
+FixedStrings fixed_strings(const std::vector<std::string>& v, H5T_cset_t cset) {
+  std::size_t len = 1;
+  for (const auto& s : v) len = std::max(len, s.size() + 1);
+  FixedStrings out{Handle(H5Tcopy(H5T_C_S1)), std::vector<char>(len * v.size(), '\0')};
+  for (std::size_t i = 0; i < v.size(); ++i) v[i].copy(out.bytes.data() + i * len, v[i].size());
+  H5Tset_size(out.type, len);
+  H5Tset_strpad(out.type, H5T_STR_NULLTERM);
+  H5Tset_cset(out.type, cset);
+  return out;
 }
 
 Handle scalar_space() { return Handle(H5Screate(H5S_SCALAR)); }
@@ -218,16 +227,11 @@ void write_attr_ints(const Ctx& c, hid_t obj, const std::string& name, const std
 
 void write_attr_strings(const Ctx& c, hid_t obj, const std::string& name, const std::vector<std::string>& v) {
   // Fixed-length strings: the H5MD convention for small string arrays such as box/boundary.
-  std::size_t len = 1;
-  for (const auto& s : v) len = std::max(len, s.size() + 1);
-  std::vector<char> buf(len * v.size(), '\0');
-  for (std::size_t i = 0; i < v.size(); ++i) v[i].copy(buf.data() + i * len, v[i].size());
-  Handle t(H5Tcopy(H5T_C_S1));
-  H5Tset_size(t, len);
-  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  const FixedStrings f = fixed_strings(v, H5T_CSET_ASCII);
   Handle space = simple_space({v.size()});
-  Handle a(c.check(H5Acreate2(obj, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT), name, "cannot create attribute"));
-  c.check(H5Awrite(a, t, buf.data()), name, "cannot write attribute");
+  Handle a(
+      c.check(H5Acreate2(obj, name.c_str(), f.type, space, H5P_DEFAULT, H5P_DEFAULT), name, "cannot create attribute"));
+  c.check(H5Awrite(a, f.type, f.bytes.data()), name, "cannot write attribute");
 }
 
 bool has_attr(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
@@ -358,11 +362,11 @@ void write_dataset(const Ctx& c, hid_t loc, const std::string& path, hid_t file_
 }
 
 void write_strings(const Ctx& c, hid_t loc, const std::string& path, const std::vector<std::string>& v) {
-  Handle t = string_type();
-  std::vector<const char*> ptrs;
-  ptrs.reserve(v.size());
-  for (const auto& s : v) ptrs.push_back(s.c_str());
-  write_dataset(c, loc, path, t, t, ptrs.data(), {v.size()});
+  // Fixed-length strings, so that they are chunked and checksummed like numeric data: a
+  // variable-length string lives in the global heap, whose references HDF5 1.10 follows unchecked
+  // (a flipped byte in one crashed H5HG_read). Readers still accept variable-length strings.
+  const FixedStrings f = fixed_strings(v, H5T_CSET_UTF8);
+  write_dataset(c, loc, path, f.type, f.type, f.bytes.data(), {v.size()});
 }
 
 std::vector<std::string> read_strings(const Ctx& c, hid_t loc, const std::string& path) {

@@ -155,16 +155,15 @@ TEST_CASE("checksums: every chunked dataset of a trajectory and of a results fil
     w.write("/corr/count", std::vector<std::int64_t>(100, 7), {100});
     w.write_strings("/corr/names", {"a", "b"});
   });
-  // The empty provenance datasets (no inputs here) have no chunk, and variable-length strings stay
-  // contiguous (a checksum would cover only their heap references): the numeric data are checked.
+  // The empty provenance datasets (no inputs here) have no chunk; the rest, strings included, are checked.
   int checked = 0;
   for (const auto& l : layouts(res)) {
-    if (l.name != "corr/C" && l.name != "corr/count") continue;
+    if (l.name != "corr/C" && l.name != "corr/count" && l.name != "corr/names") continue;
     INFO(l.name);
     CHECK(l.fletcher32);
     ++checked;
   }
-  CHECK(checked == 2);
+  CHECK(checked == 3);
 }
 
 TEST_CASE("checksums: a flipped byte in a chunk fails the read, naming file, dataset and frame",
@@ -254,6 +253,29 @@ TEST_CASE("checksums: a flipped byte in a results dataset fails its read with on
   const auto e = error_of([&] { (void)r.read("/corr/C"); });
   INFO(e);
   CHECK(e.find(res + ": /corr/C: ") == 0);
+  CHECK(e.find("checksum mismatch: the stored data are corrupted") != std::string::npos);
+  CHECK(e.find('\n') == std::string::npos);
+}
+
+// Strings were variable-length: they lived in HDF5's global heap, whose references 1.10 follows
+// unchecked (a flipped heap ID crashed H5HG_read), and a flipped character was read silently. Now
+// they are fixed-length, chunked and checksummed: a flip in one is one line.
+TEST_CASE("checksums: a flipped byte in a string dataset fails its read with one line", "[formats][checksum]") {
+  test::TempDir dir;
+  const auto res = dir.file("res.h5");
+  const std::vector<std::string> names{"integral_ratio", "a-much-longer-name-for-the-second-string"};
+  write_corr(res, std::vector<double>(8, 0.25), {8},
+             [&](formats::ResultsWriter& w) { w.write_strings("/corr/names", names); });
+  {
+    formats::ResultsReader r(res);
+    REQUIRE(r.read_strings("/corr/names") == names);  // fixed-length strings read back whole
+  }
+  const auto [addr, size] = chunk_at(res, "/corr/names", 0);
+  flip_byte(res, addr + 3);
+  formats::ResultsReader r(res);
+  const auto e = error_of([&] { (void)r.read_strings("/corr/names"); });
+  INFO(e);
+  CHECK(e.find(res + ": /corr/names: ") == 0);
   CHECK(e.find("checksum mismatch: the stored data are corrupted") != std::string::npos);
   CHECK(e.find('\n') == std::string::npos);
 }
