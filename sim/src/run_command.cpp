@@ -158,6 +158,7 @@ Scene build_scene(const RunOptions& o) {
   set(s.solver.relaxation, o.relaxation);
   set(s.solver.compliance, o.compliance);
   set(s.solver.max_iterations, o.max_iterations);
+  if (o.solver) s.solver.method = solver_method_from_name(*o.solver);
   validate(s);
   return resolved(s);
 }
@@ -214,6 +215,11 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
   r->add_option("--relaxation", o.relaxation,
                 "over-relaxation omega in (0, 2) of the frictionless sweeps (same converged impulses, ~3x fewer "
                 "sweeps in dense flows; 1 = plain Gauss-Seidel) [default 1.6]");
+  r->add_option("--solver", o.solver,
+                "iteration of a cluster's solve: pgs (over-relaxed projected Gauss-Seidel) or nncg (the same "
+                "sweeps with conjugate-gradient momentum, restarted when the change grows; same stopping rule) "
+                "[default pgs]")
+      ->check(CLI::IsMember({"pgs", "nncg"}));
   r->add_option("--compliance", o.compliance,
                 "contact compliance eta in [0, 1], dimensionless: a contact may end a step overlapping by "
                 "eta W dt P_n (stiffness 1/(eta W dt^2)); needed above the rigid shear-jamming point "
@@ -292,6 +298,7 @@ std::vector<std::string> run_arguments(const RunOptions& o) {
   opt("--max-iterations", o.max_iterations);
   opt("--relaxation", o.relaxation);
   opt("--compliance", o.compliance);
+  opt("--solver", o.solver);
   str("--warmup-strain", number_text(o.warmup_strain));
   str("--record-every", std::to_string(o.record_every));
   str("--frames", std::to_string(o.frames));
@@ -323,6 +330,7 @@ formats::Parameters run_parameters(const Scene& s, const RunOptions& o) {
           {"solver_overlap_tolerance", s.solver.overlap_tolerance},
           {"solver_relaxation", s.solver.relaxation},
           {"solver_compliance", s.solver.compliance},
+          {"solver_method", std::string(solver_method_name(s.solver.method))},
           {"warmup_strain", o.warmup_strain},
           {"record_every", o.record_every},
           {"frames_requested", o.frames}};

@@ -22,6 +22,7 @@ struct RunOptions {
   // Scene overrides (unset: the config file's value or the default).
   std::optional<std::int64_t> grains, max_iterations;
   std::optional<double> nu, sigma, delta, e, et, mu, gamma, dt, T0, skin, tol, overlap_tol, relaxation, compliance;
+  std::optional<std::string> solver;  // --solver: pgs or nncg
   std::optional<std::uint64_t> seed;
   std::optional<int> threads;
 };

@@ -136,6 +136,14 @@ void take(const toml::table& t, const char* key, T& out) {
 }
 }  // namespace
 
+const char* solver_method_name(SolverMethod m) noexcept { return m == SolverMethod::nncg ? "nncg" : "pgs"; }
+
+SolverMethod solver_method_from_name(const std::string& name) {
+  if (name == "pgs") return SolverMethod::pgs;
+  if (name == "nncg") return SolverMethod::nncg;
+  bad(fmt::format("solver.method = '{}': must be pgs or nncg", name));
+}
+
 Scene scene_from_toml(const std::string& text, Scene s) {
   toml::table t;
   try {
@@ -180,7 +188,7 @@ Scene scene_from_toml(const std::string& text, Scene s) {
   if (const toml::table* sol = t["solver"].as_table()) {
     for (const auto& [k, v] : *sol) {
       if (k.str() != "tolerance" && k.str() != "max_iterations" && k.str() != "overlap_tolerance" &&
-          k.str() != "relaxation" && k.str() != "compliance")
+          k.str() != "relaxation" && k.str() != "compliance" && k.str() != "method")
         bad(fmt::format("scene TOML: unknown key 'solver.{}'", k.str()));
     }
     take(*sol, "tolerance", s.solver.tolerance);
@@ -188,6 +196,11 @@ Scene scene_from_toml(const std::string& text, Scene s) {
     take(*sol, "overlap_tolerance", s.solver.overlap_tolerance);
     take(*sol, "relaxation", s.solver.relaxation);
     take(*sol, "compliance", s.solver.compliance);
+    if (const toml::node* m = sol->get("method")) {  // absent (older scenes and checkpoints): pgs
+      const auto name = m->value<std::string>();
+      if (!name) bad("scene key 'solver.method' has the wrong type (a string: pgs or nncg)");
+      s.solver.method = solver_method_from_name(*name);
+    }
   } else if (t.contains("solver")) {
     bad("scene TOML: 'solver' must be a table");
   }
@@ -216,11 +229,11 @@ std::string scene_to_toml(const Scene& in) {
       "shear_rate = {:.17g}\ntime_step = {:.17g}\nseed = {}\ninitial_temperature = {:.17g}\nskin = {:.17g}\n"
       "threads = {}\n[solver]\ntolerance = {:.17g}\nmax_iterations = {}\noverlap_tolerance = {:.17g}\nrelaxation = "
       "{:.17g}\n"
-      "compliance = {:.17g}\n",
+      "compliance = {:.17g}\nmethod = \"{}\"\n",
       s.grains, s.packing_fraction, s.diameter_mean, s.diameter_halfwidth, s.restitution_normal,
       s.restitution_tangential, s.friction, s.shear_rate, *s.time_step, s.seed, *s.initial_temperature, *s.skin,
       s.threads, s.solver.tolerance, s.solver.max_iterations, s.solver.overlap_tolerance, s.solver.relaxation,
-      s.solver.compliance);
+      s.solver.compliance, solver_method_name(s.solver.method));
 }
 
 }  // namespace grancorr::sim

@@ -8,6 +8,7 @@
 
 #include "grancorr/support/worker_team.hpp"
 #include "solve/impulses.hpp"
+#include "solve/nncg.hpp"
 #include "solve/packed_cluster.hpp"
 #include "solve/stopping_rule.hpp"
 #include "solve/sweep_order.hpp"
@@ -21,6 +22,7 @@ struct SolveScratch::Impl {
   PackedCluster packed;
   SweepNorms norms[2][kParts];     // per part, of the sweeps of odd/even parity
   std::vector<Residual> res_part;  // per thread
+  Momentum momentum;               // SolverMethod::nncg
 };
 
 SolveScratch::SolveScratch() noexcept = default;
@@ -64,11 +66,12 @@ Residual residual_team(Scratch& w, std::size_t m, support::WorkerTeam* team, int
 // the parts in order, by every thread alike: the same sums, hence the same decisions and the same
 // result, for any team size. norms[] alternates between sweeps, so a thread may start sweep k+1
 // while another still reads the sums of sweep k (it cannot reach sweep k+2 before that one passes
-// a barrier).
-template <class SweepPart, class ResidualRange, class ImpulseSums>
+// a barrier). accelerate_part(p, β) is part p's momentum pass (nncg), run by the same threads
+// with the same barriers as the sweep (the passes over the bands touch disjoint grains).
+template <class SweepPart, class ResidualRange, class ImpulseSums, class AcceleratePart>
 SolveStats iterate_parts(Scratch& w, std::size_t m, const ContactLaw& law, const SolverSettings& settings,
                          support::WorkerTeam* team, int t, SweepPart sweep_part, ResidualRange residual,
-                         ImpulseSums impulse_sums) {
+                         ImpulseSums impulse_sums, AcceleratePart accelerate_part) {
   const int T = team ? team->size() : 1;
   auto sweep = [&](std::int64_t it) {
     SweepNorms* norms = w.norms[it & 1];
@@ -86,8 +89,18 @@ SolveStats iterate_parts(Scratch& w, std::size_t m, const ContactLaw& law, const
     for (int p = 0; p < kParts; ++p) accumulate(s, norms[p]);
     return s;
   };
+  auto accelerate = [&](double beta) {
+    if (T == 1) {
+      for (int p = 0; p < kParts; ++p) accelerate_part(p, beta);
+    } else {
+      if (t < 2) accelerate_part(t, beta);
+      team->sync();
+      if (t == 0) accelerate_part(2, beta);
+      team->sync();
+    }
+  };
   return iterate_to_rule(
-      m, law, settings, sweep, [&] { return residual_team(w, m, team, t, residual); }, impulse_sums);
+      m, law, settings, sweep, [&] { return residual_team(w, m, team, t, residual); }, impulse_sums, accelerate);
 }
 
 // Runs iterate(team, t) on every thread of the team (or once without one); returns thread 0's.
@@ -122,6 +135,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
   const std::size_t m = pk.pc.size();
   const double dt = law.dt, eta = law.compliance;
   const bool compliant = eta > 0.0;
+  if (settings.method == SolverMethod::nncg) momentum_begin_packed(w.momentum, pk.pc.data(), m);
   const SolveStats st = on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
@@ -144,6 +158,10 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
             active += q.pn > 0.0;
           }
           return std::pair{sum_p, active};
+        },
+        [&](int p, double beta) {
+          momentum_packed(w.momentum, pk.pc.data(), w.order.part_begin[p], w.order.part_begin[p + 1], pk.v.data(),
+                          pk.im.data(), beta);
         });
   });
   unpack(pk, w.order, g, c, first);
@@ -157,6 +175,8 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
   band_order(w.order, g, c, first, last);
   const std::size_t m = last - first;
   const std::int32_t* rows = w.order.order.data();
+  auto row = [&](std::size_t r) { return first + static_cast<std::size_t>(rows[r]); };
+  if (settings.method == SolverMethod::nncg) momentum_begin_rows(w.momentum, c, m, row);
   return on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
@@ -167,14 +187,19 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
               [&](std::size_t q) { return first + static_cast<std::size_t>(rows[k0 + q]); }, law);
         },
         [&](std::size_t k0, std::size_t k1) { return jacobi_residual(g, c, first + k0, first + k1, law); },
-        [&] { return impulse_sums(c, first, last); });
+        [&] { return impulse_sums(c, first, last); },
+        [&](int p, double beta) {
+          momentum_rows(w.momentum, g, c, w.order.part_begin[p], w.order.part_begin[p + 1], row, law.friction, beta);
+        });
   });
 }
 
 // The others: in row order, in place, on the calling thread.
 SolveStats solve_in_place(Grains& g, Contacts& c, std::size_t first, std::size_t last, const ContactLaw& law,
-                          const SolverSettings& settings) {
+                          const SolverSettings& settings, Scratch& w) {
   const bool fric = law.frictional(), compliant = law.compliance > 0.0;
+  auto row = [=](std::size_t q) { return first + q; };
+  if (settings.method == SolverMethod::nncg) momentum_begin_rows(w.momentum, c, last - first, row);
   return iterate_to_rule(
       last - first, law, settings,
       [&](std::int64_t) {
@@ -183,7 +208,8 @@ SolveStats solve_in_place(Grains& g, Contacts& c, std::size_t first, std::size_t
                : compliant ? sweep_normal<true>(g, c, first, last, law, settings.relaxation)
                            : sweep_normal<false>(g, c, first, last, law, settings.relaxation);
       },
-      [&] { return jacobi_residual(g, c, first, last, law); }, [&] { return impulse_sums(c, first, last); });
+      [&] { return jacobi_residual(g, c, first, last, law); }, [&] { return impulse_sums(c, first, last); },
+      [&](double beta) { momentum_rows(w.momentum, g, c, 0, last - first, row, law.friction, beta); });
 }
 
 }  // namespace
@@ -196,7 +222,7 @@ SolveStats solve_cluster(Grains& g, Contacts& c, std::size_t first, std::size_t 
     return solve_packed(g, c, first, last, law, settings, scratch.impl(), large ? team : nullptr, apply_warm);
   if (apply_warm) apply_impulses(g, c, first, last, law.frictional());
   if (law.frictional() && large) return solve_banded_coulomb(g, c, first, last, law, settings, scratch.impl(), team);
-  return solve_in_place(g, c, first, last, law, settings);
+  return solve_in_place(g, c, first, last, law, settings, scratch.impl());
 }
 
 }  // namespace grancorr::sim

@@ -19,6 +19,7 @@
 
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/scene.hpp"
+#include "solve/nncg.hpp"
 #include "solve/solve_stats.hpp"
 
 namespace grancorr::sim {
@@ -72,23 +73,33 @@ struct Residual {
 
 // Sweeps a cluster of m contacts to the rule: sweep(it) performs sweep it (1, 2, …) and returns
 // its norms; residual() is the Jacobi residual of the current state; impulse_sums() the sum and
-// count of the positive normal impulses (for the residual of a capped solve). On a team every
-// thread runs this loop with the same norms, so all take the same decisions.
-template <class Sweep, class ResidualOf, class ImpulseSums>
+// count of the positive normal impulses (for the residual of a capped solve). With
+// SolverMethod::nncg, accelerate(β) applies the momentum after each sweep that has not met the
+// rule (solve/nncg.hpp; β from the sweeps' Σ|ΔP|², 0 = restart), so the rule is always judged on
+// a sweep's result. On a team every thread runs this loop with the same norms, so all take the
+// same decisions.
+template <class Sweep, class ResidualOf, class ImpulseSums, class Accelerate>
 SolveStats iterate_to_rule(std::size_t m, const ContactLaw& law, const SolverSettings& settings, Sweep sweep,
-                           ResidualOf residual, ImpulseSums impulse_sums) {
+                           ResidualOf residual, ImpulseSums impulse_sums, Accelerate accelerate) {
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(m);
   const double tol = settings.tolerance, n = static_cast<double>(m);
+  const bool nncg = settings.method == SolverMethod::nncg;
+  double prev_d2 = 0.0;
   for (std::int64_t it = 1; it <= settings.max_iterations; ++it) {
     const SweepNorms s = sweep(it);
     st.iterations = it;
     st.contact_updates += static_cast<std::int64_t>(m);
-    if (!sweep_converged(s, n, tol, law.overlap_tolerance)) continue;
-    const Residual res = residual();
-    st.residual = relative_residual(res.impulse, s.sum_p, s.active);
-    st.overlap = res.overlap;
-    if (residual_converged(res, s.sum_p, s.active, tol, law.overlap_tolerance)) return st;
+    if (sweep_converged(s, n, tol, law.overlap_tolerance)) {
+      const Residual res = residual();
+      st.residual = relative_residual(res.impulse, s.sum_p, s.active);
+      st.overlap = res.overlap;
+      if (residual_converged(res, s.sum_p, s.active, tol, law.overlap_tolerance)) return st;
+    }
+    if (nncg && it < settings.max_iterations) {
+      accelerate(momentum_factor(s.sum_dp2, prev_d2, it == 1));
+      prev_d2 = s.sum_dp2;
+    }
   }
   const Residual res = residual();
   const auto [sum_p, active] = impulse_sums();

@@ -9,6 +9,15 @@
 
 namespace grancorr::sim {
 
+// The iteration of a cluster's solve (docs/physics.md, "Acceleration"): pgs, the over-relaxed
+// projected Gauss–Seidel sweeps alone; nncg, the same sweeps with a nonsmooth nonlinear
+// conjugate-gradient momentum between them (Silcowitz, Niebe & Erleben 2010), restarted when the
+// sweep's change grows. Both stop by the same rule at the same fixed points.
+enum class SolverMethod { pgs, nncg };
+[[nodiscard]] const char* solver_method_name(SolverMethod m) noexcept;
+// Throws std::invalid_argument naming the text when it is not "pgs" or "nncg".
+[[nodiscard]] SolverMethod solver_method_from_name(const std::string& name);
+
 struct SolverSettings {
   // Relative tolerance of the Gauss–Seidel stopping rule: the quadratic mean of the per-sweep
   // impulse change must be ≤ tolerance × mean impulse and its maximum ≤ 16 × tolerance × mean
@@ -38,6 +47,7 @@ struct SolverSettings {
   // the impulses grow without bound; η makes every step's problem strictly monotone and solvable
   // (docs/physics.md, "Compliance").
   double compliance = 0.0;
+  SolverMethod method = SolverMethod::pgs;
 };
 
 struct Scene {
