@@ -14,10 +14,11 @@ add_dependencies(test_sim_checkpoint grancorr-sim)
 grancorr_add_test(test_sim_sweep SOURCES test_sweep.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_invariants SOURCES test_invariants.cpp LIBS grancorr_sim)
 grancorr_add_test(test_sim_default_time_step SOURCES test_default_time_step.cpp LIBS grancorr_sim)
+grancorr_add_test(test_sim_solver_nncg SOURCES test_solver_nncg.cpp LIBS grancorr_sim)
 
 # The tests may use the library's private headers (sim/src: detect/, solve/, …); installed users
 # see only sim/include.
 foreach(t scene packing cell_list contacts nlgs clusters observables stepper kinetic_theory recorder
-          checkpoint sweep invariants default_time_step)
+          checkpoint sweep invariants default_time_step solver_nncg)
   target_include_directories(test_sim_${t} PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 endforeach()
