@@ -216,10 +216,10 @@ void add_run_options(CLI::App& cmd, RunOptions& o, RunOptionSet set) {
                 "over-relaxation omega in (0, 2) of the frictionless sweeps (same converged impulses, ~3x fewer "
                 "sweeps in dense flows; 1 = plain Gauss-Seidel) [default 1.6]");
   r->add_option("--solver", o.solver,
-                "iteration of a cluster's solve: pgs (over-relaxed projected Gauss-Seidel) or nncg (the same "
-                "sweeps with conjugate-gradient momentum, restarted when the change grows; same stopping rule) "
-                "[default pgs]")
-      ->check(CLI::IsMember({"pgs", "nncg"}));
+                "iteration of a cluster's solve: pgs (over-relaxed projected Gauss-Seidel), nncg (the same "
+                "sweeps with conjugate-gradient momentum, restarted when the change grows; same stopping rule), "
+                "auto (nncg with friction, pgs without: the faster one, docs/measurements/solver.md) [default auto]")
+      ->check(CLI::IsMember({"auto", "pgs", "nncg"}));
   r->add_option("--compliance", o.compliance,
                 "contact compliance eta in [0, 1], dimensionless: a contact may end a step overlapping by "
                 "eta W dt P_n (stiffness 1/(eta W dt^2)); needed above the rigid shear-jamming point "

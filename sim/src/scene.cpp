@@ -100,6 +100,8 @@ Scene resolved(Scene s) {
   }
   if (!s.time_step) s.time_step = default_time_step(s);
   if (!s.skin) s.skin = 0.3 * s.diameter_mean;
+  if (s.solver.method == SolverMethod::automatic)  // the measured winner per law (scene.hpp)
+    s.solver.method = s.friction > 0.0 ? SolverMethod::nncg : SolverMethod::pgs;
   return s;
 }
 
@@ -136,12 +138,15 @@ void take(const toml::table& t, const char* key, T& out) {
 }
 }  // namespace
 
-const char* solver_method_name(SolverMethod m) noexcept { return m == SolverMethod::nncg ? "nncg" : "pgs"; }
+const char* solver_method_name(SolverMethod m) noexcept {
+  return m == SolverMethod::nncg ? "nncg" : m == SolverMethod::pgs ? "pgs" : "auto";
+}
 
 SolverMethod solver_method_from_name(const std::string& name) {
+  if (name == "auto") return SolverMethod::automatic;
   if (name == "pgs") return SolverMethod::pgs;
   if (name == "nncg") return SolverMethod::nncg;
-  bad(fmt::format("solver.method = '{}': must be pgs or nncg", name));
+  bad(fmt::format("solver.method = '{}': must be auto, pgs or nncg", name));
 }
 
 Scene scene_from_toml(const std::string& text, Scene s) {
@@ -198,7 +203,7 @@ Scene scene_from_toml(const std::string& text, Scene s) {
     take(*sol, "compliance", s.solver.compliance);
     if (const toml::node* m = sol->get("method")) {  // absent (older scenes and checkpoints): pgs
       const auto name = m->value<std::string>();
-      if (!name) bad("scene key 'solver.method' has the wrong type (a string: pgs or nncg)");
+      if (!name) bad("scene key 'solver.method' has the wrong type (a string: auto, pgs or nncg)");
       s.solver.method = solver_method_from_name(*name);
     }
   } else if (t.contains("solver")) {

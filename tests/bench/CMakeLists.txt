@@ -17,6 +17,10 @@ grancorr_warnings(bench_corr_e2e)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
 grancorr_warnings(bench_sim)
+# Cluster solvers (pgs, nncg) side by side on the same steady states (docs/measurements/solver.md).
+add_executable(bench_solver bench_solver.cpp)
+target_link_libraries(bench_solver PRIVATE grancorr_sim CLI11::CLI11 fmt::fmt)
+grancorr_warnings(bench_solver)
 # Import of LAMMPS dumps: MB/s of dump text and peak memory (docs/measurements/import.md).
 add_executable(bench_import bench_import.cpp)
 target_link_libraries(bench_import PRIVATE grancorr_analyze CLI11::CLI11)

@@ -61,6 +61,7 @@ TEST_CASE("nncg reaches the Gauss-Seidel solution of a dense step", "[sim][solve
   set.tolerance = 1e-11;
   set.max_iterations = 200000;
   set.relaxation = 1.0;
+  set.method = SolverMethod::pgs;  // the scene's is resolved per law (auto)
   const Solved pgs = solve(sim, set);
   set.method = SolverMethod::nncg;
   const Solved nncg = solve(sim, set);
@@ -104,6 +105,7 @@ TEST_CASE("nncg on a frictional dense step: converged, inside the Coulomb cone, 
   sim.free_flight();
   sim.detect();
   SolverSettings set = sim.scene().solver;
+  set.method = SolverMethod::pgs;  // the scene's is resolved per law (auto)
   const Solved pgs = solve(sim, set);
   set.method = SolverMethod::nncg;
   const Solved nncg = solve(sim, set);
@@ -131,6 +133,7 @@ TEST_CASE("nncg on a frictionless network at omega = 1: fewer sweeps than plain 
   SolverSettings set = sim.scene().solver;
   set.relaxation = 1.0;
   set.tolerance = 1e-6;
+  set.method = SolverMethod::pgs;  // the scene's is resolved per law (auto)
   const Solved pgs = solve(sim, set);
   set.method = SolverMethod::nncg;
   const Solved nncg = solve(sim, set);
@@ -162,6 +165,24 @@ TEST_CASE("nncg: the team solve of a giant cluster equals the one-thread solve b
     CHECK(t.g.omega == ref.g.omega);
     test::check_same_solve_stats(t.st, ref.st);
   }
+}
+
+TEST_CASE("the solver method: auto resolves per law; names; TOML round trip", "[sim][solver][scene]") {
+  Scene s;
+  CHECK(s.solver.method == SolverMethod::automatic);
+  CHECK(resolved(s).solver.method == SolverMethod::pgs);
+  s.friction = 0.5;
+  CHECK(resolved(s).solver.method == SolverMethod::nncg);
+  s.solver.method = SolverMethod::pgs;
+  CHECK(resolved(s).solver.method == SolverMethod::pgs);  // an explicit choice stays
+  for (const SolverMethod m : {SolverMethod::automatic, SolverMethod::pgs, SolverMethod::nncg})
+    CHECK(solver_method_from_name(solver_method_name(m)) == m);
+  CHECK_THROWS_WITH(solver_method_from_name("cg"), Catch::Contains("solver.method = 'cg'"));
+  s.solver.method = SolverMethod::pgs;
+  CHECK(scene_from_toml(scene_to_toml(s)).solver.method == SolverMethod::pgs);
+  // A scene (or checkpoint) written before the key existed: auto, resolved per law.
+  CHECK(scene_from_toml("friction = 0.5\n[solver]\ntolerance = 1e-5\n").solver.method == SolverMethod::automatic);
+  CHECK_THROWS_WITH(scene_from_toml("[solver]\nmethod = 3\n"), Catch::Contains("solver.method"));
 }
 
 TEST_CASE("a run with nncg is the same on 1 and 2 threads, bit for bit", "[sim][solver]") {

@@ -12,10 +12,13 @@ namespace grancorr::sim {
 // The iteration of a cluster's solve (docs/physics.md, "Acceleration"): pgs, the over-relaxed
 // projected Gauss–Seidel sweeps alone; nncg, the same sweeps with a nonsmooth nonlinear
 // conjugate-gradient momentum between them (Silcowitz, Niebe & Erleben 2010), restarted when the
-// sweep's change grows. Both stop by the same rule at the same fixed points.
-enum class SolverMethod { pgs, nncg };
+// sweep's change grows. Both stop by the same rule at the same fixed points. automatic (the
+// default, "auto") is resolved with the scene (resolved()): nncg with friction, where it measured
+// 3.2× fewer sweeps and 2× less CPU; pgs without, where the over-relaxed sweeps need fewer sweeps
+// than nncg (which diverges with ω > 1) and cost less (docs/measurements/solver.md).
+enum class SolverMethod { automatic, pgs, nncg };
 [[nodiscard]] const char* solver_method_name(SolverMethod m) noexcept;
-// Throws std::invalid_argument naming the text when it is not "pgs" or "nncg".
+// Throws std::invalid_argument naming the text when it is not "auto", "pgs" or "nncg".
 [[nodiscard]] SolverMethod solver_method_from_name(const std::string& name);
 
 struct SolverSettings {
@@ -47,7 +50,7 @@ struct SolverSettings {
   // the impulses grow without bound; η makes every step's problem strictly monotone and solvable
   // (docs/physics.md, "Compliance").
   double compliance = 0.0;
-  SolverMethod method = SolverMethod::pgs;
+  SolverMethod method = SolverMethod::automatic;
 };
 
 struct Scene {
