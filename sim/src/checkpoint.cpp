@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 namespace grancorr::sim {
 
@@ -134,7 +135,10 @@ Simulation read_checkpoint(const std::string& path, RunProgress& progress) {
                       path, std::string(m, 8), std::string(magic, 8)));
     throw std::runtime_error(path + ": not a grancorr checkpoint");
   }
-  const Scene scene = scene_from_toml(in.str());
+  const std::string scene_text = in.str();
+  Scene scene = scene_from_toml(scene_text);
+  // Written before [solver] method existed, i.e. by the pgs solver: a resumed run keeps it.
+  if (scene_text.find("\nmethod = ") == std::string::npos) scene.solver.method = SolverMethod::pgs;
   Grains g;
   const auto x = in.vec<double>(), y = in.vec<double>(), cx = in.vec<double>(), cy = in.vec<double>(),
              om = in.vec<double>(), r = in.vec<double>(), px = in.vec<double>(), py = in.vec<double>();
