@@ -94,8 +94,9 @@ struct Sums {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench_solver: sweeps per step and CPU per grain-step of the cluster solvers, side by side on the "
-               "same steady states (prints a table and the command)"};
+  CLI::App app{
+      "bench_solver: sweeps per step and CPU per grain-step of the cluster solvers, side by side on the "
+      "same steady states (prints a table and the command)"};
   std::int64_t grains = 1000, window = 100, resettle = 10;
   double nu = 0.8, e = 0.5, mu = 0.0, warmup = 2.0, tol = 1e-4;
   int rounds = 3, tile = 1, threads = 1;
@@ -138,14 +139,15 @@ int main(int argc, char** argv) {
       ref.run(warm_steps(ref));
     }
     const double n = static_cast<double>(ref.grains().size());
-    std::printf("# %s\n# N = %.0f, nu = %g, e = %g, mu = %g, dt = %g, tol = %g, warm-up strain %g%s\n",
-                [&] {
-                  std::string cmd;
-                  for (int a = 0; a < argc; ++a) cmd += std::string(a ? " " : "") + argv[a];
-                  return cmd;
-                }()
-                    .c_str(),
-                n, nu, e, mu, ref.law().dt, ref.scene().solver.tolerance, warmup, tile > 1 ? " (again after tiling)" : "");
+    std::printf(
+        "# %s\n# N = %.0f, nu = %g, e = %g, mu = %g, dt = %g, tol = %g, warm-up strain %g%s\n",
+        [&] {
+          std::string cmd;
+          for (int a = 0; a < argc; ++a) cmd += std::string(a ? " " : "") + argv[a];
+          return cmd;
+        }()
+            .c_str(),
+        n, nu, e, mu, ref.law().dt, ref.scene().solver.tolerance, warmup, tile > 1 ? " (again after tiling)" : "");
     std::printf("%-5s %-12s %12s %14s %10s %10s %7s\n", "round", "solver", "sweeps/step", "us/grain-step", "p", "T",
                 "capped");
     std::vector<Sums> total(configs.size());
@@ -171,8 +173,8 @@ int main(int argc, char** argv) {
         w.T /= static_cast<double>(window);
         w.steps = window;
         std::printf("%-5d %-12s %12.1f %14.3f %10.2f %10.4f %7lld\n", r, configs[q].name.c_str(),
-                    w.sweeps / static_cast<double>(window), 1e6 * w.cpu / (n * static_cast<double>(window)), w.p,
-                    w.T, static_cast<long long>(w.capped));
+                    w.sweeps / static_cast<double>(window), 1e6 * w.cpu / (n * static_cast<double>(window)), w.p, w.T,
+                    static_cast<long long>(w.capped));
         std::fflush(stdout);
         Sums& t = total[q];
         t.cpu += w.cpu;
@@ -184,8 +186,7 @@ int main(int argc, char** argv) {
       }
       ref.run(window);
     }
-    std::printf("# totals over %d rounds (p, T: window means; ratio: CPU against the first solver)\n",
-                rounds);
+    std::printf("# totals over %d rounds (p, T: window means; ratio: CPU against the first solver)\n", rounds);
     for (std::size_t q = 0; q < configs.size(); ++q) {
       const Sums& t = total[q];
       std::printf("%-5s %-12s %12.1f %14.3f %10.2f %10.4f %7lld  ratio %.3f\n", "all", configs[q].name.c_str(),
