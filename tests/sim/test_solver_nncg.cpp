@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "grancorr/sim/stepper.hpp"
 #include "grancorr/support/worker_team.hpp"
@@ -39,6 +40,18 @@ Solved solve(const Simulation& sim, SolverSettings set, int threads = 1, int way
   return r;
 }
 
+// The state solved by pgs and by nncg with otherwise the same settings (the scene's method is
+// resolved per law, so each is set here), both converged.
+std::pair<Solved, Solved> solve_both(const Simulation& sim, SolverSettings set) {
+  set.method = SolverMethod::pgs;
+  Solved pgs = solve(sim, set);
+  set.method = SolverMethod::nncg;
+  Solved nncg = solve(sim, set);
+  REQUIRE(pgs.st.capped_clusters == 0);
+  REQUIRE(nncg.st.capped_clusters == 0);
+  return {std::move(pgs), std::move(nncg)};
+}
+
 // The largest velocity change of a solve from the state before it, and the largest velocity
 // difference of two solves of it.
 double largest_change(const Grains& before, const Grains& after) {
@@ -61,12 +74,7 @@ TEST_CASE("nncg reaches the Gauss-Seidel solution of a dense step", "[sim][solve
   set.tolerance = 1e-11;
   set.max_iterations = 200000;
   set.relaxation = 1.0;
-  set.method = SolverMethod::pgs;  // the scene's is resolved per law (auto)
-  const Solved pgs = solve(sim, set);
-  set.method = SolverMethod::nncg;
-  const Solved nncg = solve(sim, set);
-  REQUIRE(pgs.st.capped_clusters == 0);
-  REQUIRE(nncg.st.capped_clusters == 0);
+  const auto [pgs, nncg] = solve_both(sim, set);
   REQUIRE(static_cast<std::size_t>(pgs.st.largest_cluster) >= 200);  // a real network, not pairs
   const double dv = largest_change(sim.grains(), pgs.g);
   REQUIRE(dv > 0.0);
@@ -105,12 +113,7 @@ TEST_CASE("nncg on a frictional dense step: converged, inside the Coulomb cone, 
   sim.free_flight();
   sim.detect();
   SolverSettings set = sim.scene().solver;
-  set.method = SolverMethod::pgs;  // the scene's is resolved per law (auto)
-  const Solved pgs = solve(sim, set);
-  set.method = SolverMethod::nncg;
-  const Solved nncg = solve(sim, set);
-  REQUIRE(pgs.st.capped_clusters == 0);
-  REQUIRE(nncg.st.capped_clusters == 0);
+  const auto [pgs, nncg] = solve_both(sim, set);
   REQUIRE(pgs.st.largest_cluster >= 100);
   CHECK(nncg.st.residual <= 16.0 * set.tolerance);
   CHECK(nncg.st.overlap <= sim.law().overlap_tolerance);
@@ -133,12 +136,7 @@ TEST_CASE("nncg on a frictionless network at omega = 1: fewer sweeps than plain 
   SolverSettings set = sim.scene().solver;
   set.relaxation = 1.0;
   set.tolerance = 1e-6;
-  set.method = SolverMethod::pgs;  // the scene's is resolved per law (auto)
-  const Solved pgs = solve(sim, set);
-  set.method = SolverMethod::nncg;
-  const Solved nncg = solve(sim, set);
-  REQUIRE(pgs.st.capped_clusters == 0);
-  REQUIRE(nncg.st.capped_clusters == 0);
+  const auto [pgs, nncg] = solve_both(sim, set);
   // Measured: pgs 158, nncg 53 sweeps (3.0×); the factor 2 fails if the momentum is lost.
   INFO("pgs sweeps " << pgs.st.iterations << ", nncg sweeps " << nncg.st.iterations);
   CHECK(static_cast<double>(nncg.st.iterations) * 2.0 < static_cast<double>(pgs.st.iterations));
