@@ -128,6 +128,12 @@ TEST_CASE("nncg on a frictional dense step: converged, inside the Coulomb cone, 
   // at every sweep.
   INFO("pgs sweeps " << pgs.st.iterations << ", nncg sweeps " << nncg.st.iterations);
   CHECK(static_cast<double>(nncg.st.iterations) * 2.0 < static_cast<double>(pgs.st.iterations));
+  // Settings not resolved with a scene: automatic is nncg with friction, bit for bit.
+  set.method = SolverMethod::automatic;
+  const Solved autom = solve(sim, set);
+  CHECK(autom.c.pn == nncg.c.pn);
+  CHECK(autom.c.pt == nncg.c.pt);
+  CHECK(autom.g.omega == nncg.g.omega);
 }
 
 TEST_CASE("nncg on a frictionless network at omega = 1: fewer sweeps than plain Gauss-Seidel", "[sim][solver]") {

@@ -135,7 +135,7 @@ SolveStats solve_packed(Grains& g, Contacts& c, std::size_t first, std::size_t l
   const std::size_t m = pk.pc.size();
   const double dt = law.dt, eta = law.compliance;
   const bool compliant = eta > 0.0;
-  if (settings.method == SolverMethod::nncg) momentum_begin_packed(w.momentum, pk.pc.data(), m);
+  if (uses_momentum(settings, law)) momentum_begin_packed(w.momentum, pk.pc.data(), m);
   const SolveStats st = on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
@@ -176,7 +176,7 @@ SolveStats solve_banded_coulomb(Grains& g, Contacts& c, std::size_t first, std::
   const std::size_t m = last - first;
   const std::int32_t* rows = w.order.order.data();
   auto row = [&](std::size_t r) { return first + static_cast<std::size_t>(rows[r]); };
-  if (settings.method == SolverMethod::nncg) momentum_begin_rows(w.momentum, c, m, row);
+  if (uses_momentum(settings, law)) momentum_begin_rows(w.momentum, c, m, row);
   return on_team(w, team, [&](support::WorkerTeam* tm, int t) {
     return iterate_parts(
         w, m, law, settings, tm, t,
@@ -199,7 +199,7 @@ SolveStats solve_in_place(Grains& g, Contacts& c, std::size_t first, std::size_t
                           const SolverSettings& settings, Scratch& w) {
   const bool fric = law.frictional(), compliant = law.compliance > 0.0;
   auto row = [=](std::size_t q) { return first + q; };
-  if (settings.method == SolverMethod::nncg) momentum_begin_rows(w.momentum, c, last - first, row);
+  if (uses_momentum(settings, law)) momentum_begin_rows(w.momentum, c, last - first, row);
   return iterate_to_rule(
       last - first, law, settings,
       [&](std::int64_t) {

@@ -18,10 +18,17 @@
 
 #include "grancorr/sim/contacts.hpp"
 #include "grancorr/sim/grains.hpp"
+#include "grancorr/sim/scene.hpp"
 #include "solve/impulses.hpp"
 #include "solve/packed_cluster.hpp"
 
 namespace grancorr::sim {
+
+// Whether a solve under these settings adds the momentum: nncg, or automatic (normally resolved
+// with the scene already: resolved()) with friction. The one test, for the loop and the set-up.
+[[nodiscard]] inline bool uses_momentum(const SolverSettings& settings, const ContactLaw& law) noexcept {
+  return settings.method == SolverMethod::nncg || (settings.method == SolverMethod::automatic && law.frictional());
+}
 
 // β_k from this sweep's |Δ_k|² and the previous one's (0 at the first sweep: restart).
 [[nodiscard]] inline double momentum_factor(double d2, double prev_d2, bool first) noexcept {

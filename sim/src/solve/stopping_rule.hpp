@@ -84,9 +84,7 @@ SolveStats iterate_to_rule(std::size_t m, const ContactLaw& law, const SolverSet
   SolveStats st;
   st.largest_cluster = static_cast<std::int64_t>(m);
   const double tol = settings.tolerance, n = static_cast<double>(m);
-  // automatic is resolved with the scene; resolved here too for a caller that did not.
-  const bool nncg =
-      settings.method == SolverMethod::nncg || (settings.method == SolverMethod::automatic && law.frictional());
+  const bool nncg = uses_momentum(settings, law);
   double prev_d2 = 0.0;
   for (std::int64_t it = 1; it <= settings.max_iterations; ++it) {
     const SweepNorms s = sweep(it);
