@@ -109,6 +109,8 @@ Scene resolved(Scene s) {
   }
   if (!s.time_step) s.time_step = default_time_step(s);
   if (!s.skin) s.skin = 0.3 * s.diameter_mean;
+  if (s.solver.method == SolverMethod::automatic)  // the measured winner per law (scene.hpp)
+    s.solver.method = s.friction > 0.0 ? SolverMethod::nncg : SolverMethod::pgs;
   return s;
 }
 
@@ -144,6 +146,17 @@ void take(const toml::table& t, const char* key, T& out) {
   bad(fmt::format("scene key '{}' has the wrong type", key));
 }
 }  // namespace
+
+const char* solver_method_name(SolverMethod m) noexcept {
+  return m == SolverMethod::nncg ? "nncg" : m == SolverMethod::pgs ? "pgs" : "auto";
+}
+
+SolverMethod solver_method_from_name(const std::string& name) {
+  if (name == "auto") return SolverMethod::automatic;
+  if (name == "pgs") return SolverMethod::pgs;
+  if (name == "nncg") return SolverMethod::nncg;
+  bad(fmt::format("solver.method = '{}': must be auto, pgs or nncg", name));
+}
 
 Scene scene_from_toml(const std::string& text, Scene s) {
   toml::table t;
@@ -189,7 +202,7 @@ Scene scene_from_toml(const std::string& text, Scene s) {
   if (const toml::table* sol = t["solver"].as_table()) {
     for (const auto& [k, v] : *sol) {
       if (k.str() != "tolerance" && k.str() != "max_iterations" && k.str() != "overlap_tolerance" &&
-          k.str() != "relaxation" && k.str() != "compliance")
+          k.str() != "relaxation" && k.str() != "compliance" && k.str() != "method")
         bad(fmt::format("scene TOML: unknown key 'solver.{}'", k.str()));
     }
     take(*sol, "tolerance", s.solver.tolerance);
@@ -197,6 +210,11 @@ Scene scene_from_toml(const std::string& text, Scene s) {
     take(*sol, "overlap_tolerance", s.solver.overlap_tolerance);
     take(*sol, "relaxation", s.solver.relaxation);
     take(*sol, "compliance", s.solver.compliance);
+    if (const toml::node* m = sol->get("method")) {  // absent (older scenes and checkpoints): pgs
+      const auto name = m->value<std::string>();
+      if (!name) bad("scene key 'solver.method' has the wrong type (a string: auto, pgs or nncg)");
+      s.solver.method = solver_method_from_name(*name);
+    }
   } else if (t.contains("solver")) {
     bad("scene TOML: 'solver' must be a table");
   }
@@ -225,11 +243,11 @@ std::string scene_to_toml(const Scene& in) {
       "shear_rate = {:.17g}\ntime_step = {:.17g}\nseed = {}\ninitial_temperature = {:.17g}\nskin = {:.17g}\n"
       "threads = {}\n[solver]\ntolerance = {:.17g}\nmax_iterations = {}\noverlap_tolerance = {:.17g}\nrelaxation = "
       "{:.17g}\n"
-      "compliance = {:.17g}\n",
+      "compliance = {:.17g}\nmethod = \"{}\"\n",
       s.grains, s.packing_fraction, s.diameter_mean, s.diameter_halfwidth, s.restitution_normal,
       s.restitution_tangential, s.friction, s.shear_rate, *s.time_step, s.seed, *s.initial_temperature, *s.skin,
       s.threads, s.solver.tolerance, s.solver.max_iterations, s.solver.overlap_tolerance, s.solver.relaxation,
-      s.solver.compliance);
+      s.solver.compliance, solver_method_name(s.solver.method));
 }
 
 }  // namespace grancorr::sim
