@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include <algorithm>
+#include <sstream>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -41,6 +42,34 @@ volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
 
 [[noreturn]] void bad_input(const std::string& what) { throw std::invalid_argument(what); }
+
+// The keys whose values differ between two scene_to_toml texts, as "key: checkpoint A, this command
+// B" (a [solver] key as solver.KEY), so that a refused resume names what to give back.
+std::string scene_differences(const std::string& saved, const std::string& now) {
+  const auto keyed = [](const std::string& text) {
+    std::vector<std::pair<std::string, std::string>> kv;
+    std::istringstream in(text);
+    std::string line, section;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line.front() == '[') {
+        section = line.substr(1, line.find(']') - 1) + ".";
+        continue;
+      }
+      const auto eq = line.find(" = ");
+      if (eq != std::string::npos) kv.emplace_back(section + line.substr(0, eq), line.substr(eq + 3));
+    }
+    return kv;
+  };
+  const auto a = keyed(saved), b = keyed(now);
+  std::string out;
+  for (const auto& [key, value] : a) {
+    const auto it = std::find_if(b.begin(), b.end(), [&](const auto& e) { return e.first == key; });
+    const std::string other = it == b.end() ? "absent" : it->second;
+    if (other != value)
+      out += fmt::format("{}{}: checkpoint {}, this command {}", out.empty() ? "" : "; ", key, value, other);
+  }
+  return out;
+}
 
 namespace fs = std::filesystem;
 
@@ -410,8 +439,8 @@ int run_simulation(const RunOptions& o, const std::string& command_line) {
     Scene saved = sim_holder->scene();
     saved.threads = scene.threads;
     if (scene_to_toml(saved) != scene_to_toml(scene))
-      bad_input(
-          fmt::format("{}: the checkpoint's scene differs from this command's (only --threads may change)", ckpt));
+      bad_input(fmt::format("{}: the checkpoint's scene differs from this command's in {} (only --threads may change)",
+                            ckpt, scene_differences(scene_to_toml(saved), scene_to_toml(scene))));
     sim_holder->set_threads(scene.threads);
     check_same_recording(ckpt, prog.recording, o);
     if (!fs::exists(part) && fs::exists(o.output)) {

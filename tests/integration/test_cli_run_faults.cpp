@@ -186,6 +186,19 @@ TEST_CASE("run: --resume refuses recording options other than the checkpoint's, 
     CHECK(fs::exists(cut + ".part"));
     CHECK(fs::exists(cut + ".ckpt"));
   }
+  // Another scene is refused naming the keys and both values (auto resolves to nncg with friction).
+  const std::vector<std::pair<std::string, std::vector<std::string>>> scenes = {
+      {" --solver pgs", {"solver.method: checkpoint \"nncg\", this command \"pgs\""}},
+      {" -e 0.25", {"restitution_normal: checkpoint 0.5, this command 0.25"}},
+  };
+  for (const auto& [change, words] : scenes) {
+    INFO(change);
+    const Result r = sim_run(scene + change + recording + " -o " + cut + " --resume", log);
+    CHECK(r.code == 2);
+    CHECK(lines(r.err) == 1);
+    for (const auto& w : words) CHECK_THAT(r.err, Catch::Contains(w));
+    CHECK(fs::exists(cut + ".ckpt"));
+  }
   // Another thread count may continue the run.
   REQUIRE(sim_run(scene + recording + " --threads 2 -o " + cut + " --resume", log).code == 0);
   check_same_trajectory(full, cut);
