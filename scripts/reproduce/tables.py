@@ -958,13 +958,16 @@ def page(out, template, dest, opts):
     for r in et:
         xs = [b["xi_over_sigma"] for b in fr if close(b["mu"], r["mu"]) and close(b["e_t"], 0)]
         if xs:
-            inside.append((min(xs) <= r["xi_over_sigma"] <= max(xs),
+            # Within two of its own bootstrap errors of the e_t = 0 seeds' range: one run is not
+            # "outside" a three-seed range by less than its own error.
+            tol = 2 * r["xi_over_sigma_err"]
+            inside.append((min(xs) - tol <= r["xi_over_sigma"] <= max(xs) + tol,
                            all(r["xi_over_sigma"] > b["xi_over_sigma"] for b in base_mu)))
     v["FRICTION_ET_VERDICT"] = (
         "n/a" if not inside else
-        "each inside the range of the e_t = 0 seeds at its μ" + (", above every μ = 0 seed" if all(
+        "each within 2 of its errors of the range of the e_t = 0 seeds at its μ" + (", above every μ = 0 seed" if all(
             b for _, b in inside) else "") + ": e_t does not explain the difference" if all(a for a, _ in inside) else
-        "outside the range of the e_t = 0 seeds at some μ: e_t changes ξ here (see friction.csv)")
+        "beyond 2 errors of the range of the e_t = 0 seeds at some μ: e_t changes ξ here (see friction.csv)")
 
     v["FIGURE_NOTE"] = ("" if opts.get("have_figure") == "1" else
                         "\n> **Note**: this page was made with a `grancorr-analyze` without the `figure` subcommand: "
